@@ -1,0 +1,1 @@
+#include "nmc/codec.h"

@@ -1,0 +1,20 @@
+# nmc::remesh — mesh I/O and validation (OpenMesh), the distance meter (CGAL),
+# and the normal-mesh remesher (OpenMesh, Eigen).
+find_package(OpenMesh REQUIRED)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(CGAL REQUIRED)
+
+add_library(nmc_remesh STATIC
+  src/remesh_placeholder.cpp
+)
+add_library(nmc::remesh ALIAS nmc_remesh)
+set_target_properties(nmc_remesh PROPERTIES EXPORT_NAME remesh)
+target_include_directories(nmc_remesh PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(nmc_remesh PUBLIC nmc_codec PRIVATE OpenMeshCore OpenMeshTools Eigen3::Eigen CGAL::CGAL)
+# OpenMesh's headers use M_PI and friends.
+target_compile_definitions(nmc_remesh PRIVATE _USE_MATH_DEFINES)
+nmc_target_defaults(nmc_remesh)
+
+install(TARGETS nmc_remesh EXPORT nmcTargets)
+install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

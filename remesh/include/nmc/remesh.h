@@ -1,0 +1,7 @@
+// nmc/remesh.h — the public header of nmc::remesh: mesh files in and out,
+// validation, the Metro-style distance meter, and the normal-mesh remesher
+// (Guskov, Vidimče, Sweldens, Schröder, "Normal Meshes", SIGGRAPH 2000).
+// Parts live in nmc/remesh/ and are included from here.
+#pragma once
+
+#include "nmc/codec.h"

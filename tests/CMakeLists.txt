@@ -1,0 +1,28 @@
+find_package(Catch2 2 REQUIRED)
+include(Catch)
+
+add_library(nmc_test_main OBJECT catch_main.cpp)
+target_link_libraries(nmc_test_main PUBLIC Catch2::Catch2)
+
+# Shapes generated in code (sphere, torus, genus-3, bumpy sphere, two components).
+add_library(nmc_test_support STATIC support/shapes.cpp)
+target_include_directories(nmc_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
+target_link_libraries(nmc_test_support PUBLIC nmc_codec)
+nmc_target_defaults(nmc_test_support)
+
+# nmc_add_test(NAME source... LIBS lib...): one executable per test file, so a
+# broken test in one module does not stop the others from building.
+function(nmc_add_test name)
+  cmake_parse_arguments(T "" "" "LIBS" ${ARGN})
+  add_executable(${name} ${T_UNPARSED_ARGUMENTS} $<TARGET_OBJECTS:nmc_test_main>)
+  target_link_libraries(${name} PRIVATE Catch2::Catch2 nmc_test_support ${T_LIBS})
+  target_compile_definitions(${name} PRIVATE
+    NMC_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
+    NMC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    NMC_BINARY_DIR="${PROJECT_BINARY_DIR}"
+    $<$<TARGET_EXISTS:nmc>:NMC_EXE="$<TARGET_FILE:nmc>">)
+  nmc_target_defaults(${name})
+  catch_discover_tests(${name} TEST_PREFIX "${name}:" PROPERTIES TIMEOUT 600)
+endfunction()
+
+nmc_add_test(test_status test_status.cpp LIBS nmc_format)
