@@ -5,3 +5,4 @@
 #pragma once
 
 #include "nmc/codec.h"
+#include "nmc/remesh/mesh_io.h"
