@@ -6,3 +6,4 @@
 
 #include "nmc/format.h"
 #include "nmc/codec/mesh.h"
+#include "nmc/codec/hierarchy.h"
