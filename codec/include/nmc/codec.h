@@ -7,3 +7,4 @@
 #include "nmc/format.h"
 #include "nmc/codec/mesh.h"
 #include "nmc/codec/hierarchy.h"
+#include "nmc/codec/transform.h"
