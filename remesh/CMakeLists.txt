@@ -6,6 +6,7 @@ find_package(CGAL REQUIRED)
 
 add_library(nmc_remesh STATIC
   src/remesh_placeholder.cpp
+  src/metro.cpp
 )
 add_library(nmc::remesh ALIAS nmc_remesh)
 set_target_properties(nmc_remesh PROPERTIES EXPORT_NAME remesh)

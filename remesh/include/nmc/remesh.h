@@ -6,3 +6,4 @@
 
 #include "nmc/codec.h"
 #include "nmc/remesh/mesh_io.h"
+#include "nmc/remesh/metro.h"

@@ -1,0 +1,236 @@
+// Metro-style surface distance (Cignoni, Rocchini, Scopigno, "Metro:
+// measuring error on simplified surfaces", CGF 17(2), 1998) on top of CGAL's
+// AABB_tree. CGAL stays in this file: nothing else includes it.
+#include "nmc/remesh/metro.h"
+
+#include <CGAL/AABB_segment_primitive.h>
+#include <CGAL/AABB_traits.h>
+#include <CGAL/AABB_tree.h>
+#include <CGAL/AABB_triangle_primitive.h>
+#include <CGAL/Simple_cartesian.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <limits>
+#include <optional>
+#include <random>
+#include <stdexcept>
+#include <string>
+#include <thread>
+
+namespace nmc {
+namespace {
+
+// Simple_cartesian<double>: the closest-point construction is plain double
+// arithmetic either way; filtered predicates (Epick) would only slow it down.
+using K = CGAL::Simple_cartesian<double>;
+using Triangles = std::vector<K::Triangle_3>;
+using Segments = std::vector<K::Segment_3>;
+using TriangleTree = CGAL::AABB_tree<CGAL::AABB_traits<K, CGAL::AABB_triangle_primitive<K, Triangles::const_iterator>>>;
+using SegmentTree = CGAL::AABB_tree<CGAL::AABB_traits<K, CGAL::AABB_segment_primitive<K, Segments::const_iterator>>>;
+
+K::Point_3 to_cgal(const Vec3& p) { return {p.x, p.y, p.z}; }
+Vec3 from_cgal(const K::Point_3& p) { return {p.x(), p.y(), p.z()}; }
+
+// Samples per chunk of the distance loop. Fixed, so the order in which partial
+// sums are combined never depends on the number of threads.
+constexpr size_t kChunk = 4096;
+
+// Uniform double in [0, 1) from the top 53 bits: the same on every platform,
+// unlike std::uniform_real_distribution.
+double unit(std::mt19937_64& rng) { return static_cast<double>(rng() >> 11) * 0x1.0p-53; }
+
+}  // namespace
+
+struct SurfaceDistance::Impl {
+  Triangles triangles;
+  Segments segments;  // exactly degenerate triangles, as their longest edge
+  TriangleTree triangle_tree;
+  SegmentTree segment_tree;
+
+  Vec3 closest(const Vec3& p) const {
+    const K::Point_3 q = to_cgal(p);
+    std::optional<Vec3> best;
+    double best_d2 = std::numeric_limits<double>::infinity();
+    if (!triangles.empty()) {
+      best = from_cgal(triangle_tree.closest_point(q));
+      best_d2 = squared_norm(*best - p);
+    }
+    if (!segments.empty()) {
+      const Vec3 c = from_cgal(segment_tree.closest_point(q));
+      const double d2 = squared_norm(c - p);
+      if (!best || d2 < best_d2) best = c;
+    }
+    return *best;
+  }
+};
+
+SurfaceDistance::SurfaceDistance(const TriMesh& mesh) : impl_(std::make_unique<Impl>()) {
+  if (mesh.faces.empty()) throw std::invalid_argument("SurfaceDistance: mesh has no faces");
+  const size_t n = mesh.points.size();
+  impl_->triangles.reserve(mesh.faces.size());
+  for (size_t f = 0; f < mesh.faces.size(); ++f) {
+    const Face& face = mesh.faces[f];
+    if (face[0] >= n || face[1] >= n || face[2] >= n)
+      throw std::invalid_argument("SurfaceDistance: face " + std::to_string(f) + " references a missing vertex");
+    const K::Triangle_3 t(to_cgal(mesh.points[face[0]]), to_cgal(mesh.points[face[1]]),
+                          to_cgal(mesh.points[face[2]]));
+    // CGAL projects onto the supporting plane; when that plane is degenerate
+    // it falls back on a segment chosen by a signed (not absolute) extent,
+    // which can be the wrong one. Measure such triangles as their longest
+    // edge ourselves: it covers the whole collinear triangle.
+    if (!t.supporting_plane().is_degenerate()) {
+      impl_->triangles.push_back(t);
+      continue;
+    }
+    const Vec3& a = mesh.points[face[0]];
+    const Vec3& b = mesh.points[face[1]];
+    const Vec3& c = mesh.points[face[2]];
+    const double ab = squared_norm(b - a), bc = squared_norm(c - b), ca = squared_norm(a - c);
+    if (ab >= bc && ab >= ca) impl_->segments.emplace_back(to_cgal(a), to_cgal(b));
+    else if (bc >= ca) impl_->segments.emplace_back(to_cgal(b), to_cgal(c));
+    else impl_->segments.emplace_back(to_cgal(c), to_cgal(a));
+  }
+  // Build both trees and their distance-query kd-trees now: CGAL builds them
+  // lazily on the first query otherwise, which concurrent queries must not race.
+  if (!impl_->triangles.empty()) {
+    impl_->triangle_tree.insert(impl_->triangles.begin(), impl_->triangles.end());
+    impl_->triangle_tree.build();
+    impl_->triangle_tree.accelerate_distance_queries();
+  }
+  if (!impl_->segments.empty()) {
+    impl_->segment_tree.insert(impl_->segments.begin(), impl_->segments.end());
+    impl_->segment_tree.build();
+    impl_->segment_tree.accelerate_distance_queries();
+  }
+  (void)impl_->closest(mesh.points[mesh.faces[0][0]]);  // touch every lazy structure once
+}
+
+SurfaceDistance::~SurfaceDistance() = default;
+SurfaceDistance::SurfaceDistance(SurfaceDistance&&) noexcept = default;
+SurfaceDistance& SurfaceDistance::operator=(SurfaceDistance&&) noexcept = default;
+
+Vec3 SurfaceDistance::closest_point(const Vec3& p) const { return impl_->closest(p); }
+double SurfaceDistance::squared_distance(const Vec3& p) const { return squared_norm(impl_->closest(p) - p); }
+double SurfaceDistance::distance(const Vec3& p) const { return std::sqrt(squared_distance(p)); }
+
+std::vector<Vec3> sample_surface(const TriMesh& mesh, const MetroOptions& options) {
+  const size_t nf = mesh.faces.size();
+  const size_t n = mesh.points.size();
+  for (size_t f = 0; f < nf; ++f)
+    for (uint32_t v : mesh.faces[f])
+      if (v >= n) throw std::invalid_argument("sample_surface: face " + std::to_string(f) + " references a missing vertex");
+
+  std::vector<double> cumulative(nf);
+  double total = 0;
+  for (size_t f = 0; f < nf; ++f) {
+    const Face& face = mesh.faces[f];
+    const Vec3& a = mesh.points[face[0]];
+    total += 0.5 * norm(cross(mesh.points[face[1]] - a, mesh.points[face[2]] - a));
+    cumulative[f] = total;
+  }
+
+  std::vector<Vec3> samples;
+  std::mt19937_64 rng(options.seed);
+  const size_t wanted = std::max(static_cast<size_t>(std::max(options.samples_per_face, 0)) * nf, options.min_samples);
+  if (total > 0 && wanted > 0) {
+    samples.reserve(wanted + (options.include_vertices ? n : 0));
+    // Systematic sampling: face f gets floor(C_f + u) − floor(C_{f−1} + u)
+    // samples, C_f its cumulative expected count; one random offset u makes
+    // each face's expected count exactly its area share and the total exact.
+    const double offset = unit(rng);
+    const double scale = static_cast<double>(wanted) / total;
+    double previous = std::floor(offset);
+    for (size_t f = 0; f < nf; ++f) {
+      const double expected = f + 1 == nf ? static_cast<double>(wanted) : cumulative[f] * scale;
+      const double upto = std::floor(expected + offset);
+      const long count = static_cast<long>(upto - previous);
+      previous = upto;
+      const Face& face = mesh.faces[f];
+      const Vec3& a = mesh.points[face[0]];
+      const Vec3& b = mesh.points[face[1]];
+      const Vec3& c = mesh.points[face[2]];
+      for (long i = 0; i < count; ++i) {
+        // Uniform in the triangle: r = sqrt(u1) picks the distance from a.
+        const double r = std::sqrt(unit(rng));
+        const double s = unit(rng);
+        samples.push_back(a * (1 - r) + b * (r * (1 - s)) + c * (r * s));
+      }
+    }
+  }
+  if (options.include_vertices) {
+    std::vector<bool> used(n, false);
+    for (const Face& face : mesh.faces)
+      for (uint32_t v : face) used[v] = true;
+    for (size_t v = 0; v < n; ++v)
+      if (used[v]) samples.push_back(mesh.points[v]);
+  }
+  return samples;
+}
+
+OneWayDistance one_way_distance(const std::vector<Vec3>& samples, const SurfaceDistance& target,
+                                const MetroOptions& options) {
+  struct Partial {
+    double sum = 0, sum2 = 0, max = 0;
+  };
+  const size_t chunks = (samples.size() + kChunk - 1) / kChunk;
+  std::vector<Partial> partial(chunks);
+  std::atomic<size_t> next{0};
+  auto work = [&] {
+    for (size_t k; (k = next.fetch_add(1)) < chunks;) {
+      Partial p;
+      const size_t end = std::min(samples.size(), (k + 1) * kChunk);
+      for (size_t i = k * kChunk; i < end; ++i) {
+        const double d = target.distance(samples[i]);
+        p.sum += d;
+        p.sum2 += d * d;
+        p.max = std::max(p.max, d);
+      }
+      partial[k] = p;
+    }
+  };
+  size_t threads = options.threads > 0 ? static_cast<size_t>(options.threads) : std::thread::hardware_concurrency();
+  threads = std::max<size_t>(1, std::min(threads, chunks));
+  std::vector<std::thread> pool;
+  for (size_t t = 1; t < threads; ++t) pool.emplace_back(work);
+  work();
+  for (std::thread& t : pool) t.join();
+
+  Partial all;
+  for (const Partial& p : partial) {  // chunk order: independent of the thread count
+    all.sum += p.sum;
+    all.sum2 += p.sum2;
+    all.max = std::max(all.max, p.max);
+  }
+  OneWayDistance result;
+  result.samples = samples.size();
+  if (!samples.empty()) {
+    const double count = static_cast<double>(samples.size());
+    result.mean = all.sum / count;
+    result.rms = std::sqrt(all.sum2 / count);
+    result.max = all.max;
+  }
+  return result;
+}
+
+MetroResult metro(const TriMesh& a, const SurfaceDistance& a_tree, const std::vector<Vec3>& a_samples,
+                  const TriMesh& b, const MetroOptions& options) {
+  MetroResult r;
+  const SurfaceDistance b_tree(b);
+  r.a_to_b = one_way_distance(a_samples, b_tree, options);
+  r.b_to_a = one_way_distance(sample_surface(b, options), a_tree, options);
+  r.mean = std::max(r.a_to_b.mean, r.b_to_a.mean);
+  r.rms = std::max(r.a_to_b.rms, r.b_to_a.rms);
+  r.hausdorff = std::max(r.a_to_b.max, r.b_to_a.max);
+  r.diagonal_a = bounding_box(a.points).diagonal();
+  r.psnr = r.rms > 0 ? 20 * std::log10(r.diagonal_a / r.rms) : std::numeric_limits<double>::infinity();
+  return r;
+}
+
+MetroResult metro(const TriMesh& a, const TriMesh& b, const MetroOptions& options) {
+  const SurfaceDistance a_tree(a);
+  return metro(a, a_tree, sample_surface(a, options), b, options);
+}
+
+}  // namespace nmc
