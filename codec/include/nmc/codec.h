@@ -6,5 +6,6 @@
 
 #include "nmc/format.h"
 #include "nmc/codec/mesh.h"
+#include "nmc/codec/base_mesh.h"
 #include "nmc/codec/hierarchy.h"
 #include "nmc/codec/transform.h"

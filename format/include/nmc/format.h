@@ -5,3 +5,5 @@
 #pragma once
 
 #include "nmc/format/status.h"
+#include "nmc/format/byte_io.h"
+#include "nmc/format/container.h"

@@ -1,0 +1,88 @@
+// The base mesh: its quantization grid and its chunk (spec/02-base-mesh.md).
+//
+// Positions are B-bit integers on a grid fixed by the input bounding box;
+// connectivity is a face list at ceil(log2 V0) bits per index; the packed
+// body is stored raw or as one zstd frame, whichever is smaller (design
+// note: algorithm.md §11.5). The base is quantized before remeshing, so the
+// decoder's level 0 is bit-exact.
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include "nmc/codec/mesh.h"
+#include "nmc/format/container.h"
+#include "nmc/format/status.h"
+
+namespace nmc {
+
+// The grid (normative, spec/02 §2), in IEEE-754 binary64 in this order:
+//   extent = max(max.x - min.x, max.y - min.y, max.z - min.z)   (the three differences, then max)
+//   step   = extent / (2^bits - 1)
+//   origin = min
+//   dequantized coordinate i = origin[i] + double(q[i]) * step  (product rounded, then sum)
+struct PositionGrid {
+  Vec3 origin;
+  double step = 1.0;
+  int bits = 12;
+  uint32_t max_q() const { return bits >= 32 ? 0xFFFFFFFFu : (uint32_t(1) << bits) - 1; }
+};
+
+// Precondition: 1 ≤ bits ≤ 31, box finite with min ≤ max. If the largest side
+// is 0 (a point) step is 1.0 (the reader rejects such headers; see spec/02 §2).
+PositionGrid make_position_grid(const BoundingBox& input_box, int bits);
+// The grid a decoder uses: from the header's box and position_bits (which the
+// container reader has validated).
+PositionGrid position_grid(const FileHeader& header);
+// Also fills the header's box_min/box_max and position_bits from a box.
+void set_header_grid(FileHeader* header, const BoundingBox& input_box, int bits);
+
+// Encoder side (not normative): q = floor((p - origin)/step + 0.5), clamped to
+// [0, 2^bits - 1]; NaN maps to 0. Error ≤ step/2 per coordinate inside the box.
+// quantize(dequantize(q)) == q for every q on the grid.
+std::array<uint32_t, 3> quantize_position(const PositionGrid& grid, const Vec3& p);
+Vec3 dequantize_position(const PositionGrid& grid, const std::array<uint32_t, 3>& q);
+// Snaps every point to the grid in place. The remesher calls this on the base
+// mesh BEFORE building finer levels.
+void quantize_mesh_positions(TriMesh& mesh, const PositionGrid& grid);
+
+// Body method byte (on-disk values: never renumber).
+enum class BaseMeshMethod : uint8_t { kRaw = 0, kZstd = 1 };
+
+struct BaseMeshEncodeOptions {
+  bool allow_zstd = true;   // try zstd and keep it only if strictly smaller
+  int zstd_level = 19;      // deterministic for a given libzstd version
+};
+
+// Encodes the base mesh chunk payload. Vertex and face order are kept as
+// given (they define the canonical edge order of spec/03). Deterministic.
+// Preconditions: base is closed, manifold, oriented, 4 ≤ V0 < 2^32, indices in
+// range (decode_base_mesh would accept the result); positions are quantized
+// with quantize_position (already-snapped points round-trip exactly).
+std::vector<uint8_t> encode_base_mesh(const TriMesh& base, const PositionGrid& grid,
+                                      const BaseMeshEncodeOptions& options = BaseMeshEncodeOptions());
+// Upper bound of encode_base_mesh's size for V vertices, F faces.
+size_t encode_base_mesh_bound(size_t vertices, size_t faces, int bits);
+
+// Decodes and validates a base mesh chunk. Safe on untrusted input. Checks,
+// before allocating, V0 ≤ limits.max_base_vertices, F0 ≤ valence·V0/3 and both
+// against the bytes present; then: indices in range, no degenerate or duplicate
+// faces, every vertex used, closed, edge-manifold, consistently oriented,
+// vertex-manifold (one fan per vertex), valence 3..min(limits.max_valence,
+// kMaxValence). Errors: kTruncated (body shorter than the counts need),
+// kCorrupt (invalid data; the message names the face or vertex),
+// kLimitExceeded, kUnsupportedFeature (unknown method byte).
+StatusOr<TriMesh> decode_base_mesh(const uint8_t* data, size_t size, const PositionGrid& grid,
+                                   const DecodeLimits& limits);
+
+// Derived, not stored: connected components and Euler characteristic
+// (genus of a component = (2 - chi)/2).
+struct MeshTopology {
+  uint32_t components = 0;
+  int64_t euler_characteristic = 0;
+};
+MeshTopology mesh_topology(const TriMesh& mesh);
+
+}  // namespace nmc
