@@ -26,6 +26,7 @@ function(nmc_add_test name)
 endfunction()
 
 nmc_add_test(test_status test_status.cpp LIBS nmc_format)
+nmc_add_test(test_metro test_metro.cpp LIBS nmc_remesh)
 
 # find_package(nmc) from a separate project against an installed tree.
 add_test(NAME install_consumer COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install_consumer/run.sh ${PROJECT_BINARY_DIR})
