@@ -6,6 +6,8 @@ find_package(CGAL REQUIRED)
 
 add_library(nmc_remesh STATIC
   src/remesh_placeholder.cpp
+  src/mesh_io.cpp
+  src/mesh_validate.cpp
   src/metro.cpp
 )
 add_library(nmc::remesh ALIAS nmc_remesh)

@@ -23,7 +23,7 @@ struct MeshCleanReport {
 
 // Counts and genus of a triangle mesh. genus is meaningful only for a closed
 // manifold (otherwise it is computed from the Euler characteristic anyway).
-struct MeshTopology {
+struct SurfaceTopology {
   size_t vertices = 0, edges = 0, faces = 0, components = 0;
   std::vector<int> genus_per_component;  // in order of each component's first face
   int genus = 0;                         // sum over components
@@ -58,10 +58,10 @@ Status write_mesh(const std::string& path, const TriMesh& mesh);
 //   "inconsistent orientation at edge between vertices 5 and 6",
 //   "non-manifold vertex 9", "vertex 9 is not used by any face".
 // If topology is given it is filled in as far as possible, also on failure.
-Status validate_closed_manifold(const TriMesh& mesh, MeshTopology* topology = nullptr);
+Status validate_closed_manifold(const TriMesh& mesh, SurfaceTopology* topology = nullptr);
 
 // Counts, components and genus (Euler characteristic per component) for
 // reporting; closed_manifold is the result of validate_closed_manifold().
-MeshTopology mesh_topology(const TriMesh& mesh);
+SurfaceTopology surface_topology(const TriMesh& mesh);
 
 }  // namespace nmc
