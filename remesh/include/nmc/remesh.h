@@ -5,5 +5,6 @@
 #pragma once
 
 #include "nmc/codec.h"
+#include "nmc/remesh/base_domain.h"
 #include "nmc/remesh/mesh_io.h"
 #include "nmc/remesh/metro.h"

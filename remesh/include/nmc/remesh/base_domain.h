@@ -1,0 +1,135 @@
+// Stages 1–2 of the normal-mesh remesher (Guskov, Vidimče, Sweldens,
+// Schröder, "Normal Meshes", SIGGRAPH 2000, §3): Garland–Heckbert half-edge
+// simplification with MAPS bookkeeping (Lee, Sweldens, Schröder, Cowsar,
+// Dobkin, "MAPS: Multiresolution Adaptive Parameterization of Surfaces",
+// SIGGRAPH 1998) gives a base domain, a bijective global parameterization of
+// every input vertex over it, and the net of curves (images of the base edges
+// on the input surface). Design: shared/design/algorithm.md §2–§3.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "nmc/codec/mesh.h"
+#include "nmc/format/status.h"
+
+namespace nmc {
+
+// A point in a triangle `face` of some mesh, by barycentrics on the face's
+// three corners in the order mesh.faces[face][0..2]; each in [0,1], sum 1.
+struct BaryPoint {
+  uint32_t face = 0;
+  double b[3] = {1, 0, 0};
+};
+
+struct BaseDomainOptions {
+  // Target number of base vertices over all components; 0 = automatic:
+  // round(V/250) (the paper used 33–234 base vertices for 10k–50k inputs).
+  // Split over components in proportion to their vertex counts, never below
+  // what a component's genus needs (4 for a sphere, the Heawood bound
+  // ceil((7 + sqrt(1 + 48g)) / 2) for genus g ≥ 1). The simplification stops
+  // earlier when no legal collapse remains.
+  size_t base_vertices = 0;
+  // Legality thresholds (algorithm.md §2.4): after a collapse every new face
+  // has quality 4√3·area / Σ edge² ≥ min_triangle_quality and every pair of
+  // adjacent faces touched by it has normal dot ≥ min_normal_dot. Where the
+  // region already was worse before the collapse, "not worse than before".
+  double min_triangle_quality = 0.2;
+  double min_normal_dot = 0.2;
+  // Flat-fan validity: fan triangles must have area > fan_area_epsilon in
+  // the z^a chart, whose radii are normalised to at most 1.
+  double fan_area_epsilon = 1e-10;
+  // Keep a Snapshot after every simplification level (later stages need them).
+  bool keep_snapshots = true;
+};
+
+struct BaseDomain {
+  // Base mesh. Base vertices ARE input vertices (half-edge collapses never
+  // move a vertex); positions are copies of the input positions. Faces are
+  // oriented like the input.
+  TriMesh base;
+  std::vector<uint32_t> base_to_input;        // base vertex → input vertex
+  std::vector<uint32_t> input_to_base;        // input vertex → base vertex, or kNotBase
+  static constexpr uint32_t kNotBase = 0xffffffffu;
+  // The MAPS map Π: input vertex → (base face, barycentrics), exactly one per
+  // input vertex. A base vertex is at a corner (b = 1) of one of its faces.
+  std::vector<BaryPoint> input_param;
+  std::vector<uint32_t> base_face_component;  // base face → input component (order of first face)
+
+  // Net of curves: the image on the input surface of base edge (a, c), a < c
+  // (base vertex ids), from the input vertex of a to that of c. Its points lie
+  // on input edges (or at input vertices); consecutive points share an input
+  // triangle. Curves of different base edges do not cross.
+  struct CurvePoint {
+    uint32_t u = 0, v = 0;  // input edge (u, v); u == v: at input vertex u
+    double t = 0;           // position (1 - t)·P[u] + t·P[v]
+  };
+  struct Curve {
+    uint32_t a = 0, c = 0;            // base vertices, a < c
+    std::vector<Vec3> points;         // polyline on the input surface, a → c
+    std::vector<CurvePoint> where;    // same length as points
+    std::vector<uint32_t> faces;      // input face of segment i (points i, i+1)
+  };
+  std::vector<Curve> curves;          // one per base edge, sorted by (a, c)
+  size_t curve_failures = 0;          // base edges whose curve could not be traced (should be 0)
+
+  // The hierarchy: one snapshot per simplification level, finest first; the
+  // last one equals the base. Level meshes use their own vertex numbering.
+  struct Snapshot {
+    int level = 0;                    // 1 = after the first pass, ...; the base is the last
+    TriMesh mesh;                     // level mesh K_j (positions = input positions)
+    std::vector<uint32_t> to_input;   // level vertex → input vertex
+    // Input vertex → (face of `mesh`, barycentrics): the MAPS map from the
+    // input onto this level (vertices still present sit at a corner).
+    std::vector<BaryPoint> input_param;
+  };
+  std::vector<Snapshot> snapshots;
+
+  int levels = 0;                     // simplification passes (max over components)
+  std::vector<std::pair<std::string, double>> stage_seconds;  // "simplify", "assemble", "curves"
+};
+
+// Precondition: `input` is a closed, consistently oriented 2-manifold
+// (validate_closed_manifold; the caller checks). It may have several
+// components: each gets its own base domain, merged into one base mesh.
+// Fails with kCorrupt if the genus of the base differs from the
+// input's, which the link condition should rule out.
+StatusOr<BaseDomain> build_base_domain(const TriMesh& input, const BaseDomainOptions& options = {});
+
+// Recomputes domain.curves (and curve_failures) from domain.base and
+// domain.input_param; build_base_domain calls it, later stages may call it
+// after changing the parameterization.
+void compute_curves(const TriMesh& input, BaseDomain& domain);
+
+// Files a person can look at: <prefix>_patches.ply (input, vertices coloured
+// by base face, ASCII PLY), <prefix>_curves.obj (the net as OBJ 'l'
+// polylines), <prefix>_base.obj (the base mesh).
+Status write_parameterization_visualization(const TriMesh& input, const BaseDomain& domain,
+                                            const std::string& out_prefix);
+
+// Properties of the parameterization, for tests and reports.
+struct ParamCheck {
+  size_t vertices_outside = 0;    // bad face index, a coordinate outside [0,1] by > 1e-9, or sum ≠ 1
+  size_t flipped_triangles = 0;   // input triangles with negative area in the parameter domain
+  size_t degenerate_triangles = 0;  // zero area there (|area| ≤ 1e-14 of the chart)
+  size_t unchecked_triangles = 0;   // vertices in base faces sharing no vertex (no common chart)
+  size_t crossing_curves = 0;     // pairs of curve segments of different base edges that cross
+  size_t base_flipped_faces = 0;  // base faces whose normal opposes their patch's input normal
+  double min_base_quality = 0;    // min over base faces of 4√3·area / Σ edge²
+  int base_euler = 0, input_euler = 0;
+};
+ParamCheck check_parameterization(const TriMesh& input, const BaseDomain& domain);
+
+// --- building blocks, exposed for unit tests -------------------------------
+
+// MAPS z^a flattening of a 1-ring (algorithm.md §2.2): centre at the origin,
+// neighbours ring[k] (counter-clockwise) to z_k = (|r_k - c|/max)^a ·
+// exp(i·a·Σ_{l<k} θ_l), a = 2π/Σθ. Returns false if a scaled angle a·θ_k
+// is ≥ π or a ring edge is degenerate. xy gets 2·K coordinates.
+bool flatten_one_ring(const Vec3& centre, const std::vector<Vec3>& ring, std::vector<double>& xy,
+                      std::vector<double>* scaled_angles = nullptr);
+
+}  // namespace nmc
