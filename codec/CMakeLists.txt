@@ -2,6 +2,9 @@
 # transform + coefficient decoder. Links neither OpenMesh nor Eigen.
 add_library(nmc_decoder STATIC
   src/codec_version.cpp
+  src/hierarchy.cpp
+  src/butterfly.cpp
+  src/transform.cpp
 )
 add_library(nmc::decoder ALIAS nmc_decoder)
 set_target_properties(nmc_decoder PROPERTIES EXPORT_NAME decoder)
@@ -14,6 +17,7 @@ nmc_target_exact_fp(nmc_decoder)
 # nmc::codec — the decoder plus the forward transform and the encoder.
 add_library(nmc_codec STATIC
   src/encoder.cpp
+  src/transform_analysis.cpp
 )
 add_library(nmc::codec ALIAS nmc_codec)
 set_target_properties(nmc_codec PROPERTIES EXPORT_NAME codec)

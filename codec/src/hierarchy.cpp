@@ -1,0 +1,231 @@
+// The semi-regular hierarchy: base-mesh validation and the canonical numbering
+// of vertices, faces and edges on every 1→4 quadrisection level
+// (spec/03-predictor-transform.md §2). Connectivity only; no floating point.
+//
+// Guskov, Vidimce, Sweldens, Schröder, "Normal Meshes", SIGGRAPH 2000: the
+// normal mesh is a semi-regular mesh, a base mesh quadrisected L times.
+#include <cstdio>
+#include <string>
+
+#include "nmc/codec/hierarchy.h"
+
+namespace nmc {
+namespace {
+
+// Corners of every vertex in CSR form, in face-scan order: corner h = 3f + k
+// belongs to vertex faces[f][k].
+struct Corners {
+  std::vector<uint32_t> offset;  // vertex_count + 1
+  std::vector<uint32_t> corner;  // 3F entries: 3f + k
+};
+
+Corners vertex_corners(const std::vector<Face>& faces, uint32_t vertex_count) {
+  Corners cs;
+  cs.offset.assign(static_cast<size_t>(vertex_count) + 1, 0);
+  for (const Face& f : faces)
+    for (int k = 0; k < 3; ++k) ++cs.offset[f[k] + 1];
+  for (uint32_t v = 0; v < vertex_count; ++v) cs.offset[v + 1] += cs.offset[v];
+  cs.corner.resize(faces.size() * 3);
+  std::vector<uint32_t> fill(cs.offset.begin(), cs.offset.end() - 1);
+  for (size_t f = 0; f < faces.size(); ++f)
+    for (int k = 0; k < 3; ++k) cs.corner[fill[faces[f][k]]++] = static_cast<uint32_t>(3 * f + k);
+  return cs;
+}
+
+inline uint32_t corner_next(const std::vector<Face>& faces, uint32_t h) { return faces[h / 3][(h % 3 + 1) % 3]; }
+inline uint32_t corner_prev(const std::vector<Face>& faces, uint32_t h) { return faces[h / 3][(h % 3 + 2) % 3]; }
+
+// Cyclic counter-clockwise 1-rings (Level::ring). With `validate`, reports a
+// vertex whose faces do not form a single closed fan (non-manifold vertex).
+// Expects closed, edge-manifold, consistently oriented faces.
+Status build_rings(Level& level, const Corners& cs, bool validate) {
+  const std::vector<Face>& faces = level.faces;
+  level.ring_offset = cs.offset;
+  level.ring.assign(cs.corner.size(), 0);
+  for (uint32_t v = 0; v < level.vertex_count; ++v) {
+    const uint32_t begin = cs.offset[v], end = cs.offset[v + 1], K = end - begin;
+    uint32_t* out = level.ring.data() + begin;
+    uint32_t cur = cs.corner[begin];
+    out[0] = corner_next(faces, cur);
+    for (uint32_t t = 1; t < K; ++t) {
+      const uint32_t x = corner_prev(faces, cur);  // face (v, out[t-1], x)
+      out[t] = x;
+      uint32_t found = UINT32_MAX;
+      for (uint32_t i = begin; i < end; ++i)
+        if (corner_next(faces, cs.corner[i]) == x) { found = cs.corner[i]; break; }
+      if (found == UINT32_MAX || (validate && x == out[0]))
+        return NMC_FAILURE(kCorrupt, "base mesh: the faces around vertex %u do not form a single fan (non-manifold vertex)", v);
+      cur = found;
+    }
+    if (validate && corner_prev(faces, cur) != out[0])
+      return NMC_FAILURE(kCorrupt, "base mesh: the faces around vertex %u do not form a single fan (non-manifold vertex)", v);
+  }
+  return Status::ok();
+}
+
+// Position of `u` in the ring of `v` (u must be a neighbour).
+inline uint32_t ring_position(const Level& level, uint32_t v, uint32_t u) {
+  const uint32_t* r = level.ring_of(v);
+  const uint32_t K = level.valence(v);
+  for (uint32_t i = 0; i < K; ++i)
+    if (r[i] == u) return i;
+  return UINT32_MAX;  // unreachable on a valid level
+}
+
+void build_edge_ring_pos(Level& level) {
+  level.edge_ring_pos.resize(level.edges.size());
+  for (size_t e = 0; e < level.edges.size(); ++e) {
+    const Edge& ed = level.edges[e];
+    level.edge_ring_pos[e] = {ring_position(level, ed.a, ed.c), ring_position(level, ed.c, ed.a)};
+  }
+}
+
+// Level 0: validate the base and number its edges by the face scan.
+StatusOr<Level> build_base(const std::vector<Face>& faces, uint32_t vertex_count) {
+  if (faces.empty()) return NMC_FAILURE(kCorrupt, "base mesh: no faces");
+  for (size_t f = 0; f < faces.size(); ++f) {
+    const Face& t = faces[f];
+    for (int k = 0; k < 3; ++k)
+      if (t[k] >= vertex_count)
+        return NMC_FAILURE(kCorrupt, "base mesh: face %zu refers to vertex %u, but there are only %u vertices", f, t[k],
+                           vertex_count);
+    if (t[0] == t[1] || t[1] == t[2] || t[2] == t[0])
+      return NMC_FAILURE(kCorrupt, "base mesh: face %zu (%u %u %u) repeats a vertex", f, t[0], t[1], t[2]);
+  }
+  const Corners cs = vertex_corners(faces, vertex_count);
+  // Bound the corner lists before any per-vertex search (each is O(K)).
+  for (uint32_t v = 0; v < vertex_count; ++v) {
+    const uint32_t n = cs.offset[v + 1] - cs.offset[v];
+    if (n == 0) return NMC_FAILURE(kCorrupt, "base mesh: vertex %u is not used by any face", v);
+    if (n > static_cast<uint32_t>(kMaxValence))
+      return NMC_FAILURE(kCorrupt, "base mesh: vertex %u has valence %u, more than the maximum %d", v, n, kMaxValence);
+  }
+
+  Level level;
+  level.vertex_count = vertex_count;
+  level.faces = faces;
+  level.face_edges.assign(faces.size(), {UINT32_MAX, UINT32_MAX, UINT32_MAX});
+  level.edges.reserve(faces.size() * 3 / 2);
+  level.edge_faces.reserve(faces.size() * 3 / 2);
+  level.edge_opposite.reserve(faces.size() * 3 / 2);
+  for (uint32_t f = 0; f < faces.size(); ++f) {
+    for (int k = 0; k < 3; ++k) {
+      if (level.face_edges[f][k] != UINT32_MAX) continue;  // met before as c→a
+      const uint32_t a = faces[f][k], c = faces[f][(k + 1) % 3];
+      uint32_t n_ac = 0, n_ca = 0, twin = UINT32_MAX;
+      for (uint32_t i = cs.offset[a]; i < cs.offset[a + 1]; ++i) n_ac += corner_next(faces, cs.corner[i]) == c;
+      for (uint32_t i = cs.offset[c]; i < cs.offset[c + 1]; ++i)
+        if (corner_next(faces, cs.corner[i]) == a) { ++n_ca; twin = cs.corner[i]; }
+      if (n_ac + n_ca > 2)
+        return NMC_FAILURE(kCorrupt, "base mesh: edge (%u %u) is shared by %u faces (non-manifold edge)", a, c,
+                           n_ac + n_ca);
+      if (n_ac == 2)
+        return NMC_FAILURE(kCorrupt,
+                           "base mesh: two faces both list edge %u→%u (inconsistently oriented faces)", a, c);
+      if (n_ca == 0)
+        return NMC_FAILURE(kCorrupt, "base mesh: edge (%u %u) of face %u has only one face (the mesh is not closed)", a,
+                           c, f);
+      const uint32_t e = static_cast<uint32_t>(level.edges.size());
+      level.edges.push_back({a, c});
+      level.edge_faces.push_back({f, twin / 3});
+      level.edge_opposite.push_back({faces[f][(k + 2) % 3], corner_prev(faces, twin)});
+      level.face_edges[f][k] = e;
+      level.face_edges[twin / 3][twin % 3] = e;
+    }
+  }
+  NMC_RETURN_IF_ERROR(build_rings(level, cs, /*validate=*/true));
+  for (uint32_t v = 0; v < vertex_count; ++v)
+    if (level.valence(v) < 3)
+      return NMC_FAILURE(kCorrupt, "base mesh: vertex %u has valence %u, less than 3", v, level.valence(v));
+  build_edge_ring_pos(level);
+  return level;
+}
+
+// Level j+1 from level j (numbering in hierarchy.h). Trusted input.
+Level quadrisect(const Level& p) {
+  const uint32_t V = p.vertex_count, F = p.face_count(), E = p.edge_count();
+  Level l;
+  l.vertex_count = V + E;
+  l.faces.resize(static_cast<size_t>(4) * F);
+  l.face_edges.resize(static_cast<size_t>(4) * F);
+  for (uint32_t f = 0; f < F; ++f) {
+    const Face& v = p.faces[f];
+    const std::array<uint32_t, 3>& Ei = p.face_edges[f];
+    uint32_t m[3];
+    bool left[3];  // f is the left face of Ei[i] (lists a→c)
+    for (int i = 0; i < 3; ++i) {
+      m[i] = V + Ei[i];  // midpoint of (v_i, v_{i+1})
+      left[i] = p.edges[Ei[i]].a == v[i];
+    }
+    for (int i = 0; i < 3; ++i) {
+      const int i1 = (i + 1) % 3, i2 = (i + 2) % 3;
+      l.faces[4 * f + i] = {v[i], m[i], m[i2]};
+      l.face_edges[4 * f + i] = {
+          4 * Ei[i] + (left[i] ? 0u : 1u),     // (v_i, m_i): half of E_i at v_i
+          4 * Ei[i1] + (left[i1] ? 2u : 3u),   // (m_i, m_{i+2}): parallel to E_{i+1}
+          4 * Ei[i2] + (left[i2] ? 1u : 0u)};  // (m_{i+2}, v_i): half of E_{i+2} at v_i
+    }
+    l.faces[4 * f + 3] = {m[0], m[1], m[2]};
+    l.face_edges[4 * f + 3] = {4 * Ei[2] + (left[2] ? 2u : 3u), 4 * Ei[0] + (left[0] ? 2u : 3u),
+                               4 * Ei[1] + (left[1] ? 2u : 3u)};
+  }
+  l.edges.resize(static_cast<size_t>(4) * E);
+  for (uint32_t e = 0; e < E; ++e) {
+    const Edge ed = p.edges[e];
+    const uint32_t fl = p.edge_faces[e][0], fr = p.edge_faces[e][1];
+    const Face& L = p.faces[fl];
+    const Face& R = p.faces[fr];
+    const int k = L[0] == ed.a ? 0 : (L[1] == ed.a ? 1 : 2);  // L = (a, c, b) from corner k
+    const int q = R[0] == ed.c ? 0 : (R[1] == ed.c ? 1 : 2);  // R = (c, a, d) from corner q
+    const uint32_t m = V + e;
+    const uint32_t m_cb = V + p.face_edges[fl][(k + 1) % 3], m_ab = V + p.face_edges[fl][(k + 2) % 3];
+    const uint32_t m_ad = V + p.face_edges[fr][(q + 1) % 3], m_cd = V + p.face_edges[fr][(q + 2) % 3];
+    l.edges[4 * e + 0] = {ed.a, m};
+    l.edges[4 * e + 1] = {m, ed.c};
+    l.edges[4 * e + 2] = {m_ab, m_cb};
+    l.edges[4 * e + 3] = {m_ad, m_cd};
+  }
+  l.edge_faces.resize(l.edges.size());
+  l.edge_opposite.resize(l.edges.size());
+  for (uint32_t f = 0; f < l.face_count(); ++f)
+    for (int k = 0; k < 3; ++k) {
+      const uint32_t e = l.face_edges[f][k];
+      const int side = l.edges[e].a == l.faces[f][k] ? 0 : 1;
+      l.edge_faces[e][side] = f;
+      l.edge_opposite[e][side] = l.faces[f][(k + 2) % 3];
+    }
+  const Corners cs = vertex_corners(l.faces, l.vertex_count);
+  Status s = build_rings(l, cs, /*validate=*/false);  // cannot fail on a quadrisected valid level
+  (void)s;
+  build_edge_ring_pos(l);
+  return l;
+}
+
+}  // namespace
+
+StatusOr<Hierarchy> build_hierarchy(const std::vector<Face>& base_faces, uint32_t base_vertex_count, int levels,
+                                    const HierarchyLimits& limits) {
+  if (levels < 0) return NMC_FAILURE(kInvalidArgument, "hierarchy: negative level count %d", levels);
+  if (levels > limits.max_levels || levels > kMaxLevels)
+    return NMC_FAILURE(kLimitExceeded, "hierarchy: %d levels, more than the limit %d", levels,
+                       limits.max_levels < kMaxLevels ? limits.max_levels : kMaxLevels);
+  // Finest face count 4^L·F0; also keep every index (V_L < 4^L·F0 for closed
+  // meshes, E_L = 1.5·F_L) well inside uint32_t.
+  const uint64_t hard_max_faces = uint64_t{1} << 31;
+  const uint64_t max_faces = limits.max_faces < hard_max_faces ? limits.max_faces : hard_max_faces;
+  const uint64_t base_count = base_faces.size();
+  // base_count ≤ 2^31 before the shift by ≤ 24, so no overflow.
+  const uint64_t finest_faces = base_count > max_faces ? base_count : base_count << (2 * levels);
+  if (finest_faces > max_faces)
+    return NMC_FAILURE(kLimitExceeded, "hierarchy: %zu base faces and %d levels give %llu faces, more than the limit %llu",
+                       base_faces.size(), levels, static_cast<unsigned long long>(finest_faces),
+                       static_cast<unsigned long long>(max_faces));
+  Hierarchy h;
+  h.levels.reserve(static_cast<size_t>(levels) + 1);
+  NMC_ASSIGN_OR_RETURN(Level base, build_base(base_faces, base_vertex_count));
+  h.levels.push_back(std::move(base));
+  for (int j = 0; j < levels; ++j) h.levels.push_back(quadrisect(h.levels.back()));
+  return h;
+}
+
+}  // namespace nmc
