@@ -1,6 +1,9 @@
 # nmc::format — the container: status codes, the checked byte reader, chunks, checksums.
 add_library(nmc_format STATIC
   src/status.cpp
+  src/byte_io.cpp
+  src/checksum.cpp
+  src/container.cpp
 )
 add_library(nmc::format ALIAS nmc_format)
 set_target_properties(nmc_format PROPERTIES EXPORT_NAME format)

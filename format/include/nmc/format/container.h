@@ -101,8 +101,8 @@ struct ChunkPayload {
 };
 
 // Builds a complete file. Deterministic. Fails with kInvalidArgument when the
-// header or chunk list would be rejected by the reader (same rules, default
-// limits except max_file_bytes).
+// header or chunk list breaks a format rule of spec/01 (field ranges, chunk
+// order, rd table order); DecodeLimits are a decoder's choice and not applied.
 StatusOr<std::vector<uint8_t>> write_container(const FileHeader& header, const std::vector<ChunkPayload>& chunks);
 // Exact size write_container produces for these chunk sizes (the encode bound).
 uint64_t container_size(const FileHeader& header, const std::vector<ChunkPayload>& chunks);
@@ -132,7 +132,7 @@ struct ContainerReaderOptions {
 //       ContainerEvent ev; Status s = r.next(&ev);
 //       if (s.code() == StatusCode::kNeedMoreInput) break;
 //       if (!s.is_ok()) return s;   // kCorrupt names the chunk; earlier events stand
-//       handle(ev);
+//       handle(ev);                 // kEnd is the last event: stop calling next()
 //     }
 //   }
 //   Status end = r.finish();  // kOk, kTruncated ("in chunk 4 (bit-plane 3): 12 of 900 bytes"), kCorrupt
@@ -155,7 +155,8 @@ class ContainerReader {
   // Advances to the next event. kOk with *event set; kNeedMoreInput (not an
   // error) when the bytes so far produce no further event; kTruncated after
   // close(); otherwise a fatal, sticky error. After kEnd, a further call
-  // returns kCorrupt if any byte follows the last chunk, else kOk/kEnd again.
+  // returns kCorrupt if any byte follows the last chunk, else kNeedMoreInput
+  // (still open) or kOk with kEnd again (closed).
   Status next(ContainerEvent* event);
   // close(), then drains events (discarding them) and returns the final
   // status: kOk only if every chunk is complete and no byte follows.
@@ -174,7 +175,7 @@ class ContainerReader {
   uint64_t bytes_fed() const { return fed_; }
 
  private:
-  enum class Stage { kPreamble, kHeaderSize, kHeaderBody, kTocSize, kTocBody, kChunkBegin, kChunkBody, kChunkEnd, kEnd, kFailed };
+  enum class Stage { kPreamble, kHeaderSize, kHeaderBody, kTocSize, kTocBody, kChunkBegin, kChunkBody, kEnd, kFailed };
   Status fail(Status s);
   Status step(ContainerEvent* event);  // one transition; kNeedMoreInput if blocked
   size_t available() const { return in_.size() - in_pos_; }
@@ -196,6 +197,8 @@ class ContainerReader {
   std::vector<ChunkInfo> toc_;
   uint64_t chunk_area_offset_ = 0;
   size_t chunk_ = 0;
+  size_t next_chunk_ = 0;
+  bool end_emitted_ = false;
   std::vector<uint8_t> chunk_buf_;
   size_t new_from_ = 0;
   size_t complete_ = 0;
