@@ -2,21 +2,27 @@
 # transform + coefficient decoder. Links neither OpenMesh nor Eigen.
 add_library(nmc_decoder STATIC
   src/codec_version.cpp
+  src/quantize.cpp
+  src/range_coder.cpp
+  src/zerotree_decoder.cpp
   src/hierarchy.cpp
   src/butterfly.cpp
   src/transform.cpp
+  src/base_mesh.cpp
 )
 add_library(nmc::decoder ALIAS nmc_decoder)
 set_target_properties(nmc_decoder PROPERTIES EXPORT_NAME decoder)
 target_include_directories(nmc_decoder PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(nmc_decoder PUBLIC nmc_format)
+target_link_libraries(nmc_decoder PRIVATE zstd::libzstd_shared)  # base mesh chunk
 nmc_target_defaults(nmc_decoder)
 nmc_target_exact_fp(nmc_decoder)
 
 # nmc::codec — the decoder plus the forward transform and the encoder.
 add_library(nmc_codec STATIC
   src/encoder.cpp
+  src/zerotree_encoder.cpp
   src/transform_analysis.cpp
 )
 add_library(nmc::codec ALIAS nmc_codec)

@@ -20,6 +20,7 @@ constexpr uint32_t kMinHeaderBody = 1 + 1 + 48 + 4 + 1 + 1;
 constexpr uint64_t kMinTocEntry = 7;
 constexpr uint64_t kMaxTocEntry = 16;
 constexpr int kMaxLevelsOnDisk = 31;
+const double kMaxBoxMagnitude = std::ldexp(1.0, 1000);
 
 // NMC_FAILURE with the code chosen at run time.
 #define NMC_FAILURE_WITH(code, ...) ::nmc::make_failure(code, __FILE__, __LINE__, __VA_ARGS__)
@@ -33,8 +34,10 @@ uint32_t load_u32(const uint8_t* p) {
 Status check_header_ranges(const FileHeader& h, StatusCode code) {
   double extent = 0;
   for (int i = 0; i < 3; ++i) {
-    if (!std::isfinite(h.box_min[i]) || !std::isfinite(h.box_max[i]))
-      return NMC_FAILURE_WITH(code, "header: input bounding box is not finite");
+    // |coordinate| ≤ 2^1000 keeps every dequantized base position (and its
+    // sums in the predictor) finite: no NaN or infinity by construction.
+    if (!(std::fabs(h.box_min[i]) <= kMaxBoxMagnitude) || !(std::fabs(h.box_max[i]) <= kMaxBoxMagnitude))
+      return NMC_FAILURE_WITH(code, "header: input bounding box is not finite or exceeds 2^1000");
     if (h.box_min[i] > h.box_max[i]) return NMC_FAILURE_WITH(code, "header: bounding box min > max on axis %d", i);
     const double side = h.box_max[i] - h.box_min[i];
     if (!std::isfinite(side)) return NMC_FAILURE_WITH(code, "header: bounding box side overflows");

@@ -71,9 +71,10 @@ size_t encode_base_mesh_bound(size_t vertices, size_t faces, int bits);
 // against the bytes present; then: indices in range, no degenerate or duplicate
 // faces, every vertex used, closed, edge-manifold, consistently oriented,
 // vertex-manifold (one fan per vertex), valence 3..min(limits.max_valence,
-// kMaxValence). Errors: kTruncated (body shorter than the counts need),
-// kCorrupt (invalid data; the message names the face or vertex),
-// kLimitExceeded, kUnsupportedFeature (unknown method byte).
+// kMaxValence). The chunk is complete (length-delimited by the TOC), so a
+// body shorter or longer than the counts need is kCorrupt. Errors: kCorrupt
+// (invalid data; the message names the face, edge or vertex), kLimitExceeded,
+// kUnsupportedFeature (unknown method byte), kInvalidArgument (bad grid).
 StatusOr<TriMesh> decode_base_mesh(const uint8_t* data, size_t size, const PositionGrid& grid,
                                    const DecodeLimits& limits);
 

@@ -1,0 +1,311 @@
+// The base mesh chunk (spec/02-base-mesh.md): the coarsest level of a normal
+// mesh (Guskov, Vidimče, Sweldens, Schröder, "Normal Meshes", SIGGRAPH 2000),
+// quantized on the input's bounding-box grid and stored as a plain face list,
+// as planned in algorithm.md §11.5. The decoder validates it completely: every
+// finer level is built on it, so it must be a closed, oriented 2-manifold.
+#include "nmc/codec/base_mesh.h"
+
+#include <zstd.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "nmc/codec/hierarchy.h"
+#include "nmc/format/byte_io.h"
+
+namespace nmc {
+
+namespace {
+
+// Smallest b with 2^b ≥ n (n ≥ 1): bits per vertex index.
+int index_bits(uint64_t n) {
+  int b = 0;
+  while ((uint64_t(1) << b) < n) ++b;
+  return b;
+}
+
+uint64_t body_bits(uint64_t vertices, uint64_t faces, int position_bits) {
+  return 3 * vertices * uint64_t(position_bits) + 3 * faces * uint64_t(index_bits(vertices));
+}
+
+std::vector<uint8_t> pack_body(const TriMesh& base, const PositionGrid& grid) {
+  BitWriter w;
+  for (const Vec3& p : base.points) {
+    const std::array<uint32_t, 3> q = quantize_position(grid, p);
+    for (int i = 0; i < 3; ++i) w.write_bits(q[i], grid.bits);
+  }
+  const int b = index_bits(base.points.size());
+  for (const Face& f : base.faces)
+    for (int k = 0; k < 3; ++k) w.write_bits(f[k], b);
+  return w.finish();
+}
+
+// Validates connectivity (spec/02 §4). Face indices are already < V.
+Status validate_connectivity(const std::vector<Face>& faces, uint32_t vertex_count, uint32_t max_valence) {
+  const size_t F = faces.size();
+  for (size_t f = 0; f < F; ++f) {
+    const Face& t = faces[f];
+    if (t[0] == t[1] || t[1] == t[2] || t[0] == t[2])
+      return NMC_FAILURE(kCorrupt, "base mesh: face %zu is degenerate (%u %u %u)", f, t[0], t[1], t[2]);
+  }
+  {  // Duplicate faces, in either orientation.
+    std::vector<std::pair<Face, uint32_t>> sorted(F);
+    for (size_t f = 0; f < F; ++f) {
+      Face t = faces[f];
+      std::sort(t.begin(), t.end());
+      sorted[f] = {t, uint32_t(f)};
+    }
+    std::sort(sorted.begin(), sorted.end());
+    for (size_t i = 1; i < F; ++i)
+      if (sorted[i].first == sorted[i - 1].first)
+        return NMC_FAILURE(kCorrupt, "base mesh: faces %u and %u use the same vertices", sorted[i - 1].second,
+                           sorted[i].second);
+  }
+  // Directed edges: each must occur once, and its reverse once. Together this
+  // is "closed, edge-manifold and consistently oriented".
+  std::vector<uint64_t> half(3 * F);
+  for (size_t f = 0; f < F; ++f)
+    for (int k = 0; k < 3; ++k) half[3 * f + k] = (uint64_t(faces[f][k]) << 32) | faces[f][(k + 1) % 3];
+  std::sort(half.begin(), half.end());
+  for (size_t i = 0; i < half.size(); ++i) {
+    const uint32_t a = uint32_t(half[i] >> 32), b = uint32_t(half[i]);
+    if (i > 0 && half[i] == half[i - 1])
+      return NMC_FAILURE(kCorrupt,
+                         "base mesh: edge %u->%u is used twice in the same direction (non-manifold or "
+                         "inconsistently oriented)",
+                         a, b);
+    const uint64_t twin = (uint64_t(b) << 32) | a;
+    if (!std::binary_search(half.begin(), half.end(), twin))
+      return NMC_FAILURE(kCorrupt, "base mesh: edge %u-%u has one face (the mesh is not closed)", a, b);
+  }
+  // Valence and one fan per vertex. At vertex v of face (v,u,w) the fan has
+  // the step u -> w; the steps at v must form a single cycle.
+  std::vector<uint32_t> valence(vertex_count, 0);
+  for (const Face& t : faces)
+    for (int k = 0; k < 3; ++k) ++valence[t[k]];
+  for (uint32_t v = 0; v < vertex_count; ++v) {
+    if (valence[v] == 0) return NMC_FAILURE(kCorrupt, "base mesh: vertex %u is not used by any face", v);
+    if (valence[v] < 3) return NMC_FAILURE(kCorrupt, "base mesh: vertex %u has valence %u < 3", v, valence[v]);
+    if (valence[v] > uint32_t(kMaxValence))
+      return NMC_FAILURE(kCorrupt, "base mesh: vertex %u has valence %u > %d", v, valence[v], kMaxValence);
+    if (valence[v] > max_valence)
+      return NMC_FAILURE(kLimitExceeded, "base mesh: vertex %u has valence %u, limit %u", v, valence[v],
+                         max_valence);
+  }
+  std::vector<uint32_t> start(size_t(vertex_count) + 1, 0);
+  for (uint32_t v = 0; v < vertex_count; ++v) start[v + 1] = start[v] + valence[v];
+  std::vector<std::pair<uint32_t, uint32_t>> steps(start[vertex_count]);
+  std::vector<uint32_t> fill(start.begin(), start.end() - 1);
+  for (const Face& t : faces)
+    for (int k = 0; k < 3; ++k) steps[fill[t[k]]++] = {t[(k + 1) % 3], t[(k + 2) % 3]};
+  for (uint32_t v = 0; v < vertex_count; ++v) {
+    const uint32_t lo = start[v], k = valence[v];
+    const uint32_t first = steps[lo].first;
+    uint32_t cur = first;
+    for (uint32_t n = 1; n <= k; ++n) {
+      uint32_t next = UINT32_MAX;
+      for (uint32_t i = lo; i < lo + k; ++i)
+        if (steps[i].first == cur) {
+          next = steps[i].second;
+          break;
+        }
+      // The edge checks above make the steps a permutation, so next exists.
+      if (next == UINT32_MAX) return NMC_FAILURE(kCorrupt, "base mesh: vertex %u has a broken fan", v);
+      cur = next;
+      if (cur == first && n < k)
+        return NMC_FAILURE(kCorrupt, "base mesh: vertex %u is non-manifold (its faces form more than one fan)", v);
+    }
+  }
+  return Status::ok();
+}
+
+}  // namespace
+
+PositionGrid make_position_grid(const BoundingBox& input_box, int bits) {
+  PositionGrid g;
+  g.origin = input_box.min;
+  g.bits = bits;
+  const double dx = input_box.max.x - input_box.min.x;
+  const double dy = input_box.max.y - input_box.min.y;
+  const double dz = input_box.max.z - input_box.min.z;
+  double extent = dx;
+  if (dy > extent) extent = dy;
+  if (dz > extent) extent = dz;
+  const double cells = double(g.max_q());  // 2^bits - 1, exact in binary64
+  g.step = extent > 0 ? extent / cells : 1.0;
+  return g;
+}
+
+PositionGrid position_grid(const FileHeader& header) {
+  BoundingBox box;
+  box.min = Vec3(header.box_min[0], header.box_min[1], header.box_min[2]);
+  box.max = Vec3(header.box_max[0], header.box_max[1], header.box_max[2]);
+  return make_position_grid(box, header.position_bits);
+}
+
+void set_header_grid(FileHeader* header, const BoundingBox& input_box, int bits) {
+  for (int i = 0; i < 3; ++i) {
+    header->box_min[i] = input_box.min[i];
+    header->box_max[i] = input_box.max[i];
+  }
+  header->position_bits = static_cast<uint8_t>(bits);
+}
+
+std::array<uint32_t, 3> quantize_position(const PositionGrid& grid, const Vec3& p) {
+  std::array<uint32_t, 3> q{};
+  const double top = double(grid.max_q());
+  for (int i = 0; i < 3; ++i) {
+    const double t = std::floor((p[i] - grid.origin[i]) / grid.step + 0.5);
+    if (!(t >= 0)) q[i] = 0;  // also NaN
+    else if (t >= top) q[i] = grid.max_q();
+    else q[i] = static_cast<uint32_t>(t);
+  }
+  return q;
+}
+
+Vec3 dequantize_position(const PositionGrid& grid, const std::array<uint32_t, 3>& q) {
+  Vec3 p;
+  for (int i = 0; i < 3; ++i) {
+    const double offset = double(q[i]) * grid.step;  // rounded product, then rounded sum
+    p[i] = grid.origin[i] + offset;
+  }
+  return p;
+}
+
+void quantize_mesh_positions(TriMesh& mesh, const PositionGrid& grid) {
+  for (Vec3& p : mesh.points) p = dequantize_position(grid, quantize_position(grid, p));
+}
+
+size_t encode_base_mesh_bound(size_t vertices, size_t faces, int bits) {
+  return 5 + 5 + 1 + static_cast<size_t>((body_bits(vertices, faces, bits) + 7) / 8);
+}
+
+std::vector<uint8_t> encode_base_mesh(const TriMesh& base, const PositionGrid& grid,
+                                      const BaseMeshEncodeOptions& options) {
+  const std::vector<uint8_t> raw = pack_body(base, grid);
+  ByteWriter w;
+  w.write_varint(base.points.size());
+  w.write_varint(base.faces.size());
+  if (options.allow_zstd && !raw.empty()) {
+    std::vector<uint8_t> packed(ZSTD_compressBound(raw.size()));
+    const size_t n = ZSTD_compress(packed.data(), packed.size(), raw.data(), raw.size(), options.zstd_level);
+    if (!ZSTD_isError(n) && n < raw.size()) {
+      w.write_u8(static_cast<uint8_t>(BaseMeshMethod::kZstd));
+      w.write_bytes(packed.data(), n);
+      return w.take();
+    }
+  }
+  w.write_u8(static_cast<uint8_t>(BaseMeshMethod::kRaw));
+  w.write_bytes(raw);
+  return w.take();
+}
+
+StatusOr<TriMesh> decode_base_mesh(const uint8_t* data, size_t size, const PositionGrid& grid,
+                                   const DecodeLimits& limits) {
+  if (grid.bits < 1 || grid.bits > 31 || !(grid.step > 0) || !std::isfinite(grid.step))
+    return NMC_FAILURE(kInvalidArgument, "base mesh: invalid position grid");
+  ByteReader r(data, size);
+  uint32_t V = 0, F = 0;
+  uint8_t method = 0;
+  Status s = r.read_varint32(&V);
+  if (s) s = r.read_varint32(&F);
+  if (s) s = r.read_u8(&method);
+  // The chunk is complete and length-delimited: a short read is corruption.
+  if (!s) return NMC_FAILURE(kCorrupt, "base mesh: counts: %s", s.message().c_str());
+  if (V > limits.max_base_vertices)
+    return NMC_FAILURE(kLimitExceeded, "base mesh: %u vertices, limit %u", V, limits.max_base_vertices);
+  if (V < 4) return NMC_FAILURE(kCorrupt, "base mesh: %u vertices, a closed mesh needs at least 4", V);
+  if (F < 4 || F % 2 != 0)
+    return NMC_FAILURE(kCorrupt, "base mesh: %u faces (a closed triangle mesh has an even number >= 4)", F);
+  // Every face has 3 corners and each vertex is in at most `valence` faces,
+  // so 3F ≤ valence·V. Checked before the face list is allocated.
+  const uint64_t valence = std::min<uint64_t>(limits.max_valence, uint64_t(kMaxValence));
+  if (3 * uint64_t(F) > valence * V)
+    return NMC_FAILURE(kLimitExceeded, "base mesh: %u faces on %u vertices needs a valence above %llu", F, V,
+                       static_cast<unsigned long long>(valence));
+  const uint64_t bits = body_bits(V, F, grid.bits);
+  const uint64_t body_bytes = (bits + 7) / 8;  // V < 2^32, F ≤ 32V/3: under 2^44
+  std::vector<uint8_t> unpacked;
+  ByteSpan body{r.cursor(), r.remaining()};
+  if (method == static_cast<uint8_t>(BaseMeshMethod::kRaw)) {
+    if (r.remaining() != body_bytes)
+      return NMC_FAILURE(kCorrupt, "base mesh: body is %zu bytes, %u vertices and %u faces need %llu", r.remaining(),
+                         V, F, static_cast<unsigned long long>(body_bytes));
+  } else if (method == static_cast<uint8_t>(BaseMeshMethod::kZstd)) {
+    // Exactly one zstd frame, decompressing to exactly body_bytes: the output
+    // size comes from the (limit-checked) counts, never from the frame.
+    const size_t frame = ZSTD_findFrameCompressedSize(body.data, body.size);
+    if (ZSTD_isError(frame) || frame != body.size)
+      return NMC_FAILURE(kCorrupt, "base mesh: body is not exactly one zstd frame");
+    const unsigned long long content = ZSTD_getFrameContentSize(body.data, body.size);
+    if (content == ZSTD_CONTENTSIZE_ERROR || (content != ZSTD_CONTENTSIZE_UNKNOWN && content != body_bytes))
+      return NMC_FAILURE(kCorrupt, "base mesh: zstd frame holds %llu bytes, %llu expected", content,
+                         static_cast<unsigned long long>(body_bytes));
+    unpacked.resize(static_cast<size_t>(body_bytes));
+    const size_t n = ZSTD_decompress(unpacked.data(), unpacked.size(), body.data, body.size);
+    if (ZSTD_isError(n)) return NMC_FAILURE(kCorrupt, "base mesh: zstd: %s", ZSTD_getErrorName(n));
+    if (n != body_bytes)
+      return NMC_FAILURE(kCorrupt, "base mesh: zstd frame holds %zu bytes, %llu expected", n,
+                         static_cast<unsigned long long>(body_bytes));
+    body = {unpacked.data(), unpacked.size()};
+  } else {
+    return NMC_FAILURE(kUnsupportedFeature, "base mesh: unknown method %u", method);
+  }
+
+  TriMesh mesh;
+  mesh.points.resize(V);
+  mesh.faces.resize(F);
+  BitReader bits_in(body.data, body.size);
+  for (uint32_t v = 0; v < V; ++v) {
+    std::array<uint32_t, 3> q{};
+    for (int i = 0; i < 3; ++i) NMC_RETURN_IF_ERROR(bits_in.read_bits(grid.bits, &q[i]));
+    mesh.points[v] = dequantize_position(grid, q);
+  }
+  const int b = index_bits(V);
+  for (uint32_t f = 0; f < F; ++f) {
+    for (int k = 0; k < 3; ++k) {
+      uint32_t idx = 0;
+      NMC_RETURN_IF_ERROR(bits_in.read_bits(b, &idx));
+      if (idx >= V) return NMC_FAILURE(kCorrupt, "base mesh: face %u: vertex index %u >= %u", f, idx, V);
+      mesh.faces[f][k] = idx;
+    }
+  }
+  NMC_RETURN_IF_ERROR(bits_in.expect_zero_padding_and_end("base mesh"));
+  NMC_RETURN_IF_ERROR(validate_connectivity(mesh.faces, V, static_cast<uint32_t>(valence)));
+  return mesh;
+}
+
+MeshTopology mesh_topology(const TriMesh& mesh) {
+  const size_t V = mesh.points.size();
+  std::vector<uint32_t> parent(V);
+  for (size_t i = 0; i < V; ++i) parent[i] = uint32_t(i);
+  auto find = [&](uint32_t x) {
+    while (parent[x] != x) x = parent[x] = parent[parent[x]];
+    return x;
+  };
+  std::vector<uint64_t> edges;
+  edges.reserve(mesh.faces.size() * 3);
+  std::vector<bool> used(V, false);
+  for (const Face& f : mesh.faces) {
+    for (int k = 0; k < 3; ++k) {
+      const uint32_t a = f[k], b = f[(k + 1) % 3];
+      if (a >= V || b >= V) continue;
+      used[a] = true;
+      parent[find(a)] = find(b);
+      edges.push_back(a < b ? (uint64_t(a) << 32 | b) : (uint64_t(b) << 32 | a));
+    }
+  }
+  std::sort(edges.begin(), edges.end());
+  const int64_t E = std::unique(edges.begin(), edges.end()) - edges.begin();
+  MeshTopology t;
+  int64_t used_vertices = 0;
+  for (size_t i = 0; i < V; ++i) {
+    if (!used[i]) continue;
+    ++used_vertices;
+    if (find(uint32_t(i)) == i) ++t.components;
+  }
+  t.euler_characteristic = used_vertices - E + int64_t(mesh.faces.size());
+  return t;
+}
+
+}  // namespace nmc
