@@ -1,0 +1,28 @@
+// Exact normal meshes for codec tests, made without a remesher: subdivide a
+// base mesh with the shared Butterfly predictor and put every new vertex at
+// s + offset(s)·n, n the shared coarse-level edge normal (tangential parts 0).
+#pragma once
+
+#include <functional>
+#include <vector>
+
+#include "nmc/codec/hierarchy.h"
+#include "nmc/codec/mesh.h"
+#include "nmc/codec/transform.h"
+
+namespace nmc::test {
+
+struct ExactNormalMesh {
+  NormalMesh mesh;                  // base + details[j][e] = (offset(s), 0, 0)
+  std::vector<Vec3> finest_points;  // V_L points, canonical order
+  Hierarchy hierarchy;              // over mesh.base.faces, depth = levels
+};
+
+// `offset` is evaluated at the Butterfly prediction s of each new vertex.
+// Throws std::runtime_error if the base is not a valid base mesh.
+ExactNormalMesh make_exact_normal_mesh(const TriMesh& base, int levels, const std::function<double(const Vec3&)>& offset);
+
+// A smooth offset field for such meshes: amplitude · sin(f·x) · cos(f·y) · cos(f·z).
+std::function<double(const Vec3&)> smooth_offset(double amplitude = 0.02, double frequency = 3.0);
+
+}  // namespace nmc::test
