@@ -5,7 +5,7 @@ add_library(nmc_test_main OBJECT catch_main.cpp)
 target_link_libraries(nmc_test_main PUBLIC Catch2::Catch2)
 
 # Shapes generated in code (sphere, torus, genus-3, bumpy sphere, two components).
-add_library(nmc_test_support STATIC support/shapes.cpp)
+add_library(nmc_test_support STATIC support/shapes.cpp support/normal_mesh_fixture.cpp)
 target_include_directories(nmc_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
 target_link_libraries(nmc_test_support PUBLIC nmc_codec)
 nmc_target_defaults(nmc_test_support)
@@ -26,6 +26,7 @@ function(nmc_add_test name)
 endfunction()
 
 nmc_add_test(test_status test_status.cpp LIBS nmc_format)
+nmc_add_test(test_hierarchy test_hierarchy.cpp LIBS nmc_decoder)
 nmc_add_test(test_metro test_metro.cpp LIBS nmc_remesh)
 
 # find_package(nmc) from a separate project against an installed tree.
