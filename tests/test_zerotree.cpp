@@ -1,0 +1,370 @@
+// Quantization and the embedded zerotree coefficient coder
+// (spec/04-coefficient-coding.md). Synthetic pyramids: Laplacian normal components with
+// scale 2^{-j} (smooth-surface decay), tangential components zero for ~95 % of entries.
+#include <catch2/catch.hpp>
+
+#include <chrono>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <random>
+#include <vector>
+
+#include "../codec/src/zerotree_encoder_internal.h"
+#include "nmc/codec/zerotree.h"
+
+namespace {
+
+using nmc::CoderParams;
+using nmc::CoefficientDecoder;
+using nmc::EncodedCoefficients;
+using nmc::QuantizedPyramid;
+using nmc::StatusCode;
+using nmc::Vec3;
+using Details = std::vector<std::vector<Vec3>>;
+
+double uniform(std::mt19937_64& rng) { return (double(rng() >> 11) + 0.5) * 0x1p-53; }
+double laplace(std::mt19937_64& rng, double scale) {
+  const double u = uniform(rng), m = -scale * std::log(uniform(rng));
+  return u < 0.5 ? -m : m;
+}
+
+// Each base tree gets its own activity (some regions are rough, most smooth), and a
+// child inherits part of its parent's magnitude: the zerotree premise.
+Details make_pyramid(uint32_t e0, int levels, uint64_t seed, double tangential_fraction = 0.05) {
+  std::mt19937_64 rng(seed);
+  Details d(levels);
+  std::vector<double> activity(e0);
+  for (auto& a : activity) a = std::exp(1.5 * laplace(rng, 1.0));
+  for (int j = 0; j < levels; ++j) {
+    d[j].resize(size_t(e0) << (2 * j));
+    for (size_t e = 0; e < d[j].size(); ++e) {
+      const size_t root = e >> (2 * j);
+      double scale = activity[root] * std::ldexp(1.0, -j);
+      if (j > 0) scale = 0.5 * scale + 0.5 * std::fabs(d[j - 1][e / 4].x) * 0.5;
+      Vec3 v(laplace(rng, scale), 0, 0);
+      if (uniform(rng) < tangential_fraction) {
+        v.y = laplace(rng, 0.3 * scale);
+        v.z = laplace(rng, 0.3 * scale);
+      }
+      d[j][e] = v;
+    }
+  }
+  return d;
+}
+
+double squared_error(const Details& a, const Details& b) {
+  double s = 0;
+  for (size_t j = 0; j < a.size(); ++j)
+    for (size_t e = 0; e < a[j].size(); ++e) s += nmc::squared_norm(a[j][e] - b[j][e]);
+  return s;
+}
+
+// L2 error weighted by synthesis-function norm² (4^{-j}), the quantity bit-plane order
+// is meant to minimise.
+double weighted_error(const Details& a, const Details& b) {
+  double s = 0;
+  for (size_t j = 0; j < a.size(); ++j)
+    for (size_t e = 0; e < a[j].size(); ++e) s += std::ldexp(nmc::squared_norm(a[j][e] - b[j][e]), -2 * int(j));
+  return s;
+}
+
+EncodedCoefficients encode_ok(uint32_t e0, int levels, const Details& d, const nmc::ZerotreeOptions& o = {}) {
+  auto r = nmc::encode_coefficients(e0, levels, d, o);
+  REQUIRE(r.is_ok());
+  return std::move(r).value();
+}
+
+Details decode_all(uint32_t e0, int levels, const EncodedCoefficients& enc) {
+  std::vector<size_t> budget;
+  for (const auto& p : enc.planes) budget.push_back(p.size());
+  auto r = nmc::decode_coefficients_prefix(e0, levels, enc, budget);
+  REQUIRE(r.is_ok());
+  return std::move(r).value();
+}
+
+}  // namespace
+
+TEST_CASE("zerotree: coder parameters serialize and reject bad fields (spec 4.1)", "[zerotree]") {
+  CoderParams p;
+  p.step = 0x1p-12;
+  p.gamma_eighths = 8;
+  p.top_plane = 14;
+  p.plane_count = 15;
+  p.flags = nmc::kCoderFlagTangential;
+  uint8_t b[nmc::kCoderParamsSize];
+  nmc::write_coder_params(p, b);
+  auto r = nmc::read_coder_params(b, sizeof b);
+  REQUIRE(r.is_ok());
+  CHECK(r->step == p.step);
+  CHECK(r->top_plane == 14);
+  CHECK(r->plane_count == 15);
+  CHECK(r->code_tangential());
+  CHECK(nmc::read_coder_params(b, sizeof b - 1).status().code() == StatusCode::kCorrupt);
+  for (int bit = 1; bit < 8; ++bit) {  // every reserved flag bit on its own
+    uint8_t c[nmc::kCoderParamsSize];
+    std::copy(b, b + sizeof b, c);
+    c[11] = static_cast<uint8_t>(c[11] | (1 << bit));
+    CHECK(nmc::read_coder_params(c, sizeof c).status().code() == StatusCode::kCorrupt);
+  }
+  auto bad = [&](auto mutate) {
+    CoderParams q = p;
+    mutate(q);
+    uint8_t c[nmc::kCoderParamsSize];
+    nmc::write_coder_params(q, c);
+    return nmc::read_coder_params(c, sizeof c).status().code() == StatusCode::kCorrupt;
+  };
+  CHECK(bad([](CoderParams& q) { q.step = 0; }));
+  CHECK(bad([](CoderParams& q) { q.step = -1; }));
+  CHECK(bad([](CoderParams& q) { q.step = NAN; }));
+  CHECK(bad([](CoderParams& q) { q.step = INFINITY; }));
+  CHECK(bad([](CoderParams& q) { q.step = 1e-310; }));  // subnormal
+  CHECK(bad([](CoderParams& q) { q.gamma_eighths = 33; }));
+  CHECK(bad([](CoderParams& q) { q.top_plane = 31; }));
+  CHECK(bad([](CoderParams& q) { q.plane_count = 16; }));
+}
+
+TEST_CASE("zerotree: level steps are exact powers 2^{gamma j} (spec 4.2)", "[zerotree]") {
+  CoderParams p;
+  p.step = 0.75;
+  p.gamma_eighths = 8;
+  for (int j = 0; j < 10; ++j) CHECK(nmc::level_step(p, j) == std::ldexp(0.75, j));
+  p.gamma_eighths = 4;  // γ = 1/2: s_2 = 2Δ, s_1 = √2·Δ (correctly rounded)
+  CHECK(nmc::level_step(p, 2) == 1.5);
+  CHECK(nmc::level_step(p, 1) == 0.75 * 0x1.6a09e667f3bcdp+0);
+  int32_t q = 0;
+  CHECK(nmc::quantize_value(p, 0, 0.75 * 2.5, q));
+  CHECK(q == 3);  // half away from zero
+  CHECK(nmc::quantize_value(p, 0, -0.75 * 2.5, q));
+  CHECK(q == -3);
+  CHECK_FALSE(nmc::quantize_value(p, 0, 0.75 * 4e9, q));
+  CHECK_FALSE(nmc::quantize_value(p, 0, NAN, q));
+}
+
+TEST_CASE("zerotree: full decode reproduces the quantized values; error <= s_j/2 (spec 4.7)", "[zerotree]") {
+  const uint32_t e0 = 30;
+  const int levels = 5;
+  for (bool tangential : {true, false}) {
+    const Details d = make_pyramid(e0, levels, 11);
+    nmc::ZerotreeOptions o;
+    o.planes = 12;
+    o.code_tangential = tangential;
+    const EncodedCoefficients enc = encode_ok(e0, levels, d, o);
+    REQUIRE(enc.params.plane_count == enc.params.top_plane + 1);
+    REQUIRE(enc.params.plane_count >= 12);
+    const Details got = decode_all(e0, levels, enc);
+    auto q = nmc::quantize_pyramid(enc.params, d);
+    REQUIRE(q.is_ok());
+    for (int j = 0; j < levels; ++j) {
+      const double s = nmc::level_step(enc.params, j);
+      for (size_t e = 0; e < d[j].size(); ++e)
+        for (int c = 0; c < 3; ++c) {
+          const double want = c == 0 || tangential ? nmc::dequantize_value(enc.params, j, (*q)[j][e][c]) : 0.0;
+          REQUIRE(got[j][e][c] == want);
+          if (c == 0 || tangential) REQUIRE(std::fabs(got[j][e][c] - d[j][e][c]) <= 0.5 * s * (1 + 1e-12));
+        }
+    }
+  }
+}
+
+TEST_CASE("zerotree: encoder reconstruction per plane equals the decoder's; error decreases (spec 4.7)",
+          "[zerotree]") {
+  const uint32_t e0 = 24;
+  const int levels = 5;
+  const Details d = make_pyramid(e0, levels, 12);
+  const EncodedCoefficients enc = encode_ok(e0, levels, d);
+  auto q = nmc::quantize_pyramid(enc.params, d);
+  REQUIRE(q.is_ok());
+  double prev = INFINITY;
+  for (int k = 0; k <= enc.params.plane_count; ++k) {
+    std::vector<size_t> budget;
+    for (int i = 0; i < k; ++i) budget.push_back(enc.planes[i].size());
+    auto dec = nmc::decode_coefficients_prefix(e0, levels, enc, budget);
+    REQUIRE(dec.is_ok());
+    Details mine;
+    nmc::reconstruct_quantized(enc.params, *q, k, mine);
+    REQUIRE(mine.size() == dec->size());
+    for (int j = 0; j < levels; ++j)
+      for (size_t e = 0; e < mine[j].size(); ++e) REQUIRE(mine[j][e] == (*dec)[j][e]);
+    const double err = weighted_error(d, mine);
+    INFO("plane " << k);
+    CHECK(err < prev);
+    prev = err;
+  }
+}
+
+TEST_CASE("zerotree: byte-by-byte feeding equals one piece and equals a fresh prefix decode (spec 4.6)",
+          "[zerotree]") {
+  const uint32_t e0 = 12;
+  const int levels = 4;
+  const Details d = make_pyramid(e0, levels, 13, 0.2);
+  nmc::ZerotreeOptions o;
+  o.planes = 8;
+  const EncodedCoefficients enc = encode_ok(e0, levels, d, o);
+  auto whole = CoefficientDecoder::create(e0, levels, enc.params);
+  auto bytes = CoefficientDecoder::create(e0, levels, enc.params);
+  REQUIRE(whole.is_ok());
+  REQUIRE(bytes.is_ok());
+  std::mt19937_64 rng(5);
+  for (size_t k = 0; k < enc.planes.size(); ++k) {
+    const auto& plane = enc.planes[k];
+    REQUIRE(whole->feed(plane.data(), plane.size()).is_ok());
+    for (size_t i = 0; i < plane.size(); ++i) {
+      REQUIRE(bytes->feed(&plane[i], 1).is_ok());
+      // Every 7th position (random) is compared with a decoder made from scratch.
+      if (rng() % 7 == 0) {
+        Details a, b;
+        bytes->reconstruct(a);
+        // A fresh decoder with the same partial plane, not ended.
+        auto fresh = CoefficientDecoder::create(e0, levels, enc.params);
+        REQUIRE(fresh.is_ok());
+        for (size_t m = 0; m < k; ++m) {
+          REQUIRE(fresh->feed(enc.planes[m].data(), enc.planes[m].size()).is_ok());
+          REQUIRE(fresh->end_plane().is_ok());
+        }
+        REQUIRE(fresh->feed(plane.data(), i + 1).is_ok());
+        fresh->reconstruct(b);
+        REQUIRE(fresh->symbols_decoded() == bytes->symbols_decoded());
+        REQUIRE(squared_error(a, b) == 0.0);
+      }
+    }
+    REQUIRE(whole->end_plane().is_ok());
+    REQUIRE(bytes->end_plane().is_ok());
+    REQUIRE(whole->symbols_decoded() == bytes->symbols_decoded());
+    Details a, b;
+    whole->reconstruct(a);
+    bytes->reconstruct(b);
+    REQUIRE(squared_error(a, b) == 0.0);  // every event: identical
+  }
+  CHECK(whole->done());
+  CHECK(whole->feed(nullptr, 0).code() == StatusCode::kInvalidArgument);
+  CHECK(whole->end_plane().code() == StatusCode::kInvalidArgument);
+}
+
+TEST_CASE("zerotree: every byte prefix decodes; longer prefixes are never worse by > 0.05 dB (spec 4.6)",
+          "[zerotree]") {
+  const uint32_t e0 = 12;
+  const int levels = 4;
+  const Details d = make_pyramid(e0, levels, 14);
+  nmc::ZerotreeOptions o;
+  o.planes = 10;
+  const EncodedCoefficients enc = encode_ok(e0, levels, d, o);
+  auto dec = CoefficientDecoder::create(e0, levels, enc.params);
+  REQUIRE(dec.is_ok());
+  Details rec;
+  dec->reconstruct(rec);
+  double prev = weighted_error(d, rec), first = prev;
+  size_t prefixes = 0;
+  for (const auto& plane : enc.planes) {
+    for (size_t i = 0; i <= plane.size(); ++i) {
+      if (i < plane.size()) {
+        // Each byte in its own allocation: a sanitizer build sees any over-read.
+        std::vector<uint8_t> one(plane.begin() + static_cast<std::ptrdiff_t>(i),
+                                 plane.begin() + static_cast<std::ptrdiff_t>(i) + 1);
+        REQUIRE(dec->feed(one.data(), one.size()).is_ok());
+      } else {
+        REQUIRE(dec->end_plane().is_ok());
+      }
+      dec->reconstruct(rec);
+      const double err = weighted_error(d, rec);
+      INFO("prefix " << prefixes << " error " << err << " previous " << prev);
+      REQUIRE(err <= prev * 1.0116);  // 0.05 dB
+      prev = std::min(prev, err);
+      ++prefixes;
+    }
+  }
+  CHECK(prev < first * 1e-3);
+  CHECK(prefixes > 200);
+}
+
+TEST_CASE("zerotree: the encoder is deterministic; bound holds", "[zerotree]") {
+  const Details d = make_pyramid(30, 5, 15);
+  const EncodedCoefficients a = encode_ok(30, 5, d), b = encode_ok(30, 5, d);
+  REQUIRE(a.planes == b.planes);
+  const size_t bound = nmc::encode_bound_per_plane(30, 5, true);
+  for (const auto& p : a.planes) CHECK(p.size() <= bound);
+  // Worst case: uniform random signs and magnitudes everywhere, all components.
+  std::mt19937_64 rng(1);
+  Details w(4);
+  for (int j = 0; j < 4; ++j) {
+    w[j].resize(size_t(6) << (2 * j));
+    for (auto& v : w[j]) v = Vec3(laplace(rng, 1), laplace(rng, 1), laplace(rng, 1));
+  }
+  nmc::ZerotreeOptions o;
+  o.gamma_eighths = 0;
+  o.planes = 20;
+  const EncodedCoefficients c = encode_ok(6, 4, w, o);
+  for (const auto& p : c.planes) CHECK(p.size() <= nmc::encode_bound_per_plane(6, 4, true));
+}
+
+TEST_CASE("zerotree: degenerate pyramids (no levels, one level, all zero)", "[zerotree]") {
+  const EncodedCoefficients none = encode_ok(10, 0, Details{});
+  CHECK(none.params.plane_count == 0);
+  CHECK(none.planes.empty());
+  Details zeros(3);
+  for (int j = 0; j < 3; ++j) zeros[j].assign(size_t(4) << (2 * j), Vec3());
+  const EncodedCoefficients z = encode_ok(4, 3, zeros);
+  CHECK(z.params.plane_count == 0);
+  CHECK(squared_error(decode_all(4, 3, z), zeros) == 0.0);
+  const Details one = make_pyramid(7, 1, 16);
+  const EncodedCoefficients o = encode_ok(7, 1, one);
+  CHECK(o.params.plane_count > 0);
+  const Details got = decode_all(7, 1, o);
+  for (size_t e = 0; e < 7; ++e) CHECK(std::fabs(got[0][e].x - one[0][e].x) <= 0.5 * o.params.step);
+  // Wrong sizes are the caller's error.
+  Details bad = one;
+  bad[0].pop_back();
+  CHECK(nmc::encode_coefficients(7, 1, bad, {}).status().code() == StatusCode::kInvalidArgument);
+}
+
+TEST_CASE("zerotree: trailing bytes, limits and hostile bytes (spec 4.8)", "[zerotree]") {
+  const uint32_t e0 = 12;
+  const int levels = 4;
+  const Details d = make_pyramid(e0, levels, 17);
+  const EncodedCoefficients enc = encode_ok(e0, levels, d);
+  {
+    auto dec = CoefficientDecoder::create(e0, levels, enc.params);
+    REQUIRE(dec.is_ok());
+    std::vector<uint8_t> p = enc.planes[0];
+    p.insert(p.end(), 64, 0x55);
+    const nmc::Status fed = dec->feed(p.data(), p.size());
+    const nmc::Status ended = fed.is_ok() ? dec->end_plane() : fed;
+    CHECK(ended.code() == StatusCode::kCorrupt);
+  }
+  nmc::CoefficientDecoderLimits small;
+  small.max_coefficients = 100;
+  CHECK(CoefficientDecoder::create(e0, levels, enc.params, small).status().code() == StatusCode::kLimitExceeded);
+
+  std::mt19937_64 rng(99);
+  int corrupt = 0;
+  for (int t = 0; t < 3000; ++t) {
+    CoderParams p;
+    p.step = std::ldexp(1.0, int(rng() % 40) - 20);
+    p.gamma_eighths = static_cast<uint8_t>(rng() % 33);
+    p.top_plane = static_cast<uint8_t>(rng() % 31);
+    p.plane_count = static_cast<uint8_t>(rng() % (p.top_plane + 2));
+    p.flags = static_cast<uint8_t>(rng() & 1);
+    const uint32_t be = 1 + rng() % 8;
+    const int lv = int(rng() % 5);
+    auto dec = CoefficientDecoder::create(be, lv, p);
+    REQUIRE(dec.is_ok());
+    nmc::Status st;
+    for (int k = 0; k < p.plane_count && st.is_ok(); ++k) {
+      std::vector<uint8_t> g(rng() % 48);
+      for (auto& b : g) b = static_cast<uint8_t>(rng());
+      const size_t cut = g.empty() ? 0 : rng() % g.size();
+      st = dec->feed(g.data(), cut);
+      if (st.is_ok()) st = dec->feed(g.data() + cut, g.size() - cut);
+      if (st.is_ok()) st = dec->end_plane();
+    }
+    if (!st.is_ok()) {
+      REQUIRE(st.code() == StatusCode::kCorrupt);
+      ++corrupt;
+    }
+    Details rec;
+    dec->reconstruct(rec);
+    for (const auto& lvl : rec)
+      for (const Vec3& v : lvl) REQUIRE((std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z)));
+  }
+  CHECK(corrupt > 0);  // garbage is often detected (register or trailing-byte checks)
+}
