@@ -33,3 +33,5 @@ nmc_add_test(test_metro test_metro.cpp LIBS nmc_remesh)
 # find_package(nmc) from a separate project against an installed tree.
 add_test(NAME install_consumer COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install_consumer/run.sh ${PROJECT_BINARY_DIR})
 set_tests_properties(install_consumer PROPERTIES TIMEOUT 600)
+nmc_add_test(test_range_coder test_range_coder.cpp LIBS nmc_decoder)
+nmc_add_test(test_zerotree test_zerotree.cpp LIBS nmc_codec)

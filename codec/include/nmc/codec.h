@@ -9,3 +9,4 @@
 #include "nmc/codec/base_mesh.h"
 #include "nmc/codec/hierarchy.h"
 #include "nmc/codec/transform.h"
+#include "nmc/codec/zerotree.h"
