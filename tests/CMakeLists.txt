@@ -35,3 +35,5 @@ add_test(NAME install_consumer COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install_
 set_tests_properties(install_consumer PROPERTIES TIMEOUT 600)
 nmc_add_test(test_range_coder test_range_coder.cpp LIBS nmc_decoder)
 nmc_add_test(test_zerotree test_zerotree.cpp LIBS nmc_codec)
+nmc_add_test(test_byte_io test_byte_io.cpp LIBS nmc_format)
+nmc_add_test(test_container test_container.cpp LIBS nmc_format)

@@ -132,11 +132,17 @@ Status parse_header_body(const uint8_t* data, size_t size, FileHeader* h) {
 // bit-plane chunk; type 0 is invalid; flags are reserved. Fills ordinals.
 Status check_chunk_list(std::vector<ChunkInfo>* toc, StatusCode code) {
   uint32_t counts[256] = {};
+  bool partial_seen = false;
   for (size_t i = 0; i < toc->size(); ++i) {
     ChunkInfo& c = (*toc)[i];
     const uint8_t t = static_cast<uint8_t>(c.type);
     if (c.type == ChunkType::kReserved) return NMC_FAILURE_WITH(code, "toc: chunk %zu has reserved type 0", i);
-    if (c.flags != 0) return NMC_FAILURE_WITH(code, "toc: chunk %zu has reserved flag bits set (0x%02x)", i, unsigned(c.flags));
+    const uint8_t allowed = c.type == ChunkType::kBitPlane ? kChunkFlagPartial : 0;
+    if ((c.flags & ~allowed) != 0)
+      return NMC_FAILURE_WITH(code, "toc: chunk %zu has reserved flag bits set (0x%02x)", i, unsigned(c.flags));
+    if (c.type == ChunkType::kBitPlane && partial_seen)
+      return NMC_FAILURE_WITH(code, "toc: bit-plane chunk %zu follows a partial bit-plane", i);
+    if (c.type == ChunkType::kBitPlane && (c.flags & kChunkFlagPartial)) partial_seen = true;
     if (c.type == ChunkType::kBitPlane && counts[uint8_t(ChunkType::kBaseMesh)] == 0)
       return NMC_FAILURE_WITH(code, "toc: bit-plane chunk %zu precedes the base mesh chunk", i);
     if (c.type == ChunkType::kBaseMesh && counts[t] == 1)
@@ -231,6 +237,7 @@ Status serialize_head(const FileHeader& header, const std::vector<ChunkPayload>&
   for (const ChunkPayload& p : chunks) {
     ChunkInfo c;
     c.type = p.type;
+    c.flags = p.flags;
     c.size = p.bytes.size();
     c.checksum = checksum32(p.bytes.data(), p.bytes.size());
     total_chunk_bytes += c.size;

@@ -36,7 +36,13 @@ enum class ChunkType : uint8_t {
   kMetadata = 3,   // informative key/value bytes; decoders may ignore
   // 4..255: unknown to this version; a decoder skips them by size.
 };
-const char* chunk_type_name(ChunkType type);  // "base mesh", "bit-plane", ..., "unknown"
+const char* chunk_type_name(ChunkType type);
+
+// TOC chunk flags. On-disk bits: never renumber. All others are reserved.
+// kChunkFlagPartial, allowed on bit-plane chunks only: the encoder cut the
+// plane to meet a byte budget, so its tail is absent by design; a decoder
+// feeds it but never ends the plane, and it must be the last bit-plane chunk.
+inline constexpr uint8_t kChunkFlagPartial = 0x01;  // "base mesh", "bit-plane", ..., "unknown"
 
 // Resource limits a decoder enforces before allocating. Defaults are well
 // above the minimums spec/01 §7 requires every decoder to support.
@@ -98,6 +104,7 @@ uint32_t checksum32(const uint8_t* data, size_t size);
 struct ChunkPayload {
   ChunkType type = ChunkType::kReserved;
   std::vector<uint8_t> bytes;
+  uint8_t flags = 0;  // TOC flags (kChunkFlagPartial on a cut bit-plane)
 };
 
 // Builds a complete file. Deterministic. Fails with kInvalidArgument when the
