@@ -9,6 +9,7 @@ add_library(nmc_decoder STATIC
   src/butterfly.cpp
   src/transform.cpp
   src/base_mesh.cpp
+  src/stream_decoder.cpp
 )
 add_library(nmc::decoder ALIAS nmc_decoder)
 set_target_properties(nmc_decoder PROPERTIES EXPORT_NAME decoder)
@@ -24,6 +25,7 @@ add_library(nmc_codec STATIC
   src/encoder.cpp
   src/zerotree_encoder.cpp
   src/transform_analysis.cpp
+  src/semi_regular_input.cpp
 )
 add_library(nmc::codec ALIAS nmc_codec)
 set_target_properties(nmc_codec PROPERTIES EXPORT_NAME codec)

@@ -10,3 +10,5 @@
 #include "nmc/codec/hierarchy.h"
 #include "nmc/codec/transform.h"
 #include "nmc/codec/zerotree.h"
+#include "nmc/codec/encoder.h"
+#include "nmc/codec/decoder.h"

@@ -36,13 +36,13 @@ enum class ChunkType : uint8_t {
   kMetadata = 3,   // informative key/value bytes; decoders may ignore
   // 4..255: unknown to this version; a decoder skips them by size.
 };
-const char* chunk_type_name(ChunkType type);
+const char* chunk_type_name(ChunkType type);  // "base mesh", "bit-plane", ..., "unknown"
 
 // TOC chunk flags. On-disk bits: never renumber. All others are reserved.
 // kChunkFlagPartial, allowed on bit-plane chunks only: the encoder cut the
 // plane to meet a byte budget, so its tail is absent by design; a decoder
 // feeds it but never ends the plane, and it must be the last bit-plane chunk.
-inline constexpr uint8_t kChunkFlagPartial = 0x01;  // "base mesh", "bit-plane", ..., "unknown"
+inline constexpr uint8_t kChunkFlagPartial = 0x01;
 
 // Resource limits a decoder enforces before allocating. Defaults are well
 // above the minimums spec/01 §7 requires every decoder to support.

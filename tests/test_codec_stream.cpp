@@ -1,0 +1,211 @@
+// End-to-end codec tests on exact normal meshes (no remesher): encode →
+// container → streaming decode, every prefix, byte-at-a-time feeding, budget
+// cuts, determinism, and the encoder's reconstruction against the decoder's.
+#include <catch2/catch.hpp>
+
+#include <cstring>
+
+#include "normal_mesh_fixture.h"
+#include "nmc/codec.h"
+#include "shapes.h"
+
+using namespace nmc;
+
+namespace {
+
+struct Fixture {
+  test::ExactNormalMesh exact;
+  EncodeInput input;
+};
+
+Fixture make_fixture(const TriMesh& raw_base, int levels, int bits = 16) {
+  BoundingBox box = bounding_box(raw_base.points);
+  const Vec3 pad = (box.max - box.min) * 0.1;
+  box.min -= pad;
+  box.max += pad;
+  TriMesh base = raw_base;
+  quantize_mesh_positions(base, make_position_grid(box, bits));
+  Fixture f{test::make_exact_normal_mesh(base, levels, test::smooth_offset(0.03, 3.0)), {}};
+  f.input.base = base;
+  f.input.finest_points = f.exact.finest_points;
+  f.input.levels = levels;
+  f.input.input_vertices = f.exact.finest_points.size();
+  f.input.input_faces = f.exact.hierarchy.finest().faces.size();
+  f.input.input_box = box;
+  f.input.position_bits = bits;
+  return f;
+}
+
+double max_distance(const std::vector<Vec3>& a, const std::vector<Vec3>& b) {
+  REQUIRE(a.size() == b.size());
+  double m = 0;
+  for (size_t i = 0; i < a.size(); ++i) m = std::max(m, norm(a[i] - b[i]));
+  return m;
+}
+
+bool same_mesh(const TriMesh& a, const TriMesh& b) {
+  return a.faces == b.faces && a.points.size() == b.points.size() &&
+         (a.points.empty() || std::memcmp(a.points.data(), b.points.data(), a.points.size() * sizeof(Vec3)) == 0);
+}
+
+std::vector<uint8_t> encode_file(const Fixture& f, const EncodeOptions& o = {}, uint64_t max_bytes = 0) {
+  StatusOr<EncodedStream> s = encode_stream(f.input, o);
+  REQUIRE(s.is_ok());
+  StatusOr<std::vector<uint8_t>> file = write_stream(*s, max_bytes);
+  REQUIRE(file.is_ok());
+  return *file;
+}
+
+}  // namespace
+
+TEST_CASE("full decode reproduces the normal mesh within the finest quantization step", "[codec]") {
+  for (const TriMesh& base : {test::icosahedron(), test::torus(6, 4)}) {
+    Fixture f = make_fixture(base, 4);
+    StatusOr<EncodedStream> s = encode_stream(f.input);
+    REQUIRE(s.is_ok());
+    StatusOr<std::vector<uint8_t>> file = write_stream(*s);
+    REQUIRE(file.is_ok());
+    StatusOr<DecodeResult> d = decode_buffer(file->data(), file->size());
+    REQUIRE(d.is_ok());
+    CHECK(d->stream_status.is_ok());
+    CHECK(d->level == 4);
+    CHECK(d->mesh.faces == f.exact.hierarchy.finest().faces);
+    // Closed loop: the error along each normal is at most half the finest
+    // level's step; tangential drift is bounded by the same order.
+    const double finest_step = level_step(s->coefficients.params, 3);
+    const double err = max_distance(d->mesh.points, f.exact.finest_points);
+    INFO("max vertex error " << err << ", finest step " << finest_step);
+    CHECK(err <= finest_step);
+    // Base is bit-exact.
+    for (size_t v = 0; v < f.input.base.points.size(); ++v) CHECK(d->mesh.points[v] == f.input.base.points[v]);
+  }
+}
+
+TEST_CASE("the encoder is deterministic", "[codec]") {
+  Fixture f = make_fixture(test::icosahedron(), 3);
+  CHECK(encode_file(f) == encode_file(f));
+}
+
+TEST_CASE("decoder output at each bit-plane equals the encoder's own reconstruction", "[codec]") {
+  Fixture f = make_fixture(test::icosahedron(), 3);
+  StatusOr<EncodedStream> s = encode_stream(f.input);
+  REQUIRE(s.is_ok());
+  std::vector<uint8_t> file = *write_stream(*s);
+  ParsedContainer parsed;
+  REQUIRE(parse_container(file.data(), file.size(), DecodeLimits(), &parsed).is_ok());
+  const std::vector<uint64_t> ends = plane_end_offsets(*s);
+  REQUIRE(ends.size() == s->coefficients.planes.size());
+  REQUIRE(ends.size() > 3);
+  for (size_t k = 0; k < ends.size(); ++k) {
+    const size_t prefix = static_cast<size_t>(parsed.chunk_area_offset + ends[k]);
+    std::vector<uint8_t> cut(file.begin(), file.begin() + prefix);
+    StatusOr<DecodeResult> d = decode_buffer(cut.data(), cut.size());
+    REQUIRE(d.is_ok());
+    CHECK(d->planes_done == static_cast<int>(k + 1));
+    const TriMesh expect = reconstruct_at_planes(*s, f.exact.hierarchy, static_cast<int>(k + 1), d->level);
+    CHECK(same_mesh(d->mesh, expect));
+  }
+}
+
+TEST_CASE("every prefix decodes: nothing before the base mesh, a valid coarser mesh after", "[codec][prefix]") {
+  Fixture f = make_fixture(test::torus(6, 4), 3);
+  const std::vector<uint8_t> file = encode_file(f);
+  const size_t faces0 = f.input.base.faces.size();
+  bool seen_mesh = false;
+  size_t last_planes = 0;
+  for (size_t n = 0; n <= file.size(); ++n) {
+    std::vector<uint8_t> cut(file.begin(), file.begin() + n);  // own allocation: ASan sees over-reads
+    StatusOr<DecodeResult> d = decode_buffer(cut.data(), cut.size());
+    if (!d.is_ok()) {
+      INFO("prefix " << n << ": " << d.status().to_string());
+      CHECK(d.status().code() == StatusCode::kTruncated);
+      CHECK_FALSE(seen_mesh);
+      continue;
+    }
+    seen_mesh = true;
+    CHECK((n == file.size()) == d->stream_status.is_ok());
+    CHECK(d->mesh.faces.size() == (faces0 << (2 * d->level)));
+    for (const Vec3& p : d->mesh.points) REQUIRE(std::isfinite(p.x + p.y + p.z));
+    CHECK(static_cast<size_t>(d->planes_done) >= last_planes);
+    last_planes = d->planes_done;
+  }
+  CHECK(seen_mesh);
+}
+
+TEST_CASE("feeding one byte at a time gives the same meshes at every event as all at once", "[codec][stream]") {
+  Fixture f = make_fixture(test::icosahedron(), 3);
+  const std::vector<uint8_t> file = encode_file(f);
+  auto run = [&](size_t piece) {
+    std::vector<std::pair<DecodeEvent, TriMesh>> seen;
+    StreamDecoder dec;
+    for (size_t at = 0; at < file.size(); at += piece) {
+      REQUIRE(dec.feed(file.data() + at, std::min(piece, file.size() - at)).is_ok());
+      DecodeEvent ev;
+      while (dec.next_event(&ev)) seen.emplace_back(ev, dec.has_mesh() ? dec.current_mesh() : TriMesh());
+    }
+    CHECK(dec.finish().is_ok());
+    return seen;
+  };
+  const auto whole = run(file.size());
+  const auto bytes = run(1);
+  // All at once, every event fires after the whole input, so compare the
+  // event sequence and the final meshes; byte-wise, each event's mesh must
+  // equal a decode of exactly the bytes up to that point, which the prefix
+  // test covers. Here: same events, same last mesh.
+  REQUIRE(whole.size() == bytes.size());
+  for (size_t i = 0; i < whole.size(); ++i) CHECK(whole[i].first == bytes[i].first);
+  CHECK(same_mesh(whole.back().second, bytes.back().second));
+  CHECK(whole.back().first == DecodeEvent::kEnd);
+}
+
+TEST_CASE("a byte-at-a-time mesh equals the one-shot decode of the same prefix", "[codec][stream]") {
+  Fixture f = make_fixture(test::icosahedron(), 3);
+  const std::vector<uint8_t> file = encode_file(f);
+  StreamDecoder dec;
+  size_t checked = 0;
+  for (size_t n = 0; n < file.size(); ++n) {
+    REQUIRE(dec.feed(file.data() + n, 1).is_ok());
+    if (!dec.has_mesh() || n % 37 != 0) continue;
+    std::vector<uint8_t> cut(file.begin(), file.begin() + n + 1);
+    StatusOr<DecodeResult> d = decode_buffer(cut.data(), cut.size());
+    REQUIRE(d.is_ok());
+    CHECK(same_mesh(dec.current_mesh(), d->mesh));
+    ++checked;
+  }
+  CHECK(checked > 10);
+}
+
+TEST_CASE("an encode cut to a byte budget is a complete file within the budget", "[codec]") {
+  Fixture f = make_fixture(test::icosahedron(), 4);
+  const std::vector<uint8_t> full = encode_file(f);
+  double last_err = 1e300;
+  for (uint64_t budget : {full.size() / 8, full.size() / 4, full.size() / 2, full.size() - 7, full.size() + 100}) {
+    const std::vector<uint8_t> file = encode_file(f, {}, budget);
+    CHECK(file.size() <= std::max<uint64_t>(budget, 0));
+    StatusOr<DecodeResult> d = decode_buffer(file.data(), file.size());
+    REQUIRE(d.is_ok());
+    CHECK(d->stream_status.is_ok());  // complete, not truncated
+    const TriMesh m = d->mesh;
+    DecoderOptions force;
+    force.force_level = 4;
+    StatusOr<DecodeResult> full_level = decode_buffer(file.data(), file.size(), force);
+    REQUIRE(full_level.is_ok());
+    const double err = max_distance(full_level->mesh.points, f.exact.finest_points);
+    CHECK(err <= last_err * 1.0000001);
+    last_err = err;
+  }
+}
+
+TEST_CASE("an already remeshed mesh is recognised with its base and levels", "[codec]") {
+  Fixture f = make_fixture(test::torus(6, 4), 3);
+  TriMesh fine{f.exact.finest_points, f.exact.hierarchy.finest().faces};
+  int levels = -1;
+  StatusOr<RemeshedInput> r = recognize_semi_regular_any(fine, &levels);
+  REQUIRE(r.is_ok());
+  CHECK(levels == 3);
+  CHECK(r->base.faces == f.input.base.faces);
+  CHECK(r->base.points == f.input.base.points);
+  TriMesh shuffled = fine;
+  std::swap(shuffled.faces[5], shuffled.faces[77]);
+  CHECK_FALSE(recognize_semi_regular_any(shuffled, &levels).is_ok());
+}
