@@ -9,6 +9,14 @@
 
 namespace nmc {
 
+Vec3 apply_detail(const Vec3& prediction, const Frame& f, const Vec3& d) {
+  return prediction + ((f.n * d.x + f.t1 * d.y) + f.t2 * d.z);
+}
+
+Vec3 detail_in_frame(const Vec3& offset, const Frame& f) {
+  return Vec3(dot(offset, f.n), dot(offset, f.t1), dot(offset, f.t2));
+}
+
 void synthesize_level(const Hierarchy& h, int j, const std::vector<Vec3>& details_j, std::vector<Vec3>& points) {
   const Level& level = h.levels[j];
   const uint32_t V = level.vertex_count, E = level.edge_count();
@@ -22,8 +30,7 @@ void synthesize_level(const Hierarchy& h, int j, const std::vector<Vec3>& detail
   for (uint32_t e = 0; e < E; ++e) {
     const Vec3 s = butterfly_predict(level, points, e);
     const Frame f = edge_frame(level, points, e);
-    const Vec3& d = e < given ? details_j[e] : zero;
-    points[V + e] = s + ((f.n * d.x + f.t1 * d.y) + f.t2 * d.z);
+    points[V + e] = apply_detail(s, f, e < given ? details_j[e] : zero);
   }
 }
 

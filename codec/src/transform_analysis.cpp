@@ -16,9 +16,7 @@ std::vector<Vec3> analyze_level(const Hierarchy& h, int j, const std::vector<Vec
   assert(points.size() >= static_cast<size_t>(V) + E);  // caller's contract
   std::vector<Vec3> details(E);
   for (uint32_t e = 0; e < E; ++e) {
-    const Vec3 delta = points[V + e] - butterfly_predict(level, points, e);
-    const Frame f = edge_frame(level, points, e);
-    details[e] = Vec3(dot(delta, f.n), dot(delta, f.t1), dot(delta, f.t2));
+    details[e] = detail_in_frame(points[V + e] - butterfly_predict(level, points, e), edge_frame(level, points, e));
   }
   return details;
 }

@@ -26,6 +26,14 @@ struct NormalMesh {
 
 // ---- Synthesis (nmc_decoder) ----
 
+// The normative placement of a vertex from its prediction and detail
+// (spec/03 §5): s ⊕ ((n ⊗ d.x ⊕ t1 ⊗ d.y) ⊕ t2 ⊗ d.z). The remesher and the
+// encoder use it too, so a normal vertex s + c·n has the decoder's exact bits.
+Vec3 apply_detail(const Vec3& prediction, const Frame& frame, const Vec3& detail);
+// Frame coordinates of an offset from the prediction (analysis, spec/03 §6):
+// (dot(δ, n), dot(δ, t1), dot(δ, t2)).
+Vec3 detail_in_frame(const Vec3& offset, const Frame& frame);
+
 // Extends `points` from level j to level j+1: resizes to V_{j+1} and writes
 // points[V_j + e] = predict + n·d.x + t1·d.y + t2·d.z for every level-j edge e,
 // with predictor and frame from points[0 .. V_j). `points` must hold at least
@@ -39,6 +47,8 @@ std::vector<Vec3> synthesize(const NormalMesh& nm, const Hierarchy& h, int up_to
 
 // Same with details given per level as separate arrays (details[j], j <
 // up_to_level), e.g. the progressive decoder's dequantized coefficients.
+// Missing levels (j ≥ details.size()) and missing entries count as zero;
+// up_to_level is clamped to [0, h.depth()].
 std::vector<Vec3> synthesize(const std::vector<Vec3>& base_points, const std::vector<std::vector<Vec3>>& details,
                              const Hierarchy& h, int up_to_level);
 
