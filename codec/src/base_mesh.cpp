@@ -67,13 +67,16 @@ Status validate_connectivity(const std::vector<Face>& faces, uint32_t vertex_cou
   for (size_t f = 0; f < F; ++f)
     for (int k = 0; k < 3; ++k) half[3 * f + k] = (uint64_t(faces[f][k]) << 32) | faces[f][(k + 1) % 3];
   std::sort(half.begin(), half.end());
-  for (size_t i = 0; i < half.size(); ++i) {
-    const uint32_t a = uint32_t(half[i] >> 32), b = uint32_t(half[i]);
-    if (i > 0 && half[i] == half[i - 1])
+  // Repeated directed edges first: a flipped face also leaves a twin missing,
+  // and "not closed" would be the wrong diagnosis.
+  for (size_t i = 1; i < half.size(); ++i)
+    if (half[i] == half[i - 1])
       return NMC_FAILURE(kCorrupt,
                          "base mesh: edge %u->%u is used twice in the same direction (non-manifold or "
                          "inconsistently oriented)",
-                         a, b);
+                         uint32_t(half[i] >> 32), uint32_t(half[i]));
+  for (size_t i = 0; i < half.size(); ++i) {
+    const uint32_t a = uint32_t(half[i] >> 32), b = uint32_t(half[i]);
     const uint64_t twin = (uint64_t(b) << 32) | a;
     if (!std::binary_search(half.begin(), half.end(), twin))
       return NMC_FAILURE(kCorrupt, "base mesh: edge %u-%u has one face (the mesh is not closed)", a, b);

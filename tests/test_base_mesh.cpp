@@ -1,0 +1,311 @@
+// The base mesh chunk (spec/02-base-mesh.md): grid arithmetic, quantization
+// error, bit-exact round trips, and hostile chunks rejected with the right code.
+#include <catch2/catch.hpp>
+
+#include <zstd.h>
+
+#include <cmath>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "nmc/codec/base_mesh.h"
+#include "nmc/format/byte_io.h"
+#include "shapes.h"
+
+using namespace nmc;
+
+namespace {
+
+using Bytes = std::vector<uint8_t>;
+
+PositionGrid grid_for(const TriMesh& m, int bits) { return make_position_grid(bounding_box(m.points), bits); }
+
+// Snapped copy of a shape, as the remesher hands it to the encoder.
+TriMesh snapped(TriMesh m, const PositionGrid& g) {
+  quantize_mesh_positions(m, g);
+  return m;
+}
+
+// A raw (method 0) chunk from integer positions and arbitrary faces, written
+// from spec/02 §3 independently of encode_base_mesh.
+Bytes raw_chunk(const std::vector<std::array<uint32_t, 3>>& q, const std::vector<Face>& faces, int bits,
+                int index_bits_override = -1) {
+  ByteWriter w;
+  w.write_varint(q.size());
+  w.write_varint(faces.size());
+  w.write_u8(0);
+  int b = 0;
+  while ((uint64_t(1) << b) < q.size()) ++b;
+  if (index_bits_override >= 0) b = index_bits_override;
+  BitWriter bw;
+  for (const auto& p : q)
+    for (int i = 0; i < 3; ++i) bw.write_bits(p[i], bits);
+  for (const Face& f : faces)
+    for (int k = 0; k < 3; ++k) bw.write_bits(f[k], b);
+  w.write_bytes(bw.finish());
+  return w.take();
+}
+
+std::vector<std::array<uint32_t, 3>> quantized(const TriMesh& m, const PositionGrid& g) {
+  std::vector<std::array<uint32_t, 3>> q;
+  for (const Vec3& p : m.points) q.push_back(quantize_position(g, p));
+  return q;
+}
+
+TriMesh tetrahedron() {
+  TriMesh m;
+  m.points = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
+  m.faces = {{0, 2, 1}, {0, 1, 3}, {0, 3, 2}, {1, 2, 3}};
+  return m;
+}
+
+}  // namespace
+
+TEST_CASE("spec/02 §2: the grid is origin = box.min, step = largest side / (2^B - 1)", "[base_mesh]") {
+  BoundingBox box;
+  box.min = {-1.5, 0.25, 3.0};
+  box.max = {0.5, 4.25, 3.5};
+  for (int bits : {1, 8, 12, 16, 31}) {
+    const PositionGrid g = make_position_grid(box, bits);
+    CHECK(g.origin == box.min);
+    CHECK(g.step == 4.0 / double((uint64_t(1) << bits) - 1));
+    CHECK(g.max_q() == (uint64_t(1) << bits) - 1);
+    // Both ends of the largest side are on the grid (up to one rounding).
+    const Vec3 top = dequantize_position(g, {0, g.max_q(), 0});
+    CHECK(std::fabs(top.y - box.max.y) <= 4.0 * 1e-15);
+  }
+  FileHeader h;
+  set_header_grid(&h, box, 14);
+  const PositionGrid hg = position_grid(h);
+  CHECK(hg.origin == box.min);
+  CHECK(hg.step == make_position_grid(box, 14).step);
+  CHECK(hg.bits == 14);
+}
+
+TEST_CASE("spec/02 §2: quantization error is at most step/2 and snapping is idempotent", "[base_mesh]") {
+  const TriMesh m = test::icosphere(3);
+  for (int bits : {6, 12, 16}) {
+    const PositionGrid g = grid_for(m, bits);
+    const double tol = g.step * 0.5 * (1 + 1e-9) + 1e-15;
+    for (const Vec3& p : m.points) {
+      const auto q = quantize_position(g, p);
+      const Vec3 d = dequantize_position(g, q);
+      for (int i = 0; i < 3; ++i) CHECK(std::fabs(d[i] - p[i]) <= tol);
+      CHECK(quantize_position(g, d) == q);
+    }
+  }
+  // quantize(dequantize(q)) == q on the whole range, including the ends.
+  const PositionGrid g = grid_for(m, 31);
+  std::mt19937 rng(5);
+  for (int i = 0; i < 10000; ++i) {
+    std::array<uint32_t, 3> q = {uint32_t(rng()) & g.max_q(), uint32_t(rng()) & g.max_q(), i % 2 ? g.max_q() : 0u};
+    CHECK(quantize_position(g, dequantize_position(g, q)) == q);
+  }
+  // Out-of-box and NaN inputs clamp instead of wrapping.
+  CHECK(quantize_position(g, {-10, 1e300, std::nan("")}) == std::array<uint32_t, 3>{0, g.max_q(), 0});
+}
+
+TEST_CASE("spec/02: base meshes round-trip bit-exactly", "[base_mesh]") {
+  struct Shape {
+    const char* name;
+    TriMesh mesh;
+  };
+  const std::vector<Shape> shapes = {{"tetrahedron", tetrahedron()},
+                                     {"icosahedron", test::icosahedron()},
+                                     {"icosphere(2)", test::icosphere(2)},
+                                     {"torus(12,8)", test::torus(12, 8)},
+                                     {"two components", test::two_components(1)}};
+  for (const Shape& s : shapes) {
+    for (int bits : {10, 16}) {
+      for (bool zstd : {false, true}) {
+        INFO(s.name << " bits " << bits << " zstd " << zstd);
+        const PositionGrid g = grid_for(s.mesh, bits);
+        const TriMesh base = snapped(s.mesh, g);
+        BaseMeshEncodeOptions opt;
+        opt.allow_zstd = zstd;
+        const Bytes chunk = encode_base_mesh(base, g, opt);
+        CHECK(chunk.size() <= encode_base_mesh_bound(base.points.size(), base.faces.size(), bits));
+        CHECK(encode_base_mesh(base, g, opt) == chunk);  // deterministic
+        StatusOr<TriMesh> got = decode_base_mesh(chunk.data(), chunk.size(), g, DecodeLimits());
+        REQUIRE(got.is_ok());
+        CHECK(got->faces == base.faces);
+        REQUIRE(got->points.size() == base.points.size());
+        for (size_t i = 0; i < base.points.size(); ++i) CHECK(got->points[i] == base.points[i]);  // bit-exact
+        // Unsnapped input gives the same chunk: encode quantizes.
+        CHECK(encode_base_mesh(s.mesh, g, opt) == chunk);
+      }
+    }
+  }
+  // zstd is kept only when it is smaller: a fine sphere's face list compresses.
+  const TriMesh big = test::icosphere(4);
+  const PositionGrid g = grid_for(big, 12);
+  BaseMeshEncodeOptions raw_only;
+  raw_only.allow_zstd = false;
+  const Bytes z = encode_base_mesh(big, g), r = encode_base_mesh(big, g, raw_only);
+  CHECK(z.size() <= r.size());
+  StatusOr<TriMesh> zd = decode_base_mesh(z.data(), z.size(), g, DecodeLimits());
+  REQUIRE(zd.is_ok());
+  CHECK(zd->faces == big.faces);
+}
+
+TEST_CASE("mesh_topology derives components and Euler characteristic", "[base_mesh]") {
+  CHECK(mesh_topology(test::icosphere(1)).components == 1);
+  CHECK(mesh_topology(test::icosphere(1)).euler_characteristic == 2);
+  CHECK(mesh_topology(test::torus(10, 6)).euler_characteristic == 0);
+  const MeshTopology two = mesh_topology(test::two_components(1));
+  CHECK(two.components == 2);
+  CHECK(two.euler_characteristic == 2);
+}
+
+TEST_CASE("spec/02 §4: hostile base mesh chunks are rejected with the right code", "[base_mesh][hostile]") {
+  const TriMesh ico = test::icosahedron();
+  const PositionGrid g = grid_for(ico, 12);
+  const auto q = quantized(ico, g);
+  const std::vector<Face> F = ico.faces;  // 20 faces on 12 vertices, valence 5
+  auto with = [&](std::function<void(std::vector<Face>&)> edit) {
+    std::vector<Face> f = F;
+    edit(f);
+    return raw_chunk(q, f, 12);
+  };
+  // Two tetrahedra sharing one vertex: closed and oriented, but vertex 0 has two fans.
+  TriMesh bowtie = tetrahedron();
+  for (Face f : tetrahedron().faces) {
+    for (uint32_t& v : f) v = v == 0 ? 0 : v + 3;
+    bowtie.faces.push_back(f);
+  }
+  bowtie.points.resize(7, Vec3(0.5, 0.5, 0.5));
+  const PositionGrid gb = grid_for(bowtie, 8);
+  // Two tetrahedra sharing the edge 0-1: four faces on one edge.
+  TriMesh fin = tetrahedron();
+  for (Face f : tetrahedron().faces) {
+    for (uint32_t& v : f) v = v <= 1 ? v : v + 2;
+    fin.faces.push_back(f);
+  }
+  fin.points.resize(6, Vec3(0.5, 0.5, 0.5));
+  // A zstd body of the right frame format but the wrong size.
+  auto zstd_chunk = [&](const Bytes& raw_body, uint32_t V, uint32_t nF) {
+    Bytes packed(ZSTD_compressBound(raw_body.size()));
+    packed.resize(ZSTD_compress(packed.data(), packed.size(), raw_body.data(), raw_body.size(), 3));
+    ByteWriter w;
+    w.write_varint(V);
+    w.write_varint(nF);
+    w.write_u8(1);
+    w.write_bytes(packed);
+    return w.take();
+  };
+  const Bytes valid = raw_chunk(q, F, 12);
+  const Bytes valid_body(valid.begin() + 3, valid.end());
+
+  DecodeLimits few_vertices;
+  few_vertices.max_base_vertices = 11;
+  DecodeLimits low_valence;
+  low_valence.max_valence = 4;
+
+  struct Case {
+    const char* name;
+    Bytes chunk;
+    StatusCode want;
+    const char* message_part;
+    DecodeLimits limits;
+    PositionGrid grid;
+  };
+  const DecodeLimits def;
+  std::vector<Case> cases = {
+      {"valid", valid, StatusCode::kOk, "", def, g},
+      {"empty chunk", {}, StatusCode::kCorrupt, "counts", def, g},
+      {"index out of range", with([](std::vector<Face>& f) { f[3][1] = 13; }), StatusCode::kCorrupt, "index 13", def, g},
+      {"degenerate face", with([](std::vector<Face>& f) { f[2][1] = f[2][0]; }), StatusCode::kCorrupt, "degenerate", def, g},
+      {"duplicate face (same orientation)", with([](std::vector<Face>& f) { f[1] = f[0]; }), StatusCode::kCorrupt,
+       "same vertices", def, g},
+      {"duplicate face (reversed)", with([](std::vector<Face>& f) { f[1] = {f[0][0], f[0][2], f[0][1]}; }),
+       StatusCode::kCorrupt, "same vertices", def, g},
+      {"open (two faces removed)", with([](std::vector<Face>& f) { f.pop_back(); f.pop_back(); }), StatusCode::kCorrupt,
+       "not closed", def, g},
+      {"one face flipped", with([](std::vector<Face>& f) { std::swap(f[5][1], f[5][2]); }), StatusCode::kCorrupt,
+       "same direction", def, g},
+      {"odd face count", with([](std::vector<Face>& f) { f.pop_back(); }), StatusCode::kCorrupt, "even", def, g},
+      {"non-manifold vertex (bowtie)", raw_chunk(quantized(bowtie, gb), bowtie.faces, 8), StatusCode::kCorrupt,
+       "more than one fan", def, gb},
+      {"non-manifold edge (fin)", raw_chunk(quantized(fin, gb), fin.faces, 8), StatusCode::kCorrupt, "same direction",
+       def, gb},
+      {"unused vertex", [&] { auto q2 = q; q2.push_back({0, 0, 0}); return raw_chunk(q2, F, 12); }(),
+       StatusCode::kCorrupt, "not used", def, g},
+      {"too few vertices", raw_chunk({{0, 0, 0}, {1, 1, 1}, {2, 2, 2}}, {{0, 1, 2}, {0, 2, 1}, {0, 1, 2}, {0, 2, 1}}, 12),
+       StatusCode::kCorrupt, "at least 4", def, g},
+      {"vertex count above the limit", valid, StatusCode::kLimitExceeded, "limit 11", few_vertices, g},
+      {"valence above the limit", valid, StatusCode::kLimitExceeded, "valence", low_valence, g},
+      {"face count above valence·V/3", [] { ByteWriter w; w.write_varint(4); w.write_varint(1u << 30); w.write_u8(0); return w.take(); }(),
+       StatusCode::kLimitExceeded, "valence", def, g},
+      {"huge counts, no body", [] { ByteWriter w; w.write_varint(1u << 20); w.write_varint(1u << 21); w.write_u8(0); return w.take(); }(),
+       StatusCode::kCorrupt, "need", def, g},
+      {"body one byte short", Bytes(valid.begin(), valid.end() - 1), StatusCode::kCorrupt, "need", def, g},
+      {"body one byte long", [&] { Bytes b = valid; b.push_back(0); return b; }(), StatusCode::kCorrupt, "need", def, g},
+      {"non-zero padding bits", [&] {
+         Bytes b = raw_chunk(quantized(tetrahedron(), grid_for(tetrahedron(), 5)), tetrahedron().faces, 5);
+         b.back() |= 0x80;
+         return b;
+       }(), StatusCode::kCorrupt, "padding", def, grid_for(tetrahedron(), 5)},
+      {"unknown method", [&] { Bytes b = valid; b[2] = 7; return b; }(), StatusCode::kUnsupportedFeature, "method 7", def, g},
+      {"zstd garbage", [&] { Bytes b = valid; b[2] = 1; return b; }(), StatusCode::kCorrupt, "zstd", def, g},
+      {"zstd frame of the wrong size", zstd_chunk(Bytes(valid_body.begin(), valid_body.end() - 1), 12, 20),
+       StatusCode::kCorrupt, "zstd", def, g},
+      {"two zstd frames", [&] { Bytes b = zstd_chunk(valid_body, 12, 20); Bytes again = zstd_chunk(valid_body, 12, 20);
+         b.insert(b.end(), again.begin() + 3, again.end()); return b; }(), StatusCode::kCorrupt, "one zstd frame", def, g},
+      {"valid zstd", zstd_chunk(valid_body, 12, 20), StatusCode::kOk, "", def, g},
+      {"varint overflow in the vertex count", Bytes{0xFF, 0xFF, 0xFF, 0xFF, 0x7F, 4, 0}, StatusCode::kCorrupt, "varint", def, g},
+  };
+  for (const Case& c : cases) {
+    Bytes copy = c.chunk;  // own allocation for ASan
+    StatusOr<TriMesh> r = decode_base_mesh(copy.data(), copy.size(), c.grid, c.limits);
+    const Status s = r.is_ok() ? Status::ok() : r.status();
+    INFO(c.name << " -> " << s.to_string());
+    CHECK(s.code() == c.want);
+    CHECK(s.message().find(c.message_part) != std::string::npos);
+  }
+}
+
+TEST_CASE("spec/02: every prefix and every single-bit flip of a chunk is safe", "[base_mesh][hostile]") {
+  const TriMesh ico = test::icosphere(1);
+  const PositionGrid g = grid_for(ico, 11);
+  for (bool zstd : {false, true}) {
+    BaseMeshEncodeOptions opt;
+    opt.allow_zstd = zstd;
+    const Bytes chunk = encode_base_mesh(ico, g, opt);
+    for (size_t n = 0; n < chunk.size(); ++n) {
+      Bytes prefix(chunk.begin(), chunk.begin() + static_cast<std::ptrdiff_t>(n));
+      CHECK_FALSE(decode_base_mesh(prefix.data(), prefix.size(), g, DecodeLimits()).is_ok());
+    }
+    size_t accepted = 0;
+    for (size_t bit = 0; bit < chunk.size() * 8; ++bit) {
+      Bytes b = chunk;
+      b[bit / 8] ^= uint8_t(1u << (bit % 8));
+      StatusOr<TriMesh> r = decode_base_mesh(b.data(), b.size(), g, DecodeLimits());
+      if (!r.is_ok()) continue;
+      // Accepted means valid: a position moved (connectivity flips are caught
+      // or give another valid closed manifold), and every point is finite.
+      ++accepted;
+      for (const Vec3& p : r->points) CHECK((std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z)));
+      CHECK(mesh_topology(*r).euler_characteristic % 2 == 0);
+    }
+    INFO("accepted flips: " << accepted);
+    CHECK(accepted < chunk.size() * 8);
+  }
+}
+
+TEST_CASE("spec/02 §2: no NaN or infinity by construction at the largest allowed box", "[base_mesh][hostile]") {
+  // The container admits |coordinate| ≤ 2^1000 (spec/01 §4); at that box every
+  // grid point is finite for every B.
+  BoundingBox box;
+  box.min = {-std::ldexp(1.0, 1000), -std::ldexp(1.0, 1000), -std::ldexp(1.0, 1000)};
+  box.max = {std::ldexp(1.0, 1000), std::ldexp(1.0, 1000), std::ldexp(1.0, 1000)};
+  for (int bits = 1; bits <= 31; ++bits) {
+    const PositionGrid g = make_position_grid(box, bits);
+    REQUIRE(std::isfinite(g.step));
+    for (uint32_t v : {0u, 1u, g.max_q() / 2, g.max_q()}) {
+      const Vec3 p = dequantize_position(g, {v, v, v});
+      CHECK(std::isfinite(p.x));
+      CHECK(std::fabs(p.x) <= std::ldexp(1.0, 1001));
+    }
+  }
+}
