@@ -1,4 +1,4 @@
-// Mesh files in and out through OpenMesh's readers and writers.
+// Reading mesh files through OpenMesh's readers, and cleaning them.
 //
 // Reading goes through a raw importer rather than an OpenMesh mesh: OpenMesh's
 // own importer refuses faces that would make the mesh non-manifold (or
@@ -7,13 +7,14 @@
 // the file has it; cleaning and validation then work on index lists.
 #include "nmc/remesh/mesh_io.h"
 
+#include "mesh_io_internal.h"
+
 // OpenMesh's VectorT leaves its elements uninitialised by design, which GCC
 // flags when properties are default-constructed; not our code to fix.
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 #include <OpenMesh/Core/IO/MeshIO.hh>
 #include <OpenMesh/Core/IO/importer/BaseImporter.hh>
-#include <OpenMesh/Core/Mesh/PolyMesh_ArrayKernelT.hh>
 #include <OpenMesh/Core/System/omstream.hh>
 #pragma GCC diagnostic pop
 #include <unistd.h>
@@ -124,7 +125,9 @@ class MuteOpenMesh {
   bool err_, log_, out_;
 };
 
-std::string lower_extension(const std::string& path) {
+}  // namespace
+
+std::string detail::lower_extension(const std::string& path) {
   const size_t slash = path.find_last_of('/');
   const size_t dot = path.find_last_of('.');
   if (dot == std::string::npos || (slash != std::string::npos && dot < slash)) return "";
@@ -132,6 +135,8 @@ std::string lower_extension(const std::string& path) {
   for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
   return ext;
 }
+
+namespace {
 
 bool readable_extension(const std::string& ext) {
   return ext == "obj" || ext == "off" || ext == "ply" || ext == "stl";
@@ -175,75 +180,17 @@ StatusOr<std::string> stdin_to_temp_file(std::string* temp_path) {
   return ext;
 }
 
-// For binary PLY OpenMesh does not notice a file that ends early (it reads
-// zeros), so the header's element counts are checked against the file size
-// when every vertex property is a scalar and faces are lists of a fixed-size
-// count and index type. Returns an empty string if the file is long enough
-// or the check does not apply.
-std::string binary_ply_truncation(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::string line;
-  if (!std::getline(in, line) || line.compare(0, 3, "ply") != 0) return "";
-  auto type_size = [](const std::string& t) -> int {
-    if (t == "char" || t == "uchar" || t == "int8" || t == "uint8") return 1;
-    if (t == "short" || t == "ushort" || t == "int16" || t == "uint16") return 2;
-    if (t == "int" || t == "uint" || t == "float" || t == "int32" || t == "uint32" || t == "float32") return 4;
-    if (t == "double" || t == "float64") return 8;
-    return 0;
-  };
-  bool binary = false;
-  std::string element;
-  uint64_t vertices = 0, faces = 0, vertex_bytes = 0, face_count_bytes = 0, face_index_bytes = 0;
-  bool other = false;
-  while (std::getline(in, line)) {
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    std::istringstream ls(line);
-    std::string word;
-    ls >> word;
-    if (word == "format") {
-      std::string f;
-      ls >> f;
-      binary = f.compare(0, 6, "binary") == 0;
-    } else if (word == "element") {
-      uint64_t n = 0;
-      ls >> element >> n;
-      if (element == "vertex") vertices = n;
-      else if (element == "face") faces = n;
-      else if (n > 0) other = true;
-    } else if (word == "property") {
-      std::string t;
-      ls >> t;
-      if (t == "list") {
-        std::string ct, it, name;
-        ls >> ct >> it >> name;
-        if (element != "face" || face_count_bytes != 0) return "";
-        face_count_bytes = type_size(ct);
-        face_index_bytes = type_size(it);
-      } else if (element == "vertex") {
-        if (type_size(t) == 0) return "";
-        vertex_bytes += type_size(t);
-      } else if (element == "face") {
-        return "";  // per-face scalars: sizes still computable, but rare; skip the check
-      }
-    } else if (word == "end_header") {
-      break;
+// True if `exact` holds the same vertices as OpenMesh's float positions:
+// each coordinate rounds to the same float, give or take one ulp (a decimal
+// rounded to float directly can differ from one rounded via double).
+bool agrees_to_float_precision(const std::vector<Vec3>& exact, const std::vector<Vec3>& floats) {
+  if (exact.size() != floats.size()) return false;
+  for (size_t v = 0; v < exact.size(); ++v)
+    for (int k = 0; k < 3; ++k) {
+      const float a = static_cast<float>(exact[v][k]), b = static_cast<float>(floats[v][k]);
+      if (a != b && std::nextafter(a, b) != b) return false;
     }
-  }
-  if (!binary || other || !in) return "";
-  const std::streamoff header_end = in.tellg();
-  in.seekg(0, std::ios::end);
-  const uint64_t size = static_cast<uint64_t>(in.tellg() - header_end);
-  const uint64_t vertex_part = vertices * vertex_bytes;
-  if (size < vertex_part)
-    return "file ends inside the vertex list (" + std::to_string(vertex_part) + " bytes of vertices announced, " +
-           std::to_string(size) + " present)";
-  // Faces are at least triangles: each needs a count and three indices.
-  if (face_count_bytes > 0 && face_index_bytes > 0) {
-    const uint64_t min_faces = faces * (face_count_bytes + 3 * face_index_bytes);
-    if (size - vertex_part < min_faces)
-      return "file ends inside the face list (" + std::to_string(faces) + " faces announced)";
-  }
-  return "";
+  return true;
 }
 
 // Surface-preserving cleaning of a polygon soup into a triangle mesh; see
@@ -336,7 +283,7 @@ StatusOr<TriMesh> read_mesh(const std::string& path, MeshCleanReport* report) {
     NMC_ASSIGN_OR_RETURN(ext, stdin_to_temp_file(&temp));
     file = temp;
   } else {
-    ext = lower_extension(path);
+    ext = detail::lower_extension(path);
     if (!readable_extension(ext))
       return NMC_FAILURE(kInvalidArgument, "%s: unknown mesh file extension '%s' (expected .obj, .off, .ply or .stl)",
                          path.c_str(), ext.c_str());
@@ -354,8 +301,12 @@ StatusOr<TriMesh> read_mesh(const std::string& path, MeshCleanReport* report) {
   const char* name = path == "-" ? "standard input" : path.c_str();
 
   if (ext == "ply") {
-    const std::string why = binary_ply_truncation(file);
-    if (!why.empty()) return NMC_FAILURE(kCorrupt, "%s: truncated binary PLY: %s", name, why.c_str());
+    // OpenMesh reads zeros past the end of a short binary PLY; catch that first.
+    detail::PlyLayout layout;
+    if (detail::read_ply_layout(file, &layout)) {
+      const std::string why = detail::binary_ply_truncation(layout);
+      if (!why.empty()) return NMC_FAILURE(kCorrupt, "%s: truncated binary PLY: %s", name, why.c_str());
+    }
   }
   RawImporter raw;
   bool ok;
@@ -364,16 +315,25 @@ StatusOr<TriMesh> read_mesh(const std::string& path, MeshCleanReport* report) {
     OpenMesh::IO::Options options;  // positions and faces only
     ok = OpenMesh::IO::IOManager().read(file, raw, options);
   }
+  // Full-precision coordinates where the file has them (OpenMesh 9 reads floats).
+  std::vector<Vec3> exact;
+  const bool have_exact = detail::read_double_coordinates(file, ext, &exact);
+  auto first_non_finite = [](const std::vector<Vec3>& points) -> size_t {
+    for (size_t v = 0; v < points.size(); ++v)
+      if (!std::isfinite(points[v].x) || !std::isfinite(points[v].y) || !std::isfinite(points[v].z)) return v;
+    return points.size();
+  };
+  // Checked before OpenMesh's verdict: its text readers may fail on "nan".
+  if (have_exact && first_non_finite(exact) < exact.size())
+    return NMC_FAILURE(kCorrupt, "%s: vertex %zu has a non-finite coordinate", name, first_non_finite(exact));
   std::string upper = ext;
   for (char& c : upper) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
   if (!ok) return NMC_FAILURE(kCorrupt, "%s: cannot parse the file as %s", name, upper.c_str());
   if (raw.polygon_count() == 0)
     return NMC_FAILURE(kCorrupt, "%s: mesh is empty (%zu vertices, no faces)", name, raw.points.size());
-  for (size_t v = 0; v < raw.points.size(); ++v) {
-    const Vec3& p = raw.points[v];
-    if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z))
-      return NMC_FAILURE(kCorrupt, "%s: vertex %zu has a non-finite coordinate", name, v);
-  }
+  if (have_exact && agrees_to_float_precision(exact, raw.points)) raw.points.swap(exact);
+  if (first_non_finite(raw.points) < raw.points.size())
+    return NMC_FAILURE(kCorrupt, "%s: vertex %zu has a non-finite coordinate", name, first_non_finite(raw.points));
   for (size_t f = 0; f < raw.polygon_count(); ++f)
     for (size_t k = raw.polygon_begin[f]; k < raw.polygon_begin[f + 1]; ++k)
       if (raw.corners[k] < 0 || raw.corners[k] >= static_cast<int64_t>(raw.points.size()))
@@ -385,50 +345,6 @@ StatusOr<TriMesh> read_mesh(const std::string& path, MeshCleanReport* report) {
   if (report) *report = local;
   if (mesh.faces.empty()) return NMC_FAILURE(kCorrupt, "%s: mesh is empty (every face is degenerate)", name);
   return mesh;
-}
-
-namespace {
-struct DoubleTraits : public OpenMesh::DefaultTraits {
-  typedef OpenMesh::Vec3d Point;
-  typedef OpenMesh::Vec3d Normal;
-};
-using DoublePolyMesh = OpenMesh::PolyMesh_ArrayKernelT<DoubleTraits>;
-}  // namespace
-
-Status write_mesh(const std::string& path, const TriMesh& mesh) {
-  const std::string ext = lower_extension(path);
-  if (ext != "obj" && ext != "off" && ext != "ply")
-    return NMC_FAILURE(kInvalidArgument, "%s: cannot write meshes with extension '%s' (expected .obj, .off or .ply)",
-                       path.c_str(), ext.c_str());
-  DoublePolyMesh om;
-  om.reserve(mesh.points.size(), 3 * mesh.faces.size() / 2, mesh.faces.size());
-  for (const Vec3& p : mesh.points) om.add_vertex(DoublePolyMesh::Point(p.x, p.y, p.z));
-  {
-    MuteOpenMesh mute;
-    for (size_t f = 0; f < mesh.faces.size(); ++f) {
-      const Face& t = mesh.faces[f];
-      for (uint32_t v : t)
-        if (v >= mesh.points.size())
-          return NMC_FAILURE(kInvalidArgument, "face %zu references vertex %u but the mesh has %zu vertices", f, v,
-                             mesh.points.size());
-      // OpenMesh's half-edge structure cannot hold a non-manifold face; say so
-      // rather than write a file that silently lacks it.
-      if (!om.add_face(VertexHandle(static_cast<int>(t[0])), VertexHandle(static_cast<int>(t[1])),
-                       VertexHandle(static_cast<int>(t[2]))).is_valid())
-        return NMC_FAILURE(kInvalidArgument, "%s: face %zu cannot be written: it makes the mesh non-manifold",
-                           path.c_str(), f);
-    }
-  }
-  OpenMesh::IO::Options options;
-  if (ext == "ply") options += OpenMesh::IO::Options::Binary;
-  bool ok;
-  {
-    MuteOpenMesh mute;
-    // 17 significant digits print every double exactly for the text formats.
-    ok = OpenMesh::IO::write_mesh(om, path, options, 17);
-  }
-  if (!ok) return NMC_FAILURE(kIoError, "cannot write %s", path.c_str());
-  return Status::ok();
 }
 
 }  // namespace nmc

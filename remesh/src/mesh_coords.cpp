@@ -1,0 +1,291 @@
+// PLY header layout and the double-precision coordinate pass of mesh_io
+// (see mesh_io_internal.h for why it exists).
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <fstream>
+#include <iterator>
+#include <sstream>
+
+#include "mesh_io_internal.h"
+
+namespace nmc::detail {
+namespace {
+
+int ply_type_size(const std::string& t) {
+  if (t == "char" || t == "uchar" || t == "int8" || t == "uint8") return 1;
+  if (t == "short" || t == "ushort" || t == "int16" || t == "uint16") return 2;
+  if (t == "int" || t == "uint" || t == "float" || t == "int32" || t == "uint32" || t == "float32") return 4;
+  if (t == "double" || t == "float64") return 8;
+  return 0;
+}
+
+bool read_all(const std::string& path, std::string* bytes) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return false;
+  bytes->assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  return true;
+}
+
+// Splits text into lines, skipping empty lines and (if hash_comments) lines
+// starting with '#'; calls f(line_begin, line_end) until it returns false.
+template <typename F>
+void for_each_line(const std::string& text, size_t from, bool hash_comments, F&& f) {
+  size_t i = from;
+  while (i < text.size()) {
+    size_t e = text.find('\n', i);
+    if (e == std::string::npos) e = text.size();
+    size_t b = i;
+    while (b < e && (text[b] == ' ' || text[b] == '\t' || text[b] == '\r')) ++b;
+    i = e + 1;
+    if (b == e || (hash_comments && text[b] == '#')) continue;
+    if (!f(text.data() + b, text.data() + e)) return;
+  }
+}
+
+// Parses three doubles from [p, end); false if fewer are there.
+bool three_doubles(const char* p, const char* end, Vec3* out) {
+  std::string line(p, end);  // strtod needs a terminated string
+  const char* s = line.c_str();
+  for (int k = 0; k < 3; ++k) {
+    char* next = nullptr;
+    const double v = std::strtod(s, &next);
+    if (next == s) return false;
+    (*out)[k] = v;
+    s = next;
+  }
+  return true;
+}
+
+bool off_coordinates(const std::string& text, std::vector<Vec3>* points) {
+  // Header keyword, then "nv nf ne" (possibly on the same line), then one vertex per line.
+  size_t pos = 0;
+  int stage = 0;  // 0 keyword, 1 counts, 2 vertices
+  uint64_t nv = 0;
+  bool ok = true;
+  std::string pending;  // counts may follow the keyword on its line
+  for_each_line(text, pos, true, [&](const char* b, const char* e) {
+    std::string line(b, e);
+    if (stage == 0) {
+      std::istringstream ls(line);
+      std::string keyword;
+      ls >> keyword;
+      // Plain, colour, normal and texture variants only; no nOFF/4OFF, no binary.
+      if (keyword.size() < 3 || keyword.compare(keyword.size() - 3, 3, "OFF") != 0 ||
+          keyword.find_first_of("n4") != std::string::npos) {
+        ok = false;
+        return false;
+      }
+      std::string rest;
+      std::getline(ls, rest);
+      if (rest.find("BINARY") != std::string::npos) {
+        ok = false;
+        return false;
+      }
+      stage = 1;
+      if (rest.find_first_not_of(" \t\r") == std::string::npos) return true;
+      line = rest;
+    }
+    if (stage == 1) {
+      std::istringstream ls(line);
+      if (!(ls >> nv)) {
+        ok = false;
+        return false;
+      }
+      stage = 2;
+      points->reserve(std::min<uint64_t>(nv, text.size() / 6 + 1));
+      return nv > 0;
+    }
+    Vec3 p;
+    if (!three_doubles(b, e, &p)) {
+      ok = false;
+      return false;
+    }
+    points->push_back(p);
+    return points->size() < nv;
+  });
+  return ok && stage == 2 && points->size() == nv;
+}
+
+bool obj_coordinates(const std::string& text, std::vector<Vec3>* points) {
+  bool ok = true;
+  for_each_line(text, 0, true, [&](const char* b, const char* e) {
+    if (e - b >= 2 && b[0] == 'v' && (b[1] == ' ' || b[1] == '\t')) {
+      Vec3 p;
+      if (!three_doubles(b + 2, e, &p)) {
+        ok = false;
+        return false;
+      }
+      points->push_back(p);
+    }
+    return true;
+  });
+  return ok;
+}
+
+double read_binary_scalar(const char* p, const std::string& type, bool swap) {
+  unsigned char b[8];
+  const int n = ply_type_size(type);
+  std::memcpy(b, p, n);
+  if (swap)
+    for (int i = 0; i < n / 2; ++i) std::swap(b[i], b[n - 1 - i]);
+  auto as = [&](auto v) {
+    std::memcpy(&v, b, sizeof v);
+    return static_cast<double>(v);
+  };
+  if (type == "char" || type == "int8") return as(int8_t());
+  if (type == "uchar" || type == "uint8") return as(uint8_t());
+  if (type == "short" || type == "int16") return as(int16_t());
+  if (type == "ushort" || type == "uint16") return as(uint16_t());
+  if (type == "int" || type == "int32") return as(int32_t());
+  if (type == "uint" || type == "uint32") return as(uint32_t());
+  if (type == "float" || type == "float32") return as(float());
+  return as(double());
+}
+
+bool ply_coordinates(const std::string& path, std::vector<Vec3>* points) {
+  PlyLayout layout;
+  if (!read_ply_layout(path, &layout)) return false;
+  // Elements before "vertex" must be skippable, vertex properties all scalars.
+  uint64_t skip_bytes = 0, skip_lines = 0;
+  const PlyElement* vertex = nullptr;
+  for (const PlyElement& el : layout.elements) {
+    if (el.name == "vertex") {
+      vertex = &el;
+      break;
+    }
+    skip_lines += el.count;
+    for (const PlyProperty& p : el.properties) {
+      if (p.list || p.size == 0) return false;
+      skip_bytes += el.count * p.size;
+    }
+  }
+  if (!vertex) return false;
+  int xyz[3] = {-1, -1, -1};
+  uint64_t stride = 0;
+  std::vector<uint64_t> offset;
+  for (size_t i = 0; i < vertex->properties.size(); ++i) {
+    const PlyProperty& p = vertex->properties[i];
+    if (p.list || p.size == 0) return false;
+    offset.push_back(stride);
+    stride += p.size;
+    for (int k = 0; k < 3; ++k)
+      if (p.name == std::string(1, "xyz"[k])) xyz[k] = static_cast<int>(i);
+  }
+  if (xyz[0] < 0 || xyz[1] < 0 || xyz[2] < 0) return false;
+  std::string bytes;
+  if (!read_all(path, &bytes)) return false;
+
+  if (layout.format == PlyLayout::kAscii) {
+    uint64_t line_no = 0;
+    bool ok = true;
+    for_each_line(bytes, layout.data_offset, false, [&](const char* b, const char* e) {
+      if (line_no++ < skip_lines) return true;
+      std::istringstream ls(std::string(b, e));
+      std::vector<std::string> tokens;
+      for (std::string t; ls >> t;) tokens.push_back(t);
+      if (tokens.size() < vertex->properties.size()) {
+        ok = false;
+        return false;
+      }
+      Vec3 p;
+      for (int k = 0; k < 3; ++k) p[k] = std::strtod(tokens[xyz[k]].c_str(), nullptr);
+      points->push_back(p);
+      return points->size() < vertex->count;
+    });
+    return ok && points->size() == vertex->count;
+  }
+  const bool swap = layout.format == PlyLayout::kBinaryBigEndian;  // hosts are little-endian
+  const uint64_t begin = layout.data_offset + skip_bytes;
+  if (begin + vertex->count * stride > bytes.size()) return false;
+  points->resize(vertex->count);
+  for (uint64_t v = 0; v < vertex->count; ++v) {
+    const char* rec = bytes.data() + begin + v * stride;
+    for (int k = 0; k < 3; ++k)
+      (*points)[v][k] = read_binary_scalar(rec + offset[xyz[k]], vertex->properties[xyz[k]].type, swap);
+  }
+  return true;
+}
+
+}  // namespace
+
+bool read_ply_layout(const std::string& path, PlyLayout* layout) {
+  std::ifstream in(path, std::ios::binary);
+  std::string line;
+  if (!std::getline(in, line) || line.compare(0, 3, "ply") != 0) return false;
+  bool have_format = false;
+  while (std::getline(in, line)) {
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    std::istringstream ls(line);
+    std::string word;
+    ls >> word;
+    if (word == "format") {
+      std::string f;
+      ls >> f;
+      if (f == "ascii") layout->format = PlyLayout::kAscii;
+      else if (f == "binary_little_endian") layout->format = PlyLayout::kBinaryLittleEndian;
+      else if (f == "binary_big_endian") layout->format = PlyLayout::kBinaryBigEndian;
+      else return false;
+      have_format = true;
+    } else if (word == "element") {
+      PlyElement el;
+      if (!(ls >> el.name >> el.count)) return false;
+      layout->elements.push_back(el);
+    } else if (word == "property") {
+      if (layout->elements.empty()) return false;
+      PlyProperty p;
+      std::string t;
+      ls >> t;
+      if (t == "list") {
+        std::string count_type;
+        ls >> count_type >> p.type >> p.name;
+        p.list = true;
+        p.count_size = ply_type_size(count_type);
+      } else {
+        p.type = t;
+        ls >> p.name;
+      }
+      p.size = ply_type_size(p.type);
+      layout->elements.back().properties.push_back(p);
+    } else if (word == "end_header") {
+      if (!have_format) return false;
+      layout->data_offset = static_cast<uint64_t>(in.tellg());
+      in.seekg(0, std::ios::end);
+      layout->file_size = static_cast<uint64_t>(in.tellg());
+      return true;
+    }
+  }
+  return false;
+}
+
+std::string binary_ply_truncation(const PlyLayout& layout) {
+  if (layout.format == PlyLayout::kAscii) return "";
+  const uint64_t body = layout.file_size - layout.data_offset;
+  uint64_t need = 0;  // lower bound: a list has at least its count (faces: count + 3 indices)
+  for (const PlyElement& el : layout.elements) {
+    uint64_t per = 0;
+    for (const PlyProperty& p : el.properties) {
+      if (p.size == 0 || (p.list && p.count_size == 0)) return "";
+      per += p.list ? p.count_size + (el.name == "face" ? 3 * p.size : 0) : p.size;
+    }
+    // Guard against absurd counts overflowing the bound.
+    if (per > 0 && el.count > (UINT64_MAX - need) / per) return "the header announces more data than can exist";
+    need += el.count * per;
+    if (body < need)
+      return "file ends inside the " + el.name + " list (" + std::to_string(el.count) + " announced, " +
+             std::to_string(body) + " bytes of data present)";
+  }
+  return "";
+}
+
+bool read_double_coordinates(const std::string& path, const std::string& format, std::vector<Vec3>* points) {
+  points->clear();
+  if (format == "ply") return ply_coordinates(path, points);
+  std::string text;
+  if (!read_all(path, &text)) return false;
+  if (format == "off") return off_coordinates(text, points);
+  if (format == "obj") return obj_coordinates(text, points);
+  return false;
+}
+
+}  // namespace nmc::detail

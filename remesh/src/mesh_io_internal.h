@@ -1,0 +1,49 @@
+// Internals of mesh_io: PLY header layout and the double-precision pass over
+// vertex coordinates. OpenMesh 9's readers deliver positions as floats; for
+// the formats that can hold more (ASCII OFF/OBJ/PLY, double binary PLY) the
+// coordinates are re-read here at full precision and used when they agree
+// with OpenMesh's to float precision (so OpenMesh stays the parser of record).
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "nmc/codec/mesh.h"
+
+namespace nmc::detail {
+
+// "obj" for "a/b.OBJ"; "" if the file name has no extension.
+std::string lower_extension(const std::string& path);
+
+struct PlyProperty {
+  std::string name, type;             // type of a scalar, or of a list's items
+  int size = 0;                       // bytes of a scalar / of a list's item; 0 if unknown type
+  bool list = false;
+  int count_size = 0;                 // bytes of a list's count
+};
+struct PlyElement {
+  std::string name;
+  uint64_t count = 0;
+  std::vector<PlyProperty> properties;
+};
+struct PlyLayout {
+  enum Format { kAscii, kBinaryLittleEndian, kBinaryBigEndian } format = kAscii;
+  std::vector<PlyElement> elements;
+  uint64_t data_offset = 0;  // bytes before the body (just after "end_header\n")
+  uint64_t file_size = 0;
+};
+// Parses a PLY header; false if the file is not PLY or the header is malformed.
+bool read_ply_layout(const std::string& path, PlyLayout* layout);
+
+// Problem of a binary PLY whose body is shorter than its header announces
+// ("file ends inside the vertex list ..."), or "" if the size is plausible
+// or cannot be judged (lists of unknown length make only a lower bound).
+std::string binary_ply_truncation(const PlyLayout& layout);
+
+// Vertex coordinates of `path` (format "off", "obj" or "ply") read at double
+// precision, in file order. Returns false when the layout is not one this
+// pass understands; then OpenMesh's floats are used as they are.
+bool read_double_coordinates(const std::string& path, const std::string& format, std::vector<Vec3>* points);
+
+}  // namespace nmc::detail
