@@ -11,19 +11,6 @@ add_library(nmc_remesh STATIC
   src/mesh_coords.cpp
   src/mesh_write.cpp
   src/metro.cpp
-  src/maps_flatten.cpp
-  src/base_domain.cpp
-  src/param_curves.cpp
-  src/param_check.cpp
-  src/param_visualize.cpp
-  src/param_charts.cpp
-  src/param_overlay.cpp
-  src/surface_locator.cpp
-  src/floater.cpp
-  src/piercing.cpp
-  src/input_tree.cpp
-  src/normal_remesh.cpp
-  src/remesh_pipeline.cpp
 )
 add_library(nmc::remesh ALIAS nmc_remesh)
 set_target_properties(nmc_remesh PROPERTIES EXPORT_NAME remesh)

@@ -29,7 +29,6 @@ nmc_add_test(test_status test_status.cpp LIBS nmc_format)
 nmc_add_test(test_hierarchy test_hierarchy.cpp LIBS nmc_decoder)
 nmc_add_test(test_transform test_transform.cpp LIBS nmc_codec)
 nmc_add_test(test_metro test_metro.cpp LIBS nmc_remesh)
-nmc_add_test(test_normal_remesh test_normal_remesh.cpp LIBS nmc_remesh)
 nmc_add_test(test_mesh_io test_mesh_io.cpp LIBS nmc_remesh)
 
 # find_package(nmc) from a separate project against an installed tree.
@@ -41,7 +40,6 @@ nmc_add_test(test_zerotree test_zerotree.cpp LIBS nmc_codec)
 nmc_add_test(test_codec_stream test_codec_stream.cpp LIBS nmc_codec)
 # MAPS base domain; also unit-tests OpenMesh's collapse directly.
 find_package(OpenMesh REQUIRED)
-nmc_add_test(test_base_domain test_base_domain.cpp LIBS nmc_remesh OpenMeshCore)
 target_compile_definitions(test_base_domain PRIVATE _USE_MATH_DEFINES)
 nmc_add_test(test_container test_container.cpp LIBS nmc_format)
 nmc_add_test(test_base_mesh test_base_mesh.cpp LIBS nmc_decoder)
