@@ -4,6 +4,7 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <functional>
 #include <limits>
@@ -531,4 +532,28 @@ TEST_CASE("spec/01 §7: hostile files, each with its expected status", "[contain
     const Trace t = run_reader(file, [](size_t) { return 1; }, c.limits);
     CHECK(t.final_code == c.want);
   }
+}
+
+TEST_CASE("spec/README: the specified format version is the one the library writes", "[container][spec]") {
+  // Code and spec change together: bumping kFormatMinor without the spec (or
+  // the reverse) fails here.
+  const std::string want = std::to_string(kFormatMajor) + "." + std::to_string(kFormatMinor);
+  for (const char* part : {"/spec/README.md", "/spec/01-container.md"}) {
+    std::FILE* f = std::fopen((std::string(NMC_SOURCE_DIR) + part).c_str(), "rb");
+    REQUIRE(f != nullptr);
+    std::string text;
+    char buf[4096];
+    size_t n;
+    while ((n = std::fread(buf, 1, sizeof buf, f)) > 0) text.append(buf, n);
+    std::fclose(f);
+    INFO(part);
+    const std::string key = std::string(part).find("README") != std::string::npos ? "**Format version: " : "format\nversion **";
+    const size_t at = text.find(key);
+    REQUIRE(at != std::string::npos);
+    CHECK(text.compare(at + key.size(), want.size(), want) == 0);
+  }
+  // The writer stamps that version.
+  const Bytes file = sample_file();
+  CHECK(file[8] == kFormatMajor);
+  CHECK(file[9] == kFormatMinor);
 }
