@@ -38,8 +38,5 @@ nmc_add_test(test_byte_io test_byte_io.cpp LIBS nmc_format)
 nmc_add_test(test_range_coder test_range_coder.cpp LIBS nmc_decoder)
 nmc_add_test(test_zerotree test_zerotree.cpp LIBS nmc_codec)
 nmc_add_test(test_codec_stream test_codec_stream.cpp LIBS nmc_codec)
-# MAPS base domain; also unit-tests OpenMesh's collapse directly.
-find_package(OpenMesh REQUIRED)
-target_compile_definitions(test_base_domain PRIVATE _USE_MATH_DEFINES)
 nmc_add_test(test_container test_container.cpp LIBS nmc_format)
 nmc_add_test(test_base_mesh test_base_mesh.cpp LIBS nmc_decoder)
