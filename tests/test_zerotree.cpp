@@ -7,11 +7,15 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <cstdlib>
 #include <random>
 #include <vector>
 
 #include "../codec/src/zerotree_encoder_internal.h"
+#include "nmc/codec/hierarchy.h"
+#include "nmc/codec/transform.h"
 #include "nmc/codec/zerotree.h"
+#include "shapes.h"
 
 namespace {
 
@@ -31,16 +35,17 @@ double laplace(std::mt19937_64& rng, double scale) {
 
 // Each base tree gets its own activity (some regions are rough, most smooth), and a
 // child inherits part of its parent's magnitude: the zerotree premise.
-Details make_pyramid(uint32_t e0, int levels, uint64_t seed, double tangential_fraction = 0.05) {
+Details make_pyramid(uint32_t e0, int levels, uint64_t seed, double tangential_fraction = 0.05,
+                     double spread = 1.5, double decay = 0.5) {
   std::mt19937_64 rng(seed);
   Details d(levels);
   std::vector<double> activity(e0);
-  for (auto& a : activity) a = std::exp(1.5 * laplace(rng, 1.0));
+  for (auto& a : activity) a = std::exp(spread * laplace(rng, 1.0));
   for (int j = 0; j < levels; ++j) {
     d[j].resize(size_t(e0) << (2 * j));
     for (size_t e = 0; e < d[j].size(); ++e) {
       const size_t root = e >> (2 * j);
-      double scale = activity[root] * std::ldexp(1.0, -j);
+      double scale = activity[root] * std::pow(decay, j);
       if (j > 0) scale = 0.5 * scale + 0.5 * std::fabs(d[j - 1][e / 4].x) * 0.5;
       Vec3 v(laplace(rng, scale), 0, 0);
       if (uniform(rng) < tangential_fraction) {
@@ -367,4 +372,184 @@ TEST_CASE("zerotree: trailing bytes, limits and hostile bytes (spec 4.8)", "[zer
       for (const Vec3& v : lvl) REQUIRE((std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z)));
   }
   CHECK(corrupt > 0);  // garbage is often detected (register or trailing-byte checks)
+}
+
+// A semi-regular sampling of a smooth bumpy sphere: Butterfly-subdivide a base
+// icosphere, project every point radially onto r(u) = 1 + 0.08·bumps(u), analyse. The
+// tangential parts of all but ~5 % of the coefficients are zeroed (a normal mesh).
+struct Geometric {
+  nmc::TriMesh base;
+  nmc::Hierarchy h;
+};
+Details geometric_pyramid(int base_subdivisions, int levels, uint32_t& e0, Geometric* geo = nullptr) {
+  const nmc::TriMesh base = nmc::test::icosphere(base_subdivisions);
+  auto h = nmc::build_hierarchy(base.faces, static_cast<uint32_t>(base.points.size()), levels);
+  REQUIRE(h.is_ok());
+  e0 = h->levels[0].edge_count();
+  std::vector<Vec3> pts = nmc::synthesize(base.points, Details{}, *h, levels);
+  for (Vec3& p : pts) {
+    const Vec3 u = p / nmc::norm(p);
+    const double r = 1 + 0.08 * std::sin(5 * u.x) * std::cos(4 * u.y + 1) * std::cos(6 * u.z) +
+                     0.02 * std::sin(13 * u.x + 2 * u.y) * std::cos(11 * u.z);
+    p = u * r;
+  }
+  const nmc::NormalMesh nm = nmc::analyze(base, pts, *h);
+  Details d = nm.details;
+  std::mt19937_64 rng(7);
+  for (auto& l : d)
+    for (Vec3& v : l)
+      if (uniform(rng) >= 0.05) v.y = v.z = 0;
+  if (geo) {
+    geo->base = base;
+    geo->h = std::move(h).value();
+  }
+  return d;
+}
+
+// Measurements for the report and spec/04 (hidden; run: test_zerotree "[.bench]").
+// NMC_BENCH_DECAY=x: Laplacian pyramid with scale x^j; unset: the geometric pyramid.
+TEST_CASE("zerotree bench: rate per plane, context features, decode speed", "[.bench]") {
+  uint32_t e0 = 600;
+  const int levels = 5;
+  const char* env = std::getenv("NMC_BENCH_DECAY");
+  Details d;
+  if (env) {
+    std::printf("pyramid: Laplacian scale %s^j, activity spread exp(0.5 L)\n", env);
+    d = make_pyramid(e0, levels, 42, 0.05, 0.5, std::atof(env));
+  } else {
+    std::printf("pyramid: bumpy sphere over icosphere(2), Butterfly analysis\n");
+    d = geometric_pyramid(2, levels, e0);
+  }
+  size_t coeffs = 0;
+  for (const auto& l : d) coeffs += l.size();
+  nmc::ZerotreeOptions o;
+  o.planes = 16;
+  auto params = nmc::choose_coder_params(e0, levels, d, o);
+  REQUIRE(params.is_ok());
+  auto q = nmc::quantize_pyramid(*params, d);
+  REQUIRE(q.is_ok());
+  auto run = [&](const nmc::zt::ContextConfig& cfg, CoderParams p) {
+    auto r = nmc::zt::encode_quantized_with(e0, levels, *q, p, 0, cfg);
+    REQUIRE(r.is_ok());
+    return std::move(r).value();
+  };
+  const EncodedCoefficients base = run({}, *params);
+  std::printf("pyramid: E0 %u, L %d, %zu coefficients (x3 components), %d planes\n", e0, levels, coeffs,
+              base.params.plane_count);
+  std::printf("%6s %10s %12s %14s\n", "planes", "bytes", "bits/coeff", "wL2 error");
+  size_t total = 0;
+  for (int k = 1; k <= base.params.plane_count; ++k) {
+    total += base.planes[k - 1].size();
+    Details rec;
+    nmc::reconstruct_quantized(base.params, *q, k, rec);
+    std::printf("%6d %10zu %12.4f %14.6g\n", k, total, 8.0 * total / coeffs, weighted_error(d, rec));
+  }
+  auto cumulative = [](const EncodedCoefficients& e, int k) {
+    size_t s = 0;
+    for (int i = 0; i < k && i < int(e.planes.size()); ++i) s += e.planes[i].size();
+    return s;
+  };
+  struct Variant {
+    const char* name;
+    nmc::zt::ContextConfig cfg;
+  };
+  std::vector<Variant> variants;
+  auto add = [&](const char* name, auto mutate) {
+    nmc::zt::ContextConfig c;
+    mutate(c);
+    variants.push_back({name, c});
+  };
+  add("all contexts off", [](nmc::zt::ContextConfig& c) {
+    c.component = false;
+    c.level_cap = 0;
+    c.parent = c.siblings = c.self_sig = c.child_count = c.first_refine = c.forced_last_child = false;
+    c.sign_parent = c.sign_siblings = false;
+  });
+  add("- component", [](nmc::zt::ContextConfig& c) { c.component = false; });
+  add("- siblings", [](nmc::zt::ContextConfig& c) { c.siblings = false; });
+  add("- self-sig (set A)", [](nmc::zt::ContextConfig& c) { c.self_sig = false; });
+  add("- child count (set B)", [](nmc::zt::ContextConfig& c) { c.child_count = false; });
+  add("- sign-parent", [](nmc::zt::ContextConfig& c) { c.sign_parent = false; });
+  add("- forced 4th child", [](nmc::zt::ContextConfig& c) { c.forced_last_child = false; });
+  add("+ level (cap 3)", [](nmc::zt::ContextConfig& c) { c.level_cap = 3; });
+  add("+ level (cap 1)", [](nmc::zt::ContextConfig& c) { c.level_cap = 1; });
+  add("+ parent significant", [](nmc::zt::ContextConfig& c) { c.parent = true; });
+  add("+ first refinement", [](nmc::zt::ContextConfig& c) { c.first_refine = true; });
+  add("+ sign-siblings", [](nmc::zt::ContextConfig& c) { c.sign_siblings = true; });
+  add("reset contexts per plane", [](nmc::zt::ContextConfig& c) { c.reset_per_plane = true; });
+  // Planes at which the frozen model first reaches ~0.1, ~0.5 and ~2 bits per coefficient.
+  std::vector<int> marks;
+  for (double target : {0.1, 0.5, 2.0}) {
+    int k = 1;
+    while (k < base.params.plane_count && 8.0 * cumulative(base, k) / coeffs < target) ++k;
+    marks.push_back(k);
+  }
+  marks.push_back(base.params.plane_count);
+  std::printf("\n%-28s", "bytes up to plane:");
+  for (int k : marks) std::printf(" %9d        ", k);
+  std::printf("\n%-28s", "frozen model");
+  for (int k : marks) std::printf(" %9zu        ", cumulative(base, k));
+  std::printf("\n");
+  for (const auto& v : variants) {
+    const EncodedCoefficients e = run(v.cfg, *params);
+    std::printf("%-28s", v.name);
+    for (int k : marks)
+      std::printf(" %9zu (%+6.2f%%)", cumulative(e, k), 100.0 * (double(cumulative(e, k)) / cumulative(base, k) - 1));
+    std::printf("\n");
+  }
+  const size_t base_full = cumulative(base, 99);
+  CoderParams no_t = *params;
+  no_t.flags = 0;
+  const EncodedCoefficients nt = run({}, no_t);
+  std::printf("%-28s %10zu %+7.2f%%\n", "tangential dropped", cumulative(nt, 99),
+              100.0 * (double(cumulative(nt, 99)) / base_full - 1));
+
+  // Decode speed: whole stream, one piece per plane.
+  const int reps = 5;
+  const auto t0 = std::chrono::steady_clock::now();
+  uint64_t symbols = 0;
+  for (int r = 0; r < reps; ++r) {
+    auto dec = CoefficientDecoder::create(e0, levels, base.params);
+    REQUIRE(dec.is_ok());
+    for (const auto& p : base.planes) {
+      REQUIRE(dec->feed(p.data(), p.size()).is_ok());
+      REQUIRE(dec->end_plane().is_ok());
+    }
+    Details rec;
+    dec->reconstruct(rec);
+    symbols = dec->symbols_decoded();
+  }
+  const double sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() / reps;
+  std::printf("\ndecode: %.1f ms per full decode, %.2f M coefficients/s (x3 components), %.1f M symbols/s\n",
+              sec * 1e3, coeffs / sec / 1e6, symbols / sec / 1e6);
+}
+
+// Level weight γ against the real geometric error: RMS of finest-level vertex positions
+// (semi-regular, so ≈ area-uniform) after synthesis from the decoded coefficients.
+TEST_CASE("zerotree bench: level weight gamma vs geometric RMS", "[.bench]") {
+  uint32_t e0 = 0;
+  const int levels = 5;
+  Geometric geo;
+  const Details d = geometric_pyramid(2, levels, e0, &geo);
+  const std::vector<Vec3> ref = nmc::synthesize(geo.base.points, d, geo.h, levels);
+  for (int g : {0, 4, 8, 12, 16}) {
+    nmc::ZerotreeOptions o;
+    o.planes = 18;
+    o.gamma_eighths = g;
+    const EncodedCoefficients enc = encode_ok(e0, levels, d, o);
+    auto q = nmc::quantize_pyramid(enc.params, d);
+    REQUIRE(q.is_ok());
+    std::printf("gamma %.3f:", g / 8.0);
+    size_t total = 0;
+    for (int k = 1; k <= enc.params.plane_count; ++k) {
+      total += enc.planes[k - 1].size();
+      Details rec;
+      nmc::reconstruct_quantized(enc.params, *q, k, rec);
+      const std::vector<Vec3> pts = nmc::synthesize(geo.base.points, rec, geo.h, levels);
+      double se = 0;
+      for (size_t i = 0; i < pts.size(); ++i) se += nmc::squared_norm(pts[i] - ref[i]);
+      std::printf(" %zu:%.3g", total, std::sqrt(se / pts.size()));
+    }
+    std::printf("\n");
+  }
 }

@@ -24,13 +24,14 @@ enum Kind : uint8_t { kSigLip = 0, kSigChild = 1, kSign = 2, kRefine = 3, kSetA 
 // to measure what each context feature is worth (tests/test_zerotree.cpp [.bench]).
 struct ContextConfig {
   bool component = true;          // normal vs tangential
-  int level_cap = 3;              // levels ≥ cap share contexts (0..7; 0: no level context)
-  bool parent = true;             // significance bits: parent significant
+  int level_cap = 0;              // levels ≥ cap share contexts (0..7; 0: no level context)
+  bool parent = false;            // significance bits: parent significant
   bool siblings = true;           // significance bits: significant siblings (0..3)
   bool self_sig = true;           // set A: the node itself significant
   bool child_count = true;        // set B: significant children (0, 1, ≥2)
-  bool sign_parent = false;       // sign: parent's sign
-  bool first_refine = true;       // refinement: first refinement bit of this coefficient
+  bool sign_parent = true;        // sign: parent's sign (none / + / −)
+  bool sign_siblings = false;     // sign: signs of significant siblings (none / more + / more −)
+  bool first_refine = false;      // refinement: first refinement bit of this coefficient
   bool forced_last_child = true;  // 4th leaf child implied significant (no symbol)
   bool reset_per_plane = false;   // reset all probabilities at every chunk
 };
@@ -55,8 +56,8 @@ constexpr uint8_t kFlagNeg = 2;
 
 // Context table layout (indices into probs).
 constexpr int kCtxSig = 0;                  // 2 kinds × 2 comp × 8 level × 2 parent × 4 siblings
-constexpr int kCtxSign = kCtxSig + 256;     // 2 comp × 3 parent state
-constexpr int kCtxRefine = kCtxSign + 6;    // 2 comp × 2 first
+constexpr int kCtxSign = kCtxSig + 256;     // 2 comp × 3 parent state × 3 sibling state
+constexpr int kCtxRefine = kCtxSign + 18;   // 2 comp × 2 first
 constexpr int kCtxSetA = kCtxRefine + 4;    // 2 comp × 8 level × 2 self
 constexpr int kCtxSetB = kCtxSetA + 32;     // 2 comp × 8 level × 3 children
 constexpr int kNumContexts = kCtxSetB + 48;
@@ -283,7 +284,19 @@ class Scan {
       const uint8_t f = flags_[parent(nd)];
       ps = (f & kFlagSig) ? ((f & kFlagNeg) ? 2 : 1) : 0;
     }
-    return kCtxSign + comp_class(nd.comp) * 3 + ps;
+    int ss = 0;
+    if (cfg_.sign_siblings && nd.level > 0) {
+      const uint32_t p = parent(nd);
+      const uint64_t base = uint64_t(nd.comp) * per_comp_;
+      const uint32_t first = static_cast<uint32_t>(base + 4 * (p - base) + e0_);
+      int balance = 0;
+      for (int s = 0; s < 4; ++s) {
+        const uint8_t f = flags_[first + s];
+        if (f & kFlagSig) balance += (f & kFlagNeg) ? -1 : 1;
+      }
+      ss = balance > 0 ? 1 : (balance < 0 ? 2 : 0);
+    }
+    return kCtxSign + (comp_class(nd.comp) * 3 + ps) * 3 + ss;
   }
   int ctx_refine(const SigEntry& s) const {
     const int first = cfg_.first_refine && (s.mag >> (n_ + 1)) == 1 ? 1 : 0;

@@ -68,7 +68,8 @@ struct ZerotreeOptions {
   double step = 0.0;           // Δ; ≤ 0: derived from the data as the power of two
                                // 2^{⌊log2 max|c·w_j|⌋ + 1 − planes}
   int planes = 16;             // with step ≤ 0: bit planes above Δ (1..31)
-  int gamma_eighths = 8;       // γ·8 (0..32); 8 = γ 1, synthesis-norm (L2) weighting
+  int gamma_eighths = 4;       // γ·8 (0..32). γ = 1 is the synthesis-norm (L2) weight; γ = 1/2
+                               // measured 0.2–0.7 dB better in vertex RMS at equal bytes (spec/04 §9)
   bool code_tangential = true; // false: t1, t2 are not coded and decode as 0
   int min_plane = 0;           // lowest plane coded; > 0 drops the finest planes
 };
@@ -123,7 +124,8 @@ struct CoefficientDecoderLimits {
   int max_levels = 12;
 };
 
-// Incremental SPIHT decoder. Feed the bytes of the current plane in any piece sizes
+// Incremental SPIHT decoder. Context probabilities carry over from plane to plane;
+// the range decoder restarts at every plane. Feed the bytes of the current plane in any piece sizes
 // (down to one byte); it decodes every symbol whose value is determined by the bytes
 // fed so far (spec §4.6: the range decoder's 4-byte register must hold real bytes),
 // then waits. end_plane() declares the plane complete (missing tail bytes read as 0)
