@@ -309,3 +309,21 @@ TEST_CASE("spec/02 §2: no NaN or infinity by construction at the largest allowe
     }
   }
 }
+
+TEST_CASE("spec/02 golden v0.1: a raw tetrahedron chunk", "[base_mesh][golden]") {
+  // The base chunk of the golden file in test_container.cpp.
+  const Bytes chunk = {0x04, 0x04, 0x00, 0x00, 0xf0, 0x00, 0xf0, 0x00, 0xf0, 0x18, 0xcd, 0xe6};
+  BoundingBox box;
+  box.min = {0, 0, 0};
+  box.max = {1, 1, 1};
+  const PositionGrid g = make_position_grid(box, 4);
+  StatusOr<TriMesh> m = decode_base_mesh(chunk.data(), chunk.size(), g, DecodeLimits());
+  REQUIRE(m.is_ok());
+  const double one = 0.0 + 15.0 * (1.0 / 15.0);  // spec/02 §2, as written
+  const std::vector<Vec3> want = {{0, 0, 0}, {one, 0, 0}, {0, one, 0}, {0, 0, one}};
+  CHECK(m->points == want);
+  CHECK(m->faces == tetrahedron().faces);
+  BaseMeshEncodeOptions raw;
+  raw.allow_zstd = false;
+  CHECK(encode_base_mesh(*m, g, raw) == chunk);
+}

@@ -557,3 +557,45 @@ TEST_CASE("spec/README: the specified format version is the one the library writ
   CHECK(file[8] == kFormatMajor);
   CHECK(file[9] == kFormatMinor);
 }
+
+TEST_CASE("spec/01, spec/02 golden v0.1: a tetrahedron file, byte for byte", "[container][golden]") {
+  // Annotated per spec/01 §3–§5 and spec/02 §3. A deliberate format change
+  // must update this blob (and the spec's change log).
+  const Bytes golden = {
+      0x8b, 0x4e, 0x4d, 0x43, 0x0d, 0x0a, 0x1a, 0x0a,  // Magic
+      0x00, 0x01, 0x00,                                // Format 0.1, File_Flags
+      0x3c,                                            // Header_Size = 60
+      0x04, 0x04,                                      // Input_Vertex_Count, Input_Face_Count
+      0, 0, 0, 0, 0, 0, 0, 0,  0, 0, 0, 0, 0, 0, 0, 0,  0, 0, 0, 0, 0, 0, 0, 0,  // Box_Min = 0, 0, 0
+      0, 0, 0, 0, 0, 0, 0xf0, 0x3f,  0, 0, 0, 0, 0, 0, 0xf0, 0x3f,  0, 0, 0, 0, 0, 0, 0xf0, 0x3f,  // Box_Max = 1, 1, 1
+      0x00, 0x04, 0x00, 0x00,                          // Levels 0, Position_Bits 4, Predictor_Id, Normal_Id
+      0x01, 0xab,                                      // Coder_Params_Size 1, Coder_Params
+      0x01, 0x0d, 0xe1, 0x21,                          // Rd_Count 1: delta 13 bytes, 43.21 dB
+      0x9f, 0x4a, 0x61, 0x7d,                          // Header_Checksum
+      0x0f,                                            // Toc_Size = 15
+      0x02,                                            // Chunk_Count
+      0x01, 0x00, 0x0c, 0x3c, 0x14, 0xd0, 0x93,        // Base_Mesh, flags 0, 12 bytes, checksum
+      0x03, 0x00, 0x02, 0x64, 0xa5, 0xa7, 0xda,        // Metadata, flags 0, 2 bytes, checksum
+      0x33, 0xc4, 0xd2, 0x53,                          // Toc_Checksum
+      0x04, 0x04, 0x00,                                // base: V0 4, F0 4, Method raw
+      0x00, 0xf0, 0x00, 0xf0, 0x00, 0xf0,              // Q: (0,0,0) (15,0,0) (0,15,0) (0,0,15), 4 bits LSB first
+      0x18, 0xcd, 0xe6,                                // faces (0,2,1) (0,1,3) (0,3,2) (1,2,3), 2 bits each
+      0x68, 0x69,                                      // metadata "hi"
+  };
+  ParsedContainer p;
+  REQUIRE(parse(golden, &p).is_ok());
+  CHECK(p.header.input_vertex_count == 4);
+  CHECK(p.header.box_max == std::array<double, 3>{1, 1, 1});
+  CHECK(p.header.position_bits == 4);
+  CHECK(p.header.coder_params == Bytes{0xab});
+  CHECK(p.header.rd_table == std::vector<RdPoint>{{13, 4321}});
+  REQUIRE(p.chunks.size() == 2);
+  CHECK(p.chunk_area_offset == golden.size() - 14);
+  // The writer reproduces it from the parsed parts.
+  std::vector<ChunkPayload> chunks;
+  for (size_t i = 0; i < p.chunks.size(); ++i)
+    chunks.push_back({p.toc[i].type, Bytes(p.chunks[i].data, p.chunks[i].data + p.chunks[i].size)});
+  StatusOr<Bytes> again = write_container(p.header, chunks);
+  REQUIRE(again.is_ok());
+  CHECK(*again == golden);
+}

@@ -128,7 +128,8 @@ enum class ContainerEvent : int {
 const char* container_event_name(ContainerEvent e);
 
 struct ContainerReaderOptions {
-  bool verify_checksums = true;  // false: a mismatch is ignored (for salvage tools only)
+  bool verify_checksums = true;  // false: chunk checksum mismatches are ignored (salvage tools only;
+                                 // the header and TOC checksums are always verified)
 };
 
 // Usage:
