@@ -11,6 +11,14 @@ add_library(nmc_remesh STATIC
   src/mesh_coords.cpp
   src/mesh_write.cpp
   src/metro.cpp
+  src/param_charts.cpp
+  src/param_overlay.cpp
+  src/surface_locator.cpp
+  src/floater.cpp
+  src/piercing.cpp
+  src/input_tree.cpp
+  src/normal_remesh.cpp
+  src/remesh_pipeline.cpp
 )
 add_library(nmc::remesh ALIAS nmc_remesh)
 set_target_properties(nmc_remesh PROPERTIES EXPORT_NAME remesh)

@@ -29,6 +29,7 @@ nmc_add_test(test_status test_status.cpp LIBS nmc_format)
 nmc_add_test(test_hierarchy test_hierarchy.cpp LIBS nmc_decoder)
 nmc_add_test(test_transform test_transform.cpp LIBS nmc_codec)
 nmc_add_test(test_metro test_metro.cpp LIBS nmc_remesh)
+nmc_add_test(test_normal_remesh test_normal_remesh.cpp LIBS nmc_remesh)
 nmc_add_test(test_mesh_io test_mesh_io.cpp LIBS nmc_remesh)
 
 # find_package(nmc) from a separate project against an installed tree.

@@ -8,3 +8,4 @@
 #include "nmc/remesh/base_domain.h"
 #include "nmc/remesh/mesh_io.h"
 #include "nmc/remesh/metro.h"
+#include "nmc/remesh/normal_remesh.h"

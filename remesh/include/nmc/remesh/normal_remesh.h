@@ -1,0 +1,70 @@
+// The normal remesher, part 2: from a closed input mesh and its global
+// parameterization over a base domain, build the semi-regular NORMAL mesh of
+// Guskov, Vidimče, Sweldens, Schröder, "Normal Meshes" (SIGGRAPH 2000), §3
+// stages 5–7: a Floater parameterization of every patch, piercing with the
+// modified Butterfly predictor and the coarse-level normal, the aperture test,
+// the parametric-midpoint fallback, and quadrisection in the parameter plane.
+//
+// Output numbering is the codec's (nmc/codec/hierarchy.h): base vertices first,
+// then level by level, the vertex made on level-j edge e at index V_j + e. OBJ,
+// OFF and PLY keep that order, so a written remesh can be read back and fed to
+// the encoder as an already remeshed normal mesh (with the base vertex count).
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "nmc/codec/hierarchy.h"
+#include "nmc/codec/transform.h"
+#include "nmc/codec/mesh.h"
+#include "nmc/format/status.h"
+#include "nmc/remesh/base_domain.h"
+
+namespace nmc {
+
+struct NormalRemeshOptions {
+  int levels = 4;  // uniform quadrisection levels L (>= 0)
+  // Aperture κ per level j (the vertices made on level-j edges); a value >= 1
+  // accepts every hit inside the two patches. Levels past the end use the last
+  // value. Empty = the default schedule: 0.2 on levels 0–2, 0.6 on level 3,
+  // accept-all on the finest level and beyond ([NM] §6, Table 2).
+  std::vector<double> kappa;
+  bool naive = false;   // subdivide the base and shoot each line at the whole mesh (no parameterization)
+  int base_bits = 14;   // base positions quantized on this grid over the input's box (0 = keep exact)
+  bool floater = true;  // stage 5: re-solve each patch's interior with Floater weights (boundary fixed)
+  double adaptive_tolerance = 0;  // reserved: 0 = uniform (adaptive refinement is not implemented)
+  int threads = 2;      // piercing threads per level
+};
+
+struct NormalRemeshResult {
+  NormalMesh mesh;                  // base (quantized) + details[j][e] in the frame (n, t1, t2)
+  std::vector<Vec3> finest_points;  // V_L points in the codec's order
+  std::vector<Face> finest_faces;   // faces of level L
+  std::vector<uint8_t> non_normal;  // per vertex: 1 if its detail has tangential parts
+  size_t non_normal_count = 0;
+  size_t flipped_faces = 0;  // level-L faces whose normal opposes the input's at the closest point
+  size_t no_hit = 0, rejected_aperture = 0, rejected_fold = 0;  // why vertices are non-normal
+  std::vector<std::pair<std::string, double>> stage_seconds;
+
+  TriMesh finest_mesh() const { return TriMesh{finest_points, finest_faces}; }
+};
+
+// The κ used for the vertices made on level-j edges.
+double aperture_for_level(const NormalRemeshOptions& options, int j);
+
+// Builds the normal mesh of `input` over `domain` (from build_base_domain).
+StatusOr<NormalRemeshResult> remesh_normal(const TriMesh& input, const BaseDomain& domain,
+                                           const NormalRemeshOptions& options);
+
+// build_base_domain then remesh_normal; the encoder calls this.
+StatusOr<NormalRemeshResult> remesh_to_normal_mesh(const TriMesh& input, const BaseDomainOptions& domain_options,
+                                                   const NormalRemeshOptions& options);
+
+// Level-L faces of `mesh` whose normal points against the normal of `reference`
+// at the closest point of each face's centroid.
+size_t count_flipped_faces(const TriMesh& mesh, const TriMesh& reference);
+
+}  // namespace nmc

@@ -1,0 +1,66 @@
+// The input mesh cut along the net of curves into one patch per base face
+// (Guskov et al., "Normal Meshes", SIGGRAPH 2000, §3: "These curves define a
+// network of triangular shaped patches corresponding to the base domain
+// triangles"). Every patch is a planar triangulation of the reference
+// triangle of its base face (param_charts.h) whose vertices carry their 3D
+// position on the input surface: input vertices inside the face, and the
+// points where input edges cross the base edges (the curves). Cutting changes
+// no geometry: a cut point lies on its input edge. Internal to nmc_remesh.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include "nmc/codec/mesh.h"
+#include "nmc/remesh/base_domain.h"
+#include "param_charts.h"
+
+namespace nmc::detail {
+
+struct Patch {
+  std::vector<Vec2> uv;                      // reference coordinates of the base face
+  std::vector<Vec3> pos;                     // position on the input surface
+  std::vector<uint32_t> input_vertex;        // input vertex, or UINT32_MAX for a cut point
+  std::vector<uint8_t> on_boundary;          // 1 on the face's boundary (fixed in Floater solves)
+  std::vector<std::array<uint32_t, 3>> tris;  // counter-clockwise in uv when the map is valid
+  std::vector<uint32_t> tri_input;            // input triangle each piece comes from
+
+  // Point-location grid over the reference triangle's box (built by build_grid).
+  int gw = 0, gh = 0;
+  double cell = 1;
+  std::vector<uint32_t> cell_start, cell_items;
+};
+
+struct Overlay {
+  std::vector<Patch> patches;  // one per base face
+  size_t cut_edges = 0;        // input edges crossing the net
+  size_t broken_edges = 0;     // input edges with no chart holding both ends (their triangles dropped)
+  size_t dropped_triangles = 0;
+  size_t inverted_pieces = 0;  // pieces with negative area in the parameter plane (after build_grids)
+};
+
+// Cuts the input along the net defined by `param` (one BaryPoint per input
+// vertex, base vertices at corners).
+Overlay build_overlay(const TriMesh& input, const BaseCharts& charts, const std::vector<BaryPoint>& param);
+
+// (Re)builds every patch's point-location grid; call after changing uv.
+void build_grids(Overlay& overlay);
+
+// A point of the input surface found from a parameter point.
+struct SurfaceHit {
+  Vec3 point;
+  uint32_t face = 0, tri = 0;  // base face (patch) and piece
+  double bary[3] = {1, 0, 0};  // in the piece
+  bool inside = false;         // false: outside every piece, clamped to the nearest one found
+};
+
+// Locates uv (reference coordinates of base face f) in f's patch.
+SurfaceHit locate(const Overlay& overlay, uint32_t f, const Vec2& uv);
+// The surface point of a parameter point.
+SurfaceHit surface_point(const Overlay& overlay, const BaryPoint& p);
+
+// Pieces of patch f whose uv box overlaps [lo, hi] (appended to out).
+void pieces_in_box(const Patch& patch, const Vec2& lo, const Vec2& hi, std::vector<uint32_t>& out);
+
+}  // namespace nmc::detail

@@ -1,0 +1,174 @@
+// Piercing (Guskov et al., "Normal Meshes", SIGGRAPH 2000, §3 stage 6; design
+// algorithm.md §7). For the new vertex on level-j edge {a, c}: the line
+// s + t·n (t of either sign) is intersected with every input piece inside the
+// two level-j faces beside the edge — the region R of the parameter domain
+// they cover, each a straight triangle in its base face's chart — found
+// through the patch grids of that base face and its neighbours. Of several
+// hits the one whose parameter is nearest the parametric midpoint u(v) wins;
+// it is accepted if |u(q) − u(v)| < κ·|u(a) − u(v)|.
+#include "piercing.h"
+
+#include <cmath>
+#include <stdexcept>
+
+namespace nmc::detail {
+namespace {
+
+constexpr double kBaryTol = 1e-10;   // line-triangle test, relative to the piece
+constexpr double kInsideTol = 1e-9;  // hit inside the level face, in chart units
+
+// The affine map from f's chart to the local (reference) coordinates of g,
+// f == g or a neighbour: g's corners as seen in f's chart.
+struct ChartMap {
+  Vec2 c[3];
+  bool identity = true;
+  Vec2 to_local(const Vec2& x) const {
+    if (identity) return x;
+    double b[3];
+    barycentric2(x, c[0], c[1], c[2], b);
+    const auto& R = reference_corners();
+    return R[0] * b[0] + R[1] * b[1] + R[2] * b[2];
+  }
+  Vec2 from_local(const Vec2& x) const {
+    if (identity) return x;
+    const auto& R = reference_corners();
+    double b[3];
+    barycentric2(x, R[0], R[1], R[2], b);
+    return c[0] * b[0] + c[1] * b[1] + c[2] * b[2];
+  }
+};
+
+ChartMap chart_map(const BaseCharts& ch, uint32_t f, uint32_t g) {
+  ChartMap m;
+  if (f == g) return m;
+  m.identity = false;
+  for (int i = 0; i < 3; ++i) {
+    BaryPoint unit{g, {0, 0, 0}};
+    unit.b[i] = 1;
+    m.c[i] = *ch.to_chart(f, unit);
+  }
+  return m;
+}
+
+// Line s + t·d against triangle (v0, v1, v2): barycentrics and t (Möller–Trumbore, no t bound).
+bool line_triangle(const Vec3& s, const Vec3& d, const Vec3& v0, const Vec3& v1, const Vec3& v2, double bary[3],
+                   double* t) {
+  Vec3 e1 = v1 - v0, e2 = v2 - v0;
+  Vec3 p = cross(d, e2);
+  double det = dot(e1, p);
+  double scale = norm(e1) * norm(e2);
+  if (!(std::fabs(det) > 1e-14 * scale) || scale == 0) return false;
+  double inv = 1.0 / det;
+  Vec3 tv = s - v0;
+  double u = dot(tv, p) * inv;
+  if (u < -kBaryTol || u > 1 + kBaryTol) return false;
+  Vec3 q = cross(tv, e1);
+  double v = dot(d, q) * inv;
+  if (v < -kBaryTol || u + v > 1 + kBaryTol) return false;
+  *t = dot(e2, q) * inv;
+  bary[0] = 1 - u - v;
+  bary[1] = u;
+  bary[2] = v;
+  return true;
+}
+
+bool inside(const Vec2& x, const Vec2 t[3]) {
+  double area = signed_area2(t[0], t[1], t[2]);
+  if (!(area > 0)) return false;
+  double b[3];
+  barycentric2(x, t[0], t[1], t[2], b);
+  // Tolerance in chart units: scale barycentric slack by the face size.
+  double h = std::sqrt(area);
+  double tol = kInsideTol / std::max(h, 1e-12);
+  return b[0] >= -tol && b[1] >= -tol && b[2] >= -tol;
+}
+
+BaryPoint local_to_bary(uint32_t g, const Vec2& uv) {
+  const auto& R = reference_corners();
+  double b[3];
+  barycentric2(uv, R[0], R[1], R[2], b);
+  return normalized(BaryPoint{g, {b[0], b[1], b[2]}});
+}
+
+}  // namespace
+
+Vec2 chart_point(const BaseCharts& ch, uint32_t f, const BaryPoint& p) {
+  auto uv = ch.to_chart(f, p);
+  if (!uv) throw std::logic_error("normal remesh: parameter point outside its chart");
+  return *uv;
+}
+
+PierceResult pierce_edge(const PierceContext& ctx, uint32_t e, double kappa) {
+  const Level& L = *ctx.level;
+  const BaseCharts& ch = *ctx.charts;
+  const auto& P = *ctx.params;
+  PierceResult r;
+  r.s = butterfly_predict(L, *ctx.points, e);
+  r.n = edge_normal(L, *ctx.points, e);
+  const uint32_t a = L.edges[e].a, c = L.edges[e].c;
+  const uint32_t side_face[2] = {L.edge_faces[e][0], L.edge_faces[e][1]};
+  const uint32_t base_face[2] = {side_face[0] >> (2 * ctx.j), side_face[1] >> (2 * ctx.j)};
+  const uint32_t Fl = base_face[0];
+
+  // Parametric midpoint, in the left face's chart.
+  Vec2 ua = chart_point(ch, Fl, P[a]), uc = chart_point(ch, Fl, P[c]);
+  Vec2 uv = (ua + uc) * 0.5;
+  auto mid = ch.from_chart(Fl, uv, 1e-7);
+  if (!mid) throw std::logic_error("normal remesh: edge midpoint outside its chart");
+  r.mid_param = *mid;
+  r.mid = surface_point(*ctx.overlay, r.mid_param).point;
+  const double radius = norm2(ua - uv);
+
+  double best = INFINITY;
+  std::vector<uint32_t> cand;
+  for (int side = 0; side < 2; ++side) {
+    const uint32_t F = base_face[side];
+    const Face& lf = L.faces[side_face[side]];
+    Vec2 tri[3];
+    for (int k = 0; k < 3; ++k) tri[k] = chart_point(ch, F, P[lf[k]]);
+    const uint32_t gs[4] = {F, ch.neighbor(F, 0), ch.neighbor(F, 1), ch.neighbor(F, 2)};
+    for (int gi = 0; gi < 4; ++gi) {
+      const uint32_t g = gs[gi];
+      bool dup = false;
+      for (int k = 0; k < gi; ++k) dup |= gs[k] == g;
+      if (dup) continue;
+      ChartMap m = chart_map(ch, F, g);
+      Vec2 lo(INFINITY, INFINITY), hi(-INFINITY, -INFINITY);
+      for (const Vec2& t : tri) {
+        Vec2 x = m.to_local(t);
+        lo = Vec2(std::min(lo.x, x.x), std::min(lo.y, x.y));
+        hi = Vec2(std::max(hi.x, x.x), std::max(hi.y, x.y));
+      }
+      if (hi.x < 0 || lo.x > 1 || hi.y < 0 || lo.y > reference_corners()[2].y) continue;
+      const Patch& pa = ctx.overlay->patches[g];
+      cand.clear();
+      pieces_in_box(pa, lo, hi, cand);
+      for (uint32_t t : cand) {
+        const auto& T = pa.tris[t];
+        double b[3], tt;
+        if (!line_triangle(r.s, r.n, pa.pos[T[0]], pa.pos[T[1]], pa.pos[T[2]], b, &tt)) continue;
+        Vec2 local = pa.uv[T[0]] * b[0] + pa.uv[T[1]] * b[1] + pa.uv[T[2]] * b[2];
+        if (!inside(m.from_local(local), tri)) continue;
+        BaryPoint bp = local_to_bary(g, local);
+        // The vertex must be placeable in the charts of both faces beside the edge.
+        auto ql = ch.to_chart(Fl, bp);
+        if (!ql || !ch.to_chart(base_face[1], bp)) continue;
+        double d = norm2(*ql - uv);
+        if (d < best) {
+          best = d;
+          r.hit = true;
+          r.q = r.s + r.n * tt;
+          r.q_param = bp;
+        }
+      }
+    }
+  }
+  if (r.hit) {
+    r.q_offset = dot(r.q - r.s, r.n);
+    r.aperture_ratio = radius > 0 ? best / radius : INFINITY;
+    r.accepted = kappa >= 1 || r.aperture_ratio < kappa;
+  }
+  return r;
+}
+
+}  // namespace nmc::detail

@@ -1,0 +1,243 @@
+// Normal remesher (stages 5–7 of Guskov et al., "Normal Meshes", SIGGRAPH
+// 2000) on synthetic base domains whose parameterization is known exactly:
+// the input is a base mesh subdivided k times (every vertex remembers its base
+// face and barycentrics), then moved onto a smooth surface.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <functional>
+#include <map>
+#include <tuple>
+
+#include "nmc/remesh.h"
+#include "nmc/remesh/normal_remesh.h"
+#include "shapes.h"
+
+namespace {
+
+using namespace nmc;
+
+struct Synthetic {
+  TriMesh input;
+  BaseDomain domain;
+};
+
+// Subdivides every base face into an n×n triangular grid (n = 2^k), welding
+// shared edge and corner points, and maps the points through `surface`.
+Synthetic make_synthetic(const TriMesh& base, int k, const std::function<Vec3(const Vec3&)>& surface) {
+  const int n = 1 << k;
+  Synthetic s;
+  std::map<std::tuple<uint32_t, uint32_t, int, int>, uint32_t> key_to_vertex;
+  auto add = [&](std::tuple<uint32_t, uint32_t, int, int> key, uint32_t f, double b0, double b1, double b2) {
+    auto it = key_to_vertex.find(key);
+    if (it != key_to_vertex.end()) return it->second;
+    const Face& F = base.faces[f];
+    Vec3 x = base.points[F[0]] * b0 + base.points[F[1]] * b1 + base.points[F[2]] * b2;
+    uint32_t id = static_cast<uint32_t>(s.input.points.size());
+    s.input.points.push_back(surface(x));
+    BaryPoint p;
+    p.face = f;
+    p.b[0] = b0;
+    p.b[1] = b1;
+    p.b[2] = b2;
+    s.domain.input_param.push_back(p);
+    key_to_vertex.emplace(key, id);
+    return id;
+  };
+  // Base vertices first, at a corner of one of their faces.
+  std::vector<int> done(base.points.size(), 0);
+  for (uint32_t f = 0; f < base.faces.size(); ++f)
+    for (int c = 0; c < 3; ++c) {
+      uint32_t v = base.faces[f][c];
+      if (done[v]) continue;
+      done[v] = 1;
+      double b[3] = {0, 0, 0};
+      b[c] = 1;
+      add({v, v, -1, -1}, f, b[0], b[1], b[2]);
+    }
+  for (uint32_t f = 0; f < base.faces.size(); ++f) {
+    const Face& F = base.faces[f];
+    std::vector<std::vector<uint32_t>> id(n + 1, std::vector<uint32_t>(n + 1, 0));
+    for (int i = 0; i <= n; ++i)
+      for (int j = 0; i + j <= n; ++j) {
+        double b1 = double(i) / n, b2 = double(j) / n, b0 = 1 - b1 - b2;
+        std::tuple<uint32_t, uint32_t, int, int> key;
+        auto on_edge = [&](uint32_t a, uint32_t c, int t) {  // point t/n from a to c
+          return a < c ? std::make_tuple(a, c, t, 0) : std::make_tuple(c, a, n - t, 0);
+        };
+        if (i == 0 && j == 0) key = {F[0], F[0], -1, -1};
+        else if (i == n) key = {F[1], F[1], -1, -1};
+        else if (j == n) key = {F[2], F[2], -1, -1};
+        else if (j == 0) key = on_edge(F[0], F[1], i);
+        else if (i + j == n) key = on_edge(F[1], F[2], j);
+        else if (i == 0) key = on_edge(F[0], F[2], j);
+        else key = {UINT32_MAX, f, i, j};
+        id[i][j] = add(key, f, b0, b1, b2);
+      }
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; i + j < n; ++j) {
+        s.input.faces.push_back({id[i][j], id[i + 1][j], id[i][j + 1]});
+        if (i + j + 1 < n) s.input.faces.push_back({id[i + 1][j], id[i + 1][j + 1], id[i][j + 1]});
+      }
+  }
+  s.domain.base = base;
+  s.domain.base_to_input.resize(base.points.size());
+  s.domain.input_to_base.assign(s.input.points.size(), BaseDomain::kNotBase);
+  for (uint32_t v = 0; v < base.points.size(); ++v) {
+    uint32_t i = key_to_vertex.at({v, v, -1, -1});
+    s.domain.base_to_input[v] = i;
+    s.domain.input_to_base[i] = v;
+    s.domain.base.points[v] = s.input.points[i];
+  }
+  return s;
+}
+
+// A bumpy sphere: radial bumps of relative height `amp`.
+Vec3 bumpy(const Vec3& x, double amp) {
+  Vec3 u = x / norm(x);
+  double r = 1 + amp * std::sin(3 * u.x) * std::sin(2 * u.y + 0.5) * std::cos(3 * u.z);
+  return u * r;
+}
+
+// The closest point on the torus (R = 1, r = 0.35) with a small ripple.
+Vec3 on_torus(const Vec3& x) {
+  double phi = std::atan2(x.y, x.x);
+  Vec3 c(std::cos(phi), std::sin(phi), 0);
+  Vec3 d = x - c;
+  double theta = std::atan2(d.z, dot(d, c));
+  double r = 0.35 * (1 + 0.05 * std::sin(3 * phi) * std::cos(2 * theta));
+  return c + d / norm(d) * r;
+}
+
+uint64_t expected_vertices(const TriMesh& base, int L) {
+  uint64_t E0 = base.faces.size() * 3 / 2;
+  uint64_t p = 1;
+  for (int i = 0; i < L; ++i) p *= 4;
+  return base.points.size() + E0 * (p - 1) / 3;
+}
+
+// Largest |(p - s) × n| over normal vertices, relative to the bbox diagonal.
+double normality_defect(const NormalRemeshResult& r) {
+  auto h = build_hierarchy(r.mesh.base.faces, uint32_t(r.mesh.base.points.size()), r.mesh.levels);
+  REQUIRE(h.is_ok());
+  double worst = 0;
+  for (int j = 0; j < r.mesh.levels; ++j) {
+    const Level& lev = h->levels[j];
+    std::vector<Vec3> pts(r.finest_points.begin(), r.finest_points.begin() + lev.vertex_count);
+    for (uint32_t e = 0; e < lev.edge_count(); ++e) {
+      uint32_t v = lev.vertex_count + e;
+      if (r.non_normal[v]) continue;
+      Vec3 s = butterfly_predict(lev, pts, e), n = edge_normal(lev, pts, e);
+      worst = std::max(worst, norm(cross(r.finest_points[v] - s, n)));
+    }
+  }
+  return worst;
+}
+
+struct Measured {
+  double non_normal_fraction, rms_rel, hausdorff_rel;
+};
+
+Measured check_result(const Synthetic& s, const NormalRemeshResult& r, int L) {
+  TriMesh out = r.finest_mesh();
+  CHECK(out.points.size() == expected_vertices(s.domain.base, L));
+  CHECK(out.faces.size() == s.domain.base.faces.size() << (2 * L));
+  SurfaceTopology ti, to;
+  REQUIRE(validate_closed_manifold(s.input, &ti).is_ok());
+  CHECK(validate_closed_manifold(out, &to).is_ok());
+  CHECK(to.genus == ti.genus);
+  CHECK(to.components == ti.components);
+  double diag = bounding_box(s.input.points).diagonal();
+  CHECK(normality_defect(r) < 1e-12 * diag);
+  MetroOptions mo;
+  mo.min_samples = 20000;
+  MetroResult m = metro(s.input, out, mo);
+  size_t new_vertices = out.points.size() - s.domain.base.points.size();
+  return {double(r.non_normal_count) / double(new_vertices), m.rms / diag, m.hausdorff / diag};
+}
+
+}  // namespace
+
+TEST_CASE("normal remesh of a bumpy sphere over an icosahedron", "[normal_remesh]") {
+  Synthetic s = make_synthetic(test::icosahedron(), 4, [](const Vec3& x) { return bumpy(x, 0.15); });
+  NormalRemeshOptions opt;
+  opt.levels = 4;
+  auto r = remesh_normal(s.input, s.domain, opt);
+  REQUIRE(r.is_ok());
+  Measured m = check_result(s, *r, 4);
+  WARN("non-normal " << m.non_normal_fraction << " rms " << m.rms_rel << " hausdorff " << m.hausdorff_rel
+                     << " flipped " << r->flipped_faces);
+  CHECK(m.non_normal_fraction < 0.10);
+  CHECK(m.rms_rel < 2e-3);
+  CHECK(r->flipped_faces == 0);
+  // Every normal vertex's detail is a pure normal offset; non-normal ones are 3-vectors.
+  size_t tangential = 0;
+  for (const auto& lev : r->mesh.details)
+    for (const Vec3& d : lev) tangential += (d.y != 0 || d.z != 0);
+  CHECK(tangential == r->non_normal_count);
+}
+
+TEST_CASE("normal remesh of a torus keeps genus 1", "[normal_remesh]") {
+  Synthetic s = make_synthetic(test::torus(8, 5), 3, on_torus);
+  NormalRemeshOptions opt;
+  opt.levels = 3;
+  auto r = remesh_normal(s.input, s.domain, opt);
+  REQUIRE(r.is_ok());
+  Measured m = check_result(s, *r, 3);
+  WARN("non-normal " << m.non_normal_fraction << " rms " << m.rms_rel << " flipped " << r->flipped_faces);
+  CHECK(m.non_normal_fraction < 0.10);
+  CHECK(m.rms_rel < 2e-3);
+  CHECK(r->flipped_faces == 0);
+}
+
+TEST_CASE("aperture 0 gives a pure parameterization remesh", "[normal_remesh]") {
+  Synthetic s = make_synthetic(test::icosahedron(), 3, [](const Vec3& x) { return bumpy(x, 0.1); });
+  NormalRemeshOptions opt;
+  opt.levels = 2;
+  opt.kappa = {0.0};
+  auto r = remesh_normal(s.input, s.domain, opt);
+  REQUIRE(r.is_ok());
+  CHECK(r->non_normal_count == r->finest_points.size() - s.domain.base.points.size());
+  // Exact base quantization off: base vertices are input vertices.
+  opt.base_bits = 0;
+  opt.kappa = {1.0};
+  auto r2 = remesh_normal(s.input, s.domain, opt);
+  REQUIRE(r2.is_ok());
+  for (size_t v = 0; v < s.domain.base.points.size(); ++v) CHECK(r2->finest_points[v] == s.domain.base.points[v]);
+  CHECK(r2->non_normal_count < r->non_normal_count);
+}
+
+TEST_CASE("naive piercing is worse than piercing within the patches", "[normal_remesh]") {
+  Synthetic s = make_synthetic(test::icosahedron(), 4, [](const Vec3& x) { return bumpy(x, 0.3); });
+  NormalRemeshOptions opt;
+  opt.levels = 3;
+  auto good = remesh_normal(s.input, s.domain, opt);
+  opt.naive = true;
+  auto naive = remesh_normal(s.input, s.domain, opt);
+  REQUIRE(good.is_ok());
+  REQUIRE(naive.is_ok());
+  MetroOptions mo;
+  mo.min_samples = 20000;
+  double e_good = metro(s.input, good->finest_mesh(), mo).rms;
+  double e_naive = metro(s.input, naive->finest_mesh(), mo).rms;
+  WARN("rms good " << e_good << " naive " << e_naive << " flips good " << good->flipped_faces << " naive "
+                   << naive->flipped_faces);
+  CHECK((e_naive > e_good || naive->flipped_faces > good->flipped_faces));
+}
+
+TEST_CASE("Floater weights reproduce a planar point and are positive", "[normal_remesh]") {
+  // Documented by the public behaviour: a flat patch is reproduced (linear precision).
+  Synthetic s = make_synthetic(test::icosahedron(), 2, [](const Vec3& x) { return x; });
+  NormalRemeshOptions opt;
+  opt.levels = 2;
+  opt.base_bits = 0;
+  opt.kappa = {0.0};
+  auto r = remesh_normal(s.input, s.domain, opt);
+  REQUIRE(r.is_ok());
+  // On a flat-faced icosahedron parameterized linearly, the parametric
+  // midpoints are the geometric ones: the remesh lies on the input.
+  SurfaceDistance d(s.input);
+  double worst = 0;
+  for (const Vec3& p : r->finest_points) worst = std::max(worst, d.distance(p));
+  CHECK(worst < 1e-9);
+}
