@@ -11,6 +11,11 @@ add_library(nmc_remesh STATIC
   src/mesh_coords.cpp
   src/mesh_write.cpp
   src/metro.cpp
+  src/maps_flatten.cpp
+  src/base_domain.cpp
+  src/param_curves.cpp
+  src/param_check.cpp
+  src/param_visualize.cpp
   src/param_charts.cpp
   src/param_overlay.cpp
   src/surface_locator.cpp

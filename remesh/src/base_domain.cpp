@@ -1,0 +1,259 @@
+// Stage 1 of Guskov, Vidimče, Sweldens, Schröder, "Normal Meshes" (SIGGRAPH
+// 2000, §3): Garland–Heckbert half-edge simplification (OpenMesh
+// ModQuadricT) with MAPS bookkeeping (ModMapsT, maps_module.hh) in levels of
+// independent sets, as MAPS removes one maximal independent set per level
+// (Lee et al., "MAPS", SIGGRAPH 1998). Each connected component is
+// simplified on its own; the results are merged into one base domain.
+#include <OpenMesh/Tools/Decimater/DecimaterT.hh>
+#include <OpenMesh/Tools/Decimater/ModIndependentSetsT.hh>
+#include <OpenMesh/Tools/Decimater/ModQuadricT.hh>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <numeric>
+
+#include "maps_module.hh"
+#include "nmc/remesh/base_domain.h"
+
+namespace nmc {
+namespace {
+
+using maps::MapsMesh;
+using maps::MapsState;
+constexpr uint32_t kNone = 0xffffffffu;
+
+struct Component {
+  std::vector<uint32_t> verts;  // input vertex ids, increasing
+  std::vector<uint32_t> faces;  // input face ids
+  int euler = 0;
+};
+
+std::vector<Component> find_components(const TriMesh& mesh) {
+  std::vector<uint32_t> parent(mesh.points.size());
+  std::iota(parent.begin(), parent.end(), 0u);
+  auto root = [&](uint32_t v) {
+    while (parent[v] != v) v = parent[v] = parent[parent[v]];
+    return v;
+  };
+  for (const Face& f : mesh.faces)
+    for (int k = 1; k < 3; ++k) parent[root(f[k])] = root(f[0]);
+  std::vector<int> id(mesh.points.size(), -1);
+  std::vector<Component> comps;
+  for (uint32_t f = 0; f < mesh.faces.size(); ++f) {
+    const uint32_t r = root(mesh.faces[f][0]);
+    if (id[r] < 0) {
+      id[r] = int(comps.size());
+      comps.emplace_back();
+    }
+    comps[id[r]].faces.push_back(f);
+  }
+  for (uint32_t v = 0; v < mesh.points.size(); ++v)
+    if (id[root(v)] >= 0) comps[id[root(v)]].verts.push_back(v);
+  for (Component& c : comps) c.euler = int(c.verts.size()) - int(c.faces.size()) / 2;  // closed: E = 3F/2
+  return comps;
+}
+
+// Fewest vertices a triangulation of genus g can have (Heawood; 4 for g = 0).
+size_t min_vertices_for_genus(int genus) {
+  if (genus <= 0) return 4;
+  return size_t(std::ceil((7.0 + std::sqrt(1.0 + 48.0 * genus)) / 2.0));
+}
+
+// One component at one level: the level mesh and the map of the component's
+// vertices onto it (indices local to the component).
+struct LevelExtract {
+  std::vector<Face> faces;       // into verts
+  std::vector<uint32_t> verts;   // input vertex ids
+  std::vector<BaryPoint> param;  // per component vertex
+};
+
+LevelExtract extract_level(const MapsMesh& m, const MapsState& st, const std::vector<uint32_t>& to_input) {
+  LevelExtract out;
+  std::vector<uint32_t> vmap(m.n_vertices(), kNone);
+  for (auto v : m.vertices())
+    if (!m.status(v).deleted()) {
+      vmap[v.idx()] = uint32_t(out.verts.size());
+      out.verts.push_back(to_input[v.idx()]);
+    }
+  std::vector<uint32_t> fmap(m.n_faces(), kNone);
+  for (auto f : m.faces()) {
+    if (m.status(f).deleted()) continue;
+    fmap[f.idx()] = uint32_t(out.faces.size());
+    Face F{};
+    int i = 0;
+    for (auto v : m.fv_range(f)) F[i++] = vmap[v.idx()];
+    out.faces.push_back(F);
+  }
+  out.param.resize(m.n_vertices());
+  // By index: OpenMesh's vertices() range skips deleted (removed) vertices.
+  for (size_t vi = 0; vi < m.n_vertices(); ++vi) {
+    const MapsMesh::VertexHandle v{int(vi)};
+    BaryPoint& p = out.param[v.idx()];
+    const maps::Assignment& a = st.assign[v.idx()];
+    if (a.face < 0) {  // still in the mesh: a corner of one of its faces
+      for (auto f : m.vf_range(v)) {
+        if (m.status(f).deleted()) continue;
+        p.face = fmap[f.idx()];
+        const Face& F = out.faces[p.face];
+        for (int c = 0; c < 3; ++c) p.b[c] = F[c] == vmap[v.idx()] ? 1.0 : 0.0;
+        break;
+      }
+      continue;
+    }
+    p.face = fmap[a.face];
+    const Face& F = out.faces[p.face];
+    p.b[0] = p.b[1] = p.b[2] = 0;
+    for (int j = 0; j < 3; ++j)
+      for (int c = 0; c < 3; ++c)
+        if (F[c] == vmap[a.tri[j]]) p.b[c] += a.b[j];
+  }
+  return out;
+}
+
+struct ComponentResult {
+  std::vector<LevelExtract> levels;  // after each pass; the last is the base
+  size_t inconsistent = 0;
+};
+
+ComponentResult simplify_component(const TriMesh& input, const Component& comp, size_t target,
+                                   const BaseDomainOptions& opt) {
+  MapsMesh m;
+  std::vector<uint32_t> local(input.points.size(), kNone);
+  std::vector<MapsMesh::VertexHandle> vh;
+  vh.reserve(comp.verts.size());
+  for (uint32_t i = 0; i < comp.verts.size(); ++i) {
+    const Vec3& p = input.points[comp.verts[i]];
+    local[comp.verts[i]] = i;
+    vh.push_back(m.add_vertex(MapsMesh::Point(p.x, p.y, p.z)));
+  }
+  for (uint32_t f : comp.faces) {
+    const Face& F = input.faces[f];
+    if (!m.add_face(vh[local[F[0]]], vh[local[F[1]]], vh[local[F[2]]]).is_valid())
+      throw std::runtime_error("build_base_domain: input is not a closed oriented manifold");
+  }
+  MapsState st;
+  st.init(m.n_vertices(), m.n_faces());
+  st.min_quality = opt.min_triangle_quality;
+  st.min_dot = opt.min_normal_dot;
+  st.fan_epsilon = opt.fan_area_epsilon;
+
+  ComponentResult res;
+  {
+    using Decimater = OpenMesh::Decimater::DecimaterT<MapsMesh>;
+    Decimater dec(m);
+    OpenMesh::Decimater::ModQuadricT<MapsMesh>::Handle hq;
+    OpenMesh::Decimater::ModIndependentSetsT<MapsMesh>::Handle hi;
+    maps::ModMapsT<MapsMesh>::Handle hm;
+    dec.add(hm);
+    dec.add(hi);
+    dec.add(hq);
+    dec.module(hq).unset_max_err();
+    dec.module(hm).set_state(&st);
+    if (!dec.initialize()) throw std::runtime_error("build_base_domain: decimater did not initialise");
+    size_t nv = m.n_vertices();
+    // One pass = one MAPS level: ModIndependentSetsT locks v1 and its ring
+    // after each collapse, so the removed vertices form an independent set.
+    while (nv > target) {
+      for (auto v : m.vertices()) m.status(v).set_locked(false);
+      const size_t n = dec.decimate(nv - target);
+      if (n == 0) break;
+      nv -= n;
+      if (opt.keep_snapshots || nv <= target) res.levels.push_back(extract_level(m, st, comp.verts));
+    }
+    for (auto v : m.vertices()) m.status(v).set_locked(false);
+  }
+  if (res.levels.empty() || !opt.keep_snapshots) {
+    if (!res.levels.empty()) res.levels.clear();
+    res.levels.push_back(extract_level(m, st, comp.verts));
+  }
+  res.inconsistent = st.inconsistent;
+  return res;
+}
+
+}  // namespace
+
+StatusOr<BaseDomain> build_base_domain(const TriMesh& input, const BaseDomainOptions& opt) {
+  using Clock = std::chrono::steady_clock;
+  const auto t0 = Clock::now();
+  if (input.faces.empty()) return NMC_FAILURE(kInvalidArgument, "base domain: mesh is empty");
+  std::vector<Component> comps = find_components(input);
+  size_t used = 0;
+  for (const Component& c : comps) used += c.verts.size();
+
+  // Targets per component: proportional to size, never below the genus' need.
+  const size_t total = opt.base_vertices ? opt.base_vertices
+                                         : std::max<size_t>(4 * comps.size(), size_t(std::lround(used / 250.0)));
+  std::vector<ComponentResult> results;
+  for (const Component& c : comps) {
+    const int genus = (2 - c.euler) / 2;
+    size_t t = size_t(std::lround(double(total) * double(c.verts.size()) / double(used)));
+    t = std::min(c.verts.size(), std::max(t, min_vertices_for_genus(genus)));
+    results.push_back(simplify_component(input, c, t, opt));
+  }
+  const auto t1 = Clock::now();
+
+  BaseDomain d;
+  size_t inconsistent = 0;
+  int levels = 0;
+  for (const ComponentResult& r : results) {
+    levels = std::max(levels, int(r.levels.size()));
+    inconsistent += r.inconsistent;
+  }
+  d.levels = levels;
+  if (inconsistent)
+    return NMC_FAILURE(kCorrupt, "base domain: %zu MAPS bookkeeping mismatches", inconsistent);
+
+  // Merge the components level by level (a component with fewer levels
+  // repeats its coarsest one).
+  auto merge = [&](int level, BaseDomain::Snapshot& s, std::vector<uint32_t>* face_comp) {
+    s.level = level + 1;
+    s.input_param.assign(input.points.size(), BaryPoint{});
+    for (size_t ci = 0; ci < comps.size(); ++ci) {
+      const LevelExtract& e = results[ci].levels[std::min<size_t>(level, results[ci].levels.size() - 1)];
+      const uint32_t voff = uint32_t(s.to_input.size()), foff = uint32_t(s.mesh.faces.size());
+      for (uint32_t v : e.verts) {
+        s.to_input.push_back(v);
+        s.mesh.points.push_back(input.points[v]);
+      }
+      for (const Face& F : e.faces) {
+        s.mesh.faces.push_back({F[0] + voff, F[1] + voff, F[2] + voff});
+        if (face_comp) face_comp->push_back(uint32_t(ci));
+      }
+      for (size_t i = 0; i < comps[ci].verts.size(); ++i) {
+        BaryPoint p = e.param[i];
+        p.face += foff;
+        s.input_param[comps[ci].verts[i]] = p;
+      }
+    }
+  };
+  if (opt.keep_snapshots)
+    for (int l = 0; l + 1 < levels; ++l) {
+      d.snapshots.emplace_back();
+      merge(l, d.snapshots.back(), nullptr);
+    }
+  BaseDomain::Snapshot last;
+  merge(std::max(0, levels - 1), last, &d.base_face_component);
+  d.base = last.mesh;
+  d.base_to_input = last.to_input;
+  d.input_param = last.input_param;
+  if (opt.keep_snapshots) d.snapshots.push_back(std::move(last));
+  d.input_to_base.assign(input.points.size(), BaseDomain::kNotBase);
+  for (uint32_t b = 0; b < d.base_to_input.size(); ++b) d.input_to_base[d.base_to_input[b]] = b;
+
+  // Genus is checked, not assumed.
+  for (size_t ci = 0; ci < comps.size(); ++ci) {
+    const LevelExtract& e = results[ci].levels.back();
+    const int euler = int(e.verts.size()) - int(e.faces.size()) / 2;
+    if (euler != comps[ci].euler || e.faces.size() % 2)
+      return NMC_FAILURE(kCorrupt, "base domain: component %zu has Euler characteristic %d, input %d", ci, euler,
+                         comps[ci].euler);
+  }
+  const auto t2 = Clock::now();
+  compute_curves(input, d);
+  const auto t3 = Clock::now();
+  auto secs = [](Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double>(b - a).count(); };
+  d.stage_seconds = {{"simplify", secs(t0, t1)}, {"assemble", secs(t1, t2)}, {"curves", secs(t2, t3)}};
+  return d;
+}
+
+}  // namespace nmc

@@ -1,0 +1,162 @@
+// The MAPS conformal z^a map of a 1-ring (Lee, Sweldens, Schröder, Cowsar,
+// Dobkin, "MAPS", SIGGRAPH 1998, §3.2; algorithm.md §2.2), half-edges of an
+// indexed mesh, and the charts of the base domain.
+#include <algorithm>
+#include <unordered_map>
+
+#include "maps_geometry.h"
+
+namespace nmc {
+namespace maps {
+
+bool flatten_ring(const Vec3& centre, const std::vector<Vec3>& ring, std::vector<P2>& z,
+                  std::vector<double>* scaled_angles) {
+  const size_t K = ring.size();
+  z.assign(K, P2{});
+  if (K < 3) return false;
+  double rmax = 0, total = 0;
+  static thread_local std::vector<double> theta, radius;
+  theta.resize(K);
+  radius.resize(K);
+  for (size_t k = 0; k < K; ++k) {
+    const Vec3 e1 = ring[k] - centre, e2 = ring[(k + 1) % K] - centre;
+    radius[k] = norm(e1);
+    if (!(radius[k] > 0)) return false;  // zero-length edge: no direction (pitfall 6)
+    // atan2 of |e1×e2| and e1·e2: radians, accurate for small and large angles.
+    theta[k] = std::atan2(norm(cross(e1, e2)), dot(e1, e2));
+    rmax = std::max(rmax, radius[k]);
+    total += theta[k];
+  }
+  if (!(total > 0) || !std::isfinite(total)) return false;
+  const double a = 2.0 * M_PI / total;
+  if (scaled_angles) scaled_angles->resize(K);
+  double phi = 0;
+  bool ok = true;
+  for (size_t k = 0; k < K; ++k) {
+    // Radii are normalised before the power: a is large at sharp cones.
+    const double r = std::pow(radius[k] / rmax, a);
+    z[k] = P2{r * std::cos(phi), r * std::sin(phi)};
+    const double s = a * theta[k];
+    if (scaled_angles) (*scaled_angles)[k] = s;
+    // A scaled angle ≥ π inverts its flat triangle (pitfall 5).
+    if (!(s < M_PI - 1e-9)) ok = false;
+    phi += s;
+  }
+  return ok;
+}
+
+HalfEdges::HalfEdges(const TriMesh& m) : mesh(&m) {
+  const size_t nh = 3 * m.faces.size();
+  opp.assign(nh, kNone);
+  out.assign(m.points.size(), kNone);
+  std::unordered_map<uint64_t, uint32_t> map;
+  map.reserve(nh * 2);
+  for (uint32_t h = 0; h < nh; ++h) {
+    const uint64_t key = (uint64_t(from(h)) << 32) | to(h);
+    map.emplace(key, h);
+    if (out[from(h)] == kNone) out[from(h)] = h;
+  }
+  for (uint32_t h = 0; h < nh; ++h) {
+    auto it = map.find((uint64_t(to(h)) << 32) | from(h));
+    if (it != map.end()) opp[h] = it->second;
+  }
+}
+
+uint32_t HalfEdges::find(uint32_t u, uint32_t v) const {
+  const uint32_t start = out[u];
+  if (start == kNone) return kNone;
+  uint32_t h = start;
+  do {
+    if (to(h) == v) return h;
+    h = ccw(h);
+  } while (h != kNone && h != start);
+  return kNone;
+}
+
+BaseCharts::BaseCharts(const TriMesh& base) : base_(base), he_(base), charts_(base.points.size()) {}
+
+P2 BaseCharts::face_chart(const BaryPoint& p) {
+  return P2{p.b[1] + 0.5 * p.b[2], 0.5 * std::sqrt(3.0) * p.b[2]};
+}
+
+BaseCharts::VertexChart& BaseCharts::chart(uint32_t v) {
+  VertexChart& c = charts_[v];
+  if (c.built) return c;
+  c.built = true;
+  const uint32_t start = he_.out[v];
+  if (start == HalfEdges::kNone) return c;
+  std::vector<Vec3> pos;
+  uint32_t h = start;
+  do {
+    c.ring.push_back(he_.to(h));
+    c.faces.push_back(HalfEdges::face(h));
+    pos.push_back(base_.points[he_.to(h)]);
+    h = he_.ccw(h);
+  } while (h != HalfEdges::kNone && h != start && c.ring.size() <= base_.faces.size());
+  // The chart is used even when a scaled angle reaches π (it is then not an
+  // embedding there, and checks through it may report flips).
+  flatten_ring(base_.points[v], pos, c.z);
+  c.ok = c.ring.size() >= 3;
+  return c;
+}
+
+bool BaseCharts::vertex_chart(uint32_t v, const BaryPoint& p, P2& out) {
+  VertexChart& c = chart(v);
+  if (!c.ok) return false;
+  const size_t K = c.ring.size();
+  for (size_t k = 0; k < K; ++k) {
+    if (c.faces[k] != p.face) continue;
+    const Face& F = base_.faces[p.face];
+    out = P2{};
+    for (int j = 0; j < 3; ++j) {
+      if (F[j] == c.ring[k]) out = out + p.b[j] * c.z[k];
+      else if (F[j] == c.ring[(k + 1) % K]) out = out + p.b[j] * c.z[(k + 1) % K];
+    }
+    return true;
+  }
+  return false;
+}
+
+bool BaseCharts::vertex_chart_corner(uint32_t v, uint32_t w, P2& out) {
+  VertexChart& c = chart(v);
+  if (!c.ok) return false;
+  for (size_t k = 0; k < c.ring.size(); ++k)
+    if (c.ring[k] == w) {
+      out = c.z[k];
+      return true;
+    }
+  return false;
+}
+
+bool BaseCharts::edge_chart(uint32_t a, uint32_t c, const BaryPoint& p, P2& out) const {
+  const Face& F = base_.faces[p.face];
+  const double h = 0.5 * std::sqrt(3.0);
+  int ia = -1, ic = -1;
+  for (int j = 0; j < 3; ++j) {
+    if (F[j] == a) ia = j;
+    if (F[j] == c) ic = j;
+  }
+  if (ia < 0 || ic < 0) return false;
+  const int io = 3 - ia - ic;
+  // F1 = (a, c, b) when c follows a in the face's order, else F2 = (c, a, d).
+  const bool f1 = (ia + 1) % 3 == ic;
+  const P2 apex{0.5, f1 ? h : -h};
+  out = p.b[ic] * P2{1, 0} + p.b[io] * apex;
+  return true;
+}
+
+}  // namespace maps
+
+bool flatten_one_ring(const Vec3& centre, const std::vector<Vec3>& ring, std::vector<double>& xy,
+                      std::vector<double>* scaled_angles) {
+  std::vector<maps::P2> z;
+  const bool ok = maps::flatten_ring(centre, ring, z, scaled_angles);
+  xy.resize(2 * z.size());
+  for (size_t k = 0; k < z.size(); ++k) {
+    xy[2 * k] = z[k].x;
+    xy[2 * k + 1] = z[k].y;
+  }
+  return ok;
+}
+
+}  // namespace nmc

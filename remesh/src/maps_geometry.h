@@ -1,0 +1,95 @@
+// Internal helpers of the MAPS base domain (Lee et al., "MAPS", SIGGRAPH
+// 1998; used by Guskov et al., "Normal Meshes", SIGGRAPH 2000, §3): 2D
+// vectors, triangle quality, a half-edge view of an indexed closed mesh, and
+// the charts of the base domain used to trace curves and check flips.
+#pragma once
+
+#include <cmath>
+#include <cstdint>
+#include <vector>
+
+#include "nmc/codec/mesh.h"
+#include "nmc/remesh/base_domain.h"
+
+namespace nmc::maps {
+
+struct P2 {
+  double x = 0, y = 0;
+};
+inline P2 operator+(P2 a, P2 b) { return {a.x + b.x, a.y + b.y}; }
+inline P2 operator-(P2 a, P2 b) { return {a.x - b.x, a.y - b.y}; }
+inline P2 operator*(double s, P2 a) { return {s * a.x, s * a.y}; }
+inline double cross2(P2 a, P2 b) { return a.x * b.y - a.y * b.x; }
+inline double dot2(P2 a, P2 b) { return a.x * b.x + a.y * b.y; }
+// Twice the signed area of (a, b, c): > 0 when counter-clockwise.
+inline double orient2(P2 a, P2 b, P2 c) { return cross2(b - a, c - a); }
+
+// 4√3·area / Σ edge²: 1 for an equilateral triangle, 0 for a degenerate one.
+inline double triangle_quality(const Vec3& a, const Vec3& b, const Vec3& c) {
+  const double s = squared_norm(b - a) + squared_norm(c - b) + squared_norm(a - c);
+  if (!(s > 0)) return 0;
+  return 2.0 * std::sqrt(3.0) * norm(cross(b - a, c - a)) / s;
+}
+inline Vec3 unit_normal(const Vec3& a, const Vec3& b, const Vec3& c) {
+  Vec3 n = cross(b - a, c - a);
+  const double l = norm(n);
+  return l > 0 ? n / l : Vec3(0, 0, 0);
+}
+
+// Half-edges of an indexed closed manifold: half-edge 3f+k runs from
+// faces[f][k] to faces[f][(k+1)%3].
+struct HalfEdges {
+  static constexpr uint32_t kNone = 0xffffffffu;
+  const TriMesh* mesh = nullptr;
+  std::vector<uint32_t> opp;        // opposite half-edge (kNone on a boundary)
+  std::vector<uint32_t> out;        // one outgoing half-edge per vertex
+  explicit HalfEdges(const TriMesh& m);
+  uint32_t from(uint32_t h) const { return mesh->faces[h / 3][h % 3]; }
+  uint32_t to(uint32_t h) const { return mesh->faces[h / 3][(h % 3 + 1) % 3]; }
+  static uint32_t face(uint32_t h) { return h / 3; }
+  static uint32_t next(uint32_t h) { return 3 * (h / 3) + (h % 3 + 1) % 3; }
+  static uint32_t prev(uint32_t h) { return 3 * (h / 3) + (h % 3 + 2) % 3; }
+  // The next outgoing half-edge counter-clockwise around from(h).
+  uint32_t ccw(uint32_t h) const { return opp[prev(h)]; }
+  uint32_t find(uint32_t u, uint32_t v) const;  // half-edge u→v or kNone
+};
+
+// Charts of the base domain. Face chart: base face as the triangle
+// (0,0),(1,0),(½,√3/2) in corner order. Edge chart of (a,c): faces
+// F1 = (a,c,b) and F2 = (c,a,d) as an equilateral rhombus, a=(0,0), c=(1,0).
+// Vertex chart of v: the base 1-ring of v flattened with the z^a map.
+class BaseCharts {
+ public:
+  explicit BaseCharts(const TriMesh& base);
+  const TriMesh& base() const { return base_; }
+  const HalfEdges& halfedges() const { return he_; }
+  static P2 face_chart(const BaryPoint& p);
+  // Position in the vertex chart of v; false if p.face is not around v.
+  bool vertex_chart(uint32_t v, const BaryPoint& p, P2& out);
+  // Image of base vertex w (a neighbour of v) in v's chart.
+  bool vertex_chart_corner(uint32_t v, uint32_t w, P2& out);
+  // Edge chart; false if p.face is neither face beside edge (a, c).
+  bool edge_chart(uint32_t a, uint32_t c, const BaryPoint& p, P2& out) const;
+  bool face_has_vertex(uint32_t f, uint32_t v) const {
+    const Face& F = base_.faces[f];
+    return F[0] == v || F[1] == v || F[2] == v;
+  }
+
+ private:
+  struct VertexChart {
+    bool built = false, ok = false;
+    std::vector<uint32_t> ring, faces;  // r_k and f_k = (v, r_k, r_{k+1})
+    std::vector<P2> z;
+  };
+  VertexChart& chart(uint32_t v);
+  const TriMesh& base_;
+  HalfEdges he_;
+  std::vector<VertexChart> charts_;
+};
+
+// z^a flattening of a ring given by positions (see flatten_one_ring); on
+// success z gets the K images.
+bool flatten_ring(const Vec3& centre, const std::vector<Vec3>& ring, std::vector<P2>& z,
+                  std::vector<double>* scaled_angles = nullptr);
+
+}  // namespace nmc::maps

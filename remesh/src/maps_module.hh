@@ -1,0 +1,259 @@
+// ModMapsT: an OpenMesh decimater module for half-edge collapses with MAPS
+// bookkeeping (Lee, Sweldens, Schröder, Cowsar, Dobkin, "MAPS", SIGGRAPH
+// 1998; stage 1 of Guskov et al., "Normal Meshes", SIGGRAPH 2000, §3;
+// algorithm.md §2).
+//
+// collapse_priority (binary, no side effects): flattens star(v0) with the
+// z^a map, requires the fan from z(v1) to be valid (counter-clockwise, area
+// > ε), the link condition, and well-shaped, unflipped faces after the
+// collapse. preprocess_collapse re-expresses v0 and every original vertex
+// carried by v0's faces as (face, barycentrics) of the surviving faces;
+// postprocess_collapse attaches them. Faces other than the two beside v0v1
+// survive an OpenMesh collapse with v1 in place of v0, so face handles stay
+// valid; each assignment also records the face's vertex triple.
+#pragma once
+
+#include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
+#include <OpenMesh/Tools/Decimater/ModBaseT.hh>
+#include <algorithm>
+#include <array>
+#include <vector>
+
+#include "maps_geometry.h"
+
+namespace nmc::maps {
+
+struct MapsTraits : OpenMesh::DefaultTraits {
+  typedef OpenMesh::Vec3d Point;
+  typedef OpenMesh::Vec3d Normal;
+};
+using MapsMesh = OpenMesh::TriMesh_ArrayKernelT<MapsTraits>;
+
+// Where an original vertex lies in the current mesh.
+struct Assignment {
+  int face = -1;                    // face index; -1 while the vertex is still in the mesh
+  std::array<uint32_t, 3> tri{};    // the face's vertices when assigned
+  std::array<double, 3> b{};        // barycentrics on tri
+};
+
+struct MapsState {
+  std::vector<Assignment> assign;              // per mesh vertex
+  std::vector<std::vector<uint32_t>> carried;  // per face: removed vertices inside it
+  double min_quality = 0.2, min_dot = 0.2, fan_epsilon = 1e-10;
+  size_t inconsistent = 0;  // bookkeeping mismatches (should stay 0)
+  size_t collapses = 0;
+
+  void init(size_t n_vertices, size_t n_faces) {
+    assign.assign(n_vertices, Assignment{});
+    carried.assign(n_faces, {});
+  }
+};
+
+inline Vec3 to_vec(const OpenMesh::Vec3d& p) { return Vec3(p[0], p[1], p[2]); }
+
+template <class MeshT>
+class ModMapsT : public OpenMesh::Decimater::ModBaseT<MeshT> {
+ public:
+  DECIMATING_MODULE(ModMapsT, MeshT, Maps);
+  explicit ModMapsT(MeshT& mesh) : Base(mesh, true) {}
+  void set_state(MapsState* state) { state_ = state; }
+
+  float collapse_priority(const CollapseInfo& ci) override {
+    return legal(ci) ? float(Base::LEGAL_COLLAPSE) : float(Base::ILLEGAL_COLLAPSE);
+  }
+
+  void preprocess_collapse(const CollapseInfo& ci) override {
+    MeshT& m = Base::mesh();
+    pending_.clear();
+    pending_faces_.clear();
+    if (!gather(ci)) {
+      ++state_->inconsistent;
+      return;
+    }
+    const size_t K = ring_.size();
+    if (!flatten_ring(to_vec(ci.p0), pos_, z_)) ++state_->inconsistent;  // stale check; keep going
+    const uint32_t v0 = uint32_t(ci.v0.idx()), v1 = uint32_t(ci.v1.idx());
+    // Surviving fan faces: f_k for k = 1..K-2 become (v1, r_k, r_{k+1}).
+    for (size_t k = 1; k + 1 < K; ++k)
+      pending_faces_.push_back({faces_[k], {v1, uint32_t(ring_[k]), uint32_t(ring_[k + 1])}});
+    auto relocate = [&](uint32_t who, P2 p) {
+      // Signed-area location in the fan; the triangle whose smallest
+      // coordinate is largest wins (ties and near-misses), then clamp.
+      double best = -1e300;
+      size_t bk = 1;
+      double bl[3] = {1, 0, 0};
+      for (size_t k = 1; k + 1 < K; ++k) {
+        const P2 A = z_[0], B = z_[k], C = z_[k + 1];
+        const double area = orient2(A, B, C);
+        if (!(area > 0)) continue;
+        const double l1 = orient2(A, p, C) / area, l2 = orient2(A, B, p) / area, l0 = 1 - l1 - l2;
+        const double mn = std::min(l0, std::min(l1, l2));
+        if (mn > best) {
+          best = mn;
+          bk = k;
+          bl[0] = l0, bl[1] = l1, bl[2] = l2;
+        }
+      }
+      double s = 0;
+      for (double& l : bl) s += (l = std::max(0.0, l));
+      if (!(s > 0)) bl[0] = 1, bl[1] = bl[2] = 0, s = 1;
+      Pending q;
+      q.vertex = who;
+      q.face = faces_[bk];
+      q.a.face = faces_[bk];
+      q.a.tri = {v1, uint32_t(ring_[bk]), uint32_t(ring_[bk + 1])};
+      q.a.b = {bl[0] / s, bl[1] / s, bl[2] / s};
+      pending_.push_back(q);
+    };
+    relocate(v0, P2{0, 0});  // v0 is the centre of the polar map
+    for (size_t k = 0; k < K; ++k) {
+      const int f = faces_[k];
+      const uint32_t corner[3] = {v0, uint32_t(ring_[k]), uint32_t(ring_[(k + 1) % K])};
+      for (uint32_t who : state_->carried[f]) {
+        const Assignment& a = state_->assign[who];
+        // Barycentrics in the order (v0, r_k, r_{k+1}), matched by vertex id.
+        double b[3] = {0, 0, 0};
+        int found = 0;
+        for (int j = 0; j < 3; ++j)
+          for (int i = 0; i < 3; ++i)
+            if (a.tri[j] == corner[i]) b[i] += a.b[j], ++found;
+        if (found != 3 || a.face != f) ++state_->inconsistent;
+        relocate(who, b[1] * z_[k] + b[2] * z_[(k + 1) % K]);
+      }
+      state_->carried[f].clear();
+    }
+    (void)m;
+  }
+
+  void postprocess_collapse(const CollapseInfo& ci) override {
+    MeshT& m = Base::mesh();
+    // Every fan face must have survived as (v1, r_k, r_{k+1}).
+    for (const auto& pf : pending_faces_) {
+      const auto fh = m.face_handle(pf.face);
+      if (m.status(fh).deleted()) {
+        ++state_->inconsistent;
+        continue;
+      }
+      int hits = 0;
+      for (auto v : m.fv_range(fh))
+        for (uint32_t w : pf.tri) hits += uint32_t(v.idx()) == w;
+      if (hits != 3) ++state_->inconsistent;
+    }
+    for (const Pending& q : pending_) {
+      state_->assign[q.vertex] = q.a;
+      state_->carried[q.face].push_back(q.vertex);
+    }
+    pending_.clear();
+    ++state_->collapses;
+    (void)ci;
+  }
+
+ private:
+  struct Pending {
+    uint32_t vertex = 0;
+    int face = 0;
+    Assignment a;
+  };
+  struct PendingFace {
+    int face;
+    std::array<uint32_t, 3> tri;
+  };
+
+  // Ring r_0 = v1, r_1 = vl, ..., r_{K-1} = vr of v0, counter-clockwise,
+  // with faces f_k = (v0, r_k, r_{k+1}) and outer faces across (r_k, r_{k+1}).
+  bool gather(const CollapseInfo& ci) {
+    MeshT& m = Base::mesh();
+    ring_.clear();
+    faces_.clear();
+    pos_.clear();
+    outer_.clear();
+    auto h = ci.v0v1;
+    do {
+      const auto f = m.face_handle(h);
+      if (!f.is_valid()) return false;
+      ring_.push_back(m.to_vertex_handle(h).idx());
+      faces_.push_back(f.idx());
+      pos_.push_back(to_vec(m.point(m.to_vertex_handle(h))));
+      const auto across = m.face_handle(m.opposite_halfedge_handle(m.next_halfedge_handle(h)));
+      if (!across.is_valid()) return false;
+      outer_.push_back(across);
+      h = m.ccw_rotated_halfedge_handle(h);
+      if (ring_.size() > 4096) return false;
+    } while (h != ci.v0v1);
+    return ring_.size() >= 3;
+  }
+
+  Vec3 face_normal(typename MeshT::FaceHandle f) {
+    MeshT& m = Base::mesh();
+    Vec3 p[3];
+    int i = 0;
+    for (auto v : m.fv_range(f)) p[i++] = to_vec(m.point(v));
+    return unit_normal(p[0], p[1], p[2]);
+  }
+
+  bool legal(const CollapseInfo& ci) {
+    MeshT& m = Base::mesh();
+    if (!ci.fl.is_valid() || !ci.fr.is_valid()) return false;
+    if (!gather(ci)) return false;
+    const size_t K = ring_.size();
+    // Link condition: v0 and v1 share exactly the neighbours vl and vr.
+    if (mark_.size() < m.n_vertices()) mark_.resize(m.n_vertices(), 0);
+    ++stamp_;
+    for (int r : ring_) mark_[r] = stamp_;
+    int common = 0;
+    for (auto w : m.vv_range(ci.v1)) common += mark_[w.idx()] == stamp_;
+    if (common != 2) return false;
+    // vl, vr lose an edge and v1 gains K-3: nobody may drop below valence 3.
+    if (m.valence(ci.vl) <= 3 || m.valence(ci.vr) <= 3) return false;
+    if (m.valence(ci.v1) + K < 7) return false;
+
+    // Flat domain: z^a map of star(v0), fan from z(v1) = z_0.
+    if (!flatten_ring(to_vec(ci.p0), pos_, z_)) return false;
+    double scale2 = 0;
+    for (const P2& z : z_) scale2 = std::max(scale2, dot2(z, z));
+    for (size_t k = 1; k + 1 < K; ++k)
+      if (!(orient2(z_[0], z_[k], z_[k + 1]) > 2 * state_->fan_epsilon * scale2)) return false;
+
+    // 3D shape after the collapse (thresholds, or not worse than before).
+    const Vec3 p0 = to_vec(ci.p0), p1 = to_vec(ci.p1);
+    old_n_.resize(K);
+    outer_n_.resize(K);
+    double old_q = 1, old_d = 1;
+    for (size_t k = 0; k < K; ++k) {
+      old_n_[k] = unit_normal(p0, pos_[k], pos_[(k + 1) % K]);
+      old_q = std::min(old_q, triangle_quality(p0, pos_[k], pos_[(k + 1) % K]));
+      outer_n_[k] = face_normal(outer_[k]);
+    }
+    for (size_t k = 0; k < K; ++k)
+      old_d = std::min({old_d, dot(old_n_[k], old_n_[(k + 1) % K]), dot(old_n_[k], outer_n_[k])});
+    const double thr_q = std::min(state_->min_quality, old_q);
+    const double thr_d = std::min(state_->min_dot, old_d);
+    Vec3 prev_n;
+    for (size_t k = 1; k + 1 < K; ++k) {
+      const Vec3& a = pos_[k];
+      const Vec3& b = pos_[k + 1];
+      if (triangle_quality(p1, a, b) < thr_q) return false;
+      const Vec3 n = unit_normal(p1, a, b);
+      if (squared_norm(n) == 0) return false;
+      if (dot(n, old_n_[k]) < state_->min_dot) return false;  // no flip against itself
+      if (dot(n, outer_n_[k]) < thr_d) return false;
+      if (k == 1 && dot(n, outer_n_[0]) < thr_d) return false;          // across (v1, vl)
+      if (k + 2 == K && dot(n, outer_n_[K - 1]) < thr_d) return false;  // across (vr, v1)
+      if (k > 1 && dot(n, prev_n) < thr_d) return false;
+      prev_n = n;
+    }
+    return true;
+  }
+
+  MapsState* state_ = nullptr;
+  std::vector<int> ring_, faces_;
+  std::vector<typename MeshT::FaceHandle> outer_;
+  std::vector<Vec3> pos_, old_n_, outer_n_;
+  std::vector<P2> z_;
+  std::vector<unsigned> mark_;
+  unsigned stamp_ = 0;
+  std::vector<Pending> pending_;
+  std::vector<PendingFace> pending_faces_;
+};
+
+}  // namespace nmc::maps

@@ -1,0 +1,190 @@
+// Stage 2 of Guskov et al., "Normal Meshes" (SIGGRAPH 2000, §3): the net of
+// curves, the images of the base edges under the MAPS map Π. The curve of
+// base edge (a, c) is the set of surface points whose parameter lies on the
+// edge. It is traced through the input triangles whose vertices lie on
+// different sides of the edge: in the edge chart (the two base faces beside
+// the edge unfolded into one rhombus) the side of a vertex in F1 = (a,c,b)
+// is +, in F2 = (c,a,d) it is − unless its d-coordinate is 0 (a point on the
+// edge counts as +); vertices in other faces around a (or c) get their side
+// in the z^a chart of the base 1-ring of a (or c), where the edge is a ray.
+// Crossing points on input edges are computed once per input edge, so
+// curves that share a triangle are consistent.
+#include <algorithm>
+
+#include "maps_geometry.h"
+
+namespace nmc {
+namespace {
+
+using maps::BaseCharts;
+using maps::HalfEdges;
+using maps::P2;
+
+enum class Chart { kRhombus, kA, kC, kNone };
+
+struct EdgeTracer {
+  EdgeTracer(const TriMesh& i, const BaseDomain& dd, const HalfEdges& h, BaseCharts& ch)
+      : input(i), d(dd), ihe(h), charts(ch) {}
+  const TriMesh& input;
+  const BaseDomain& d;
+  const HalfEdges& ihe;
+  BaseCharts& charts;
+  uint32_t a = 0, c = 0, F1 = 0, F2 = 0;
+  int ib = 0, id = 0;  // corner of b in F1, of d in F2
+  P2 zc_a, za_c;       // c in a's chart, a in c's chart
+  bool ok_a = false, ok_c = false;
+
+  bool setup(uint32_t a_, uint32_t c_) {
+    a = a_, c = c_;
+    const HalfEdges& bhe = charts.halfedges();
+    const uint32_t h = bhe.find(a, c);
+    if (h == HalfEdges::kNone || bhe.opp[h] == HalfEdges::kNone) return false;
+    F1 = HalfEdges::face(h);
+    F2 = HalfEdges::face(bhe.opp[h]);
+    ib = int((h % 3 + 2) % 3);                 // F1 = (a, c, b) from a→c
+    id = int((bhe.opp[h] % 3 + 2) % 3);        // F2 = (c, a, d) from c→a
+    ok_a = charts.vertex_chart_corner(a, c, zc_a);
+    ok_c = charts.vertex_chart_corner(c, a, za_c);
+    return true;
+  }
+
+  Chart home(uint32_t p) const {
+    const uint32_t f = d.input_param[p].face;
+    if (f == F1 || f == F2) return Chart::kRhombus;
+    if (charts.face_has_vertex(f, a)) return Chart::kA;
+    if (charts.face_has_vertex(f, c)) return Chart::kC;
+    return Chart::kNone;
+  }
+  // Signed distance-like value of p in a chart (+ on F1's side).
+  double value(uint32_t p, Chart ch) {
+    const BaryPoint& q = d.input_param[p];
+    P2 z;
+    switch (ch) {
+      case Chart::kRhombus:
+        if (q.face == F1) return q.b[ib];
+        if (q.face == F2) return -q.b[id];
+        return 0;
+      case Chart::kA:
+        if (!ok_a || !charts.vertex_chart(a, q, z)) return 0;
+        return cross2(zc_a, z);
+      case Chart::kC:
+        if (!ok_c || !charts.vertex_chart(c, q, z)) return 0;
+        return -cross2(za_c, z);
+      default:
+        return 0;
+    }
+  }
+  // +1, -1, or 0 when p has no side (too far from the edge, or a or c itself).
+  int side(uint32_t p) {
+    if (p == d.base_to_input[a] || p == d.base_to_input[c]) return 0;
+    const BaryPoint& q = d.input_param[p];
+    if (q.face == F1) return 1;
+    if (q.face == F2) return q.b[id] > 0 ? -1 : 1;
+    const Chart ch = home(p);
+    if (ch == Chart::kNone) return 0;
+    return value(p, ch) >= 0 ? 1 : -1;
+  }
+  // Where the curve crosses input edge u→v (sides differ): t along u→v.
+  double crossing(uint32_t u, uint32_t v) {
+    const Chart hu = home(u), hv = home(v);
+    Chart ch = Chart::kNone;
+    if (hu == Chart::kRhombus && hv == Chart::kRhombus) ch = Chart::kRhombus;
+    else if (hu != Chart::kC && hv != Chart::kC && hu != Chart::kNone && hv != Chart::kNone) ch = Chart::kA;
+    else if (hu != Chart::kA && hv != Chart::kA && hu != Chart::kNone && hv != Chart::kNone) ch = Chart::kC;
+    if (ch == Chart::kNone) return 0.5;
+    const double su = value(u, ch), sv = value(v, ch);
+    const double den = su - sv;
+    if (den == 0) return 0.5;
+    return std::clamp(su / den, 0.0, 1.0);
+  }
+
+  BaseDomain::CurvePoint point_on(uint32_t h, BaseDomain::Curve& curve) {
+    const uint32_t u = ihe.from(h), v = ihe.to(h);
+    const double t = crossing(u, v);
+    curve.points.push_back(input.points[u] * (1 - t) + input.points[v] * t);
+    curve.where.push_back({u, v, t});
+    return curve.where.back();
+  }
+
+  bool trace(BaseDomain::Curve& curve) {
+    const uint32_t A = d.base_to_input[a], C = d.base_to_input[c];
+    curve.points.assign(1, input.points[A]);
+    curve.where.assign(1, {A, A, 0});
+    curve.faces.clear();
+    // Leave A through the triangle (A, p, q) where the side changes from −
+    // to + going counter-clockwise: that is the ray towards c (the opposite
+    // ray changes from + to −).
+    uint32_t start = HalfEdges::kNone;
+    const uint32_t h0 = ihe.out[A];
+    uint32_t h = h0;
+    size_t guard = 0;
+    do {
+      const uint32_t p = ihe.to(h), q = ihe.to(HalfEdges::next(h));
+      if (side(p) == -1 && side(q) == 1) {
+        start = h;
+        break;
+      }
+      h = ihe.ccw(h);
+    } while (h != HalfEdges::kNone && h != h0 && ++guard < ihe.opp.size());
+    if (start == HalfEdges::kNone) {
+      const uint32_t hc = ihe.find(A, C);
+      if (hc == HalfEdges::kNone) return false;
+      curve.points.push_back(input.points[C]);
+      curve.where.push_back({C, C, 0});
+      curve.faces.push_back(HalfEdges::face(hc));
+      return true;
+    }
+    uint32_t e = HalfEdges::next(start);  // p→q
+    curve.faces.push_back(HalfEdges::face(start));
+    point_on(e, curve);
+    for (size_t steps = 0; steps <= input.faces.size(); ++steps) {
+      const uint32_t o = ihe.opp[e];
+      if (o == HalfEdges::kNone) return false;
+      const uint32_t g = HalfEdges::face(o);
+      const uint32_t q = ihe.from(o), r = ihe.to(HalfEdges::next(o));
+      curve.faces.push_back(g);
+      if (r == C) {
+        curve.points.push_back(input.points[C]);
+        curve.where.push_back({C, C, 0});
+        return true;
+      }
+      const int sr = side(r);
+      if (sr == 0) return false;
+      // Triangle (q, p, r): the sign changes on p→r if r is on q's side.
+      e = sr == side(q) ? HalfEdges::next(o) : HalfEdges::prev(o);
+      point_on(e, curve);
+    }
+    return false;
+  }
+};
+
+}  // namespace
+
+void compute_curves(const TriMesh& input, BaseDomain& d) {
+  d.curves.clear();
+  d.curve_failures = 0;
+  HalfEdges ihe(input);
+  BaseCharts charts(d.base);
+  const HalfEdges& bhe = charts.halfedges();
+  EdgeTracer tracer(input, d, ihe, charts);
+  for (uint32_t h = 0; h < bhe.opp.size(); ++h) {
+    const uint32_t a = bhe.from(h), c = bhe.to(h);
+    if (a > c) continue;
+    BaseDomain::Curve curve;
+    curve.a = a;
+    curve.c = c;
+    if (!tracer.setup(a, c) || !tracer.trace(curve)) {
+      ++d.curve_failures;
+      const uint32_t A = d.base_to_input[a], C = d.base_to_input[c];
+      curve.points = {input.points[A], input.points[C]};
+      curve.where = {{A, A, 0}, {C, C, 0}};
+      curve.faces = {0};
+    }
+    d.curves.push_back(std::move(curve));
+  }
+  std::sort(d.curves.begin(), d.curves.end(), [](const BaseDomain::Curve& x, const BaseDomain::Curve& y) {
+    return x.a != y.a ? x.a < y.a : x.c < y.c;
+  });
+}
+
+}  // namespace nmc
