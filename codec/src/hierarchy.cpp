@@ -4,6 +4,7 @@
 //
 // Guskov, Vidimce, Sweldens, Schröder, "Normal Meshes", SIGGRAPH 2000: the
 // normal mesh is a semi-regular mesh, a base mesh quadrisected L times.
+#include <algorithm>
 #include <cstdio>
 #include <string>
 
@@ -35,10 +36,10 @@ Corners vertex_corners(const std::vector<Face>& faces, uint32_t vertex_count) {
 inline uint32_t corner_next(const std::vector<Face>& faces, uint32_t h) { return faces[h / 3][(h % 3 + 1) % 3]; }
 inline uint32_t corner_prev(const std::vector<Face>& faces, uint32_t h) { return faces[h / 3][(h % 3 + 2) % 3]; }
 
-// Cyclic counter-clockwise 1-rings (Level::ring). With `validate`, reports a
-// vertex whose faces do not form a single closed fan (non-manifold vertex).
-// Expects closed, edge-manifold, consistently oriented faces.
-Status build_rings(Level& level, const Corners& cs, bool validate) {
+// Cyclic counter-clockwise 1-rings of the base (Level::ring). Reports a vertex
+// whose faces do not form a single closed fan (non-manifold vertex). Expects
+// closed, edge-manifold, consistently oriented faces.
+Status build_rings(Level& level, const Corners& cs) {
   const std::vector<Face>& faces = level.faces;
   level.ring_offset = cs.offset;
   level.ring.assign(cs.corner.size(), 0);
@@ -53,11 +54,11 @@ Status build_rings(Level& level, const Corners& cs, bool validate) {
       uint32_t found = UINT32_MAX;
       for (uint32_t i = begin; i < end; ++i)
         if (corner_next(faces, cs.corner[i]) == x) { found = cs.corner[i]; break; }
-      if (found == UINT32_MAX || (validate && x == out[0]))
+      if (found == UINT32_MAX || x == out[0])
         return NMC_FAILURE(kCorrupt, "base mesh: the faces around vertex %u do not form a single fan (non-manifold vertex)", v);
       cur = found;
     }
-    if (validate && corner_prev(faces, cur) != out[0])
+    if (corner_prev(faces, cur) != out[0])
       return NMC_FAILURE(kCorrupt, "base mesh: the faces around vertex %u do not form a single fan (non-manifold vertex)", v);
   }
   return Status::ok();
@@ -133,7 +134,7 @@ StatusOr<Level> build_base(const std::vector<Face>& faces, uint32_t vertex_count
       level.face_edges[twin / 3][twin % 3] = e;
     }
   }
-  NMC_RETURN_IF_ERROR(build_rings(level, cs, /*validate=*/true));
+  NMC_RETURN_IF_ERROR(build_rings(level, cs));
   for (uint32_t v = 0; v < vertex_count; ++v)
     if (level.valence(v) < 3)
       return NMC_FAILURE(kCorrupt, "base mesh: vertex %u has valence %u, less than 3", v, level.valence(v));
@@ -170,6 +171,15 @@ Level quadrisect(const Level& p) {
                                4 * Ei[1] + (left[1] ? 2u : 3u)};
   }
   l.edges.resize(static_cast<size_t>(4) * E);
+  // Rings (no search needed): an old vertex keeps its ring order with each
+  // neighbour r replaced by m(v, r); the new vertex m on e = (a, c) has the
+  // counter-clockwise ring (a, m_ad, m_cd, c, m_cb, m_ab).
+  const uint32_t old_ring = static_cast<uint32_t>(p.ring.size());
+  l.ring_offset.resize(static_cast<size_t>(l.vertex_count) + 1);
+  std::copy(p.ring_offset.begin(), p.ring_offset.end(), l.ring_offset.begin());
+  for (uint32_t e = 0; e <= E; ++e) l.ring_offset[V + e] = old_ring + 6 * e;
+  l.ring.resize(static_cast<size_t>(old_ring) + 6 * static_cast<size_t>(E));
+  l.edge_ring_pos.resize(l.edges.size());
   for (uint32_t e = 0; e < E; ++e) {
     const Edge ed = p.edges[e];
     const uint32_t fl = p.edge_faces[e][0], fr = p.edge_faces[e][1];
@@ -184,7 +194,25 @@ Level quadrisect(const Level& p) {
     l.edges[4 * e + 1] = {m, ed.c};
     l.edges[4 * e + 2] = {m_ab, m_cb};
     l.edges[4 * e + 3] = {m_ad, m_cd};
+    const std::array<uint32_t, 2> pos = p.edge_ring_pos[e];
+    l.ring[p.ring_offset[ed.a] + pos[0]] = m;
+    l.ring[p.ring_offset[ed.c] + pos[1]] = m;
+    uint32_t* rm = l.ring.data() + old_ring + 6 * static_cast<size_t>(e);
+    rm[0] = ed.a;
+    rm[1] = m_ad;
+    rm[2] = m_cd;
+    rm[3] = ed.c;
+    rm[4] = m_cb;
+    rm[5] = m_ab;
+    l.edge_ring_pos[4 * e + 0] = {pos[0], 0};
+    l.edge_ring_pos[4 * e + 1] = {3, pos[1]};
   }
+  // Interior children join two new vertices: find them in the 6-rings.
+  for (uint32_t e = 0; e < E; ++e)
+    for (uint32_t k = 2; k < 4; ++k) {
+      const Edge ed = l.edges[4 * e + k];
+      l.edge_ring_pos[4 * e + k] = {ring_position(l, ed.a, ed.c), ring_position(l, ed.c, ed.a)};
+    }
   l.edge_faces.resize(l.edges.size());
   l.edge_opposite.resize(l.edges.size());
   for (uint32_t f = 0; f < l.face_count(); ++f)
@@ -194,10 +222,6 @@ Level quadrisect(const Level& p) {
       l.edge_faces[e][side] = f;
       l.edge_opposite[e][side] = l.faces[f][(k + 2) % 3];
     }
-  const Corners cs = vertex_corners(l.faces, l.vertex_count);
-  Status s = build_rings(l, cs, /*validate=*/false);  // cannot fail on a quadrisected valid level
-  (void)s;
-  build_edge_ring_pos(l);
   return l;
 }
 

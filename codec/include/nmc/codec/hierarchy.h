@@ -53,7 +53,10 @@ struct Level {
   std::vector<std::array<uint32_t, 3>> face_edges;
   // Cyclic 1-ring of every vertex in CSR form: ring[ring_offset[v] .. ring_offset[v+1]).
   // Counter-clockwise seen from outside: (v, r_k, r_{k+1 mod K}) is a face for every k.
-  // The ring starts at the neighbour met in v's first corner of the face scan.
+  // Where a ring starts is not normative (stencils start at the edge): on the
+  // base at the neighbour after v in v's first face; on finer levels an old
+  // vertex keeps its order (neighbour r replaced by the midpoint of vr) and the
+  // vertex m made on edge (a, c) has ring (a, m_ad, m_cd, c, m_cb, m_ab).
   std::vector<uint32_t> ring_offset;  // vertex_count + 1 entries
   std::vector<uint32_t> ring;
   // edge_ring_pos[e] = {position of c in ring(a), position of a in ring(c)}.
