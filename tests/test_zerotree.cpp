@@ -3,7 +3,7 @@
 // scale 2^{-j} (smooth-surface decay), tangential components zero for ~95 % of entries.
 #include <catch2/catch.hpp>
 
-#include <chrono>
+#include <ctime>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -505,8 +505,9 @@ TEST_CASE("zerotree bench: rate per plane, context features, decode speed", "[.b
               100.0 * (double(cumulative(nt, 99)) / base_full - 1));
 
   // Decode speed: whole stream, one piece per plane.
-  const int reps = 5;
-  const auto t0 = std::chrono::steady_clock::now();
+  const int reps = 10;
+  // CPU time, not wall time: the build machine is shared.
+  const std::clock_t c0 = std::clock();
   uint64_t symbols = 0;
   for (int r = 0; r < reps; ++r) {
     auto dec = CoefficientDecoder::create(e0, levels, base.params);
@@ -519,7 +520,7 @@ TEST_CASE("zerotree bench: rate per plane, context features, decode speed", "[.b
     dec->reconstruct(rec);
     symbols = dec->symbols_decoded();
   }
-  const double sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() / reps;
+  const double sec = double(std::clock() - c0) / CLOCKS_PER_SEC / reps;
   std::printf("\ndecode: %.1f ms per full decode, %.2f M coefficients/s (x3 components), %.1f M symbols/s\n",
               sec * 1e3, coeffs / sec / 1e6, symbols / sec / 1e6);
 }
@@ -552,4 +553,61 @@ TEST_CASE("zerotree bench: level weight gamma vs geometric RMS", "[.bench]") {
     }
     std::printf("\n");
   }
+}
+
+TEST_CASE("zerotree: min_plane drops the finest planes", "[zerotree]") {
+  const Details d = make_pyramid(8, 4, 18);
+  nmc::ZerotreeOptions o;
+  o.planes = 12;
+  const EncodedCoefficients full = encode_ok(8, 4, d, o);
+  o.min_plane = 3;
+  const EncodedCoefficients part = encode_ok(8, 4, d, o);
+  REQUIRE(part.params.plane_count == full.params.plane_count - 3);
+  for (int k = 0; k < part.params.plane_count; ++k) CHECK(part.planes[k] == full.planes[k]);
+  const Details got = decode_all(8, 4, part);
+  for (int j = 0; j < 4; ++j)
+    for (size_t e = 0; e < d[j].size(); ++e)
+      CHECK(std::fabs(got[j][e].x - d[j][e].x) <= 8.0 * nmc::level_step(part.params, j));
+}
+
+// Format freeze: a hand-made pyramid that exercises every symbol kind, the implied 4th
+// child, tangential components and carries; its chunks are fixed for format 0.1.
+// Regenerate on purpose with NMC_UPDATE_GOLDEN=1 (prints the new bytes).
+TEST_CASE("zerotree: golden chunks of format 0.1 (spec/04)", "[zerotree][golden]") {
+  const uint32_t e0 = 2;
+  const int levels = 3;
+  QuantizedPyramid q(levels);
+  for (int j = 0; j < levels; ++j) q[j].assign(size_t(e0) << (2 * j), {0, 0, 0});
+  q[0][0] = {-37, 5, 0};
+  q[0][1] = {12, 0, 0};
+  q[1][0] = {9, 0, -3};
+  q[1][3] = {-20, 0, 0};
+  q[1][6] = {1, 0, 0};
+  q[2][3] = {4, 0, 0};   // the 4th leaf child of (1, 0), the others 0: implied
+  q[2][12] = {-6, 1, 0};
+  q[2][13] = {2, 0, 0};
+  q[2][31] = {-1, 0, 0};
+  CoderParams p;
+  p.step = 0.125;
+  p.gamma_eighths = 4;
+  p.flags = nmc::kCoderFlagTangential;
+  auto enc = nmc::encode_quantized(e0, levels, q, p);
+  REQUIRE(enc.is_ok());
+  std::string hex;
+  for (const auto& plane : enc->planes) {
+    for (uint8_t b : plane) {
+      char t[3];
+      std::snprintf(t, sizeof t, "%02x", b);
+      hex += t;
+    }
+    hex += '|';
+  }
+  if (std::getenv("NMC_UPDATE_GOLDEN")) std::printf("golden: %s\n", hex.c_str());
+  CHECK(enc->params.top_plane == 5);
+  CHECK(enc->params.plane_count == 6);
+  CHECK(hex == "c0|0830|88c4|a884adb0|01c0fc80|002d4348d41f80|");
+  Details got = decode_all(e0, levels, *enc);
+  for (int j = 0; j < levels; ++j)
+    for (size_t e = 0; e < q[j].size(); ++e)
+      for (int c = 0; c < 3; ++c) REQUIRE(got[j][e][c] == nmc::dequantize_value(enc->params, j, q[j][e][c]));
 }

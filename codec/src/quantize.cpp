@@ -1,4 +1,4 @@
-// Quantization, level weights and coder parameters (spec/04-coefficient-coding.md §4.1–§4.2).
+// Quantization, level weights and coder parameters (spec/04-coefficient-coding.md §1–§2).
 // Level weight w_j = 2^{−γ j}: a level-j synthesis function's support shrinks 4× per
 // level, so its L2 norm scales like 2^{−j}; weighting by it makes bit-plane order
 // L2-optimal for γ = 1 (Said–Pearlman's premise for embedded coding).

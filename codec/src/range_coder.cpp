@@ -1,4 +1,4 @@
-// Adaptive binary range coder: encoder side (spec/04-coefficient-coding.md §4.5).
+// Adaptive binary range coder: encoder side (spec/04-coefficient-coding.md §5).
 #include "range_coder.h"
 
 namespace nmc {

@@ -1,4 +1,4 @@
-// Adaptive binary range coder (internal), normative in spec/04-coefficient-coding.md §4.5.
+// Adaptive binary range coder (internal), normative in spec/04-coefficient-coding.md §5.
 // A 32-bit range coder with carry propagation in the style of LZMA's rc (Igor Pavlov,
 // public domain), with 12-bit probabilities and shift-5 adaptation. Differences from
 // LZMA, all normative: the always-zero first byte is not stored; the flush writes the

@@ -1,6 +1,6 @@
 // Incremental embedded zerotree decoder: SPIHT passes (Said & Pearlman 1996) driven by
 // the adaptive binary range decoder, resumable at every symbol
-// (spec/04-coefficient-coding.md §4.3–§4.7).
+// (spec/04-coefficient-coding.md §3–§7).
 #include <algorithm>
 
 #include "nmc/codec/zerotree.h"

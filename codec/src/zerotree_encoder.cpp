@@ -1,6 +1,6 @@
 // Embedded zerotree encoder: SPIHT passes (Said & Pearlman 1996) over the 4-ary edge
 // trees, every symbol through the adaptive binary range coder
-// (spec/04-coefficient-coding.md §4.3–§4.5).
+// (spec/04-coefficient-coding.md §3–§5).
 #include <algorithm>
 
 #include "nmc/codec/zerotree.h"

@@ -1,6 +1,6 @@
 // SPIHT set partitioning on 4-ary edge trees (internal), shared by the encoder and the
 // decoder so that both walk exactly the same symbol sequence. Normative in
-// spec/04-coefficient-coding.md §4.3–§4.4.
+// spec/04-coefficient-coding.md §3–§4 (contexts §5.2).
 //
 // Said, Pearlman, "A New, Fast, and Efficient Image Codec Based on Set Partitioning in
 // Hierarchical Trees", IEEE TCSVT 6(3), 1996: LIP, LIS (type A = D(e), type B = L(e)),
@@ -225,7 +225,7 @@ class Scan {
     }
   }
 
-  // Plane down to which LSP entry `index` is known (spec §4.7).
+  // Plane down to which LSP entry `index` is known (spec/04 §7).
   int known_plane(size_t index) const {
     if (index >= lsp_old_) return n_;
     if ((phase_ == kRefinePhase || phase_ == kPlaneDone) && index < i_) return n_;

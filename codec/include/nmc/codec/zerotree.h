@@ -127,7 +127,7 @@ struct CoefficientDecoderLimits {
 // Incremental SPIHT decoder. Context probabilities carry over from plane to plane;
 // the range decoder restarts at every plane. Feed the bytes of the current plane in any piece sizes
 // (down to one byte); it decodes every symbol whose value is determined by the bytes
-// fed so far (spec §4.6: the range decoder's 4-byte register must hold real bytes),
+// fed so far (spec/04 §6: the range decoder's 4-byte register must hold real bytes),
 // then waits. end_plane() declares the plane complete (missing tail bytes read as 0)
 // and moves to the next. reconstruct() may be called at any time; the result depends
 // only on the bytes fed, never on how they were split. Safe on untrusted bytes:
