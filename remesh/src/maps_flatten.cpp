@@ -100,9 +100,43 @@ BaseCharts::VertexChart& BaseCharts::chart(uint32_t v) {
   return c;
 }
 
-bool BaseCharts::vertex_chart(uint32_t v, const BaryPoint& p, P2& out) {
+bool BaseCharts::reexpress(const BaryPoint& p, uint32_t face, BaryPoint& out) const {
+  if (face == p.face) {
+    out = p;
+    return true;
+  }
+  const Face& src = base_.faces[p.face];
+  const Face& dst = base_.faces[face];
+  BaryPoint q;
+  q.face = face;
+  q.b[0] = q.b[1] = q.b[2] = 0;
+  for (int j = 0; j < 3; ++j) {
+    if (p.b[j] == 0) continue;
+    int k = 0;
+    while (k < 3 && dst[k] != src[j]) ++k;
+    if (k == 3) return false;
+    q.b[k] = p.b[j];
+  }
+  out = q;
+  return true;
+}
+
+bool BaseCharts::in_star(uint32_t v, const BaryPoint& p, BaryPoint& out) {
+  if (face_has_vertex(p.face, v)) {
+    out = p;
+    return true;
+  }
+  VertexChart& c = chart(v);
+  for (uint32_t f : c.faces)
+    if (reexpress(p, f, out)) return true;
+  return false;
+}
+
+bool BaseCharts::vertex_chart(uint32_t v, const BaryPoint& p_in, P2& out) {
   VertexChart& c = chart(v);
   if (!c.ok) return false;
+  BaryPoint p;
+  if (!in_star(v, p_in, p)) return false;
   const size_t K = c.ring.size();
   for (size_t k = 0; k < K; ++k) {
     if (c.faces[k] != p.face) continue;
@@ -128,7 +162,15 @@ bool BaseCharts::vertex_chart_corner(uint32_t v, uint32_t w, P2& out) {
   return false;
 }
 
-bool BaseCharts::edge_chart(uint32_t a, uint32_t c, const BaryPoint& p, P2& out) const {
+bool BaseCharts::edge_chart(uint32_t a, uint32_t c, const BaryPoint& p_in, P2& out) const {
+  BaryPoint p = p_in;
+  if (!face_has_vertex(p.face, a) || !face_has_vertex(p.face, c)) {
+    const uint32_t h = he_.find(a, c);
+    if (h == HalfEdges::kNone) return false;
+    if (!reexpress(p_in, HalfEdges::face(h), p) &&
+        (he_.opp[h] == HalfEdges::kNone || !reexpress(p_in, HalfEdges::face(he_.opp[h]), p)))
+      return false;
+  }
   const Face& F = base_.faces[p.face];
   const double h = 0.5 * std::sqrt(3.0);
   int ia = -1, ic = -1;
@@ -139,8 +181,16 @@ bool BaseCharts::edge_chart(uint32_t a, uint32_t c, const BaryPoint& p, P2& out)
   if (ia < 0 || ic < 0) return false;
   const int io = 3 - ia - ic;
   // F1 = (a, c, b) when c follows a in the face's order, else F2 = (c, a, d).
+  // Unfolded isometrically (scaled so |ac| = 1): the faces keep their shape,
+  // as in the z^a charts, so the chart is close to the MAPS map there.
   const bool f1 = (ia + 1) % 3 == ic;
-  const P2 apex{0.5, f1 ? h : -h};
+  const Vec3 A = base_.points[a], ac = base_.points[c] - A, ao = base_.points[F[io]] - A;
+  const double l2 = squared_norm(ac);
+  P2 apex{0.5, f1 ? h : -h};
+  if (l2 > 0) {
+    const double x = dot(ao, ac) / l2, y = norm(cross(ac, ao)) / l2;
+    if (y > 0) apex = P2{x, f1 ? y : -y};
+  }
   out = p.b[ic] * P2{1, 0} + p.b[io] * apex;
   return true;
 }

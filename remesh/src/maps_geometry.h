@@ -56,7 +56,7 @@ struct HalfEdges {
 
 // Charts of the base domain. Face chart: base face as the triangle
 // (0,0),(1,0),(½,√3/2) in corner order. Edge chart of (a,c): faces
-// F1 = (a,c,b) and F2 = (c,a,d) as an equilateral rhombus, a=(0,0), c=(1,0).
+// F1 = (a,c,b) and F2 = (c,a,d) unfolded isometrically, a=(0,0), c=(1,0).
 // Vertex chart of v: the base 1-ring of v flattened with the z^a map.
 class BaseCharts {
  public:
@@ -70,6 +70,12 @@ class BaseCharts {
   bool vertex_chart_corner(uint32_t v, uint32_t w, P2& out);
   // Edge chart; false if p.face is neither face beside edge (a, c).
   bool edge_chart(uint32_t a, uint32_t c, const BaryPoint& p, P2& out) const;
+  // The same point written in base face `face`; false unless every corner
+  // with a non-zero coordinate is a corner of `face` (points on an edge or at
+  // a vertex belong to several faces).
+  bool reexpress(const BaryPoint& p, uint32_t face, BaryPoint& out) const;
+  // p written in a face around base vertex v, if it lies in v's star.
+  bool in_star(uint32_t v, const BaryPoint& p, BaryPoint& out);
   bool face_has_vertex(uint32_t f, uint32_t v) const {
     const Face& F = base_.faces[f];
     return F[0] == v || F[1] == v || F[2] == v;

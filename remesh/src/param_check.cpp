@@ -4,6 +4,8 @@
 // base faces are checked in a chart where those faces lie flat side by side),
 // curves of different base edges do not cross, topology kept.
 #include <algorithm>
+#include <cstdio>
+#include <cstdlib>
 #include <map>
 #include <set>
 
@@ -90,19 +92,32 @@ ParamCheck check_parameterization(const TriMesh& input, const BaseDomain& d) {
     if (fs.size() == 1) {
       for (int i = 0; i < 3; ++i) z[i] = BaseCharts::face_chart(*P[i]);
     } else {
-      // Base vertices common to all faces involved.
-      std::vector<uint32_t> common(base.faces[fs[0]].begin(), base.faces[fs[0]].end());
-      for (size_t i = 1; i < fs.size(); ++i)
-        common.erase(std::remove_if(common.begin(), common.end(),
-                                    [&](uint32_t v) { return !charts.face_has_vertex(fs[i], v); }),
-                     common.end());
-      if (fs.size() == 2 && common.size() == 2) {
-        for (int i = 0; i < 3; ++i) ok &= charts.edge_chart(common[0], common[1], *P[i], z[i]);
-      } else if (!common.empty()) {
-        for (int i = 0; i < 3; ++i) ok &= charts.vertex_chart(common[0], *P[i], z[i]);
-      } else {
-        ok = false;
+      // Prefer the edge chart of an edge of the faces involved, then a
+      // vertex chart; points on base edges or at base vertices belong to
+      // several faces and are re-expressed as needed.
+      ok = false;
+      for (size_t i = 0; i < fs.size() && !ok; ++i)
+        for (int k = 0; k < 3 && !ok; ++k) {
+          const Face& F = base.faces[fs[i]];
+          ok = true;
+          for (int j = 0; j < 3 && ok; ++j) ok = charts.edge_chart(F[k], F[(k + 1) % 3], *P[j], z[j]);
+        }
+      for (size_t i = 0; i < fs.size() && !ok; ++i)
+        for (int k = 0; k < 3 && !ok; ++k) {
+          ok = true;
+          for (int j = 0; j < 3 && ok; ++j) ok = charts.vertex_chart(base.faces[fs[i]][k], *P[j], z[j]);
+        }
+    }
+    static const bool debug = std::getenv("NMC_PARAM_DEBUG") != nullptr;
+    if (debug && (!ok || maps::orient2(z[0], z[1], z[2]) < 0)) {
+      std::fprintf(stderr, "tri %u %u %u: %s faces", t[0], t[1], t[2], ok ? "flipped" : "unchecked");
+      for (int i = 0; i < 3; ++i) {
+        const BaryPoint& q = *P[i];
+        const Face& F = base.faces[q.face];
+        std::fprintf(stderr, " [f%u (%u %u %u) %.3g %.3g %.3g -> %.4g %.4g]", q.face, F[0], F[1], F[2], q.b[0], q.b[1],
+                     q.b[2], z[i].x, z[i].y);
       }
+      std::fprintf(stderr, " area %.3g\n", ok ? maps::orient2(z[0], z[1], z[2]) : 0.0);
     }
     if (!ok) {
       ++r.unchecked_triangles;

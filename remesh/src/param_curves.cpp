@@ -33,6 +33,7 @@ struct EdgeTracer {
   int ib = 0, id = 0;  // corner of b in F1, of d in F2
   P2 zc_a, za_c;       // c in a's chart, a in c's chart
   bool ok_a = false, ok_c = false;
+  double hb = 1, hd = 1;  // heights of b and d in the rhombus chart
 
   bool setup(uint32_t a_, uint32_t c_) {
     a = a_, c = c_;
@@ -43,32 +44,47 @@ struct EdgeTracer {
     F2 = HalfEdges::face(bhe.opp[h]);
     ib = int((h % 3 + 2) % 3);                 // F1 = (a, c, b) from a→c
     id = int((bhe.opp[h] % 3 + 2) % 3);        // F2 = (c, a, d) from c→a
+    // Heights of b and d over ac relative to |ac|: the rhombus chart is the
+    // isometric unfolding, as in check_parameterization.
+    const TriMesh& B = charts.base();
+    const Vec3 ac = B.points[c] - B.points[a];
+    const double l2 = squared_norm(ac);
+    const uint32_t vb = B.faces[F1][ib], vd = B.faces[F2][id];
+    hb = l2 > 0 ? norm(cross(ac, B.points[vb] - B.points[a])) / l2 : 1.0;
+    hd = l2 > 0 ? norm(cross(ac, B.points[vd] - B.points[a])) / l2 : 1.0;
+    if (!(hb > 0)) hb = 1.0;
+    if (!(hd > 0)) hd = 1.0;
     ok_a = charts.vertex_chart_corner(a, c, zc_a);
     ok_c = charts.vertex_chart_corner(c, a, za_c);
     return true;
   }
 
-  Chart home(uint32_t p) const {
-    const uint32_t f = d.input_param[p].face;
-    if (f == F1 || f == F2) return Chart::kRhombus;
-    if (charts.face_has_vertex(f, a)) return Chart::kA;
-    if (charts.face_has_vertex(f, c)) return Chart::kC;
+  // Which chart holds p: the rhombus when p lies in F1 or F2 (then q is p
+  // written in that face), else the star of a, else the star of c.
+  Chart locate(uint32_t p, BaryPoint& q) {
+    const BaryPoint& in = d.input_param[p];
+    if (charts.reexpress(in, F1, q) || charts.reexpress(in, F2, q)) return Chart::kRhombus;
+    if (charts.in_star(a, in, q)) return Chart::kA;
+    if (charts.in_star(c, in, q)) return Chart::kC;
     return Chart::kNone;
+  }
+  Chart home(uint32_t p) {
+    BaryPoint q;
+    return locate(p, q);
   }
   // Signed distance-like value of p in a chart (+ on F1's side).
   double value(uint32_t p, Chart ch) {
-    const BaryPoint& q = d.input_param[p];
+    BaryPoint q;
     P2 z;
     switch (ch) {
       case Chart::kRhombus:
-        if (q.face == F1) return q.b[ib];
-        if (q.face == F2) return -q.b[id];
-        return 0;
+        if (locate(p, q) != Chart::kRhombus) return 0;
+        return q.face == F1 ? q.b[ib] * hb : -q.b[id] * hd;
       case Chart::kA:
-        if (!ok_a || !charts.vertex_chart(a, q, z)) return 0;
+        if (!ok_a || !charts.vertex_chart(a, d.input_param[p], z)) return 0;
         return cross2(zc_a, z);
       case Chart::kC:
-        if (!ok_c || !charts.vertex_chart(c, q, z)) return 0;
+        if (!ok_c || !charts.vertex_chart(c, d.input_param[p], z)) return 0;
         return -cross2(za_c, z);
       default:
         return 0;
@@ -77,10 +93,9 @@ struct EdgeTracer {
   // +1, -1, or 0 when p has no side (too far from the edge, or a or c itself).
   int side(uint32_t p) {
     if (p == d.base_to_input[a] || p == d.base_to_input[c]) return 0;
-    const BaryPoint& q = d.input_param[p];
-    if (q.face == F1) return 1;
-    if (q.face == F2) return q.b[id] > 0 ? -1 : 1;
-    const Chart ch = home(p);
+    BaryPoint q;
+    const Chart ch = locate(p, q);
+    if (ch == Chart::kRhombus) return q.face == F2 && q.b[id] > 0 ? -1 : 1;
     if (ch == Chart::kNone) return 0;
     return value(p, ch) >= 0 ? 1 : -1;
   }

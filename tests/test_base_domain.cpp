@@ -1,0 +1,197 @@
+// Stages 1–2 of "Normal Meshes" (Guskov et al., SIGGRAPH 2000, §3): the z^a
+// flattening, OpenMesh face-handle survival under collapses, and the MAPS
+// base domain with its global parameterization and net of curves on
+// generated shapes.
+#include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <cstdio>
+#include <set>
+
+#include "nmc/remesh/base_domain.h"
+#include "shapes.h"
+
+using namespace nmc;
+
+namespace {
+
+std::vector<Vec3> circle(int k, double z, double r = 1.0) {
+  std::vector<Vec3> ring;
+  for (int i = 0; i < k; ++i) ring.emplace_back(r * std::cos(2 * M_PI * i / k), r * std::sin(2 * M_PI * i / k), z);
+  return ring;
+}
+
+int euler(const TriMesh& m) {
+  std::set<std::pair<uint32_t, uint32_t>> edges;
+  for (const Face& f : m.faces)
+    for (int k = 0; k < 3; ++k) edges.insert(std::minmax(f[k], f[(k + 1) % 3]));
+  return int(m.points.size()) - int(edges.size()) + int(m.faces.size());
+}
+
+void check_domain(const TriMesh& mesh, size_t request, const char* name) {
+  BaseDomainOptions opt;
+  opt.base_vertices = request;
+  auto r = build_base_domain(mesh, opt);
+  INFO(name << ": " << (r.is_ok() ? std::string("ok") : r.status().to_string()));
+  REQUIRE(r.is_ok());
+  const BaseDomain& d = *r;
+  const ParamCheck c = check_parameterization(mesh, d);
+  std::printf("%-16s V=%zu base=%zu (req %zu) levels=%d outside=%zu flipped=%zu degenerate=%zu unchecked=%zu "
+              "crossings=%zu curve_failures=%zu base_flipped=%zu min_q=%.3f euler %d/%d\n",
+              name, mesh.points.size(), d.base.points.size(), request, d.levels, c.vertices_outside,
+              c.flipped_triangles, c.degenerate_triangles, c.unchecked_triangles, c.crossing_curves,
+              d.curve_failures, c.base_flipped_faces, c.min_base_quality, c.base_euler, c.input_euler);
+  // One (face, barycentric) per input vertex, in range.
+  REQUIRE(d.input_param.size() == mesh.points.size());
+  CHECK(c.vertices_outside == 0);
+  // Base vertices are input vertices, mapped to their own corner.
+  REQUIRE(d.base_to_input.size() == d.base.points.size());
+  for (uint32_t b = 0; b < d.base_to_input.size(); ++b) {
+    const uint32_t v = d.base_to_input[b];
+    REQUIRE(d.base.points[b] == mesh.points[v]);
+    const BaryPoint& p = d.input_param[v];
+    int corner = -1;
+    for (int k = 0; k < 3; ++k)
+      if (d.base.faces[p.face][k] == b) corner = k;
+    REQUIRE(corner >= 0);
+    CHECK(p.b[corner] == 1.0);
+  }
+  CHECK(c.flipped_triangles == 0);
+  CHECK(c.unchecked_triangles == 0);
+  CHECK(c.crossing_curves == 0);
+  CHECK(d.curve_failures == 0);
+  CHECK(c.base_euler == c.input_euler);
+  CHECK(c.input_euler == euler(mesh));
+  CHECK(c.base_flipped_faces == 0);
+  CHECK(c.min_base_quality >= 0.2 - 1e-12);
+  // Every base edge has a curve from one end to the other.
+  CHECK(d.curves.size() == 3 * d.base.faces.size() / 2);
+  for (const auto& curve : d.curves) {
+    REQUIRE(curve.points.size() >= 2);
+    CHECK(curve.points.front() == mesh.points[d.base_to_input[curve.a]]);
+    CHECK(curve.points.back() == mesh.points[d.base_to_input[curve.c]]);
+    CHECK(curve.faces.size() + 1 == curve.points.size());
+  }
+  // Within 5% of a feasible request.
+  CHECK(std::abs(double(d.base.points.size()) - double(request)) <= 0.05 * double(request));
+  // Snapshots: finest first, the last equals the base; each maps every input vertex.
+  REQUIRE(!d.snapshots.empty());
+  CHECK(d.snapshots.back().mesh.faces == d.base.faces);
+  for (size_t i = 0; i < d.snapshots.size(); ++i) {
+    const auto& s = d.snapshots[i];
+    REQUIRE(s.input_param.size() == mesh.points.size());
+    CHECK(euler(s.mesh) == c.input_euler);
+    if (i) CHECK(s.mesh.points.size() < d.snapshots[i - 1].mesh.points.size());
+  }
+}
+
+}  // namespace
+
+TEST_CASE("z^a flattening keeps a regular hexagon fan", "[base_domain]") {
+  std::vector<double> xy, angles;
+  REQUIRE(flatten_one_ring(Vec3(0, 0, 0), circle(6, 0), xy, &angles));
+  for (int k = 0; k < 6; ++k) {
+    CHECK(xy[2 * k] == Approx(std::cos(M_PI * k / 3)).margin(1e-12));
+    CHECK(xy[2 * k + 1] == Approx(std::sin(M_PI * k / 3)).margin(1e-12));
+    CHECK(angles[k] == Approx(M_PI / 3));  // a = 1: angles kept
+  }
+}
+
+TEST_CASE("z^a flattening opens a cone to a full disk", "[base_domain]") {
+  std::vector<double> xy, angles;
+  // Apex above a 5-gon: total angle < 2π, so a > 1 and each angle scales to 2π/5.
+  REQUIRE(flatten_one_ring(Vec3(0, 0, 1.5), circle(5, 0), xy, &angles));
+  double sum = 0;
+  for (int k = 0; k < 5; ++k) {
+    sum += angles[k];
+    CHECK(angles[k] == Approx(2 * M_PI / 5));
+    CHECK(std::hypot(xy[2 * k], xy[2 * k + 1]) == Approx(1.0));  // equal radii stay 1
+  }
+  CHECK(sum == Approx(2 * M_PI));
+  // Unequal radii: r^a with a > 1 after normalising by the largest.
+  std::vector<Vec3> ring = circle(4, 0);
+  ring[0] = ring[0] * 0.5;
+  REQUIRE(flatten_one_ring(Vec3(0, 0, 1), ring, xy, &angles));
+  const double a = angles[1] / std::atan2(norm(cross(ring[1] - Vec3(0, 0, 1), ring[2] - Vec3(0, 0, 1))),
+                                          dot(ring[1] - Vec3(0, 0, 1), ring[2] - Vec3(0, 0, 1)));
+  CHECK(a > 1);
+  const double r0 = norm(ring[0] - Vec3(0, 0, 1)) / norm(ring[1] - Vec3(0, 0, 1));
+  CHECK(std::hypot(xy[0], xy[1]) == Approx(std::pow(r0, a)));
+}
+
+TEST_CASE("z^a flattening rejects folded and degenerate rings", "[base_domain]") {
+  std::vector<double> xy;
+  // Largest angle equal to the sum of the others: scaled to π, the flat triangle degenerates.
+  std::vector<Vec3> folded = {Vec3(1, 0, 0), Vec3(0, 1, 0), Vec3(std::cos(1.9), std::sin(1.9), 0)};
+  CHECK_FALSE(flatten_one_ring(Vec3(0, 0, 0), folded, xy));
+  std::vector<Vec3> degenerate = circle(5, 0);
+  degenerate[2] = Vec3(0, 0, 0);
+  CHECK_FALSE(flatten_one_ring(Vec3(0, 0, 0), degenerate, xy));
+}
+
+TEST_CASE("OpenMesh collapses keep every face handle but the two beside the edge", "[base_domain]") {
+  using M = OpenMesh::TriMesh_ArrayKernelT<>;
+  M m;
+  const TriMesh s = test::icosphere(2);
+  std::vector<M::VertexHandle> vh;
+  for (const Vec3& p : s.points) vh.push_back(m.add_vertex(M::Point(float(p.x), float(p.y), float(p.z))));
+  for (const Face& f : s.faces) m.add_face(vh[f[0]], vh[f[1]], vh[f[2]]);
+  m.request_vertex_status();
+  m.request_edge_status();
+  m.request_face_status();
+  auto corners = [&](M::FaceHandle f) {
+    std::multiset<int> c;
+    for (auto v : m.fv_range(f)) c.insert(v.idx());
+    return c;
+  };
+  for (int round = 0; round < 20; ++round) {
+    M::HalfedgeHandle h;
+    for (auto e : m.halfedges())
+      if (!m.status(m.edge_handle(e)).deleted() && m.is_collapse_ok(e)) {
+        h = e;
+        break;
+      }
+    REQUIRE(h.is_valid());
+    const int v0 = m.from_vertex_handle(h).idx(), v1 = m.to_vertex_handle(h).idx();
+    const auto fl = m.face_handle(h), fr = m.face_handle(m.opposite_halfedge_handle(h));
+    std::vector<std::pair<M::FaceHandle, std::multiset<int>>> before;
+    for (auto f : m.faces())
+      if (!m.status(f).deleted()) before.emplace_back(f, corners(f));
+    m.collapse(h);
+    for (auto& [f, c] : before) {
+      if (f == fl || f == fr) {
+        CHECK(m.status(f).deleted());
+        continue;
+      }
+      REQUIRE_FALSE(m.status(f).deleted());
+      std::multiset<int> expect;
+      for (int v : c) expect.insert(v == v0 ? v1 : v);
+      CHECK(corners(f) == expect);
+    }
+  }
+}
+
+TEST_CASE("base domain of generated shapes", "[base_domain]") {
+  check_domain(test::icosphere(4), 40, "icosphere(4)");
+  check_domain(test::torus(48, 24), 60, "torus");
+  check_domain(test::genus_slab(3), 100, "genus_slab(3)");  // 92 is as far as the thresholds allow
+  check_domain(test::bumpy_sphere(4), 60, "bumpy_sphere(4)");
+  check_domain(test::two_components(3), 50, "two_components(3)");
+}
+
+TEST_CASE("automatic base size and visualization files", "[base_domain]") {
+  const TriMesh mesh = test::bumpy_sphere(4);
+  auto r = build_base_domain(mesh);
+  REQUIRE(r.is_ok());
+  CHECK(r->base.points.size() >= 4);
+  CHECK(r->base.points.size() <= mesh.points.size() / 100);
+  const std::string prefix = std::string(NMC_BINARY_DIR) + "/test_base_domain_vis";
+  REQUIRE(write_parameterization_visualization(mesh, *r, prefix).is_ok());
+  for (const char* suffix : {"_patches.ply", "_curves.obj", "_base.obj"}) {
+    FILE* f = std::fopen((prefix + suffix).c_str(), "r");
+    REQUIRE(f);
+    std::fseek(f, 0, SEEK_END);
+    CHECK(std::ftell(f) > 100);
+    std::fclose(f);
+  }
+}
