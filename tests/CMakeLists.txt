@@ -30,6 +30,9 @@ nmc_add_test(test_hierarchy test_hierarchy.cpp LIBS nmc_decoder)
 nmc_add_test(test_transform test_transform.cpp LIBS nmc_codec)
 nmc_add_test(test_metro test_metro.cpp LIBS nmc_remesh)
 nmc_add_test(test_normal_remesh test_normal_remesh.cpp LIBS nmc_remesh)
+# Generated development shapes for tools/remesh-results.sh (not a test).
+add_executable(make_remesh_shapes make_remesh_shapes.cpp)
+target_link_libraries(make_remesh_shapes PRIVATE nmc_test_support nmc_remesh)
 nmc_add_test(test_mesh_io test_mesh_io.cpp LIBS nmc_remesh)
 
 # find_package(nmc) from a separate project against an installed tree.
@@ -45,3 +48,7 @@ nmc_add_test(test_base_domain test_base_domain.cpp LIBS nmc_remesh OpenMeshCore)
 target_compile_definitions(test_base_domain PRIVATE _USE_MATH_DEFINES)
 nmc_add_test(test_container test_container.cpp LIBS nmc_format)
 nmc_add_test(test_base_mesh test_base_mesh.cpp LIBS nmc_decoder)
+# Report tool for the MAPS base domain (not a test): bench_base_domain [--base N] [--vis PREFIX] meshes...
+add_executable(bench_base_domain bench_base_domain.cpp)
+target_link_libraries(bench_base_domain PRIVATE nmc_remesh nmc_test_support)
+nmc_target_defaults(bench_base_domain)

@@ -179,6 +179,22 @@ TEST_CASE("base domain of generated shapes", "[base_domain]") {
   check_domain(test::two_components(3), 50, "two_components(3)");
 }
 
+TEST_CASE("snapshots are optional and do not change the base", "[base_domain]") {
+  const TriMesh mesh = test::torus(32, 16);
+  BaseDomainOptions opt;
+  opt.base_vertices = 40;
+  auto with = build_base_domain(mesh, opt);
+  opt.keep_snapshots = false;
+  auto without = build_base_domain(mesh, opt);
+  REQUIRE(with.is_ok());
+  REQUIRE(without.is_ok());
+  CHECK(without->snapshots.empty());
+  CHECK(with->snapshots.size() == size_t(with->levels));
+  CHECK(without->base.faces == with->base.faces);
+  CHECK(without->base_to_input == with->base_to_input);
+  CHECK(without->levels == with->levels);
+}
+
 TEST_CASE("automatic base size and visualization files", "[base_domain]") {
   const TriMesh mesh = test::bumpy_sphere(4);
   auto r = build_base_domain(mesh);

@@ -112,6 +112,7 @@ LevelExtract extract_level(const MapsMesh& m, const MapsState& st, const std::ve
 
 struct ComponentResult {
   std::vector<LevelExtract> levels;  // after each pass; the last is the base
+  int passes = 0;
   size_t inconsistent = 0;
 };
 
@@ -131,6 +132,10 @@ ComponentResult simplify_component(const TriMesh& input, const Component& comp, 
     if (!m.add_face(vh[local[F[0]]], vh[local[F[1]]], vh[local[F[2]]]).is_valid())
       throw std::runtime_error("build_base_domain: input is not a closed oriented manifold");
   }
+  // Status flags outlive the decimater (it releases the ones it requested).
+  m.request_vertex_status();
+  m.request_edge_status();
+  m.request_face_status();
   MapsState st;
   st.init(m.n_vertices(), m.n_faces());
   st.min_quality = opt.min_triangle_quality;
@@ -158,6 +163,7 @@ ComponentResult simplify_component(const TriMesh& input, const Component& comp, 
       const size_t n = dec.decimate(nv - target);
       if (n == 0) break;
       nv -= n;
+      ++res.passes;
       if (opt.keep_snapshots || nv <= target) res.levels.push_back(extract_level(m, st, comp.verts));
     }
     for (auto v : m.vertices()) m.status(v).set_locked(false);
@@ -197,9 +203,9 @@ StatusOr<BaseDomain> build_base_domain(const TriMesh& input, const BaseDomainOpt
   int levels = 0;
   for (const ComponentResult& r : results) {
     levels = std::max(levels, int(r.levels.size()));
+    d.levels = std::max(d.levels, r.passes);
     inconsistent += r.inconsistent;
   }
-  d.levels = levels;
   if (inconsistent)
     return NMC_FAILURE(kCorrupt, "base domain: %zu MAPS bookkeeping mismatches", inconsistent);
 

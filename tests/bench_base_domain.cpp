@@ -1,0 +1,83 @@
+// Measures stages 1–2 of the normal-mesh remesher (MAPS base domain, global
+// parameterization, net of curves; Guskov et al., "Normal Meshes", SIGGRAPH
+// 2000, §3) on mesh files or generated shapes. Not a test: a report tool.
+//
+//   bench_base_domain [--base N] [--vis PREFIX] mesh.obj ...
+//   bench_base_domain                       # generated shapes up to ~40k vertices
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+#include <vector>
+
+#include "nmc/remesh/base_domain.h"
+#include "nmc/remesh/mesh_io.h"
+#include "shapes.h"
+
+using namespace nmc;
+
+static int run(const std::string& name, const TriMesh& mesh, size_t base, const std::string& vis) {
+  BaseDomainOptions opt;
+  opt.base_vertices = base;
+  const auto t0 = std::chrono::steady_clock::now();
+  auto r = build_base_domain(mesh, opt);
+  const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (!r.is_ok()) {
+    std::printf("%-14s FAILED: %s\n", name.c_str(), r.status().to_string().c_str());
+    return 1;
+  }
+  const auto t1 = std::chrono::steady_clock::now();
+  const ParamCheck c = check_parameterization(mesh, *r);
+  const double check_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
+  std::printf("%-14s V=%-6zu base=%-4zu levels=%-2d", name.c_str(), mesh.points.size(), r->base.points.size(),
+              r->levels);
+  for (const auto& [stage, s] : r->stage_seconds) std::printf(" %s=%.2fs", stage.c_str(), s);
+  std::printf(" total=%.2fs check=%.2fs | outside=%zu flipped=%zu degenerate=%zu unchecked=%zu crossings=%zu "
+              "curve_failures=%zu base_flipped=%zu min_q=%.3f euler=%d/%d\n",
+              total, check_s, c.vertices_outside, c.flipped_triangles, c.degenerate_triangles, c.unchecked_triangles,
+              c.crossing_curves, r->curve_failures, c.base_flipped_faces, c.min_base_quality, c.base_euler,
+              c.input_euler);
+  if (!vis.empty()) {
+    const Status s = write_parameterization_visualization(mesh, *r, vis + "_" + name);
+    if (!s.is_ok()) std::printf("  visualization: %s\n", s.to_string().c_str());
+  }
+  return 0;
+}
+
+int main(int argc, char** argv) {
+  size_t base = 0;
+  std::string vis;
+  std::vector<std::string> files;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--base" && i + 1 < argc) base = std::strtoul(argv[++i], nullptr, 10);
+    else if (a == "--vis" && i + 1 < argc) vis = argv[++i];
+    else files.push_back(a);
+  }
+  int failures = 0;
+  if (files.empty()) {
+    failures += run("icosphere6", test::icosphere(6), base, vis);
+    failures += run("bumpy6", test::bumpy_sphere(6), base, vis);
+    failures += run("torus", test::torus(256, 96), base, vis);
+    failures += run("slab3", test::genus_slab(3, 4), base, vis);
+    failures += run("two_comp5", test::two_components(5), base, vis);
+  }
+  for (const std::string& f : files) {
+    auto m = read_mesh(f);
+    if (!m.is_ok()) {
+      std::printf("%s: %s\n", f.c_str(), m.status().to_string().c_str());
+      ++failures;
+      continue;
+    }
+    const Status v = validate_closed_manifold(*m);
+    if (!v.is_ok()) {
+      std::printf("%s: %s\n", f.c_str(), v.to_string().c_str());
+      ++failures;
+      continue;
+    }
+    std::string name = f.substr(f.find_last_of('/') + 1);
+    name = name.substr(0, name.find('.'));
+    failures += run(name, *m, base, vis);
+  }
+  return failures ? 1 : 0;
+}
