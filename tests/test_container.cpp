@@ -599,3 +599,26 @@ TEST_CASE("spec/01, spec/02 golden v0.1: a tetrahedron file, byte for byte", "[c
   REQUIRE(again.is_ok());
   CHECK(*again == golden);
 }
+
+TEST_CASE("spec/01 §6: every single-bit flip anywhere in a file is rejected", "[container][hostile]") {
+  // Issue 8: "a flipped bit anywhere is detected". The checksums cover every
+  // byte except the magic and version, which are checked by value.
+  const Bytes file = sample_file();
+  ParsedContainer full;
+  REQUIRE(parse(file, &full).is_ok());
+  for (size_t bit = 0; bit < file.size() * 8; ++bit) {
+    Bytes bad = file;
+    bad[bit / 8] ^= uint8_t(1u << (bit % 8));
+    ParsedContainer p;
+    Status s = parse(bad, &p);
+    INFO("bit " << bit << ": " << s.to_string());
+    CHECK_FALSE(s.is_ok());
+    // What was kept is a verified prefix of the original.
+    CHECK(p.chunks.size() <= full.chunks.size());
+    for (size_t i = 0; i < p.chunks.size(); ++i) {
+      REQUIRE(p.chunks[i].size == full.chunks[i].size);
+      CHECK(std::memcmp(p.chunks[i].data, full.chunks[i].data, p.chunks[i].size) == 0);
+    }
+    if (bit % 13 == 0) CHECK(run_reader(bad, [](size_t) { return 1; }).final_code == s.code());
+  }
+}

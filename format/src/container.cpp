@@ -369,7 +369,7 @@ Status ContainerReader::step(ContainerEvent* event) {
         // The magic is checked byte by byte as it arrives, so a non-.nmc file
         // is rejected at its first differing byte.
         const size_t n = available() < kMagic.size() ? available() : kMagic.size();
-        if (std::memcmp(avail_data(), kMagic.data(), n) != 0)
+        if (n > 0 && std::memcmp(avail_data(), kMagic.data(), n) != 0)
           return NMC_FAILURE(kCorrupt, "not an .nmc file (bad magic)");
         if (available() < kPreambleSize) return need;
         const uint8_t* p = avail_data();
