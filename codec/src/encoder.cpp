@@ -105,6 +105,12 @@ StatusOr<std::vector<uint8_t>> write_stream(const EncodedStream& stream, uint64_
       chunks->push_back(std::move(c));
     }
     params.plane_count = static_cast<uint8_t>(planes);
+    // The rate–distortion table can only describe bytes that are there.
+    uint64_t chunk_bytes = 0;
+    for (const ChunkPayload& c : *chunks) chunk_bytes += c.bytes.size();
+    header.rd_table.clear();
+    for (const RdPoint& p : stream.header.rd_table)
+      if (p.chunk_bytes <= chunk_bytes) header.rd_table.push_back(p);
     header.coder_params.resize(kCoderParamsSize);
     write_coder_params(params, header.coder_params.data());
   };
@@ -150,9 +156,6 @@ std::vector<uint64_t> plane_end_offsets(const EncodedStream& stream) {
 TriMesh reconstruct_at_planes(const EncodedStream& stream, const Hierarchy& h, int planes, int level) {
   std::vector<std::vector<Vec3>> details;
   reconstruct_quantized(stream.coefficients.params, stream.quantized, planes, details);
-  TriMesh base;
-  ParsedContainer unused;
-  (void)unused;
   TriMesh out;
   const PositionGrid grid = position_grid(stream.header);
   StatusOr<TriMesh> b = decode_base_mesh(stream.base_chunk.data(), stream.base_chunk.size(), grid, DecodeLimits());
