@@ -4,6 +4,7 @@ find_package(nlohmann_json REQUIRED)
 add_executable(nmc
   nmc/main.cpp
   nmc/cli.cpp
+  nmc/pipeline.cpp
   nmc/cmd_check.cpp
   nmc/cmd_metro.cpp
   nmc/cmd_remesh.cpp
