@@ -462,7 +462,7 @@ TEST_CASE("zerotree bench: rate per plane, context features, decode speed", "[.b
   add("all contexts off", [](nmc::zt::ContextConfig& c) {
     c.component = false;
     c.level_cap = 0;
-    c.parent = c.siblings = c.self_sig = c.child_count = c.first_refine = c.forced_last_child = false;
+    c.parent = c.siblings = c.self_sig = c.child_count = c.forced_last_child = false;
     c.sign_parent = c.sign_siblings = false;
   });
   add("- component", [](nmc::zt::ContextConfig& c) { c.component = false; });
@@ -474,7 +474,6 @@ TEST_CASE("zerotree bench: rate per plane, context features, decode speed", "[.b
   add("+ level (cap 3)", [](nmc::zt::ContextConfig& c) { c.level_cap = 3; });
   add("+ level (cap 1)", [](nmc::zt::ContextConfig& c) { c.level_cap = 1; });
   add("+ parent significant", [](nmc::zt::ContextConfig& c) { c.parent = true; });
-  add("+ first refinement", [](nmc::zt::ContextConfig& c) { c.first_refine = true; });
   add("+ sign-siblings", [](nmc::zt::ContextConfig& c) { c.sign_siblings = true; });
   add("reset contexts per plane", [](nmc::zt::ContextConfig& c) { c.reset_per_plane = true; });
   // Planes at which the frozen model first reaches ~0.1, ~0.5 and ~2 bits per coefficient.
@@ -490,6 +489,7 @@ TEST_CASE("zerotree bench: rate per plane, context features, decode speed", "[.b
   std::printf("\n%-28s", "frozen model");
   for (int k : marks) std::printf(" %9zu        ", cumulative(base, k));
   std::printf("\n");
+  if (std::getenv("NMC_BENCH_DECODE_ONLY")) variants.clear();
   for (const auto& v : variants) {
     const EncodedCoefficients e = run(v.cfg, *params);
     std::printf("%-28s", v.name);

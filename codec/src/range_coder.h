@@ -86,17 +86,15 @@ class RangeDecoder {
   }
   // Precondition: ready() returned true.
   int decode(uint16_t& p) {
+    // Branch-free: sign and refinement bits are close to random, so a branch on the
+    // decision would mispredict about half the time.
     const uint32_t bound = (range_ >> kProbBits) * p;
-    int bit;
-    if (code_ < bound) {
-      range_ = bound;
-      bit = 0;
-    } else {
-      code_ -= bound;
-      range_ -= bound;
-      bit = 1;
-    }
-    adapt(p, bit);
+    const int bit = code_ >= bound ? 1 : 0;
+    const uint32_t mask = 0u - static_cast<uint32_t>(bit);
+    code_ -= bound & mask;
+    range_ = (bound & ~mask) | ((range_ - bound) & mask);
+    const uint32_t up = (kProbOne - p) >> kAdaptShift, down = p >> kAdaptShift;
+    p = static_cast<uint16_t>(p + (up & ~mask) - (down & mask));
     while (range_ < kTop) {  // the register shifts once the owed bytes are loaded
       range_ <<= 8;
       ++need_;

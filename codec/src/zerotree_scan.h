@@ -31,7 +31,6 @@ struct ContextConfig {
   bool child_count = true;        // set B: significant children (0, 1, ≥2)
   bool sign_parent = true;        // sign: parent's sign (none / + / −)
   bool sign_siblings = false;     // sign: signs of significant siblings (none / more + / more −)
-  bool first_refine = false;      // refinement: first refinement bit of this coefficient
   bool forced_last_child = true;  // 4th leaf child implied significant (no symbol)
   bool reset_per_plane = false;   // reset all probabilities at every chunk
 };
@@ -57,7 +56,7 @@ constexpr uint8_t kFlagNeg = 2;
 // Context table layout (indices into probs).
 constexpr int kCtxSig = 0;                  // 2 kinds × 2 comp × 8 level × 2 parent × 4 siblings
 constexpr int kCtxSign = kCtxSig + 256;     // 2 comp × 3 parent state × 3 sibling state
-constexpr int kCtxRefine = kCtxSign + 18;   // 2 comp × 2 first
+constexpr int kCtxRefine = kCtxSign + 18;   // 2 comp
 constexpr int kCtxSetA = kCtxRefine + 4;    // 2 comp × 8 level × 2 self
 constexpr int kCtxSetB = kCtxSetA + 32;     // 2 comp × 8 level × 3 children
 constexpr int kNumContexts = kCtxSetB + 48;
@@ -83,6 +82,12 @@ class Scan {
     lip_.clear();
     lis_.clear();
     lsp_.clear();
+    // Growing the lists by doubling costs copies and page faults on every decode;
+    // reserve what most streams reach (bounded, so huge limits do not reserve GBs).
+    const size_t reserve = static_cast<size_t>(std::min<uint64_t>(per * comps, uint64_t(1) << 22));
+    lip_.reserve(reserve);
+    lsp_.reserve(reserve);
+    lis_.reserve(reserve / 2);
     if (levels > 0) {
       for (int c = 0; c < comps; ++c)
         for (uint32_t e = 0; e < base_edges; ++e)
@@ -208,16 +213,17 @@ class Scan {
           break;
         }
         case kRefinePhase: {
-          if (i_ == lsp_old_) {
-            phase_ = kPlaneDone;
-            return true;
+          // Tight loop: the most frequent symbols at high rates.
+          const uint32_t bitmask = 1u << n_;
+          uint16_t* const probs = probs_.data() + kCtxRefine;
+          for (; i_ < lsp_old_; ++i_) {
+            SigEntry& s = lsp_[i_];
+            int bit;
+            if (!c.code(kRefine, s.gid, probs[comp_class(s.comp)], bit)) return false;
+            if (bit) s.mag |= bitmask;
           }
-          SigEntry& s = lsp_[i_];
-          int bit;
-          if (!c.code(kRefine, s.gid, probs_[ctx_refine(s)], bit)) return false;
-          if (bit) s.mag |= 1u << n_;
-          ++i_;
-          break;
+          phase_ = kPlaneDone;
+          return true;
         }
         case kPlaneDone:
           return true;
@@ -298,10 +304,7 @@ class Scan {
     }
     return kCtxSign + (comp_class(nd.comp) * 3 + ps) * 3 + ss;
   }
-  int ctx_refine(const SigEntry& s) const {
-    const int first = cfg_.first_refine && (s.mag >> (n_ + 1)) == 1 ? 1 : 0;
-    return kCtxRefine + comp_class(s.comp) * 2 + first;
-  }
+
   int ctx_set_a(const Node& nd) const {
     const int self = cfg_.self_sig ? (flags_[nd.gid] & kFlagSig) : 0;
     return kCtxSetA + (comp_class(nd.comp) * 8 + level_class(nd.level)) * 2 + self;
