@@ -372,6 +372,31 @@ TEST_CASE("zerotree: trailing bytes, limits and hostile bytes (spec 4.8)", "[zer
       for (const Vec3& v : lvl) REQUIRE((std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z)));
   }
   CHECK(corrupt > 0);  // garbage is often detected (register or trailing-byte checks)
+
+  // Valid chunks with a few flipped bits, fed in random pieces: never a crash, only
+  // kCorrupt, and the symbol work stays within 5 per coefficient per plane.
+  uint64_t per = 0;
+  for (int j = 0; j < levels; ++j) per += uint64_t(e0) << (2 * j);
+  for (int t = 0; t < 500; ++t) {
+    auto dec = CoefficientDecoder::create(e0, levels, enc.params);
+    REQUIRE(dec.is_ok());
+    nmc::Status st;
+    for (size_t k = 0; k < enc.planes.size() && st.is_ok(); ++k) {
+      std::vector<uint8_t> g = enc.planes[k];
+      if (!g.empty() && rng() % 2) g[rng() % g.size()] ^= static_cast<uint8_t>(1u << (rng() % 8));
+      if (rng() % 8 == 0) g.resize(rng() % (g.size() + 3), 0x5a);
+      for (size_t i = 0; i < g.size() && st.is_ok();) {
+        const size_t n = std::min<size_t>(g.size() - i, 1 + rng() % 9);
+        std::vector<uint8_t> piece(g.begin() + static_cast<std::ptrdiff_t>(i),
+                                   g.begin() + static_cast<std::ptrdiff_t>(i + n));
+        st = dec->feed(piece.data(), piece.size());
+        i += n;
+      }
+      if (st.is_ok()) st = dec->end_plane();
+    }
+    if (!st.is_ok()) REQUIRE(st.code() == StatusCode::kCorrupt);
+    REQUIRE(dec->symbols_decoded() <= 5 * 3 * per * enc.planes.size());
+  }
 }
 
 // A semi-regular sampling of a smooth bumpy sphere: Butterfly-subdivide a base
@@ -610,4 +635,42 @@ TEST_CASE("zerotree: golden chunks of format 0.1 (spec/04)", "[zerotree][golden]
   for (int j = 0; j < levels; ++j)
     for (size_t e = 0; e < q[j].size(); ++e)
       for (int c = 0; c < 3; ++c) REQUIRE(got[j][e][c] == nmc::dequantize_value(enc->params, j, q[j][e][c]));
+}
+
+// Reconstruction point inside the known interval: midpoint (normative) against points
+// nearer zero, which suit Laplacian-like magnitudes. Geometric RMS after synthesis.
+TEST_CASE("zerotree bench: reconstruction offset", "[.bench]") {
+  uint32_t e0 = 0;
+  const int levels = 5;
+  Geometric geo;
+  const Details d = geometric_pyramid(2, levels, e0, &geo);
+  const std::vector<Vec3> ref = nmc::synthesize(geo.base.points, d, geo.h, levels);
+  nmc::ZerotreeOptions o;
+  o.planes = 18;
+  const EncodedCoefficients enc = encode_ok(e0, levels, d, o);
+  auto q = nmc::quantize_pyramid(enc.params, d);
+  REQUIRE(q.is_ok());
+  for (double f : {0.5, 0.4375, 0.375, 0.3125}) {
+    std::printf("offset %.4f:", f);
+    for (int k = 4; k <= enc.params.plane_count; k += 2) {
+      const int known = enc.params.top_plane + 1 - k;
+      Details rec(levels);
+      for (int j = 0; j < levels; ++j) {
+        rec[j].assign(d[j].size(), Vec3());
+        for (size_t e = 0; e < d[j].size(); ++e)
+          for (int c = 0; c < 3; ++c) {
+            const int64_t v = (*q)[j][e][c], a = v < 0 ? -v : v;
+            if ((a >> known) == 0) continue;
+            const int64_t m = a & ~((int64_t(1) << known) - 1);
+            const double r = (double(m) + f * double((int64_t(1) << known) - 1)) * nmc::level_step(enc.params, j);
+            rec[j][e][c] = v < 0 ? -r : r;
+          }
+      }
+      const std::vector<Vec3> pts = nmc::synthesize(geo.base.points, rec, geo.h, levels);
+      double se = 0;
+      for (size_t i = 0; i < pts.size(); ++i) se += nmc::squared_norm(pts[i] - ref[i]);
+      std::printf(" p%d:%.4g", k, std::sqrt(se / pts.size()));
+    }
+    std::printf("\n");
+  }
 }
