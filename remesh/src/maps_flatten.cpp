@@ -195,6 +195,73 @@ bool BaseCharts::edge_chart(uint32_t a, uint32_t c, const BaryPoint& p_in, P2& o
   return true;
 }
 
+void Unfolding::build(const TriMesh& base, const HalfEdges& he, uint32_t root, int first, double scale,
+                      const std::vector<uint32_t>& targets, int max_depth) {
+  placed.clear();
+  auto index_of = [&](uint32_t f) -> int {
+    for (size_t i = 0; i < placed.size(); ++i)
+      if (placed[i].first == f) return int(i);
+    return -1;
+  };
+  // Root: corner `first` at the origin, the next one on +x.
+  const Face& R = base.faces[root];
+  const Vec3 p0 = base.points[R[first]], p1 = base.points[R[(first + 1) % 3]], p2 = base.points[R[(first + 2) % 3]];
+  const double l01 = norm(p1 - p0);
+  if (!(l01 > 0)) return;
+  const double x2 = dot(p2 - p0, p1 - p0) / l01, y2 = norm(cross(p1 - p0, p2 - p0)) / l01;
+  std::array<P2, 3> rp;
+  rp[first] = P2{0, 0};
+  rp[(first + 1) % 3] = P2{scale * l01, 0};
+  rp[(first + 2) % 3] = P2{scale * x2, scale * y2};
+  placed.push_back({root, rp});
+  auto done = [&]() {
+    if (targets.empty()) return false;  // place everything up to max_depth
+    for (uint32_t t : targets)
+      if (index_of(t) < 0) return false;
+    return true;
+  };
+  size_t level_begin = 0;
+  for (int depth = 0; depth < max_depth && !done(); ++depth) {
+    const size_t level_end = placed.size();
+    for (size_t i = level_begin; i < level_end; ++i) {
+      const uint32_t f = placed[i].first;
+      for (int k = 0; k < 3; ++k) {
+        const uint32_t h = 3 * f + k, o = he.opp[h];
+        if (o == HalfEdges::kNone) continue;
+        const uint32_t g = HalfEdges::face(o);
+        if (index_of(g) >= 0) continue;
+        // Edge u→v of f is v→u of g; g's third corner w goes to the other side.
+        const std::array<P2, 3> fp = placed[i].second;
+        const P2 U = fp[k], V = fp[(k + 1) % 3];
+        const Face& G = base.faces[g];
+        const int gv = int(o % 3), gu = (gv + 1) % 3, gw = (gv + 2) % 3;  // o runs v→u
+        const Vec3 pu = base.points[G[gu]], pv = base.points[G[gv]], pw = base.points[G[gw]];
+        const double l = norm(pu - pv);
+        if (!(l > 0)) continue;
+        // In g's own frame: v at 0, u on +x; w at (x, y) with y > 0 (g is CCW).
+        const double x = dot(pw - pv, pu - pv) / l, y = norm(cross(pu - pv, pw - pv)) / l;
+        const P2 ex = (1.0 / (scale * l)) * (U - V);  // unit along v→u
+        const P2 ey{-ex.y, ex.x};                      // left of v→u
+        std::array<P2, 3> gp;
+        gp[gu] = U;
+        gp[gv] = V;
+        gp[gw] = V + (scale * x) * ex + (scale * y) * ey;
+        placed.push_back({g, gp});
+      }
+    }
+    level_begin = level_end;
+  }
+}
+
+bool Unfolding::map(const BaryPoint& p, P2& out) const {
+  for (const auto& fp : placed)
+    if (fp.first == p.face) {
+      out = p.b[0] * fp.second[0] + p.b[1] * fp.second[1] + p.b[2] * fp.second[2];
+      return true;
+    }
+  return false;
+}
+
 }  // namespace maps
 
 bool flatten_one_ring(const Vec3& centre, const std::vector<Vec3>& ring, std::vector<double>& xy,

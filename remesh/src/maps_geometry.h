@@ -4,6 +4,7 @@
 // the charts of the base domain used to trace curves and check flips.
 #pragma once
 
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <vector>
@@ -91,6 +92,20 @@ class BaseCharts {
   const TriMesh& base_;
   HalfEdges he_;
   std::vector<VertexChart> charts_;
+};
+
+// Base faces unfolded isometrically into one plane by a breadth-first walk
+// over shared edges from a root face (each face reflected across the edge to
+// its parent): a chart for points spread over faces that share no vertex.
+// Faces farther than max_depth steps from the root are not placed.
+struct Unfolding {
+  std::vector<std::pair<uint32_t, std::array<P2, 3>>> placed;  // face, corner positions
+  // Places the root with its corner `first` at the origin and the next corner
+  // on the +x axis, lengths scaled by `scale`; stops once every face in
+  // `targets` is placed (or at max_depth).
+  void build(const TriMesh& base, const HalfEdges& he, uint32_t root, int first, double scale,
+             const std::vector<uint32_t>& targets, int max_depth);
+  bool map(const BaryPoint& p, P2& out) const;
 };
 
 // z^a flattening of a ring given by positions (see flatten_one_ring); on

@@ -107,6 +107,12 @@ ParamCheck check_parameterization(const TriMesh& input, const BaseDomain& d) {
           ok = true;
           for (int j = 0; j < 3 && ok; ++j) ok = charts.vertex_chart(base.faces[fs[i]][k], *P[j], z[j]);
         }
+      if (!ok) {  // input triangle larger than a base 1-ring: unfold a strip of faces
+        maps::Unfolding unfolding;
+        unfolding.build(base, charts.halfedges(), fs[0], 0, 1.0, fs, 8);
+        ok = true;
+        for (int j = 0; j < 3 && ok; ++j) ok = unfolding.map(*P[j], z[j]);
+      }
     }
     static const bool debug = std::getenv("NMC_PARAM_DEBUG") != nullptr;
     if (debug && (!ok || maps::orient2(z[0], z[1], z[2]) < 0)) {
@@ -161,7 +167,20 @@ ParamCheck check_parameterization(const TriMesh& input, const BaseDomain& d) {
             if (xs[a] == ys[b] && !(xe[a] && ye[b])) touch = true;
         const bool in1 = strictly_between(y.s, x.s, x.e), in2 = strictly_between(y.e, x.s, x.e);
         const bool out1 = strictly_between(y.s, x.e, x.s), out2 = strictly_between(y.e, x.e, x.s);
-        if (touch || (in1 && out2) || (in2 && out1)) ++r.crossing_curves;
+        if (touch || (in1 && out2) || (in2 && out1)) {
+          ++r.crossing_curves;
+          if (std::getenv("NMC_PARAM_DEBUG")) {
+            const Face& F = input.faces[kv.first];
+            std::fprintf(stderr, "crossing in input face %u (%u %u %u): curve %u-%u chord %.4g..%.4g, curve %u-%u chord %.4g..%.4g%s\n",
+                         kv.first, F[0], F[1], F[2], d.curves[x.curve].a, d.curves[x.curve].c, x.s, x.e,
+                         d.curves[y.curve].a, d.curves[y.curve].c, y.s, y.e, touch ? " (touch)" : "");
+            for (uint32_t v : F) {
+              const BaryPoint& q = d.input_param[v];
+              const Face& B = base.faces[q.face];
+              std::fprintf(stderr, "   v%u: f%u (%u %u %u) %.4g %.4g %.4g\n", v, q.face, B[0], B[1], B[2], q.b[0], q.b[1], q.b[2]);
+            }
+          }
+        }
       }
   }
 

@@ -20,7 +20,7 @@ using maps::BaseCharts;
 using maps::HalfEdges;
 using maps::P2;
 
-enum class Chart { kRhombus, kA, kC, kNone };
+enum class Chart { kRhombus, kA, kC, kUnfold, kNone };
 
 struct EdgeTracer {
   EdgeTracer(const TriMesh& i, const BaseDomain& dd, const HalfEdges& h, BaseCharts& ch)
@@ -34,9 +34,12 @@ struct EdgeTracer {
   P2 zc_a, za_c;       // c in a's chart, a in c's chart
   bool ok_a = false, ok_c = false;
   double hb = 1, hd = 1;  // heights of b and d in the rhombus chart
+  maps::Unfolding unfolding;
+  bool unfolded = false;
 
   bool setup(uint32_t a_, uint32_t c_) {
     a = a_, c = c_;
+    unfolded = false;
     const HalfEdges& bhe = charts.halfedges();
     const uint32_t h = bhe.find(a, c);
     if (h == HalfEdges::kNone || bhe.opp[h] == HalfEdges::kNone) return false;
@@ -66,6 +69,16 @@ struct EdgeTracer {
     if (charts.reexpress(in, F1, q) || charts.reexpress(in, F2, q)) return Chart::kRhombus;
     if (charts.in_star(a, in, q)) return Chart::kA;
     if (charts.in_star(c, in, q)) return Chart::kC;
+    // Far from the edge (input triangles larger than a base 1-ring): the
+    // faces around the diamond unfolded isometrically.
+    if (!unfolded) {
+      unfolded = true;
+      const TriMesh& B = charts.base();
+      const double l = norm(B.points[c] - B.points[a]);
+      unfolding.build(B, charts.halfedges(), F1, (ib + 1) % 3, l > 0 ? 1.0 / l : 1.0, {}, 4);
+    }
+    P2 z;
+    if (unfolding.map(in, z)) return Chart::kUnfold;
     return Chart::kNone;
   }
   Chart home(uint32_t p) {
@@ -86,6 +99,9 @@ struct EdgeTracer {
       case Chart::kC:
         if (!ok_c || !charts.vertex_chart(c, d.input_param[p], z)) return 0;
         return -cross2(za_c, z);
+      case Chart::kUnfold:
+        if (!unfolding.map(d.input_param[p], z)) return 0;
+        return z.y;
       default:
         return 0;
     }
@@ -103,7 +119,8 @@ struct EdgeTracer {
   double crossing(uint32_t u, uint32_t v) {
     const Chart hu = home(u), hv = home(v);
     Chart ch = Chart::kNone;
-    if (hu == Chart::kRhombus && hv == Chart::kRhombus) ch = Chart::kRhombus;
+    if (hu == Chart::kUnfold || hv == Chart::kUnfold) ch = Chart::kUnfold;
+    else if (hu == Chart::kRhombus && hv == Chart::kRhombus) ch = Chart::kRhombus;
     else if (hu != Chart::kC && hv != Chart::kC && hu != Chart::kNone && hv != Chart::kNone) ch = Chart::kA;
     else if (hu != Chart::kA && hv != Chart::kA && hu != Chart::kNone && hv != Chart::kNone) ch = Chart::kC;
     if (ch == Chart::kNone) return 0.5;
@@ -129,18 +146,23 @@ struct EdgeTracer {
     // Leave A through the triangle (A, p, q) where the side changes from −
     // to + going counter-clockwise: that is the ray towards c (the opposite
     // ray changes from + to −).
+    // Vertices of a's star first: there the sides come from one chart.
     uint32_t start = HalfEdges::kNone;
     const uint32_t h0 = ihe.out[A];
-    uint32_t h = h0;
-    size_t guard = 0;
-    do {
-      const uint32_t p = ihe.to(h), q = ihe.to(HalfEdges::next(h));
-      if (side(p) == -1 && side(q) == 1) {
-        start = h;
-        break;
-      }
-      h = ihe.ccw(h);
-    } while (h != HalfEdges::kNone && h != h0 && ++guard < ihe.opp.size());
+    for (int pass = 0; pass < 2 && start == HalfEdges::kNone; ++pass) {
+      uint32_t h = h0;
+      size_t guard = 0;
+      do {
+        const uint32_t p = ihe.to(h), q = ihe.to(HalfEdges::next(h));
+        const bool near = pass == 1 || (home(p) != Chart::kUnfold && home(p) != Chart::kC &&
+                                        home(q) != Chart::kUnfold && home(q) != Chart::kC);
+        if (near && side(p) == -1 && side(q) == 1) {
+          start = h;
+          break;
+        }
+        h = ihe.ccw(h);
+      } while (h != HalfEdges::kNone && h != h0 && ++guard < ihe.opp.size());
+    }
     if (start == HalfEdges::kNone) {
       const uint32_t hc = ihe.find(A, C);
       if (hc == HalfEdges::kNone) return false;

@@ -110,12 +110,16 @@ void compute_curves(const TriMesh& input, BaseDomain& domain);
 Status write_parameterization_visualization(const TriMesh& input, const BaseDomain& domain,
                                             const std::string& out_prefix);
 
-// Properties of the parameterization, for tests and reports.
+// Properties of the parameterization, for tests and reports. A triangle
+// spread over several base faces is checked in the first chart that holds
+// all three vertices: the two faces beside a base edge unfolded
+// isometrically, the z^a chart of a base vertex's 1-ring, or a strip of base
+// faces unfolded across shared edges.
 struct ParamCheck {
   size_t vertices_outside = 0;    // bad face index, a coordinate outside [0,1] by > 1e-9, or sum ≠ 1
   size_t flipped_triangles = 0;   // input triangles with negative area in the parameter domain
   size_t degenerate_triangles = 0;  // zero area there (|area| ≤ 1e-14 of the chart)
-  size_t unchecked_triangles = 0;   // vertices in base faces sharing no vertex (no common chart)
+  size_t unchecked_triangles = 0;   // vertices in base faces more than 8 face steps apart (no chart)
   size_t crossing_curves = 0;     // pairs of curve segments of different base edges that cross
   size_t base_flipped_faces = 0;  // base faces whose normal opposes their patch's input normal
   double min_base_quality = 0;    // min over base faces of 4√3·area / Σ edge²
