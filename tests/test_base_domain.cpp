@@ -9,6 +9,7 @@
 #include <set>
 
 #include "nmc/remesh/base_domain.h"
+#include "nmc/remesh/mesh_io.h"
 #include "shapes.h"
 
 using namespace nmc;
@@ -63,6 +64,10 @@ void check_domain(const TriMesh& mesh, size_t request, const char* name) {
   CHECK(c.base_euler == c.input_euler);
   CHECK(c.input_euler == euler(mesh));
   CHECK(c.base_flipped_faces == 0);
+  // The base is itself a closed, consistently oriented manifold.
+  const Status base_ok = validate_closed_manifold(d.base);
+  INFO(base_ok.to_string());
+  CHECK(base_ok.is_ok());
   CHECK(c.min_base_quality >= 0.2 - 1e-12);
   // Every base edge has a curve from one end to the other.
   CHECK(d.curves.size() == 3 * d.base.faces.size() / 2);
@@ -71,6 +76,19 @@ void check_domain(const TriMesh& mesh, size_t request, const char* name) {
     CHECK(curve.points.front() == mesh.points[d.base_to_input[curve.a]]);
     CHECK(curve.points.back() == mesh.points[d.base_to_input[curve.c]]);
     CHECK(curve.faces.size() + 1 == curve.points.size());
+    // Each point is where it says on the input surface, and each segment's
+    // face holds both of its ends.
+    REQUIRE(curve.where.size() == curve.points.size());
+    for (size_t i = 0; i < curve.points.size(); ++i) {
+      const auto& w = curve.where[i];
+      CHECK(norm(curve.points[i] - (mesh.points[w.u] * (1 - w.t) + mesh.points[w.v] * w.t)) < 1e-12);
+    }
+    for (size_t i = 0; i + 1 < curve.points.size(); ++i) {
+      const Face& F = mesh.faces[curve.faces[i]];
+      auto in_face = [&](uint32_t v) { return F[0] == v || F[1] == v || F[2] == v; };
+      CHECK((in_face(curve.where[i].u) && in_face(curve.where[i].v)));
+      CHECK((in_face(curve.where[i + 1].u) && in_face(curve.where[i + 1].v)));
+    }
   }
   // Within 5% of a feasible request.
   CHECK(std::abs(double(d.base.points.size()) - double(request)) <= 0.05 * double(request));
