@@ -29,6 +29,9 @@ nmc_add_test(test_status test_status.cpp LIBS nmc_format)
 nmc_add_test(test_hierarchy test_hierarchy.cpp LIBS nmc_decoder)
 nmc_add_test(test_transform test_transform.cpp LIBS nmc_codec)
 nmc_add_test(test_metro test_metro.cpp LIBS nmc_remesh)
+if(TARGET nmc_bench)  # benchmark code lives with the tool
+  nmc_add_test(test_bdrate test_bdrate.cpp LIBS nmc_bench)
+endif()
 nmc_add_test(test_normal_remesh test_normal_remesh.cpp LIBS nmc_remesh)
 # Generated development shapes for tools/remesh-results.sh (not a test).
 add_executable(make_remesh_shapes make_remesh_shapes.cpp)

@@ -1,0 +1,30 @@
+// The nmc curve of the benchmark (issue 7 item 1): one encode of the original
+// mesh, then decodes of no fewer than 12 prefixes from about 0.25 to 16 bits
+// per input vertex. The benchmark measures every returned point against the
+// original with metro, exactly as it measures the peers (bench/peers.h).
+#pragma once
+
+#include <optional>
+#include <vector>
+
+#include "bench/peers.h"
+
+namespace nmc::bench {
+
+struct NmcCurve {
+  // One point per decoded prefix: codec "nmc", setting e.g. "prefix=12345",
+  // bytes = prefix length (whole file up to there, header included),
+  // encode_s = the one encode (remesh + encode) shared by all prefixes,
+  // decode_s = decoding that prefix.
+  std::vector<CodecPoint> points;
+  // The full normal mesh before quantization, to report the remesher's own
+  // PSNR floor (issue 7 item 3); empty when not available.
+  std::optional<TriMesh> remesh_floor;
+};
+
+// >>> HOOK for the nmc codec: returns an empty curve until it is filled in. <<<
+// Throw std::runtime_error (or nmc::cli::InputError) with a one-line message
+// when the mesh cannot be coded; the benchmark reports it and goes on.
+NmcCurve nmc_curve(const TriMesh& original);
+
+}  // namespace nmc::bench
