@@ -207,7 +207,22 @@ TEST_CASE("snapshots are optional and do not change the base", "[base_domain]") 
   REQUIRE(with.is_ok());
   REQUIRE(without.is_ok());
   CHECK(without->snapshots.empty());
-  CHECK(with->snapshots.size() == size_t(with->levels));
+  // Default: a snapshot each time the level halves, plus the base.
+  REQUIRE(with->snapshots.size() >= 2);
+  CHECK(with->snapshots.size() < size_t(with->levels));
+  for (size_t i = 1; i < with->snapshots.size(); ++i) {
+    CHECK(with->snapshots[i].level > with->snapshots[i - 1].level);
+    if (i + 1 < with->snapshots.size())
+      CHECK(2 * with->snapshots[i].mesh.points.size() <= with->snapshots[i - 1].mesh.points.size());
+  }
+  CHECK(2 * with->snapshots[0].mesh.points.size() <= mesh.points.size());
+  CHECK(with->snapshots.back().level == with->levels);
+  opt.keep_snapshots = true;
+  opt.snapshot_shrink = 1.0;
+  auto every = build_base_domain(mesh, opt);
+  REQUIRE(every.is_ok());
+  CHECK(every->snapshots.size() == size_t(every->levels));
+  CHECK(every->base.faces == with->base.faces);
   CHECK(without->base.faces == with->base.faces);
   CHECK(without->base_to_input == with->base_to_input);
   CHECK(without->levels == with->levels);

@@ -62,6 +62,7 @@ size_t min_vertices_for_genus(int genus) {
 // One component at one level: the level mesh and the map of the component's
 // vertices onto it (indices local to the component).
 struct LevelExtract {
+  int pass = 0;                  // passes done when extracted
   std::vector<Face> faces;       // into verts
   std::vector<uint32_t> verts;   // input vertex ids
   std::vector<BaryPoint> param;  // per component vertex
@@ -155,7 +156,7 @@ ComponentResult simplify_component(const TriMesh& input, const Component& comp, 
     dec.module(hq).unset_max_err();
     dec.module(hm).set_state(&st);
     if (!dec.initialize()) throw std::runtime_error("build_base_domain: decimater did not initialise");
-    size_t nv = m.n_vertices();
+    size_t nv = m.n_vertices(), last_kept = nv;
     // One pass = one MAPS level: ModIndependentSetsT locks v1 and its ring
     // after each collapse, so the removed vertices form an independent set.
     while (nv > target) {
@@ -164,14 +165,16 @@ ComponentResult simplify_component(const TriMesh& input, const Component& comp, 
       if (n == 0) break;
       nv -= n;
       ++res.passes;
-      if (opt.keep_snapshots || nv <= target) res.levels.push_back(extract_level(m, st, comp.verts));
+      if (opt.keep_snapshots && nv > target && double(nv) <= opt.snapshot_shrink * double(last_kept)) {
+        res.levels.push_back(extract_level(m, st, comp.verts));
+        res.levels.back().pass = res.passes;
+        last_kept = nv;
+      }
     }
     for (auto v : m.vertices()) m.status(v).set_locked(false);
   }
-  if (res.levels.empty() || !opt.keep_snapshots) {
-    if (!res.levels.empty()) res.levels.clear();
-    res.levels.push_back(extract_level(m, st, comp.verts));
-  }
+  res.levels.push_back(extract_level(m, st, comp.verts));  // the base
+  res.levels.back().pass = res.passes;
   res.inconsistent = st.inconsistent;
   return res;
 }
@@ -212,10 +215,11 @@ StatusOr<BaseDomain> build_base_domain(const TriMesh& input, const BaseDomainOpt
   // Merge the components level by level (a component with fewer levels
   // repeats its coarsest one).
   auto merge = [&](int level, BaseDomain::Snapshot& s, std::vector<uint32_t>* face_comp) {
-    s.level = level + 1;
+    s.level = 0;
     s.input_param.assign(input.points.size(), BaryPoint{});
     for (size_t ci = 0; ci < comps.size(); ++ci) {
       const LevelExtract& e = results[ci].levels[std::min<size_t>(level, results[ci].levels.size() - 1)];
+      s.level = std::max(s.level, e.pass);
       const uint32_t voff = uint32_t(s.to_input.size()), foff = uint32_t(s.mesh.faces.size());
       for (uint32_t v : e.verts) {
         s.to_input.push_back(v);

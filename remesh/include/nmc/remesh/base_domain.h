@@ -42,8 +42,13 @@ struct BaseDomainOptions {
   // Flat-fan validity: fan triangles must have area > fan_area_epsilon in
   // the z^a chart, whose radii are normalised to at most 1.
   double fan_area_epsilon = 1e-10;
-  // Keep a Snapshot after every simplification level (later stages need them).
+  // Keep Snapshots of intermediate levels (later stages need them): after
+  // the first level whose vertex count is at most snapshot_shrink times that
+  // of the previous snapshot (the input for the first), and the base.
+  // snapshot_shrink = 1 keeps every level (memory: one BaryPoint per input
+  // vertex per snapshot).
   bool keep_snapshots = true;
+  double snapshot_shrink = 0.5;
 };
 
 struct BaseDomain {
@@ -76,10 +81,13 @@ struct BaseDomain {
   std::vector<Curve> curves;          // one per base edge, sorted by (a, c)
   size_t curve_failures = 0;          // base edges whose curve could not be traced (should be 0)
 
-  // The hierarchy: one snapshot per simplification level, finest first; the
-  // last one equals the base. Level meshes use their own vertex numbering.
+  // The hierarchy: snapshots of simplification levels (see
+  // BaseDomainOptions::snapshot_shrink), finest first; the last one equals
+  // the base. Level meshes use their own vertex numbering. With several
+  // components, snapshot k merges each component's k-th snapshot (its last
+  // one if it has fewer).
   struct Snapshot {
-    int level = 0;                    // 1 = after the first pass, ...; the base is the last
+    int level = 0;                    // simplification passes done (max over components)
     TriMesh mesh;                     // level mesh K_j (positions = input positions)
     std::vector<uint32_t> to_input;   // level vertex → input vertex
     // Input vertex → (face of `mesh`, barycentrics): the MAPS map from the
