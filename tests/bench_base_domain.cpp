@@ -1,3 +1,5 @@
+// Stage times are wall-clock (the machine may be shared); "cpu" is the
+// process CPU time of build_base_domain.
 // Measures stages 1–2 of the normal-mesh remesher (MAPS base domain, global
 // parameterization, net of curves; Guskov et al., "Normal Meshes", SIGGRAPH
 // 2000, §3) on mesh files or generated shapes. Not a test: a report tool.
@@ -5,6 +7,7 @@
 //   bench_base_domain [--base N] [--vis PREFIX] mesh.obj ...
 //   bench_base_domain                       # generated shapes up to ~40k vertices
 #include <chrono>
+#include <ctime>
 #include <cstdio>
 #include <cstdlib>
 #include <string>
@@ -20,7 +23,9 @@ static int run(const std::string& name, const TriMesh& mesh, size_t base, const 
   BaseDomainOptions opt;
   opt.base_vertices = base;
   const auto t0 = std::chrono::steady_clock::now();
+  const std::clock_t c0 = std::clock();
   auto r = build_base_domain(mesh, opt);
+  const double cpu = double(std::clock() - c0) / CLOCKS_PER_SEC;
   const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (!r.is_ok()) {
     std::printf("%-14s FAILED: %s\n", name.c_str(), r.status().to_string().c_str());
@@ -32,9 +37,9 @@ static int run(const std::string& name, const TriMesh& mesh, size_t base, const 
   std::printf("%-14s V=%-6zu base=%-4zu levels=%-2d", name.c_str(), mesh.points.size(), r->base.points.size(),
               r->levels);
   for (const auto& [stage, s] : r->stage_seconds) std::printf(" %s=%.2fs", stage.c_str(), s);
-  std::printf(" total=%.2fs check=%.2fs | outside=%zu flipped=%zu degenerate=%zu unchecked=%zu crossings=%zu "
+  std::printf(" total=%.2fs (cpu %.2fs) check=%.2fs | outside=%zu flipped=%zu degenerate=%zu unchecked=%zu crossings=%zu "
               "curve_failures=%zu base_flipped=%zu min_q=%.3f euler=%d/%d\n",
-              total, check_s, c.vertices_outside, c.flipped_triangles, c.degenerate_triangles, c.unchecked_triangles,
+              total, cpu, check_s, c.vertices_outside, c.flipped_triangles, c.degenerate_triangles, c.unchecked_triangles,
               c.crossing_curves, r->curve_failures, c.base_flipped_faces, c.min_base_quality, c.base_euler,
               c.input_euler);
   if (!vis.empty()) {
