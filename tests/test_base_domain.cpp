@@ -2,7 +2,11 @@
 // flattening, OpenMesh face-handle survival under collapses, and the MAPS
 // base domain with its global parameterization and net of curves on
 // generated shapes.
+// OpenMesh's VectorT leaves its elements uninitialised by design (GCC flags it).
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 #include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
+#pragma GCC diagnostic pop
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <cstdio>

@@ -4,15 +4,19 @@
 // independent sets, as MAPS removes one maximal independent set per level
 // (Lee et al., "MAPS", SIGGRAPH 1998). Each connected component is
 // simplified on its own; the results are merged into one base domain.
+// OpenMesh's VectorT leaves its elements uninitialised by design, which GCC
+// flags when properties are default-constructed; not our code to fix.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 #include <OpenMesh/Tools/Decimater/DecimaterT.hh>
 #include <OpenMesh/Tools/Decimater/ModIndependentSetsT.hh>
 #include <OpenMesh/Tools/Decimater/ModQuadricT.hh>
+#include "maps_module.hh"
+#pragma GCC diagnostic pop
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <numeric>
-
-#include "maps_module.hh"
 #include "nmc/remesh/base_domain.h"
 
 namespace nmc {

@@ -63,7 +63,6 @@ class ModMapsT : public OpenMesh::Decimater::ModBaseT<MeshT> {
   }
 
   void preprocess_collapse(const CollapseInfo& ci) override {
-    MeshT& m = Base::mesh();
     pending_.clear();
     pending_faces_.clear();
     if (!gather(ci)) {
@@ -122,10 +121,9 @@ class ModMapsT : public OpenMesh::Decimater::ModBaseT<MeshT> {
       }
       state_->carried[f].clear();
     }
-    (void)m;
   }
 
-  void postprocess_collapse(const CollapseInfo& ci) override {
+  void postprocess_collapse(const CollapseInfo& /*ci*/) override {
     MeshT& m = Base::mesh();
     // Every fan face must have survived as (v1, r_k, r_{k+1}).
     for (const auto& pf : pending_faces_) {
@@ -145,7 +143,6 @@ class ModMapsT : public OpenMesh::Decimater::ModBaseT<MeshT> {
     }
     pending_.clear();
     ++state_->collapses;
-    (void)ci;
   }
 
  private:
