@@ -27,7 +27,7 @@ struct BaryPoint {
 
 struct BaseDomainOptions {
   // Target number of base vertices over all components; 0 = automatic:
-  // round(V/250) (the paper used 33–234 base vertices for 10k–50k inputs).
+  // round(V/250), at least 4 per component (the paper used 33–234 base vertices for 10k–50k inputs).
   // Split over components in proportion to their vertex counts, never below
   // what a component's genus needs (4 for a sphere, the Heawood bound
   // ceil((7 + sqrt(1 + 48g)) / 2) for genus g ≥ 1). The simplification stops
@@ -37,6 +37,8 @@ struct BaseDomainOptions {
   // has quality 4√3·area / Σ edge² ≥ min_triangle_quality and every pair of
   // adjacent faces touched by it has normal dot ≥ min_normal_dot. Where the
   // region already was worse before the collapse, "not worse than before".
+  // Each new face's normal also keeps dot ≥ min_normal_dot with its normal
+  // before the collapse (no flips).
   double min_triangle_quality = 0.2;
   double min_normal_dot = 0.2;
   // Flat-fan validity: fan triangles must have area > fan_area_epsilon in
