@@ -73,6 +73,7 @@ class Progress {
   Progress() : tty_(::isatty(2) != 0), start_(std::chrono::steady_clock::now()) {}
   ~Progress() { finish(); }
   void add(size_t steps) { total_ += steps; }
+  void remove(size_t steps) { total_ -= std::min(steps, total_ - done_); }
   void step(const std::string& what) {
     ++done_;
     const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
@@ -283,7 +284,15 @@ int run_bench(BenchArgs args) {
     MeshResult m;
     m.name = name;
     m.file = file;
-    const TriMesh original = value_or_throw(read_mesh(file), file);
+    StatusOr<TriMesh> loaded = read_mesh(file);
+    if (!loaded.is_ok()) {  // one bad file must not cost the whole run
+      progress.finish();
+      warn(file + ": " + loaded.status().to_string() + " (skipped)");
+      progress.step(name + ": skipped");
+      progress.remove(jobs.size() + (args.no_nmc ? 0 : 1));
+      continue;
+    }
+    const TriMesh original = std::move(loaded).value();
     m.vertices = original.points.size();
     m.faces = original.faces.size();
     const SurfaceDistance tree(original);
@@ -346,6 +355,7 @@ int run_bench(BenchArgs args) {
     results.push_back(std::move(m));
   }
   progress.finish();
+  if (results.empty()) throw InputError("none of the meshes could be read");
 
   // points.tsv
   std::ostringstream tsv;
