@@ -208,21 +208,25 @@ TEST_CASE("aperture 0 gives a pure parameterization remesh", "[normal_remesh]") 
 }
 
 TEST_CASE("naive piercing is worse than piercing within the patches", "[normal_remesh]") {
-  Synthetic s = make_synthetic(test::icosahedron(), 4, [](const Vec3& x) { return bumpy(x, 0.3); });
+  // A torus over a coarse MAPS base domain: lines from the coarse levels reach
+  // the far side of the tube, where the nearest hit is the wrong one ([NM]
+  // Figure 9); within the two patches they cannot.
+  TriMesh input = test::torus(60, 24);
   NormalRemeshOptions opt;
   opt.levels = 3;
-  auto good = remesh_normal(s.input, s.domain, opt);
+  auto good = remesh_to_normal_mesh(input, BaseDomainOptions(), opt);
   opt.naive = true;
-  auto naive = remesh_normal(s.input, s.domain, opt);
+  auto naive = remesh_to_normal_mesh(input, BaseDomainOptions(), opt);
   REQUIRE(good.is_ok());
   REQUIRE(naive.is_ok());
   MetroOptions mo;
   mo.min_samples = 20000;
-  double e_good = metro(s.input, good->finest_mesh(), mo).rms;
-  double e_naive = metro(s.input, naive->finest_mesh(), mo).rms;
+  double e_good = metro(input, good->finest_mesh(), mo).rms;
+  double e_naive = metro(input, naive->finest_mesh(), mo).rms;
   WARN("rms good " << e_good << " naive " << e_naive << " flips good " << good->flipped_faces << " naive "
                    << naive->flipped_faces);
-  CHECK((e_naive > e_good || naive->flipped_faces > good->flipped_faces));
+  CHECK(e_naive > e_good);
+  CHECK(naive->flipped_faces > good->flipped_faces);
 }
 
 TEST_CASE("Floater weights reproduce a planar point and are positive", "[normal_remesh]") {

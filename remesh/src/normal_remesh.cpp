@@ -73,10 +73,10 @@ Vec3 detail_in_frame(const Frame& fr, const Vec3& d) { return {dot(d, fr.n), dot
 double aperture_for_level(const NormalRemeshOptions& options, int j) {
   if (!options.kappa.empty())
     return options.kappa[std::min<size_t>(static_cast<size_t>(std::max(j, 0)), options.kappa.size() - 1)];
-  // Default: 0.2 on the coarse levels, 0.6 next, accept-all on the finest.
-  if (j >= options.levels - 1) return 1.0;
-  if (j <= 2) return 0.2;
-  return 0.6;
+  // Default (measured, docs/remesh-results.md): 0.3, 0.5, 0.7 on levels 0–2,
+  // accept-all from level 3 and always on the finest level.
+  if (j >= options.levels - 1 || j >= 3) return 1.0;
+  return 0.3 + 0.2 * j;
 }
 
 size_t count_flipped_faces(const TriMesh& mesh, const TriMesh& reference) {
@@ -173,6 +173,7 @@ StatusOr<NormalRemeshResult> remesh_normal(const TriMesh& input, const BaseDomai
       res.stage_seconds.emplace_back("floater", seconds_since(t0));
 
       t0 = Clock::now();
+      detail::InputTree tree(input);
       // Parameter point of every semi-regular vertex; base vertices at corners.
       std::vector<BaryPoint> params(V0);
       for (uint32_t v = 0; v < V0; ++v) {
@@ -196,13 +197,22 @@ StatusOr<NormalRemeshResult> remesh_normal(const TriMesh& input, const BaseDomai
           if (!pr[e].hit) ++res.no_hit;
           else if (!pr[e].accepted) ++res.rejected_aperture;
         }
-        // Stage 7 validity: no child face may fold in the parameter plane.
+        // Stage 7 validity: no child face may fold in the parameter plane, nor
+        // face against the input surface where it lies.
         const Level& next = h.levels[j + 1];
+        auto position = [&](uint32_t v) -> const Vec3& {
+          if (v < Vj) return points[v];
+          return normal[v - Vj] ? pr[v - Vj].q : pr[v - Vj].mid;
+        };
         for (bool changed = true; changed;) {
           changed = false;
           for (uint32_t cf = 0; cf < next.face_count(); ++cf) {
-            const uint32_t F = cf >> (2 * (j + 1));
             const Face& C = next.faces[cf];
+            if (C[0] < Vj && C[1] < Vj && C[2] < Vj) continue;
+            bool any_normal = false;
+            for (int k = 0; k < 3; ++k) any_normal |= C[k] >= Vj && normal[C[k] - Vj];
+            if (!any_normal) continue;
+            const uint32_t F = cf >> (2 * (j + 1));
             const Face& Pf = lev.faces[cf >> 2];
             detail::Vec2 c[3], p[3];
             for (int k = 0; k < 3; ++k) {
@@ -210,7 +220,16 @@ StatusOr<NormalRemeshResult> remesh_normal(const TriMesh& input, const BaseDomai
               p[k] = detail::chart_point(charts, F, params[Pf[k]]);
             }
             double parent = detail::signed_area2(p[0], p[1], p[2]);
-            if (detail::signed_area2(c[0], c[1], c[2]) > kMinChildAreaFraction * parent / 4) continue;
+            bool bad = !(detail::signed_area2(c[0], c[1], c[2]) > kMinChildAreaFraction * parent / 4);
+            if (!bad) {
+              // Facing against the input at the closest point (the measure
+              // count_flipped_faces reports).
+              const Vec3 &x0 = position(C[0]), &x1 = position(C[1]), &x2 = position(C[2]);
+              const Face& T = input.faces[tree.closest_face((x0 + x1 + x2) / 3.0)];
+              Vec3 ni = cross(input.points[T[1]] - input.points[T[0]], input.points[T[2]] - input.points[T[0]]);
+              bad = dot(ni, cross(x1 - x0, x2 - x0)) < 0;
+            }
+            if (!bad) continue;
             int worst = -1;
             double worst_ratio = -1;
             for (int k = 0; k < 3; ++k) {
@@ -220,7 +239,6 @@ StatusOr<NormalRemeshResult> remesh_normal(const TriMesh& input, const BaseDomai
                 worst = k;
               }
             }
-            if (worst < 0) continue;  // parent already degenerate: nothing to undo here
             const uint32_t e = C[worst] - Vj;
             normal[e] = 0;
             params[Vj + e] = pr[e].mid_param;
@@ -232,6 +250,7 @@ StatusOr<NormalRemeshResult> remesh_normal(const TriMesh& input, const BaseDomai
         // the decoder's synthesis does, so finer levels see what it will see.
         auto& det = res.mesh.details[j];
         det.resize(E);
+        res.non_normal_per_level.push_back(0);
         for (uint32_t e = 0; e < E; ++e) {
           if (normal[e]) {
             det[e] = Vec3(pr[e].q_offset, 0, 0);
@@ -239,6 +258,7 @@ StatusOr<NormalRemeshResult> remesh_normal(const TriMesh& input, const BaseDomai
             Frame fr = edge_frame(lev, points, e);
             det[e] = detail_in_frame(fr, pr[e].mid - pr[e].s);
             res.non_normal[Vj + e] = 1;
+            ++res.non_normal_per_level.back();
           }
         }
         synthesize_level(h, j, det, points);

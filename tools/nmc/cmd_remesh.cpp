@@ -1,11 +1,156 @@
-// nmc remesh — remesh a closed triangle mesh into a normal mesh.
+// nmc remesh — remesh a closed triangle mesh into a normal mesh (Guskov,
+// Vidimče, Sweldens, Schröder, "Normal Meshes", SIGGRAPH 2000): base domain
+// and parameterization (stages 1–2), then patch parameterization, piercing
+// and quadrisection (stages 5–7). The output is the semi-regular mesh of the
+// finest level, vertices in the codec's canonical order (base vertices first,
+// then level by level), which OBJ, OFF and PLY preserve: reading it back with
+// the base vertex count from the report recovers the hierarchy.
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <memory>
+#include <sstream>
+#include <string>
+
 #include "cli.h"
+#include "nmc/remesh.h"
 
 namespace nmc::cli {
+namespace {
+
+struct RemeshArgs {
+  std::string in, out, report, stage, kappa;
+  size_t base_vertices = 0;
+  bool no_floater = false;
+  NormalRemeshOptions options;
+};
+
+std::vector<double> parse_kappa(const std::string& text) {
+  std::vector<double> k;
+  std::stringstream ss(text);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    try {
+      size_t used = 0;
+      double v = std::stod(item, &used);
+      if (used != item.size() || !(v >= 0)) throw std::invalid_argument(item);
+      k.push_back(v);
+    } catch (const std::exception&) {
+      throw InputError("--kappa: '" + item + "' is not a non-negative number");
+    }
+  }
+  if (k.empty()) throw InputError("--kappa: empty list");
+  return k;
+}
+
+std::string without_extension(const std::string& path) {
+  size_t slash = path.find_last_of('/');
+  size_t dot = path.find_last_of('.');
+  if (dot == std::string::npos || (slash != std::string::npos && dot < slash)) return path;
+  return path.substr(0, dot);
+}
+
+int run_remesh(RemeshArgs& args) {
+  auto t0 = std::chrono::steady_clock::now();
+  const TriMesh input = value_or_throw(read_mesh(args.in), args.in);
+  SurfaceTopology topo;
+  check(validate_closed_manifold(input, &topo), args.in);
+  if (!args.kappa.empty()) args.options.kappa = parse_kappa(args.kappa);
+  args.options.floater = !args.no_floater;
+
+  BaseDomainOptions bo;
+  bo.base_vertices = args.base_vertices;
+  auto td = std::chrono::steady_clock::now();
+  BaseDomain domain = value_or_throw(build_base_domain(input, bo), "base domain");
+  const double t_domain = std::chrono::duration<double>(std::chrono::steady_clock::now() - td).count();
+
+  if (args.stage == "param") {
+    // The base mesh to OUT, the parameterization pictures beside it.
+    AtomicOutput out(args.out);
+    check(write_mesh(out.temp_path(), domain.base), args.out);
+    check(write_parameterization_visualization(input, domain, without_extension(args.out)), args.out);
+    out.commit();
+    return kExitOk;
+  }
+
+  NormalRemeshResult r = value_or_throw(remesh_normal(input, domain, args.options), "remesh");
+  const TriMesh mesh = r.finest_mesh();
+  {
+    AtomicOutput out(args.out);
+    check(write_mesh(out.temp_path(), mesh), args.out);
+    out.commit();
+  }
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const size_t added = mesh.points.size() - domain.base.points.size();
+  const double pct = added ? 100.0 * double(r.non_normal_count) / double(added) : 0.0;
+  std::printf("%s: %zu vertices -> base %zu -> %zu vertices (%d levels), %zu non-normal (%.2f%%), %zu flipped, %.2f s\n",
+              args.in.c_str(), input.points.size(), domain.base.points.size(), mesh.points.size(),
+              args.options.levels, r.non_normal_count, pct, r.flipped_faces, seconds);
+  if (!args.report.empty()) {
+    const MetroResult m = metro(input, mesh);
+    const double diag = bounding_box(input.points).diagonal();
+    nlohmann::json stages = nlohmann::json::object();
+    stages["base_domain"] = t_domain;
+    for (const auto& s : domain.stage_seconds) stages["base_domain/" + s.first] = s.second;
+    for (const auto& s : r.stage_seconds) stages[s.first] = s.second;
+    nlohmann::json kappa = nlohmann::json::array();
+    for (int j = 0; j < args.options.levels; ++j) kappa.push_back(aperture_for_level(args.options, j));
+    nlohmann::json j = {{"input", args.in},
+                        {"output", args.out},
+                        {"input_vertices", input.points.size()},
+                        {"input_faces", input.faces.size()},
+                        {"genus", topo.genus},
+                        {"components", topo.components},
+                        {"base_vertices", domain.base.points.size()},
+                        {"base_faces", domain.base.faces.size()},
+                        {"levels", args.options.levels},
+                        {"kappa", kappa},
+                        {"naive", args.options.naive},
+                        {"output_vertices", mesh.points.size()},
+                        {"output_faces", mesh.faces.size()},
+                        {"non_normal_vertices", r.non_normal_count},
+                        {"non_normal_percent", pct},
+                        {"non_normal_per_level", r.non_normal_per_level},
+                        {"no_hit", r.no_hit},
+                        {"rejected_aperture", r.rejected_aperture},
+                        {"rejected_fold", r.rejected_fold},
+                        {"flipped_faces", r.flipped_faces},
+                        {"seconds", seconds},
+                        {"stage_seconds", stages},
+                        {"rms_rel", m.rms / diag},
+                        {"hausdorff_rel", m.hausdorff / diag},
+                        {"vertex_order", "canonical: base vertices first, then level by level (V_j + edge)"}};
+    write_json_atomic(args.report, j);
+  }
+  return kExitOk;
+}
+
+}  // namespace
 
 void add_remesh_command(CLI::App& root, Commands& commands) {
   CLI::App* app = root.add_subcommand("remesh", "remesh a closed triangle mesh into a normal mesh");
-  commands.push_back({app, [] { return not_yet_built("remesh"); }});
+  auto args = std::make_shared<RemeshArgs>();
+  app->add_option("IN", args->in, "input mesh (OBJ, OFF, PLY, STL), closed manifold")->required();
+  app->add_option("OUT", args->out, "output semi-regular mesh (OBJ, OFF, PLY), canonical vertex order")->required();
+  app->add_option("--levels", args->options.levels, "uniform quadrisection levels")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 8));
+  app->add_option("--base-vertices", args->base_vertices, "target base vertex count (0: automatic)")
+      ->capture_default_str();
+  app->add_option("--kappa", args->kappa,
+                  "aperture per level, comma-separated (last value repeats; >= 1 accepts every hit); "
+                  "default 0.3,0.5,0.7 on levels 0-2, then (and on the finest) accept-all");
+  app->add_option("--base-bits", args->options.base_bits, "quantize base positions to this grid (0: exact)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 30));
+  app->add_flag("--naive", args->options.naive, "naive piercing against the whole mesh (no parameterization)");
+  app->add_flag("--no-floater", args->no_floater, "keep the base-domain parameterization inside the patches");
+  app->add_option("--threads", args->options.threads, "piercing threads")->capture_default_str();
+  app->add_option("--stage", args->stage, "stop after a stage: 'param' writes the base mesh to OUT and "
+                                          "OUT-prefix parameterization pictures")
+      ->check(CLI::IsMember({"param"}));
+  app->add_option("--report", args->report, "write a JSON report to FILE");
+  commands.push_back({app, [args] { return run_remesh(*args); }});
 }
 
 }  // namespace nmc::cli

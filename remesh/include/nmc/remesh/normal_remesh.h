@@ -29,8 +29,10 @@ struct NormalRemeshOptions {
   int levels = 4;  // uniform quadrisection levels L (>= 0)
   // Aperture κ per level j (the vertices made on level-j edges); a value >= 1
   // accepts every hit inside the two patches. Levels past the end use the last
-  // value. Empty = the default schedule: 0.2 on levels 0–2, 0.6 on level 3,
-  // accept-all on the finest level and beyond ([NM] §6, Table 2).
+  // value. Empty = the default schedule: 0.3, 0.5, 0.7 on levels 0–2, then
+  // accept-all, and accept-all on the finest level (measured against [NM]'s
+  // 0.2-then-accept-all in docs/remesh-results.md: fewer non-normal vertices
+  // at the same error with this parameterization).
   std::vector<double> kappa;
   bool naive = false;   // subdivide the base and shoot each line at the whole mesh (no parameterization)
   int base_bits = 14;   // base positions quantized on this grid over the input's box (0 = keep exact)
@@ -47,6 +49,7 @@ struct NormalRemeshResult {
   size_t non_normal_count = 0;
   size_t flipped_faces = 0;  // level-L faces whose normal opposes the input's at the closest point
   size_t no_hit = 0, rejected_aperture = 0, rejected_fold = 0;  // why vertices are non-normal
+  std::vector<size_t> non_normal_per_level;  // [j]: non-normal vertices made on level-j edges
   std::vector<std::pair<std::string, double>> stage_seconds;
 
   TriMesh finest_mesh() const { return TriMesh{finest_points, finest_faces}; }
