@@ -4,7 +4,7 @@
 // parameterization, net of curves; Guskov et al., "Normal Meshes", SIGGRAPH
 // 2000, §3) on mesh files or generated shapes. Not a test: a report tool.
 //
-//   bench_base_domain [--base N] [--vis PREFIX] mesh.obj ...
+//   bench_base_domain [--base N] [--dot D] [--quality Q] [--vis PREFIX] mesh.obj ...
 //   bench_base_domain                       # generated shapes up to ~40k vertices
 #include <chrono>
 #include <ctime>
@@ -19,8 +19,10 @@
 
 using namespace nmc;
 
+static BaseDomainOptions g_opt;
+
 static int run(const std::string& name, const TriMesh& mesh, size_t base, const std::string& vis) {
-  BaseDomainOptions opt;
+  BaseDomainOptions opt = g_opt;
   opt.base_vertices = base;
   const auto t0 = std::chrono::steady_clock::now();
   const std::clock_t c0 = std::clock();
@@ -57,6 +59,8 @@ int main(int argc, char** argv) {
     const std::string a = argv[i];
     if (a == "--base" && i + 1 < argc) base = std::strtoul(argv[++i], nullptr, 10);
     else if (a == "--vis" && i + 1 < argc) vis = argv[++i];
+    else if (a == "--dot" && i + 1 < argc) g_opt.min_normal_dot = std::strtod(argv[++i], nullptr);
+    else if (a == "--quality" && i + 1 < argc) g_opt.min_triangle_quality = std::strtod(argv[++i], nullptr);
     else files.push_back(a);
   }
   int failures = 0;
