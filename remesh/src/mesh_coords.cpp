@@ -57,14 +57,20 @@ bool three_doubles(const char* p, const char* end, Vec3* out) {
   return true;
 }
 
-bool off_coordinates(const std::string& text, std::vector<Vec3>* points) {
-  // Header keyword, then "nv nf ne" (possibly on the same line), then one vertex per line.
-  size_t pos = 0;
-  int stage = 0;  // 0 keyword, 1 counts, 2 vertices
-  uint64_t nv = 0;
-  bool ok = true;
-  std::string pending;  // counts may follow the keyword on its line
-  for_each_line(text, pos, true, [&](const char* b, const char* e) {
+// One pass over an ASCII OFF file: header keyword, "nv nf ne" (possibly on
+// the keyword's line), nv vertex lines, nf face lines "n i1 .. in".
+struct OffScan {
+  bool understood = false;  // a text OFF variant this pass reads
+  uint64_t nv = 0, nf = 0;
+  std::vector<Vec3> points;
+  uint64_t faces = 0;       // complete face lines seen
+  std::string problem;      // structural problem, "" if none
+};
+
+OffScan scan_off(const std::string& text) {
+  OffScan scan;
+  int stage = 0;  // 0 keyword, 1 counts, 2 vertices, 3 faces
+  for_each_line(text, 0, true, [&](const char* b, const char* e) {
     std::string line(b, e);
     if (stage == 0) {
       std::istringstream ls(line);
@@ -72,39 +78,70 @@ bool off_coordinates(const std::string& text, std::vector<Vec3>* points) {
       ls >> keyword;
       // Plain, colour, normal and texture variants only; no nOFF/4OFF, no binary.
       if (keyword.size() < 3 || keyword.compare(keyword.size() - 3, 3, "OFF") != 0 ||
-          keyword.find_first_of("n4") != std::string::npos) {
-        ok = false;
+          keyword.find_first_of("n4") != std::string::npos)
         return false;
-      }
       std::string rest;
       std::getline(ls, rest);
-      if (rest.find("BINARY") != std::string::npos) {
-        ok = false;
-        return false;
-      }
+      if (rest.find("BINARY") != std::string::npos) return false;
+      scan.understood = true;
       stage = 1;
       if (rest.find_first_not_of(" \t\r") == std::string::npos) return true;
       line = rest;
     }
     if (stage == 1) {
       std::istringstream ls(line);
-      if (!(ls >> nv)) {
-        ok = false;
+      if (!(ls >> scan.nv >> scan.nf)) {
+        scan.problem = "the line after the OFF keyword must give the vertex and face counts";
         return false;
       }
-      stage = 2;
-      points->reserve(std::min<uint64_t>(nv, text.size() / 6 + 1));
-      return nv > 0;
+      stage = scan.nv > 0 ? 2 : 3;
+      scan.points.reserve(std::min<uint64_t>(scan.nv, text.size() / 6 + 1));
+      return scan.nf > 0 || scan.nv > 0;
     }
-    Vec3 p;
-    if (!three_doubles(b, e, &p)) {
-      ok = false;
+    if (stage == 2) {
+      Vec3 p;
+      if (!three_doubles(b, e, &p)) {
+        scan.problem = "vertex " + std::to_string(scan.points.size()) + " does not have three coordinates";
+        return false;
+      }
+      scan.points.push_back(p);
+      if (scan.points.size() == scan.nv) stage = 3;
+      return scan.points.size() < scan.nv || scan.nf > 0;
+    }
+    std::istringstream ls(line);
+    long long n = 0;
+    if (!(ls >> n) || n < 0) {
+      scan.problem = "face " + std::to_string(scan.faces) + " does not start with its corner count";
       return false;
     }
-    points->push_back(p);
-    return points->size() < nv;
+    for (long long k = 0; k < n; ++k) {
+      long long index;
+      if (!(ls >> index)) {
+        scan.problem = "face " + std::to_string(scan.faces) + " has fewer than the " + std::to_string(n) +
+                       " vertex indices it announces";
+        return false;
+      }
+    }
+    ++scan.faces;
+    return scan.faces < scan.nf;
   });
-  return ok && stage == 2 && points->size() == nv;
+  if (scan.understood && scan.problem.empty()) {
+    if (stage == 1)
+      scan.problem = "the vertex and face counts are missing";
+    else if (scan.points.size() < scan.nv)
+      scan.problem = "the file ends after " + std::to_string(scan.points.size()) + " of " + std::to_string(scan.nv) +
+                     " vertices";
+    else if (scan.faces < scan.nf)
+      scan.problem = "the file ends after " + std::to_string(scan.faces) + " of " + std::to_string(scan.nf) + " faces";
+  }
+  return scan;
+}
+
+bool off_coordinates(const std::string& text, std::vector<Vec3>* points) {
+  OffScan scan = scan_off(text);
+  if (!scan.understood || scan.points.size() != scan.nv) return false;
+  points->swap(scan.points);
+  return true;
 }
 
 bool obj_coordinates(const std::string& text, std::vector<Vec3>* points) {
@@ -276,6 +313,30 @@ std::string binary_ply_truncation(const PlyLayout& layout) {
              std::to_string(body) + " bytes of data present)";
   }
   return "";
+}
+
+bool off_without_comments(const std::string& path, std::string* stripped) {
+  std::string text;
+  if (!read_all(path, &text) || text.find('#') == std::string::npos) return false;
+  stripped->clear();
+  stripped->reserve(text.size());
+  for_each_line(text, 0, true, [&](const char* b, const char* e) {
+    const char* hash = static_cast<const char*>(std::memchr(b, '#', static_cast<size_t>(e - b)));
+    const char* end = hash ? hash : e;
+    while (end > b && (end[-1] == ' ' || end[-1] == '\t' || end[-1] == '\r')) --end;
+    if (end > b) {
+      stripped->append(b, end);
+      stripped->push_back('\n');
+    }
+    return true;
+  });
+  return true;
+}
+
+std::string off_structure_problem(const std::string& path) {
+  std::string text;
+  if (!read_all(path, &text)) return "";
+  return scan_off(text).problem;
 }
 
 bool read_double_coordinates(const std::string& path, const std::string& format, std::vector<Vec3>* points) {

@@ -160,23 +160,31 @@ std::string sniff_format(const std::string& bytes) {
   return "";
 }
 
-// Reads stdin into a temporary file with the sniffed extension, since
-// OpenMesh chooses its reader by file name.
-StatusOr<std::string> stdin_to_temp_file(std::string* temp_path) {
-  std::string bytes((std::istreambuf_iterator<char>(std::cin)), std::istreambuf_iterator<char>());
-  if (bytes.empty()) return NMC_FAILURE(kCorrupt, "standard input: mesh is empty");
-  const std::string ext = sniff_format(bytes);
-  if (ext.empty()) return NMC_FAILURE(kInvalidArgument, "standard input: unrecognised mesh format (expected OBJ, OFF, PLY or STL)");
+// Writes bytes to a new temporary file with the given extension (OpenMesh
+// chooses its reader by file name).
+StatusOr<std::string> write_temp_file(const std::string& bytes, const std::string& ext) {
   const char* tmpdir = std::getenv("TMPDIR");
-  std::string templ = std::string(tmpdir && *tmpdir ? tmpdir : "/tmp") + "/nmc-stdin-XXXXXX." + ext;
+  std::string templ = std::string(tmpdir && *tmpdir ? tmpdir : "/tmp") + "/nmc-mesh-XXXXXX." + ext;
   std::vector<char> name(templ.begin(), templ.end());
   name.push_back('\0');
   const int fd = ::mkstemps(name.data(), static_cast<int>(ext.size() + 1));
   if (fd < 0) return NMC_FAILURE(kIoError, "cannot create a temporary file: %s", std::strerror(errno));
   const bool ok = ::write(fd, bytes.data(), bytes.size()) == static_cast<ssize_t>(bytes.size());
   ::close(fd);
-  *temp_path = name.data();
-  if (!ok) return NMC_FAILURE(kIoError, "cannot write a temporary file");
+  if (!ok) {
+    std::remove(name.data());
+    return NMC_FAILURE(kIoError, "cannot write a temporary file");
+  }
+  return std::string(name.data());
+}
+
+// Reads stdin into a temporary file with the sniffed extension.
+StatusOr<std::string> stdin_to_temp_file(std::string* temp_path) {
+  std::string bytes((std::istreambuf_iterator<char>(std::cin)), std::istreambuf_iterator<char>());
+  if (bytes.empty()) return NMC_FAILURE(kCorrupt, "standard input: mesh is empty");
+  const std::string ext = sniff_format(bytes);
+  if (ext.empty()) return NMC_FAILURE(kInvalidArgument, "standard input: unrecognised mesh format (expected OBJ, OFF, PLY or STL)");
+  NMC_ASSIGN_OR_RETURN(*temp_path, write_temp_file(bytes, ext));
   return ext;
 }
 
@@ -308,12 +316,27 @@ StatusOr<TriMesh> read_mesh(const std::string& path, MeshCleanReport* report) {
       if (!why.empty()) return NMC_FAILURE(kCorrupt, "%s: truncated binary PLY: %s", name, why.c_str());
     }
   }
+  if (ext == "off") {
+    const std::string why = detail::off_structure_problem(file);
+    if (!why.empty()) return NMC_FAILURE(kCorrupt, "%s: malformed OFF: %s", name, why.c_str());
+  }
+  std::string openmesh_file = file;
+  struct RemoveStripped {
+    std::string p;
+    ~RemoveStripped() {
+      if (!p.empty()) std::remove(p.c_str());
+    }
+  } remove_stripped;
+  if (std::string stripped; ext == "off" && detail::off_without_comments(file, &stripped)) {
+    NMC_ASSIGN_OR_RETURN(remove_stripped.p, write_temp_file(stripped, "off"));
+    openmesh_file = remove_stripped.p;
+  }
   RawImporter raw;
   bool ok;
   {
     MuteOpenMesh mute;
     OpenMesh::IO::Options options;  // positions and faces only
-    ok = OpenMesh::IO::IOManager().read(file, raw, options);
+    ok = OpenMesh::IO::IOManager().read(openmesh_file, raw, options);
   }
   // Full-precision coordinates where the file has them (OpenMesh 9 reads floats).
   std::vector<Vec3> exact;

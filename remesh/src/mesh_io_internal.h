@@ -41,6 +41,17 @@ bool read_ply_layout(const std::string& path, PlyLayout* layout);
 // or cannot be judged (lists of unknown length make only a lower bound).
 std::string binary_ply_truncation(const PlyLayout& layout);
 
+// Structural problem of an ASCII OFF file that OpenMesh's reader would not
+// notice (it reads indeterminate values past the end of a short file):
+// "the file ends after 2 of 4 vertices", "face 3 has fewer than the 3 vertex
+// indices it announces". "" if none, or the file is not a text OFF variant.
+std::string off_structure_problem(const std::string& path);
+
+// OpenMesh's OFF reader stumbles over '#' comments (CGAL writes them before
+// the keyword and between sections). If the file has any, *stripped gets
+// its text without them (and without blank lines) and true is returned.
+bool off_without_comments(const std::string& path, std::string* stripped);
+
 // Vertex coordinates of `path` (format "off", "obj" or "ply") read at double
 // precision, in file order. Returns false when the layout is not one this
 // pass understands; then OpenMesh's floats are used as they are.
