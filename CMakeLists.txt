@@ -26,11 +26,23 @@ function(nmc_target_defaults target)
   if(NMC_WERROR)
     target_compile_options(${target} PRIVATE -Werror)
   endif()
-  if(NMC_SANITIZE)
-    target_compile_options(${target} PRIVATE -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
-    target_link_options(${target} PRIVATE -fsanitize=address,undefined)
-  endif()
 endfunction()
+
+# Sanitizers for every target of this project (libraries, test support,
+# tests, tools, fuzz drivers), so instrumented static libraries always link;
+# directory scope, never exported to consumers.
+if(NMC_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+# libFuzzer coverage instrumentation in every library the fuzz targets reach
+# (tests/fuzz/CMakeLists.txt adds -fsanitize=fuzzer to the fuzzers themselves).
+if(NMC_BUILD_FUZZERS)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "NMC_BUILD_FUZZERS needs clang: configure with CXX=clang++")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
 
 # Code whose floating-point results are normative (the decoder's output):
 # no contraction into FMA, no fast-math, whatever the compiler defaults to.
@@ -47,6 +59,7 @@ endif()
 if(NMC_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+  add_subdirectory(tests/fuzz)  # fuzz targets' regression drivers (+ libFuzzer binaries with NMC_BUILD_FUZZERS)
 endif()
 
 install(EXPORT nmcTargets NAMESPACE nmc:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/nmc)

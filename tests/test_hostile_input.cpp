@@ -1,0 +1,665 @@
+// Table-driven hostile .nmc input (issue 8; conventions practice 11). Every
+// case is a file built from a real encoder-made stream by a byte-level writer
+// written from spec/01 independently of format/container.cpp, fed to
+// decode_buffer and (one byte at a time) to StreamDecoder; its expected
+// outcome — Status code and message words — is asserted. Then: truncation at
+// every chunk boundary, salvage of the prefix before a corrupt chunk,
+// DecodeLimits, and the command line (mesh-side hostile input, no partial or
+// overwritten output, truncated stdin vs --bytes).
+#include <catch2/catch.hpp>
+#include <dirent.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <fstream>
+#include <functional>
+#include <iterator>
+#include <limits>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "nmc/codec.h"
+#include "nmc/format/byte_io.h"
+#include "normal_mesh_fixture.h"
+#include "shapes.h"
+
+using namespace nmc;
+using Bytes = std::vector<uint8_t>;
+
+namespace {
+
+// ------------------------------------------------------------ valid streams
+
+TriMesh tetrahedron() {
+  TriMesh m;
+  m.points = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
+  m.faces = {{0, 2, 1}, {0, 1, 3}, {0, 3, 2}, {1, 2, 3}};
+  return m;
+}
+
+struct Encoded {
+  EncodedStream stream;
+  Bytes file;
+};
+
+Encoded encode(const TriMesh& raw, int levels, int planes = 6, uint64_t budget = 0) {
+  BoundingBox box = bounding_box(raw.points);
+  const Vec3 pad = (box.max - box.min) * 0.1;
+  box.min -= pad;
+  box.max += pad;
+  TriMesh base = raw;
+  quantize_mesh_positions(base, make_position_grid(box, 16));
+  test::ExactNormalMesh exact = test::make_exact_normal_mesh(base, levels, test::smooth_offset(0.05, 3.0));
+  EncodeInput in;
+  in.base = base;
+  in.finest_points = exact.finest_points;
+  in.levels = levels;
+  in.input_vertices = exact.finest_points.size();
+  in.input_faces = exact.hierarchy.finest().faces.size();
+  in.input_box = box;
+  in.position_bits = 16;
+  EncodeOptions o;
+  o.coder.planes = planes;
+  StatusOr<EncodedStream> s = encode_stream(in, o);
+  REQUIRE(s.is_ok());
+  StatusOr<Bytes> f = write_stream(*s, budget);
+  REQUIRE(f.is_ok());
+  return {std::move(s).value(), std::move(f).value()};
+}
+
+const Encoded& ico() {  // icosahedron, L = 2, 6 bit-planes
+  static const Encoded e = encode(test::icosahedron(), 2);
+  return e;
+}
+
+// ------------------------------------------------------------ raw writer (spec/01)
+
+struct RawChunk {
+  uint8_t type = 0;
+  uint8_t flags = 0;
+  Bytes payload;
+  bool bad_checksum = false;
+};
+
+struct RawFile {
+  Bytes preamble;                   // magic, major, minor, file flags (11 bytes)
+  FileHeader header;                // serialized by header_body() unless body is set
+  std::optional<Bytes> body;        // a hand-made Header_Body
+  std::optional<Bytes> size_field;  // a hand-made Header_Size varint
+  bool bad_header_checksum = false;
+  std::vector<RawChunk> chunks;
+  std::optional<Bytes> toc_body;    // a hand-made Toc_Body
+  bool bad_toc_checksum = false;
+  Bytes trailing;
+};
+
+// spec/01 §4 Header_Body.
+Bytes header_body(const FileHeader& h) {
+  ByteWriter w;
+  w.write_varint(h.input_vertex_count);
+  w.write_varint(h.input_face_count);
+  for (double v : h.box_min) w.write_f64(v);
+  for (double v : h.box_max) w.write_f64(v);
+  w.write_u8(h.levels);
+  w.write_u8(h.position_bits);
+  w.write_u8(h.predictor_id);
+  w.write_u8(h.normal_id);
+  w.write_varint(h.coder_params.size());
+  w.write_bytes(h.coder_params);
+  w.write_varint(h.rd_table.size());
+  uint64_t prev = 0;
+  for (const RdPoint& p : h.rd_table) {
+    w.write_varint(p.chunk_bytes - prev);
+    w.write_varint(p.psnr_centi_db);
+    prev = p.chunk_bytes;
+  }
+  return w.take();
+}
+
+Bytes serialize(const RawFile& f) {
+  ByteWriter w;
+  w.write_bytes(f.preamble);
+  const Bytes body = f.body ? *f.body : header_body(f.header);
+  if (f.size_field) {
+    w.write_bytes(*f.size_field);
+  } else {
+    w.write_varint(body.size());
+  }
+  w.write_bytes(body);
+  w.write_u32(checksum32(w.bytes().data(), w.size()) ^ (f.bad_header_checksum ? 1u : 0u));
+  ByteWriter toc;
+  toc.write_varint(f.chunks.size());
+  for (const RawChunk& c : f.chunks) {
+    toc.write_u8(c.type);
+    toc.write_u8(c.flags);
+    toc.write_varint(c.payload.size());
+    toc.write_u32(checksum32(c.payload.data(), c.payload.size()) ^ (c.bad_checksum ? 1u : 0u));
+  }
+  const Bytes toc_body = f.toc_body ? *f.toc_body : toc.take();
+  ByteWriter block;
+  block.write_varint(toc_body.size());
+  block.write_bytes(toc_body);
+  w.write_bytes(block.bytes());
+  w.write_u32(checksum32(block.bytes().data(), block.size()) ^ (f.bad_toc_checksum ? 1u : 0u));
+  for (const RawChunk& c : f.chunks) w.write_bytes(c.payload);
+  w.write_bytes(f.trailing);
+  return w.take();
+}
+
+RawFile from_file(const Bytes& file) {
+  ParsedContainer p;
+  REQUIRE(parse_container(file.data(), file.size(), DecodeLimits(), &p).is_ok());
+  RawFile r;
+  r.preamble.assign(file.begin(), file.begin() + 11);
+  r.header = p.header;
+  for (size_t i = 0; i < p.toc.size(); ++i) {
+    RawChunk c;
+    c.type = static_cast<uint8_t>(p.toc[i].type);
+    c.flags = p.toc[i].flags;
+    c.payload.assign(p.chunks[i].data, p.chunks[i].data + p.chunks[i].size);
+    r.chunks.push_back(c);
+  }
+  return r;
+}
+
+// A raw (method 0) base mesh chunk (spec/02 §3) from integer positions and
+// arbitrary faces.
+Bytes raw_base_chunk(const std::vector<std::array<uint32_t, 3>>& q, const std::vector<Face>& faces, int bits) {
+  ByteWriter w;
+  w.write_varint(q.size());
+  w.write_varint(faces.size());
+  w.write_u8(0);
+  int b = 0;
+  while ((uint64_t(1) << b) < q.size()) ++b;
+  BitWriter bw;
+  for (const auto& p : q)
+    for (int i = 0; i < 3; ++i) bw.write_bits(p[i], bits);
+  for (const Face& f : faces)
+    for (int k = 0; k < 3; ++k) bw.write_bits(f[k], b);
+  w.write_bytes(bw.finish());
+  return w.take();
+}
+
+bool same_mesh(const TriMesh& a, const TriMesh& b) {
+  return a.faces == b.faces && a.points.size() == b.points.size() &&
+         (a.points.empty() || std::memcmp(a.points.data(), b.points.data(), a.points.size() * sizeof(Vec3)) == 0);
+}
+
+bool has_words(const std::string& message, const std::vector<std::string>& words) {
+  for (const std::string& w : words)
+    if (message.find(w) == std::string::npos) return false;
+  return true;
+}
+
+// The stream fed one byte at a time, each byte in its own allocation.
+Status decode_bytewise(const Bytes& file, const DecoderOptions& options) {
+  StreamDecoder dec(options);
+  for (uint8_t b : file) {
+    std::vector<uint8_t> one(1, b);
+    NMC_RETURN_IF_ERROR(dec.feed(one.data(), 1));
+  }
+  Status end = dec.finish();
+  if (!dec.has_mesh() && end.is_ok()) return NMC_FAILURE(kCorrupt, "the stream has no base mesh");
+  return end;
+}
+
+struct HostileCase {
+  const char* name;
+  std::function<Bytes()> make;
+  StatusCode code;                 // decode_buffer's result; kOk: decodes
+  std::vector<std::string> words;  // all in the message
+  std::function<void(DecoderOptions&)> options = nullptr;
+};
+
+}  // namespace
+
+TEST_CASE("the raw writer reproduces the encoder's bytes (so the hostile files differ only where intended)",
+          "[hostile]") {
+  CHECK(serialize(from_file(ico().file)) == ico().file);
+  const Encoded tet = encode(tetrahedron(), 0);
+  CHECK(serialize(from_file(tet.file)) == tet.file);
+}
+
+TEST_CASE("hostile .nmc input: each kind gives its expected status and message", "[hostile]") {
+  const Bytes valid = ico().file;
+  const RawFile base = from_file(valid);
+  REQUIRE(base.chunks.size() == 7);  // base mesh + 6 bit-planes
+  auto edit = [&](std::function<void(RawFile&)> f) {
+    return [&base, f] {
+      RawFile r = base;
+      f(r);
+      return serialize(r);
+    };
+  };
+  const PositionGrid grid = position_grid(base.header);
+  std::vector<std::array<uint32_t, 3>> q;
+  {
+    StatusOr<TriMesh> b = decode_base_mesh(base.chunks[0].payload.data(), base.chunks[0].payload.size(), grid, DecodeLimits());
+    REQUIRE(b.is_ok());
+    for (const Vec3& p : b->points) q.push_back(quantize_position(grid, p));
+  }
+  const std::vector<Face> ico_faces = test::icosahedron().faces;
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const double inf = std::numeric_limits<double>::infinity();
+
+  std::vector<HostileCase> cases = {
+      {"valid stream", [&] { return valid; }, StatusCode::kOk, {}},
+      {"empty file", [] { return Bytes(); }, StatusCode::kTruncated, {"input ends"}},
+      {"wrong magic", edit([](RawFile& r) { r.preamble[1] = 'X'; }), StatusCode::kCorrupt, {"magic"}},
+      {"text file", [] { return Bytes{'O', 'F', 'F', '\n', '4', ' ', '4', ' ', '0', '\n', '0', ' ', '0'}; },
+       StatusCode::kCorrupt, {"magic"}},
+      {"future major version", edit([](RawFile& r) { r.preamble[8] = 1; }), StatusCode::kUnsupportedVersion,
+       {"format version 1.1"}},
+      {"other minor version", edit([](RawFile& r) { r.preamble[9] = 2; }), StatusCode::kUnsupportedVersion,
+       {"format version 0.2"}},
+      {"header checksum mismatch", edit([](RawFile& r) { r.bad_header_checksum = true; }), StatusCode::kCorrupt,
+       {"header", "checksum mismatch"}},
+      {"toc checksum mismatch", edit([](RawFile& r) { r.bad_toc_checksum = true; }), StatusCode::kCorrupt,
+       {"toc", "checksum mismatch"}},
+      {"header size varint overflows 32 bits", edit([](RawFile& r) { r.size_field = Bytes{0xFF, 0xFF, 0xFF, 0xFF, 0x7F}; }),
+       StatusCode::kCorrupt, {"header size", "varint"}},
+      {"header size varint never ends",
+       edit([](RawFile& r) { r.size_field = Bytes{0x80, 0x80, 0x80, 0x80, 0x80, 0x80}; }), StatusCode::kCorrupt,
+       {"header size", "varint"}},
+      {"header size below the minimum", edit([](RawFile& r) { r.body = Bytes(20, 0); }), StatusCode::kCorrupt,
+       {"header is 20 bytes"}},
+      {"chunk count of 2^32-1", edit([](RawFile& r) { r.toc_body = Bytes{0xFF, 0xFF, 0xFF, 0xFF, 0x0F}; }),
+       StatusCode::kLimitExceeded, {"toc"}},
+      {"chunk count varint overflows", edit([](RawFile& r) { r.toc_body = Bytes{0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0x01}; }),
+       StatusCode::kCorrupt, {"toc"}},
+      {"chunk size varint overflows 64 bits",
+       edit([](RawFile& r) {
+         Bytes t = {1, 1, 0};  // one chunk: base mesh, flags 0, then an 11-byte varint
+         for (int i = 0; i < 10; ++i) t.push_back(0xFF);
+         t.push_back(0x01);
+         for (int i = 0; i < 4; ++i) t.push_back(0);
+         r.toc_body = t;
+       }),
+       StatusCode::kCorrupt, {"toc: entry 0"}},
+      {"chunk sizes that overflow 64 bits together",
+       edit([](RawFile& r) {
+         ByteWriter t;
+         t.write_varint(2);
+         for (int i = 0; i < 2; ++i) {
+           t.write_u8(i == 0 ? 1 : 2);
+           t.write_u8(0);
+           t.write_varint(uint64_t(1) << 63);
+           t.write_u32(0);
+         }
+         r.toc_body = t.take();
+       }),
+       StatusCode::kLimitExceeded, {"toc"}},
+      {"NaN in the box", edit([nan](RawFile& r) { r.header.box_min[1] = nan; }), StatusCode::kCorrupt, {"header"}},
+      {"infinite box", edit([inf](RawFile& r) { r.header.box_max[2] = inf; }), StatusCode::kCorrupt, {"header"}},
+      {"box min > max", edit([](RawFile& r) { std::swap(r.header.box_min[0], r.header.box_max[0]); }),
+       StatusCode::kCorrupt, {"header"}},
+      {"levels beyond the format (32)", edit([](RawFile& r) { r.header.levels = 32; }), StatusCode::kCorrupt,
+       {"header"}},
+      {"huge level count (31 > limit 10)", edit([](RawFile& r) { r.header.levels = 31; }), StatusCode::kLimitExceeded,
+       {"31 levels"}},
+      {"position bits 0", edit([](RawFile& r) { r.header.position_bits = 0; }), StatusCode::kCorrupt, {"header"}},
+      {"unknown predictor id", edit([](RawFile& r) { r.header.predictor_id = 200; }),
+       StatusCode::kUnsupportedFeature, {"predictor id 200"}},
+      {"unknown normal id", edit([](RawFile& r) { r.header.normal_id = 200; }), StatusCode::kUnsupportedFeature,
+       {"normal id 200"}},
+      {"coder step NaN",
+       edit([nan](RawFile& r) {
+         uint64_t bits;
+         std::memcpy(&bits, &nan, 8);
+         for (int i = 0; i < 8; ++i) r.header.coder_params[i] = static_cast<uint8_t>(bits >> (8 * i));
+       }),
+       StatusCode::kCorrupt, {}},
+      {"coder params of the wrong size", edit([](RawFile& r) { r.header.coder_params.push_back(0); }),
+       StatusCode::kCorrupt, {}},
+      {"header with extra bytes",
+       edit([](RawFile& r) {
+         Bytes b = header_body(r.header);
+         b.push_back(0);
+         r.body = b;
+       }),
+       StatusCode::kCorrupt, {"header"}},
+      {"bit-plane count disagrees with the coder parameters", edit([](RawFile& r) { r.chunks.pop_back(); }),
+       StatusCode::kCorrupt, {"bit-plane chunks but the coder parameters announce"}},
+      {"reserved chunk type 0", edit([](RawFile& r) { r.chunks.insert(r.chunks.begin() + 1, RawChunk{0, 0, {1, 2}}); }),
+       StatusCode::kCorrupt, {}},
+      {"partial flag on the base mesh", edit([](RawFile& r) { r.chunks[0].flags = kChunkFlagPartial; }),
+       StatusCode::kCorrupt, {}},
+      {"partial flag on a bit-plane that is not the last",
+       edit([](RawFile& r) { r.chunks[2].flags = kChunkFlagPartial; }), StatusCode::kCorrupt, {}},
+      {"no base mesh chunk", edit([](RawFile& r) { r.chunks.erase(r.chunks.begin()); }), StatusCode::kCorrupt, {}},
+      {"two base mesh chunks", edit([](RawFile& r) { r.chunks.insert(r.chunks.begin() + 1, r.chunks[0]); }),
+       StatusCode::kCorrupt, {"base mesh"}},
+      {"bit-plane before the base mesh", edit([](RawFile& r) { std::swap(r.chunks[0], r.chunks[1]); }),
+       StatusCode::kCorrupt, {"precedes the base mesh"}},
+      {"base mesh checksum mismatch", edit([](RawFile& r) { r.chunks[0].bad_checksum = true; }), StatusCode::kCorrupt,
+       {"chunk 0 (base mesh", "checksum mismatch"}},
+      {"bit-plane checksum mismatch names the chunk", edit([](RawFile& r) { r.chunks[3].bad_checksum = true; }),
+       StatusCode::kCorrupt, {"chunk 3 (bit-plane 2)", "checksum mismatch"}},
+      {"flipped bit in a bit-plane payload", edit([](RawFile& r) { r.chunks[5].payload[0] ^= 0x40; r.chunks[5].bad_checksum = false; }),
+       StatusCode::kOk, {}},  // checksum recomputed: valid container, different (still safe) coefficients
+      {"trailing garbage", [&] { Bytes b = valid; b.push_back(0); return b; }, StatusCode::kCorrupt,
+       {"1 trailing bytes"}},
+      {"a second file appended", [&] { Bytes b = valid; b.insert(b.end(), valid.begin(), valid.end()); return b; },
+       StatusCode::kCorrupt, {"trailing bytes"}},
+      {"unknown chunk type is skipped", edit([](RawFile& r) { r.chunks.insert(r.chunks.begin() + 2, RawChunk{200, 0, {9, 9, 9}}); }),
+       StatusCode::kOk, {}},
+      {"metadata chunk is ignored", edit([](RawFile& r) { r.chunks.push_back(RawChunk{3, 0, {'k', '=', 'v'}}); }),
+       StatusCode::kOk, {}},
+      {"base mesh with an out-of-range index",
+       edit([&](RawFile& r) {
+         std::vector<Face> f = ico_faces;
+         f[3][1] = 13;  // 12 vertices; 4 index bits hold 13
+         r.chunks[0].payload = raw_base_chunk(q, f, r.header.position_bits);
+       }),
+       StatusCode::kCorrupt, {"13"}},
+      {"non-manifold base mesh (a face repeated with its orientation flipped)",
+       edit([&](RawFile& r) {
+         std::vector<Face> f = ico_faces;
+         f[0] = {f[1][0], f[1][2], f[1][1]};
+         r.chunks[0].payload = raw_base_chunk(q, f, r.header.position_bits);
+       }),
+       StatusCode::kCorrupt, {}},
+      {"base mesh with a vertex count above the limit", [&] { return valid; }, StatusCode::kLimitExceeded, {},
+       [](DecoderOptions& o) { o.limits.max_base_vertices = 8; }},
+      {"levels x base above max_output_vertices", [&] { return valid; }, StatusCode::kLimitExceeded,
+       {"2 levels over a 12-vertex base give 162 vertices"}, [](DecoderOptions& o) { o.limits.max_output_vertices = 100; }},
+      {"levels above the configured limit", [&] { return valid; }, StatusCode::kLimitExceeded, {"2 levels"},
+       [](DecoderOptions& o) { o.limits.max_levels = 1; }},
+      {"file larger than the byte limit", [&] { return valid; }, StatusCode::kLimitExceeded, {"exceed"},
+       [](DecoderOptions& o) { o.limits.max_file_bytes = 100; }},
+      {"chunk larger than the limit", [&] { return valid; }, StatusCode::kLimitExceeded, {"limit"},
+       [](DecoderOptions& o) { o.limits.max_chunk_bytes = 8; }},
+      {"header larger than the limit", [&] { return valid; }, StatusCode::kLimitExceeded, {"header is"},
+       [](DecoderOptions& o) { o.limits.max_header_bytes = 60; }},
+      {"more chunks than the limit", [&] { return valid; }, StatusCode::kLimitExceeded, {"chunks, limit 3"},
+       [](DecoderOptions& o) { o.limits.max_chunk_count = 3; }},
+  };
+  // Every reserved bit on its own: 8 file flag bits, 7 chunk flag bits on the
+  // base mesh and on a bit-plane, 7 coder-parameter flag bits.
+  for (int bit = 0; bit < 8; ++bit) {
+    cases.push_back({"reserved file flag bit", edit([bit](RawFile& r) { r.preamble[10] = uint8_t(1u << bit); }),
+                     StatusCode::kCorrupt, {"reserved file flag"}});
+    if (bit == 0) continue;
+    cases.push_back({"reserved chunk flag bit on the base mesh",
+                     edit([bit](RawFile& r) { r.chunks[0].flags = uint8_t(1u << bit); }), StatusCode::kCorrupt, {}});
+    cases.push_back({"reserved chunk flag bit on a bit-plane",
+                     edit([bit](RawFile& r) { r.chunks[2].flags = uint8_t(1u << bit); }), StatusCode::kCorrupt, {}});
+    cases.push_back({"reserved coder flag bit",
+                     edit([bit](RawFile& r) { r.header.coder_params[11] |= uint8_t(1u << bit); }), StatusCode::kCorrupt,
+                     {}});
+  }
+
+  StatusOr<DecodeResult> reference = decode_buffer(valid.data(), valid.size());
+  REQUIRE(reference.is_ok());
+  for (const HostileCase& c : cases) {
+    DecoderOptions options;
+    if (c.options) c.options(options);
+    const Bytes file = c.make();
+    StatusOr<DecodeResult> d = decode_buffer(file.data(), file.size(), options);
+    const Status s = d.is_ok() ? d->stream_status : d.status();
+    INFO(c.name << ": " << s.to_string());
+    CHECK(s.code() == c.code);
+    CHECK(has_words(s.message(), c.words));
+    // The byte-at-a-time streaming decoder agrees.
+    const Status b = decode_bytewise(file, options);
+    INFO("bytewise: " << b.to_string());
+    CHECK(b.code() == c.code);
+    if (d.is_ok() && c.code == StatusCode::kOk && std::string(c.name).find("skipped") != std::string::npos)
+      CHECK(same_mesh(d->mesh, reference->mesh));
+    if (d.is_ok() && std::string(c.name).find("ignored") != std::string::npos) CHECK(same_mesh(d->mesh, reference->mesh));
+  }
+}
+
+TEST_CASE("truncation at every chunk boundary: nothing before the base mesh, then the best mesh so far",
+          "[hostile][truncation]") {
+  const Bytes& file = ico().file;
+  ParsedContainer p;
+  REQUIRE(parse_container(file.data(), file.size(), DecodeLimits(), &p).is_ok());
+  // Cut points: the end of the header, inside and at the end of the TOC, and
+  // for each chunk its first byte, its middle and its end (± 1 byte).
+  std::vector<size_t> cuts = {0, 1, 11, 12, static_cast<size_t>(p.chunk_area_offset) - 1,
+                              static_cast<size_t>(p.chunk_area_offset)};
+  for (const ChunkInfo& c : p.toc) {
+    const size_t begin = static_cast<size_t>(c.offset), end = static_cast<size_t>(c.offset + c.size);
+    for (size_t cut : {begin + 1, (begin + end) / 2, end - 1, end, end + 1})
+      if (cut <= file.size()) cuts.push_back(cut);
+  }
+  const size_t base_end = static_cast<size_t>(p.toc[0].offset + p.toc[0].size);
+  int last_planes = -1;
+  for (size_t cut : cuts) {
+    INFO("prefix of " << cut << " bytes of " << file.size());
+    const Bytes prefix(file.begin(), file.begin() + cut);  // own allocation: over-reads are caught
+    StatusOr<DecodeResult> d = decode_buffer(prefix.data(), prefix.size());
+    if (cut < base_end) {
+      REQUIRE_FALSE(d.is_ok());
+      CHECK(d.status().code() == StatusCode::kTruncated);
+      CHECK(has_words(d.status().message(), {"input ends"}));
+      continue;
+    }
+    REQUIRE(d.is_ok());
+    if (cut == file.size()) {
+      CHECK(d->stream_status.is_ok());
+    } else {
+      CHECK(d->stream_status.code() == StatusCode::kTruncated);
+    }
+    // The planes complete in the prefix, never fewer than before.
+    int complete = 0;
+    for (size_t i = 1; i < p.toc.size(); ++i)
+      if (p.toc[i].offset + p.toc[i].size <= cut) ++complete;
+    CHECK(d->planes_done == complete);
+    CHECK(d->planes_done >= last_planes);
+    last_planes = d->planes_done;
+    CHECK(d->mesh.faces.size() == 20u << (2 * d->level));
+    // A stream streamed and closed at the same point agrees.
+    CHECK(decode_bytewise(prefix, DecoderOptions()).code() == d->stream_status.code());
+  }
+}
+
+TEST_CASE("a corrupt chunk is named; salvage keeps the verified prefix", "[hostile][salvage]") {
+  ParsedContainer p;
+  REQUIRE(parse_container(ico().file.data(), ico().file.size(), DecodeLimits(), &p).is_ok());
+  for (size_t bad = 1; bad < p.toc.size(); ++bad) {
+    // One flipped bit in the middle of the chunk; its stored checksum kept.
+    Bytes file = ico().file;
+    file[static_cast<size_t>(p.toc[bad].offset + p.toc[bad].size / 2)] ^= 0x01;
+    const std::string name = describe_chunk(p.toc, bad);
+    INFO("flipped a bit in " << name);
+    StatusOr<DecodeResult> strict = decode_buffer(file.data(), file.size());
+    REQUIRE_FALSE(strict.is_ok());
+    CHECK(strict.status().code() == StatusCode::kCorrupt);
+    CHECK(has_words(strict.status().message(), {name, "checksum mismatch"}));
+
+    DecoderOptions salvage;
+    salvage.salvage = true;
+    StatusOr<DecodeResult> kept = decode_buffer(file.data(), file.size(), salvage);
+    REQUIRE(kept.is_ok());
+    CHECK(kept->stream_status.code() == StatusCode::kCorrupt);
+    CHECK(kept->planes_done == static_cast<int>(bad) - 1);
+    // Identical to decoding the prefix that ends just before the corrupt chunk.
+    const Bytes prefix(ico().file.begin(), ico().file.begin() + static_cast<size_t>(p.toc[bad].offset));
+    StatusOr<DecodeResult> cut = decode_buffer(prefix.data(), prefix.size());
+    REQUIRE(cut.is_ok());
+    CHECK(same_mesh(kept->mesh, cut->mesh));
+  }
+}
+
+// ------------------------------------------------------------ the command line
+
+#ifdef NMC_EXE
+namespace {
+
+struct TempDir {
+  std::string path;
+  TempDir() {
+    const char* t = std::getenv("TMPDIR");
+    std::string templ = std::string(t && *t ? t : "/tmp") + "/nmc-test-hostile-XXXXXX";
+    std::vector<char> buf(templ.begin(), templ.end());
+    buf.push_back('\0');
+    REQUIRE(::mkdtemp(buf.data()) != nullptr);
+    path = buf.data();
+  }
+  ~TempDir() { (void)std::system(("rm -rf '" + path + "'").c_str()); }
+  std::string file(const std::string& name) const { return path + "/" + name; }
+};
+
+std::string slurp(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+}
+void spit(const std::string& path, const std::string& bytes) {
+  std::ofstream out(path, std::ios::binary);
+  out << bytes;
+}
+void spit(const std::string& path, const Bytes& bytes) { spit(path, std::string(bytes.begin(), bytes.end())); }
+bool exists(const std::string& path) { return ::access(path.c_str(), F_OK) == 0; }
+std::vector<std::string> list_dir(const std::string& path) {
+  std::vector<std::string> names;
+  if (DIR* d = ::opendir(path.c_str())) {
+    while (const dirent* e = ::readdir(d))
+      if (std::strcmp(e->d_name, ".") != 0 && std::strcmp(e->d_name, "..") != 0) names.push_back(e->d_name);
+    ::closedir(d);
+  }
+  std::sort(names.begin(), names.end());
+  return names;
+}
+
+struct Run {
+  int exit_code = -1;
+  std::string err;
+};
+// Runs `nmc ARGS` (stdin from `in` if given), capturing stderr.
+Run run_nmc(const TempDir& dir, const std::string& args, const std::string& in = "") {
+  const std::string err = dir.file(".stderr");
+  std::string cmd = std::string("'") + NMC_EXE + "' " + args + " >/dev/null 2>'" + err + "'";
+  if (!in.empty()) cmd += " <'" + in + "'";
+  const int rc = std::system(cmd.c_str());
+  Run r;
+  r.exit_code = WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+  r.err = slurp(err);
+  std::remove(err.c_str());
+  return r;
+}
+bool one_line(const std::string& s) { return !s.empty() && s.back() == '\n' && s.find('\n') == s.size() - 1; }
+
+}  // namespace
+
+TEST_CASE("hostile meshes through the CLI: exit 1, one line, no output, existing output untouched", "[hostile][cli]") {
+  struct MeshCase {
+    const char* name;
+    const char* file;
+    std::string text;
+    std::vector<std::string> words;
+  };
+  const std::vector<MeshCase> cases = {
+      {"non-manifold edge (two tetrahedra sharing an edge)", "fin.off",
+       "OFF\n6 8 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n0 -1 0\n0 0 -1\n"
+       "3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n3 0 4 1\n3 0 1 5\n3 0 5 4\n3 1 4 5\n",
+       {"non-manifold"}},
+      {"boundary (an open tetrahedron)", "open.off", "OFF\n4 3 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 2 1\n3 0 1 3\n3 0 3 2\n",
+       {"boundary edge"}},
+      {"empty mesh", "empty.off", "OFF\n0 0 0\n", {"empty"}},
+      {"NaN coordinate", "nan.off", "OFF\n4 4 0\n0 0 0\nnan 0 0\n0 1 0\n0 0 1\n3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n",
+       {"non-finite"}},
+      {"polygon soup (triangles sharing no vertex)", "soup.off",
+       "OFF\n6 2 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n1 0 1\n0 1 1\n3 0 1 2\n3 3 4 5\n", {"boundary edge"}},
+      {"index out of range", "index.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 9\n", {"references vertex 9"}},
+      {"not a mesh at all", "garbage.obj", std::string("\x8bNMC\x01\x02 binary junk\n"), {}},
+  };
+  TempDir dir;
+  for (const MeshCase& c : cases) {
+    INFO(c.name);
+    const std::string in = dir.file(c.file);
+    spit(in, c.text);
+    // A fresh output name: nothing may appear.
+    const std::vector<std::string> before = list_dir(dir.path);
+    Run r = run_nmc(dir, "encode '" + in + "' '" + dir.file("out.nmc") + "'");
+    INFO("stderr: " << r.err);
+    CHECK(r.exit_code == 1);
+    CHECK(one_line(r.err));
+    CHECK(r.err.rfind("nmc encode: ", 0) == 0);
+    CHECK(has_words(r.err, c.words));
+    CHECK(list_dir(dir.path) == before);  // no output, no temporary left behind
+    // A pre-existing output stays byte-identical.
+    const std::string precious = dir.file("precious.nmc");
+    spit(precious, std::string("precious bytes\n"));
+    r = run_nmc(dir, "encode '" + in + "' '" + precious + "'");
+    CHECK(r.exit_code == 1);
+    CHECK(slurp(precious) == "precious bytes\n");
+    std::remove(precious.c_str());
+  }
+  // Polygon soup that only needs its coincident STL vertices merged is handled.
+  const std::string stl = dir.file("soup.stl");
+  spit(stl,
+       "solid t\nfacet normal 0 0 -1\nouter loop\nvertex 0 0 0\nvertex 0 1 0\nvertex 1 0 0\nendloop\nendfacet\n"
+       "facet normal 0 -1 0\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nvertex 0 0 1\nendloop\nendfacet\n"
+       "facet normal -1 0 0\nouter loop\nvertex 0 0 0\nvertex 0 0 1\nvertex 0 1 0\nendloop\nendfacet\n"
+       "facet normal 1 1 1\nouter loop\nvertex 1 0 0\nvertex 0 1 0\nvertex 0 0 1\nendloop\nendfacet\nendsolid t\n");
+  const Run ok = run_nmc(dir, "check '" + stl + "'");
+  INFO("check stderr: " << ok.err);
+  CHECK(ok.exit_code == 0);
+}
+
+TEST_CASE("hostile .nmc through nmc decode: no partial output; truncated stdin equals --bytes", "[hostile][cli]") {
+  TempDir dir;
+  const Bytes& file = ico().file;
+  const std::string full = dir.file("ico.nmc");
+  spit(full, file);
+  ParsedContainer p;
+  REQUIRE(parse_container(file.data(), file.size(), DecodeLimits(), &p).is_ok());
+
+  // A corrupt bit-plane: exit 1 naming the chunk, no output; --salvage writes the prefix.
+  Bytes bad = file;
+  bad[static_cast<size_t>(p.toc[3].offset)] ^= 0x80;
+  const std::string corrupt = dir.file("corrupt.nmc");
+  spit(corrupt, bad);
+  const std::string precious = dir.file("precious.off");
+  spit(precious, std::string("keep me\n"));
+  const std::vector<std::string> before = list_dir(dir.path);
+  Run r = run_nmc(dir, "decode '" + corrupt + "' '" + dir.file("out.off") + "'");
+  INFO("stderr: " << r.err);
+  CHECK(r.exit_code == 1);
+  CHECK(one_line(r.err));
+  CHECK(has_words(r.err, {"nmc decode: ", "chunk 3 (bit-plane 2)", "checksum mismatch"}));
+  r = run_nmc(dir, "decode '" + corrupt + "' '" + precious + "'");
+  CHECK(r.exit_code == 1);
+  CHECK(slurp(precious) == "keep me\n");
+  CHECK(list_dir(dir.path) == before);
+  r = run_nmc(dir, "decode --salvage '" + corrupt + "' '" + dir.file("salvaged.off") + "'");
+  CHECK(r.exit_code == 0);
+  CHECK(has_words(r.err, {"warning"}));
+  CHECK(exists(dir.file("salvaged.off")));
+
+  // Not a .nmc file at all; an empty one.
+  spit(dir.file("text.nmc"), std::string("OFF\n3 1 0\n"));
+  r = run_nmc(dir, "decode '" + dir.file("text.nmc") + "' '" + dir.file("t.off") + "'");
+  CHECK(r.exit_code == 1);
+  CHECK(has_words(r.err, {"magic"}));
+  CHECK_FALSE(exists(dir.file("t.off")));
+  spit(dir.file("empty.nmc"), std::string());
+  r = run_nmc(dir, "decode '" + dir.file("empty.nmc") + "' '" + dir.file("e.off") + "'");
+  CHECK(r.exit_code == 1);
+  CHECK(one_line(r.err));
+  CHECK_FALSE(exists(dir.file("e.off")));
+
+  // A stream truncated in the middle of a bit-plane, through stdin, against --bytes N.
+  const size_t n = static_cast<size_t>(p.toc[4].offset + p.toc[4].size / 2);
+  const std::string head = dir.file("head.nmc");
+  spit(head, Bytes(file.begin(), file.begin() + n));
+  r = run_nmc(dir, "decode - '" + dir.file("stdin.off") + "'", head);
+  INFO("stdin stderr: " << r.err);
+  CHECK(r.exit_code == 0);
+  CHECK(has_words(r.err, {"warning", "truncated"}));
+  const Run cut = run_nmc(dir, "decode --bytes " + std::to_string(n) + " '" + full + "' '" + dir.file("bytes.off") + "'");
+  CHECK(cut.exit_code == 0);
+  const std::string a = slurp(dir.file("stdin.off")), b = slurp(dir.file("bytes.off"));
+  CHECK(!a.empty());
+  CHECK(a == b);
+}
+#endif
