@@ -47,6 +47,10 @@ struct StreamDecoder::Impl {
   std::optional<CoefficientDecoder> coefficients;
   bool in_plane = false;        // current chunk is a bit-plane being fed
   bool partial_plane = false;   // ... and the TOC marks it as cut by the encoder
+  // A coefficient error in a chunk's unverified bytes is held until the
+  // chunk's checksum is checked: a flipped bit must be reported as the
+  // checksum mismatch naming the chunk, not as whatever the decoder made of it.
+  Status plane_error;
   std::vector<std::vector<Vec3>> verified;  // salvage: details at the last verified plane
   int verified_planes = 0;
   std::deque<DecodeEvent> events;
@@ -117,9 +121,9 @@ struct StreamDecoder::Impl {
         return Status::ok();
       }
       case ContainerEvent::kChunkData:
-        if (in_plane) {
+        if (in_plane && plane_error.is_ok()) {
           const ByteSpan b = reader.new_bytes();
-          return coefficients->feed(b.data, b.size);
+          plane_error = coefficients->feed(b.data, b.size);
         }
         return Status::ok();
       case ContainerEvent::kChunkEnd: {
@@ -127,6 +131,7 @@ struct StreamDecoder::Impl {
         if (c.type == ChunkType::kBaseMesh) return on_base(reader.chunk_bytes());
         if (in_plane) {
           in_plane = false;
+          if (!plane_error.is_ok()) return plane_error;  // the chunk is verified: the error is real
           if (!partial_plane) {
             NMC_RETURN_IF_ERROR(coefficients->end_plane());
             if (options.salvage) {
@@ -174,7 +179,8 @@ struct StreamDecoder::Impl {
     if (!have_base) return 0;
     const int L = reader.header().levels;
     int level = options.force_level >= 0 ? std::min(options.force_level, L)
-                                          : std::min(L, coefficients ? coefficients->levels_with_data() : 0);
+                                          : std::min(L, stopped ? levels_with_data(verified)  // salvage: verified planes only
+                                                              : coefficients ? coefficients->levels_with_data() : 0);
     if (options.max_output_faces > 0) {
       while (level > 0 && (uint64_t{base.faces.size()} << (2 * level)) > options.max_output_faces) --level;
     }
