@@ -325,7 +325,7 @@ TEST_CASE("hostile .nmc input: each kind gives its expected status and message",
          r.body = b;
        }),
        StatusCode::kCorrupt, {"header"}},
-      {"bit-plane count disagrees with the coder parameters", edit([](RawFile& r) { r.chunks.pop_back(); }),
+      {"more bit-planes than the coder parameters announce", edit([](RawFile& r) { r.chunks.push_back(r.chunks.back()); }),
        StatusCode::kCorrupt, {"bit-plane chunks but the coder parameters announce"}},
       {"reserved chunk type 0", edit([](RawFile& r) { r.chunks.insert(r.chunks.begin() + 1, RawChunk{0, 0, {1, 2}}); }),
        StatusCode::kCorrupt, {}},
