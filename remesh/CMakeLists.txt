@@ -24,6 +24,7 @@ add_library(nmc_remesh STATIC
   src/input_tree.cpp
   src/normal_remesh.cpp
   src/remesh_pipeline.cpp
+  src/encode_mesh.cpp
 )
 add_library(nmc::remesh ALIAS nmc_remesh)
 set_target_properties(nmc_remesh PROPERTIES EXPORT_NAME remesh)

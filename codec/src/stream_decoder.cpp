@@ -77,7 +77,7 @@ struct StreamDecoder::Impl {
     const std::vector<ChunkInfo>& toc = reader.toc();
     size_t planes = 0;
     for (const ChunkInfo& c : toc) planes += c.type == ChunkType::kBitPlane;
-    if (planes > params.plane_count)
+    if (planes != params.plane_count)
       return NMC_FAILURE(kCorrupt, "toc: %zu bit-plane chunks but the coder parameters announce %u", planes,
                          unsigned(params.plane_count));
     return Status::ok();
@@ -178,9 +178,13 @@ struct StreamDecoder::Impl {
   int auto_level() const {
     if (!have_base) return 0;
     const int L = reader.header().levels;
-    int level = options.force_level >= 0 ? std::min(options.force_level, L)
-                                          : std::min(L, stopped ? levels_with_data(verified)  // salvage: verified planes only
-                                                              : coefficients ? coefficients->levels_with_data() : 0);
+    // Automatic: the levels that carry coefficients, plus one level of pure
+    // Butterfly subdivision. That extra level costs 4x the faces but is where
+    // the interpolating predictor pays: on a bumpy sphere it measured up to
+    // +5 dB at equal bytes over stopping at the last level with data.
+    // Salvage: only verified planes count (the corrupt chunk's bytes may have been fed).
+    const int with_data = stopped ? levels_with_data(verified) : coefficients ? coefficients->levels_with_data() : 0;
+    int level = options.force_level >= 0 ? std::min(options.force_level, L) : std::min(L, with_data + 1);
     if (options.max_output_faces > 0) {
       while (level > 0 && (uint64_t{base.faces.size()} << (2 * level)) > options.max_output_faces) --level;
     }

@@ -10,7 +10,7 @@ namespace nmc::cli {
 void add_encode_command(CLI::App& root, Commands& commands) {
   struct Args {
     std::string in, out, report;
-    EncodePipelineOptions o;
+    EncodeMeshOptions o;
     size_t base_vertices = 0;
     std::vector<double> kappa;
     int base_bits = 14, planes = 16;
@@ -46,12 +46,13 @@ void add_encode_command(CLI::App& root, Commands& commands) {
     a->o.rd_table = !a->no_rd;
     nlohmann::json info;
     const TriMesh input = load_closed_mesh(a->in, &info);
-    EncodePipelineResult r = encode_mesh(input, a->o);
-    write_file_atomic(a->out, r.file);
-    info.update(r.report);
+    StatusOr<EncodeMeshResult> r = encode_mesh(input, a->o);
+    if (!r.is_ok()) check(r.status(), a->in);
+    write_file_atomic(a->out, r->file);
+    info.update(encode_report(*r, input.points.size()));
     if (!a->report.empty()) write_json_atomic(a->report, info);
     if (a->out != "-")
-      std::cerr << "nmc encode: " << a->out << ": " << r.file.size() << " bytes, "
+      std::cerr << "nmc encode: " << a->out << ": " << r->file.size() << " bytes, "
                 << info["bits_per_input_vertex"].get<double>() << " bits per input vertex, "
                 << info["base_vertices"].get<size_t>() << " base vertices, " << info["levels"].get<int>() << " levels\n";
     return kExitOk;

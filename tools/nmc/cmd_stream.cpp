@@ -15,7 +15,7 @@ namespace nmc::cli {
 void add_stream_command(CLI::App& root, Commands& commands) {
   struct Args {
     std::string in, outdir, ref, format = "ply";
-    int steps = 8;
+    int steps = 8, level = -1;
     bool json = false;
   };
   auto a = std::make_shared<Args>();
@@ -25,15 +25,18 @@ void add_stream_command(CLI::App& root, Commands& commands) {
   app->add_option("--steps", a->steps, "number of prefix sizes")->capture_default_str()->check(CLI::Range(1, 1000));
   app->add_option("--ref", a->ref, "original mesh: adds PSNR (nmc metro) to the table");
   app->add_option("--format", a->format, "mesh format of the outputs (ply, obj, off)")->capture_default_str();
+  app->add_option("--level", a->level, "output this level (default: as many as carry information)");
   app->add_flag("--json", a->json, "print the table as JSON");
   commands.push_back({app, [a] {
     const std::vector<uint8_t> bytes = read_file(a->in);
-    std::unique_ptr<Reference> ref;
-    if (!a->ref.empty()) ref = std::make_unique<Reference>(load_closed_mesh(a->ref));
+    std::unique_ptr<MeshReference> ref;
+    if (!a->ref.empty()) ref = std::make_unique<MeshReference>(load_closed_mesh(a->ref));
     if (::mkdir(a->outdir.c_str(), 0777) != 0 && errno != EEXIST) throw InputError("cannot create " + a->outdir);
 
     // Prefix sizes: from the end of the base mesh to the whole file, geometric.
-    StreamDecoder dec;
+    DecoderOptions options;
+    options.force_level = a->level;
+    StreamDecoder dec(options);
     uint64_t base_end = 0;
     for (size_t n = 0; n < bytes.size() && !dec.has_mesh();) {
       const size_t piece = std::min<size_t>(64, bytes.size() - n);

@@ -9,3 +9,4 @@
 #include "nmc/remesh/mesh_io.h"
 #include "nmc/remesh/metro.h"
 #include "nmc/remesh/normal_remesh.h"
+#include "nmc/remesh/encode_mesh.h"

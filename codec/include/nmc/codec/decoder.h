@@ -31,9 +31,9 @@ int levels_with_data(const std::vector<std::vector<Vec3>>& details);
 
 struct DecoderOptions {
   DecodeLimits limits;
-  // Output level: -1 = automatic (as many levels as carry information at the
-  // current prefix, so 200 bytes never give a million triangles); otherwise
-  // that level, clamped to the stream's L.
+  // Output level: -1 = automatic (the levels that carry information at the
+  // current prefix plus one level of Butterfly subdivision, so 200 bytes never
+  // give a million triangles); otherwise that level, clamped to the stream's L.
   int force_level = -1;
   // Largest output face count (0 = none): the level is lowered until it fits.
   uint64_t max_output_faces = 0;

@@ -1,0 +1,72 @@
+// nmc/remesh/encode_mesh.h — the whole encoder for a closed input mesh:
+// remesh into a normal mesh (or take one already in canonical order), code it
+// (nmc/codec/encoder.h), measure every bit-plane against the input for the
+// header's rate–distortion table, and cut the stream at a byte, bit-rate or
+// PSNR target.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "nmc/codec/encoder.h"
+#include "nmc/remesh/base_domain.h"
+#include "nmc/remesh/metro.h"
+#include "nmc/remesh/normal_remesh.h"
+
+namespace nmc {
+
+// A reference surface measured against many meshes: its AABB tree and its
+// samples are built once.
+class MeshReference {
+ public:
+  explicit MeshReference(TriMesh mesh, const MetroOptions& options = MetroOptions());
+  MetroResult measure(const TriMesh& other) const;
+  const TriMesh& mesh() const { return mesh_; }
+  double diagonal() const { return diagonal_; }
+
+ private:
+  TriMesh mesh_;
+  MetroOptions options_;
+  SurfaceDistance tree_;
+  std::vector<Vec3> samples_;
+  double diagonal_ = 0;
+};
+
+// Sampling used for the encoder's rate–distortion table: cheaper than the
+// `nmc metro` default; the figures are informative.
+MetroOptions rd_table_metro_options();
+
+struct EncodeMeshOptions {
+  int levels = 4;                  // quadrisection levels (ignored for a recognised semi-regular input)
+  BaseDomainOptions domain;        // base size etc.
+  NormalRemeshOptions remesh;      // κ schedule, base_bits (also the header's position grid)
+  ZerotreeOptions coder;           // planes, γ, tangential
+  bool semi_regular = false;       // the input is already a normal mesh in canonical order
+  bool rd_table = true;            // measure each bit-plane, store the table in the header
+  uint64_t target_bytes = 0;       // cut the stream to at most this many bytes (0: all)
+  double target_bpv = 0;           // ... or to this many bits per input vertex
+  double target_psnr = 0;          // ... or where it first reaches this PSNR (dB) against the input
+  size_t max_input_vertices = 5000000;  // refuse larger inputs (kLimitExceeded) instead of exhausting memory
+  MetroOptions rd_metro = rd_table_metro_options();
+};
+
+struct EncodeMeshResult {
+  std::vector<uint8_t> file;
+  EncodedStream stream;
+  bool remeshed_input = false;     // true: the input was taken as a normal mesh
+  int levels = 0;
+  size_t base_vertices = 0, base_faces = 0, output_vertices = 0;
+  size_t non_normal_vertices = 0, flipped_faces = 0;
+  std::vector<std::pair<std::string, double>> stage_seconds;  // remesher stages
+  std::vector<std::pair<uint64_t, double>> plane_psnr;        // (chunk bytes at plane end, PSNR)
+  double remesh_seconds = 0, code_seconds = 0, rd_seconds = 0, seconds = 0;
+};
+
+// Precondition: `input` is a validated closed manifold (validate_closed_manifold).
+// Errors: kLimitExceeded for inputs above max_input_vertices, kInvalidArgument
+// when the remesher or the coder cannot handle the input (message says why).
+StatusOr<EncodeMeshResult> encode_mesh(const TriMesh& input, const EncodeMeshOptions& options = {});
+
+}  // namespace nmc
