@@ -93,7 +93,27 @@ EOF
   echo
   echo "## What is simplified relative to the paper"
   echo
-  sed -n '/^<!-- simplified -->/,/^<!-- end -->/p' "$ROOT/docs/remesh-notes.md" 2>/dev/null | sed '1d;$d' || true
+  cat <<'EOF'
+- **Stage 3 (base vertex repositioning) and stage 4 (curve smoothing on the finest level) are not
+  done**: the net of curves is the MAPS one from the base domain (remesh/src/base_domain.cpp).
+- **Stage 5** re-solves each patch's interior with Floater's shape-preserving weights
+  (BiCGSTAB + ILUT with explicit tolerance 1e-10, cap 500, warm start from the MAPS
+  parameterization; SparseLU fallback), boundary (the curves) fixed.
+- **Stage 7** keeps that parameterization fixed: an accepted vertex takes the parameter of its hit,
+  so the shared curve becomes u(a) -> u(q) -> u(c) and the children are the quadrisection through
+  the moved midpoints in the parameter plane (a metamesh, as in the paper), but the two patches
+  are not re-solved with q at the side midpoint. Instead every child face is checked: if it folds
+  in the parameter plane (area below 1/10 of its share of the parent) or faces against the input
+  at its closest point, its most off-centre normal midpoint reverts to the parametric midpoint
+  (counted as `rejected_fold`), which always leaves a valid quadrisection.
+- Uniform refinement only (`adaptive_tolerance` is reserved); the paper's Table 1 is adaptive.
+- Default aperture schedule 0.3, 0.5, 0.7 then accept-all, not the paper's 0.2-then-accept-all:
+  with a fixed parameterization the coarse hits stray further from the parametric midpoints;
+  Table 2 above shows what each schedule costs.
+- Flipped faces are counted against the input normal at the closest point of each face's
+  centroid; faces whose new corners are all parametric midpoints cannot be repaired by the check
+  and are what remains.
+EOF
 } > "$OUT.tmp"
 mv "$OUT.tmp" "$OUT"
 echo "wrote $OUT"

@@ -204,32 +204,43 @@ StatusOr<NormalRemeshResult> remesh_normal(const TriMesh& input, const BaseDomai
           if (v < Vj) return points[v];
           return normal[v - Vj] ? pr[v - Vj].q : pr[v - Vj].mid;
         };
-        for (bool changed = true; changed;) {
-          changed = false;
+        // A face needs checking only if it has a normal new corner.
+        auto is_bad = [&](uint32_t cf) -> bool {
+          const Face& C = next.faces[cf];
+          bool any_normal = false;
+          for (int k = 0; k < 3; ++k) any_normal |= C[k] >= Vj && normal[C[k] - Vj];
+          if (!any_normal) return false;
+          const uint32_t F = cf >> (2 * (j + 1));
+          const Face& Pf = lev.faces[cf >> 2];
+          detail::Vec2 c[3], p[3];
+          for (int k = 0; k < 3; ++k) {
+            c[k] = detail::chart_point(charts, F, params[C[k]]);
+            p[k] = detail::chart_point(charts, F, params[Pf[k]]);
+          }
+          double parent = detail::signed_area2(p[0], p[1], p[2]);
+          bool bad = !(detail::signed_area2(c[0], c[1], c[2]) > kMinChildAreaFraction * parent / 4);
+          if (!bad) {
+            // Facing against the input at the closest point (the measure
+            // count_flipped_faces reports).
+            const Vec3 &x0 = position(C[0]), &x1 = position(C[1]), &x2 = position(C[2]);
+            const Face& T = input.faces[tree.closest_face((x0 + x1 + x2) / 3.0)];
+            Vec3 ni = cross(input.points[T[1]] - input.points[T[0]], input.points[T[2]] - input.points[T[0]]);
+            bad = dot(ni, cross(x1 - x0, x2 - x0)) < 0;
+          }
+          return bad;
+        };
+        std::vector<uint8_t> check(next.face_count(), 1), bad(next.face_count()), dirty(E);
+        for (;;) {
+          parallel_for(next.face_count(), options.threads,
+                       [&](size_t cf) { bad[cf] = check[cf] && is_bad(static_cast<uint32_t>(cf)); });
+          std::fill(dirty.begin(), dirty.end(), 0);
+          bool changed = false;
           for (uint32_t cf = 0; cf < next.face_count(); ++cf) {
+            if (!bad[cf]) continue;
             const Face& C = next.faces[cf];
-            if (C[0] < Vj && C[1] < Vj && C[2] < Vj) continue;
-            bool any_normal = false;
-            for (int k = 0; k < 3; ++k) any_normal |= C[k] >= Vj && normal[C[k] - Vj];
-            if (!any_normal) continue;
-            const uint32_t F = cf >> (2 * (j + 1));
-            const Face& Pf = lev.faces[cf >> 2];
-            detail::Vec2 c[3], p[3];
-            for (int k = 0; k < 3; ++k) {
-              c[k] = detail::chart_point(charts, F, params[C[k]]);
-              p[k] = detail::chart_point(charts, F, params[Pf[k]]);
-            }
-            double parent = detail::signed_area2(p[0], p[1], p[2]);
-            bool bad = !(detail::signed_area2(c[0], c[1], c[2]) > kMinChildAreaFraction * parent / 4);
-            if (!bad) {
-              // Facing against the input at the closest point (the measure
-              // count_flipped_faces reports).
-              const Vec3 &x0 = position(C[0]), &x1 = position(C[1]), &x2 = position(C[2]);
-              const Face& T = input.faces[tree.closest_face((x0 + x1 + x2) / 3.0)];
-              Vec3 ni = cross(input.points[T[1]] - input.points[T[0]], input.points[T[2]] - input.points[T[0]]);
-              bad = dot(ni, cross(x1 - x0, x2 - x0)) < 0;
-            }
-            if (!bad) continue;
+            bool touched = false;  // rechecked next pass instead
+            for (int k = 0; k < 3; ++k) touched |= C[k] >= Vj && dirty[C[k] - Vj];
+            if (touched) continue;
             int worst = -1;
             double worst_ratio = -1;
             for (int k = 0; k < 3; ++k) {
@@ -239,11 +250,20 @@ StatusOr<NormalRemeshResult> remesh_normal(const TriMesh& input, const BaseDomai
                 worst = k;
               }
             }
+            if (worst < 0) continue;
             const uint32_t e = C[worst] - Vj;
             normal[e] = 0;
+            dirty[e] = 1;
             params[Vj + e] = pr[e].mid_param;
             ++res.rejected_fold;
             changed = true;
+          }
+          if (!changed) break;
+          for (uint32_t cf = 0; cf < next.face_count(); ++cf) {
+            const Face& C = next.faces[cf];
+            bool d = false;
+            for (int k = 0; k < 3; ++k) d |= C[k] >= Vj && dirty[C[k] - Vj];
+            check[cf] = d || bad[cf];
           }
         }
         // Details in the edge frames; the points are then rebuilt exactly as
