@@ -95,7 +95,7 @@ StatusOr<EncodeMeshResult> encode_mesh(const TriMesh& input, const EncodeMeshOpt
 
   const std::vector<uint64_t> ends = plane_end_offsets(stream);
   std::unique_ptr<MeshReference> ref;
-  if (o.rd_table || o.target_psnr > 0) {
+  if (o.rd_table || o.target_psnr > 0 || o.trim_planes) {
     const auto t2 = std::chrono::steady_clock::now();
     NMC_ASSIGN_OR_RETURN(Hierarchy h, build_hierarchy(in.base.faces, static_cast<uint32_t>(in.base.points.size()), in.levels));
     ref = std::make_unique<MeshReference>(input, o.rd_metro);
@@ -105,6 +105,15 @@ StatusOr<EncodeMeshResult> encode_mesh(const TriMesh& input, const EncodeMeshOpt
       // chunk_bytes must increase strictly: a plane of zero bytes adds nothing.
       if (o.rd_table && (stream.header.rd_table.empty() || stream.header.rd_table.back().chunk_bytes < ends[k]))
         stream.header.rd_table.push_back({ends[k], centi_db(psnr)});
+    }
+    if (o.trim_planes && !res.plane_psnr.empty()) {
+      double best = res.plane_psnr.front().second;
+      for (const auto& p : res.plane_psnr) best = std::max(best, p.second);
+      size_t keep = 0;
+      while (res.plane_psnr[keep].second < best - o.trim_tolerance_db) ++keep;
+      stream.coefficients.planes.resize(keep + 1);
+      res.plane_psnr.resize(keep + 1);
+      res.trimmed_planes = ends.size() - (keep + 1);
     }
     res.rd_seconds = seconds_since(t2);
   }
@@ -117,7 +126,7 @@ StatusOr<EncodeMeshResult> encode_mesh(const TriMesh& input, const EncodeMeshOpt
     size_t k = 0;
     while (k < res.plane_psnr.size() && res.plane_psnr[k].second < o.target_psnr) ++k;
     if (k < res.plane_psnr.size()) {
-      const uint64_t head = full.size() - (ends.empty() ? 0 : ends.back());
+      const uint64_t head = full.size() - (res.plane_psnr.empty() ? 0 : res.plane_psnr.back().first);
       uint64_t lo = head + (k == 0 ? stream.base_chunk.size() : ends[k - 1]), hi = head + ends[k] + 16;
       for (int it = 0; it < 8 && hi - lo > 16; ++it) {
         const uint64_t mid = lo + (hi - lo) / 2;

@@ -69,7 +69,7 @@ void add_decode_command(CLI::App& root, Commands& commands) {
     const bool cut_on_request = limit > 0 && fed >= limit;
     if (end.code() == StatusCode::kTruncated && !cut_on_request)
       warn(a->in + ": stream truncated after " + std::to_string(fed) + " bytes; writing the mesh decoded so far");
-    else if (!end.is_ok())
+    else if (!end.is_ok() && end.code() != StatusCode::kTruncated)
       warn(a->in + ": " + end.to_string() + "; writing what was verified before it");
     const TriMesh mesh = decoder.current_mesh();
     {

@@ -47,6 +47,7 @@ nlohmann::json encode_report(const EncodeMeshResult& r, uint64_t input_vertices)
   report["bits_per_input_vertex"] = 8.0 * r.file.size() / std::max<uint64_t>(1, input_vertices);
   report["planes"] = r.stream.coefficients.planes.size();
   report["base_bytes"] = r.stream.base_chunk.size();
+  report["trimmed_planes"] = r.trimmed_planes;
   nlohmann::json rd = nlohmann::json::array();
   for (const auto& [bytes, psnr] : r.plane_psnr) rd.push_back({{"chunk_bytes", bytes}, {"psnr", psnr}});
   report["rd"] = rd;

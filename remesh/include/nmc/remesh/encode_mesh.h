@@ -45,6 +45,11 @@ struct EncodeMeshOptions {
   ZerotreeOptions coder;           // planes, γ, tangential
   bool semi_regular = false;       // the input is already a normal mesh in canonical order
   bool rd_table = true;            // measure each bit-plane, store the table in the header
+  // Drop the trailing bit-planes that no longer bring the decoded mesh closer
+  // to the input (they refine the remesh below its own distance to the input):
+  // the stream ends at the first plane within trim_tolerance_db of the best.
+  bool trim_planes = true;
+  double trim_tolerance_db = 0.02;
   uint64_t target_bytes = 0;       // cut the stream to at most this many bytes (0: all)
   double target_bpv = 0;           // ... or to this many bits per input vertex
   double target_psnr = 0;          // ... or where it first reaches this PSNR (dB) against the input
@@ -60,7 +65,8 @@ struct EncodeMeshResult {
   size_t base_vertices = 0, base_faces = 0, output_vertices = 0;
   size_t non_normal_vertices = 0, flipped_faces = 0;
   std::vector<std::pair<std::string, double>> stage_seconds;  // remesher stages
-  std::vector<std::pair<uint64_t, double>> plane_psnr;        // (chunk bytes at plane end, PSNR)
+  std::vector<std::pair<uint64_t, double>> plane_psnr;        // (chunk bytes at plane end, PSNR), kept planes
+  size_t trimmed_planes = 0;                                  // planes dropped by trim_planes
   double remesh_seconds = 0, code_seconds = 0, rd_seconds = 0, seconds = 0;
 };
 
