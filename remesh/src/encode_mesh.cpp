@@ -80,6 +80,8 @@ StatusOr<EncodeMeshResult> encode_mesh(const TriMesh& input, const EncodeMeshOpt
     res.flipped_faces = r.flipped_faces;
     res.stage_seconds = r.stage_seconds;
   }
+  NMC_ASSIGN_OR_RETURN(Hierarchy h, build_hierarchy(in.base.faces, static_cast<uint32_t>(in.base.points.size()), in.levels));
+  res.normal_mesh = TriMesh{in.finest_points, h.finest().faces};
   res.remesh_seconds = seconds_since(t0);
   res.levels = in.levels;
   res.base_vertices = in.base.points.size();
@@ -97,7 +99,6 @@ StatusOr<EncodeMeshResult> encode_mesh(const TriMesh& input, const EncodeMeshOpt
   std::unique_ptr<MeshReference> ref;
   if (o.rd_table || o.target_psnr > 0 || o.trim_planes) {
     const auto t2 = std::chrono::steady_clock::now();
-    NMC_ASSIGN_OR_RETURN(Hierarchy h, build_hierarchy(in.base.faces, static_cast<uint32_t>(in.base.points.size()), in.levels));
     ref = std::make_unique<MeshReference>(input, o.rd_metro);
     for (size_t k = 0; k < ends.size(); ++k) {
       const double psnr = ref->measure(decoder_view(stream, h, static_cast<int>(k + 1))).psnr;

@@ -60,6 +60,7 @@ struct EncodeMeshOptions {
 struct EncodeMeshResult {
   std::vector<uint8_t> file;
   EncodedStream stream;
+  TriMesh normal_mesh;             // the finest level before quantization (the remesher's own floor)
   bool remeshed_input = false;     // true: the input was taken as a normal mesh
   int levels = 0;
   size_t base_vertices = 0, base_faces = 0, output_vertices = 0;
