@@ -182,6 +182,10 @@ std::vector<Case> cases() {
        "1 duplicate faces dropped"},
       {"STL with duplicated vertices", "tet.stl", ascii_stl_tet(), true, true, "8 coincident vertices merged"},
       {"binary PLY, intact", "tet.ply", ply, true, true, "tet.ply"},
+      {"OFF with # comments (as CGAL writes)", "comments.off",
+       "# written by a CGAL tool\nOFF\n4 4 0\n# vertices\n" + std::string(kTetPoints) + "# facets\n" + kTetFaces +
+           "# End of OFF #\n",
+       true, true, "comments.off"},
   };
 }
 
