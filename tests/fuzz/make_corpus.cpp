@@ -7,6 +7,7 @@
 //   DIR/mesh_reader_fuzzer/   small OFF, OBJ, PLY (ASCII and binary), STL files
 #include <sys/stat.h>
 
+#include <algorithm>
 #include <cstdint>
 #include <cstdio>
 #include <fstream>
@@ -115,8 +116,9 @@ int main(int argc, char** argv) {
 
   // Mesh readers: first byte = format (0 off, 1 obj, 2 ply, 3 stl).
   auto with_sel = [](uint8_t sel, const Bytes& body) {
-    Bytes b = {sel};
-    b.insert(b.end(), body.begin(), body.end());
+    Bytes b(body.size() + 1);  // (not {sel} + insert: GCC 12 -Warray-bounds false positive)
+    b[0] = sel;
+    std::copy(body.begin(), body.end(), b.begin() + 1);
     return b;
   };
   auto text = [](const std::string& s) { return Bytes(s.begin(), s.end()); };
