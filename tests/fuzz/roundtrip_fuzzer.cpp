@@ -11,6 +11,7 @@
 // faces, a bit-exact base, every point within one finest-level step of the
 // input, and equals the encoder's own reconstruction bit for bit; a stream cut
 // at the budget decodes to a valid mesh with no more planes than it holds.
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -111,7 +112,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   FUZZ_CHECK(same_mesh(d->mesh, reconstruct_at_planes(*s, exact.hierarchy, d->plane_count, levels)));
 
   // A byte-budget cut somewhere between the base-only size and the full file.
-  const uint64_t budget = file->size() * (budget_byte + 1) / 256;
+  // (At least 1: write_stream reads 0 as "no limit".)
+  const uint64_t budget = std::max<uint64_t>(1, file->size() * (budget_byte + 1) / 256);
   StatusOr<std::vector<uint8_t>> cut = write_stream(*s, budget);
   if (!cut.is_ok()) {
     FUZZ_CHECK(cut.status().code() == StatusCode::kInvalidArgument);
