@@ -14,7 +14,7 @@ void add_encode_command(CLI::App& root, Commands& commands) {
     size_t base_vertices = 0;
     std::vector<double> kappa;
     int base_bits = 14, planes = 16;
-    double gamma = 1.0;
+    double gamma = 0.5;  // measured better than 1 at equal bytes (spec/04)
     bool no_tangential = false, no_rd = false;
   };
   auto a = std::make_shared<Args>();
