@@ -462,7 +462,7 @@ TEST_CASE("truncation at every chunk boundary: nothing before the base mesh, the
   }
 }
 
-TEST_CASE("a corrupt chunk is named; salvage keeps the verified prefix", "[hostile][salvage]") {
+TEST_CASE("a corrupt chunk is named, and salvage keeps the verified prefix", "[hostile][salvage]") {
   ParsedContainer p;
   REQUIRE(parse_container(ico().file.data(), ico().file.size(), DecodeLimits(), &p).is_ok());
   for (size_t bad = 1; bad < p.toc.size(); ++bad) {
