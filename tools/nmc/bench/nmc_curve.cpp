@@ -19,9 +19,10 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
 
 NmcCurve nmc_curve(const TriMesh& original) {
   // About as many output vertices as input ones, as the paper's Table 1 does:
-  // 4 levels below 20k input vertices, 5 above.
+  // the automatic base has ~V/250 vertices, so 4 levels give ~V (5 levels on
+  // bunny00 gave 152k vertices for a 38k input).
   EncodeMeshOptions options;
-  options.levels = original.points.size() < 20000 ? 4 : 5;
+  options.levels = 4;
   const auto t0 = std::chrono::steady_clock::now();
   StatusOr<EncodeMeshResult> enc = encode_mesh(original, options);
   if (!enc.is_ok()) throw std::runtime_error("nmc encode: " + enc.status().to_string());
