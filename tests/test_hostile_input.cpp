@@ -7,6 +7,8 @@
 // DecodeLimits, and the command line (mesh-side hostile input, no partial or
 // overwritten output, truncated stdin vs --bytes).
 #include <catch2/catch.hpp>
+
+#include "temp_dir.h"
 #include <dirent.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -31,6 +33,9 @@
 #include "shapes.h"
 
 using namespace nmc;
+using nmc::test::TempDir;
+using nmc::test::slurp;
+using nmc::test::spit;
 using Bytes = std::vector<uint8_t>;
 
 namespace {
@@ -495,29 +500,8 @@ TEST_CASE("a corrupt chunk is named, and salvage keeps the verified prefix", "[h
 #ifdef NMC_EXE
 namespace {
 
-struct TempDir {
-  std::string path;
-  TempDir() {
-    const char* t = std::getenv("TMPDIR");
-    std::string templ = std::string(t && *t ? t : "/tmp") + "/nmc-test-hostile-XXXXXX";
-    std::vector<char> buf(templ.begin(), templ.end());
-    buf.push_back('\0');
-    REQUIRE(::mkdtemp(buf.data()) != nullptr);
-    path = buf.data();
-  }
-  ~TempDir() { (void)std::system(("rm -rf '" + path + "'").c_str()); }
-  std::string file(const std::string& name) const { return path + "/" + name; }
-};
 
-std::string slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-}
-void spit(const std::string& path, const std::string& bytes) {
-  std::ofstream out(path, std::ios::binary);
-  out << bytes;
-}
-void spit(const std::string& path, const Bytes& bytes) { spit(path, std::string(bytes.begin(), bytes.end())); }
+void spit(const std::string& path, const Bytes& bytes) { nmc::test::spit(path, std::string(bytes.begin(), bytes.end())); }
 bool exists(const std::string& path) { return ::access(path.c_str(), F_OK) == 0; }
 std::vector<std::string> list_dir(const std::string& path) {
   std::vector<std::string> names;
@@ -572,7 +556,7 @@ TEST_CASE("hostile meshes through the CLI: exit 1, one line, no output, existing
       {"index out of range", "index.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 9\n", {"references vertex 9"}},
       {"not a mesh at all", "garbage.obj", std::string("\x8bNMC\x01\x02 binary junk\n"), {}},
   };
-  TempDir dir;
+  TempDir dir("nmc-test-hostile");
   for (const MeshCase& c : cases) {
     INFO(c.name);
     const std::string in = dir.file(c.file);
@@ -607,7 +591,7 @@ TEST_CASE("hostile meshes through the CLI: exit 1, one line, no output, existing
 }
 
 TEST_CASE("hostile .nmc through nmc decode: no partial output; truncated stdin equals --bytes", "[hostile][cli]") {
-  TempDir dir;
+  TempDir dir("nmc-test-hostile");
   const Bytes& file = ico().file;
   const std::string full = dir.file("ico.nmc");
   spit(full, file);

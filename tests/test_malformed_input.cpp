@@ -5,6 +5,8 @@
 // Input that cleaning repairs without changing the surface is accepted, and
 // the repair is reported.
 #include <catch2/catch.hpp>
+
+#include "temp_dir.h"
 #include <dirent.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -26,31 +28,13 @@
 #endif
 
 using namespace nmc;
+using nmc::test::TempDir;
+using nmc::test::slurp;
+using nmc::test::spit;
 
 namespace {
 
-struct TempDir {
-  std::string path;
-  TempDir() {
-    const char* t = std::getenv("TMPDIR");
-    std::string templ = std::string(t && *t ? t : "/tmp") + "/nmc-test-malformed-XXXXXX";
-    std::vector<char> buf(templ.begin(), templ.end());
-    buf.push_back('\0');
-    REQUIRE(::mkdtemp(buf.data()) != nullptr);
-    path = buf.data();
-  }
-  ~TempDir() { (void)std::system(("rm -rf '" + path + "'").c_str()); }
-  std::string file(const std::string& name) const { return path + "/" + name; }
-};
 
-std::string slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-}
-void spit(const std::string& path, const std::string& bytes) {
-  std::ofstream out(path, std::ios::binary);
-  out << bytes;
-}
 std::vector<std::string> list_dir(const std::string& path) {
   std::vector<std::string> names;
   if (DIR* d = ::opendir(path.c_str())) {
@@ -205,7 +189,7 @@ TEST_CASE("malformed mesh input: nmc check, writing commands and the library agr
   REQUIRE(all.size() >= 20);
   for (const Case& c : all) {
     DYNAMIC_SECTION(c.kind) {
-      TempDir dir;
+      TempDir dir("nmc-test-malformed");
       const std::string in = dir.file(c.file_name);
       if (c.create) spit(in, c.bytes);
 
@@ -267,7 +251,7 @@ TEST_CASE("malformed mesh input: nmc check, writing commands and the library agr
 }
 
 TEST_CASE("nmc check: several files, one table, exit 1 if any is invalid; --json") {
-  TempDir dir;
+  TempDir dir("nmc-test-malformed");
   spit(dir.file("good.off"), off(4, 4, kTetPoints, kTetFaces));
   spit(dir.file("open.off"), off(4, 3, kTetPoints, "3 0 2 1\n3 0 1 3\n3 0 3 2\n"));
   RunResult r = run_nmc(dir, "check '" + dir.file("good.off") + "' '" + dir.file("open.off") + "'");

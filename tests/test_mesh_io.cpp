@@ -1,6 +1,8 @@
 // Mesh files through OpenMesh: round trips, STL vertex merging, cleaning
 // counts, and topology (components, genus) of the generated shapes.
 #include <catch2/catch.hpp>
+
+#include "temp_dir.h"
 #include <unistd.h>
 
 #include <cmath>
@@ -15,23 +17,11 @@
 #include "shapes.h"
 
 using namespace nmc;
+using nmc::test::TempDir;
+using nmc::test::slurp;
 
 namespace {
 
-// A fresh directory under TMPDIR, removed with its files at scope exit.
-struct TempDir {
-  std::string path;
-  TempDir() {
-    const char* t = std::getenv("TMPDIR");
-    std::string templ = std::string(t && *t ? t : "/tmp") + "/nmc-test-mesh-io-XXXXXX";
-    std::vector<char> buf(templ.begin(), templ.end());
-    buf.push_back('\0');
-    REQUIRE(::mkdtemp(buf.data()) != nullptr);
-    path = buf.data();
-  }
-  ~TempDir() { (void)std::system(("rm -rf '" + path + "'").c_str()); }
-  std::string file(const std::string& name) const { return path + "/" + name; }
-};
 
 void write_text(const std::string& path, const std::string& text) {
   std::ofstream f(path, std::ios::binary);
@@ -99,7 +89,7 @@ std::vector<NamedShape> shapes() {
 }  // namespace
 
 TEST_CASE("OBJ, OFF and PLY round trips keep positions exactly and connectivity") {
-  TempDir dir;
+  TempDir dir("nmc-test-mesh-io");
   for (const NamedShape& s : shapes()) {
     for (const char* ext : {"obj", "off", "ply"}) {
       INFO(s.name << " as ." << ext);
@@ -125,7 +115,7 @@ TEST_CASE("OBJ, OFF and PLY round trips keep positions exactly and connectivity"
 }
 
 TEST_CASE("STL in (ASCII and binary): corners are merged back into shared vertices") {
-  TempDir dir;
+  TempDir dir("nmc-test-mesh-io");
   for (const NamedShape& s : shapes()) {
     for (bool binary : {false, true}) {
       INFO(s.name << (binary ? " binary" : " ascii") << " STL");
@@ -149,7 +139,7 @@ TEST_CASE("STL in (ASCII and binary): corners are merged back into shared vertic
 }
 
 TEST_CASE("ASCII PLY and float-valued files are read through OpenMesh") {
-  TempDir dir;
+  TempDir dir("nmc-test-mesh-io");
   write_text(dir.file("t.ply"),
              "ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\nproperty float z\n"
              "element face 4\nproperty list uchar int vertex_indices\nend_header\n"
@@ -190,7 +180,7 @@ TEST_CASE("genus and components of the generated shapes") {
 }
 
 TEST_CASE("cleaning: polygons, duplicates, degenerate faces and unused vertices are counted") {
-  TempDir dir;
+  TempDir dir("nmc-test-mesh-io");
   // A unit cube of quads, one quad repeated (reversed), one triangle with a
   // repeated corner, vertex 8 unused and vertex 9 a copy of vertex 0.
   write_text(dir.file("cube.off"),
@@ -257,7 +247,7 @@ TEST_CASE("validation names the problem and where") {
 }
 
 TEST_CASE("read errors are one line naming the file and the problem") {
-  TempDir dir;
+  TempDir dir("nmc-test-mesh-io");
   StatusOr<TriMesh> r = read_mesh(dir.file("missing.off"));
   REQUIRE_FALSE(r.is_ok());
   CHECK(r.status().code() == StatusCode::kIoError);
