@@ -36,6 +36,7 @@ void add_encode_command(CLI::App& root, Commands& commands) {
   bytes->excludes(bpv)->excludes(psnr);
   bpv->excludes(psnr);
   app->add_option("--report", a->report, "write a JSON report");
+  app->add_option("--max-input-vertices", a->o.max_input_vertices, "refuse larger inputs")->capture_default_str();
   commands.push_back({app, [a] {
     a->o.domain.base_vertices = a->base_vertices;
     a->o.remesh.kappa = a->kappa;

@@ -21,6 +21,7 @@ namespace {
 struct RemeshArgs {
   std::string in, out, report, stage, kappa;
   size_t base_vertices = 0;
+  size_t max_input_vertices = EncodeMeshOptions().max_input_vertices;
   bool no_floater = false;
   NormalRemeshOptions options;
 };
@@ -55,6 +56,10 @@ int run_remesh(RemeshArgs& args) {
   const TriMesh input = value_or_throw(read_mesh(args.in), args.in);
   SurfaceTopology topo;
   check(validate_closed_manifold(input, &topo), args.in);
+  // Refuse what would exhaust memory rather than try (the encoder does the same).
+  if (input.points.size() > args.max_input_vertices)
+    throw InputError(args.in + ": " + std::to_string(input.points.size()) + " vertices exceed --max-input-vertices " +
+                     std::to_string(args.max_input_vertices));
   if (!args.kappa.empty()) args.options.kappa = parse_kappa(args.kappa);
   args.options.floater = !args.no_floater;
 
@@ -150,6 +155,7 @@ void add_remesh_command(CLI::App& root, Commands& commands) {
                                           "OUT-prefix parameterization pictures")
       ->check(CLI::IsMember({"param"}));
   app->add_option("--report", args->report, "write a JSON report to FILE");
+  app->add_option("--max-input-vertices", args->max_input_vertices, "refuse larger inputs")->capture_default_str();
   commands.push_back({app, [args] { return run_remesh(*args); }});
 }
 
