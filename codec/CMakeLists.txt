@@ -9,6 +9,10 @@ add_library(nmc_decoder STATIC
   src/butterfly.cpp
   src/transform.cpp
   src/base_mesh.cpp
+  src/base_connectivity.cpp
+  src/base_connectivity_coding.cpp
+  src/base_connectivity_reorder.cpp
+  src/base_positions.cpp
   src/stream_decoder.cpp
 )
 add_library(nmc::decoder ALIAS nmc_decoder)

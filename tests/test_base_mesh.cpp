@@ -1,16 +1,23 @@
 // The base mesh chunk (spec/02-base-mesh.md): grid arithmetic, quantization
-// error, bit-exact round trips, and hostile chunks rejected with the right code.
+// error, bit-exact round trips of methods 0–2 (method 2 over every genus and
+// several components, and inside a whole stream), and hostile chunks rejected
+// with the right code.
 #include <catch2/catch.hpp>
 
 #include <zstd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 #include <string>
 #include <vector>
 
 #include "nmc/codec/base_mesh.h"
+#include "nmc/codec/decoder.h"
+#include "nmc/codec/encoder.h"
+#include "nmc/codec/hierarchy.h"
 #include "nmc/format/byte_io.h"
+#include "normal_mesh_fixture.h"
 #include "shapes.h"
 
 using namespace nmc;
@@ -326,4 +333,271 @@ TEST_CASE("spec/02 golden v0.1: a raw tetrahedron chunk", "[base_mesh][golden]")
   BaseMeshEncodeOptions raw;
   raw.allow_zstd = false;
   CHECK(encode_base_mesh(*m, g, raw) == chunk);
+}
+
+// ---- Method 2: the traversal coder (spec/02 §7) ----------------------------
+
+namespace {
+
+using TriangleKey = std::array<double, 9>;
+
+// The mesh as a sorted list of oriented triangles of positions, each rotated to
+// start at its smallest point: the same for any numbering of the same surface.
+std::vector<TriangleKey> oriented_triangles(const TriMesh& m) {
+  std::vector<TriangleKey> out;
+  for (const Face& f : m.faces) {
+    std::array<std::array<double, 3>, 3> p;
+    for (int k = 0; k < 3; ++k) p[k] = {m.points[f[k]].x, m.points[f[k]].y, m.points[f[k]].z};
+    int first = 0;
+    for (int k = 1; k < 3; ++k)
+      if (p[k] < p[first]) first = k;
+    TriangleKey key;
+    for (int k = 0; k < 3; ++k)
+      for (int i = 0; i < 3; ++i) key[3 * k + i] = p[(first + k) % 3][i];
+    out.push_back(key);
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+uint8_t chunk_method(const Bytes& chunk) {
+  ByteReader r(chunk.data(), chunk.size());
+  uint32_t v = 0, f = 0;
+  uint8_t method = 255;
+  REQUIRE(r.read_varint32(&v).is_ok());
+  REQUIRE(r.read_varint32(&f).is_ok());
+  REQUIRE(r.read_u8(&method).is_ok());
+  return method;
+}
+
+// Snapped and renumbered into traversal order, as encode_mesh hands it over.
+TriMesh traversal_ordered(const TriMesh& m, const PositionGrid& g) {
+  TriMesh out = snapped(m, g);
+  REQUIRE(reorder_base_for_coding(&out).is_ok());
+  return out;
+}
+
+struct NamedShape {
+  const char* name;
+  TriMesh mesh;
+};
+
+// Genus 0, 1, 3 and 2+1, one and several components.
+std::vector<NamedShape> traversal_shapes() {
+  return {{"tetrahedron", tetrahedron()},
+          {"icosahedron", test::icosahedron()},
+          {"icosphere(2)", test::icosphere(2)},
+          {"torus(12,8)", test::torus(12, 8)},
+          {"genus-3 slab", test::genus_slab(3)},
+          {"two components", test::two_components(1)},
+          {"torus + genus-2 slab", test::merged(test::torus(8, 6), test::translated(test::genus_slab(2), {3, 0, 0}))}};
+}
+
+bool same_points(const std::vector<Vec3>& a, const std::vector<Vec3>& b) {
+  if (a.size() != b.size()) return false;
+  for (size_t i = 0; i < a.size(); ++i)
+    if (!(a[i] == b[i])) return false;
+  return true;
+}
+
+}  // namespace
+
+TEST_CASE("spec/02 §7: method 2 codes closed manifolds of any genus and several components", "[base_mesh]") {
+  for (const NamedShape& s : traversal_shapes()) {
+    for (int bits : {10, 16}) {
+      INFO(s.name << " bits " << bits);
+      const PositionGrid g = grid_for(s.mesh, bits);
+      const TriMesh base = snapped(s.mesh, g);
+      const TriMesh ordered = traversal_ordered(s.mesh, g);
+      // The same surface, renumbered.
+      CHECK(oriented_triangles(ordered) == oriented_triangles(base));
+      CHECK(mesh_topology(ordered).components == mesh_topology(base).components);
+      CHECK(mesh_topology(ordered).euler_characteristic == mesh_topology(base).euler_characteristic);
+      TriMesh again = ordered;  // idempotent
+      REQUIRE(reorder_base_for_coding(&again).is_ok());
+      CHECK(again.faces == ordered.faces);
+      CHECK(same_points(again.points, ordered.points));
+
+      const Bytes chunk = encode_base_mesh(ordered, g);
+      CHECK(encode_base_mesh(ordered, g) == chunk);  // deterministic
+      BaseMeshEncodeOptions old_methods;
+      old_methods.allow_traversal = false;
+      const Bytes old = encode_base_mesh(ordered, g, old_methods);
+      CHECK(chunk_method(old) != uint8_t(BaseMeshMethod::kTraversal));
+      // Kept only when smaller; from the icosahedron on it always is (the
+      // tetrahedron's 4 positions cost as much as a raw face list saves).
+      if (ordered.points.size() >= 12) CHECK(chunk_method(chunk) == uint8_t(BaseMeshMethod::kTraversal));
+      CHECK(chunk.size() <= old.size());
+      if (chunk_method(chunk) == uint8_t(BaseMeshMethod::kTraversal)) CHECK(chunk.size() < old.size());
+      StatusOr<TriMesh> got = decode_base_mesh(chunk.data(), chunk.size(), g, DecodeLimits());
+      REQUIRE(got.is_ok());
+      CHECK(got->faces == ordered.faces);
+      CHECK(same_points(got->points, ordered.points));  // bit-exact
+      INFO("bits per vertex " << 8.0 * chunk.size() / ordered.points.size() << " vs "
+                              << 8.0 * old.size() / ordered.points.size());
+    }
+  }
+  // A base not in traversal order keeps its order: methods 0/1.
+  TriMesh shuffled = test::icosphere(2);
+  std::vector<uint32_t> perm(shuffled.points.size());
+  for (uint32_t i = 0; i < perm.size(); ++i) perm[i] = i;
+  std::shuffle(perm.begin(), perm.end(), std::mt19937(11));
+  TriMesh moved = shuffled;
+  for (uint32_t i = 0; i < perm.size(); ++i) moved.points[perm[i]] = shuffled.points[i];
+  for (Face& f : moved.faces)
+    for (uint32_t& v : f) v = perm[v];
+  const PositionGrid g = grid_for(moved, 12);
+  const Bytes chunk = encode_base_mesh(moved, g);
+  CHECK(chunk_method(chunk) != uint8_t(BaseMeshMethod::kTraversal));
+  StatusOr<TriMesh> got = decode_base_mesh(chunk.data(), chunk.size(), g, DecodeLimits());
+  REQUIRE(got.is_ok());
+  CHECK(got->faces == moved.faces);
+}
+
+TEST_CASE("reorder_base_for_coding moves the finest level along (same normal mesh)", "[base_mesh]") {
+  for (const NamedShape& s : {NamedShape{"icosphere(1)", test::icosphere(1)}, NamedShape{"torus(8,6)", test::torus(8, 6)},
+                              NamedShape{"two components", test::two_components(0)}}) {
+    INFO(s.name);
+    const int levels = 2;
+    const PositionGrid g = grid_for(s.mesh, 14);
+    const TriMesh base = snapped(s.mesh, g);
+    const test::ExactNormalMesh exact = test::make_exact_normal_mesh(base, levels, test::smooth_offset(0.05, 3.0));
+    TriMesh new_base = base;
+    std::vector<Vec3> new_finest = exact.finest_points;
+    REQUIRE(reorder_base_for_coding(&new_base, &new_finest, levels).is_ok());
+    CHECK(new_base.faces != base.faces);  // it did renumber
+    StatusOr<Hierarchy> h = build_hierarchy(new_base.faces, uint32_t(new_base.points.size()), levels);
+    REQUIRE(h.is_ok());
+    CHECK(oriented_triangles(TriMesh{new_finest, h->finest().faces}) ==
+          oriented_triangles(TriMesh{exact.finest_points, exact.hierarchy.finest().faces}));
+    CHECK(same_points(std::vector<Vec3>(new_finest.begin(), new_finest.begin() + long(new_base.points.size())),
+                      new_base.points));
+    std::vector<Vec3> wrong(exact.finest_points.begin(), exact.finest_points.end() - 1);
+    TriMesh b2 = base;
+    CHECK(reorder_base_for_coding(&b2, &wrong, levels).code() == StatusCode::kInvalidArgument);
+  }
+}
+
+TEST_CASE("spec/02 §7: a stream with a method 2 base decodes bit-exactly like one with method 0/1", "[base_mesh]") {
+  const int levels = 3, bits = 14;
+  const TriMesh shape = test::genus_slab(2);
+  BoundingBox box = bounding_box(shape.points);
+  const PositionGrid g = make_position_grid(box, bits);
+  TriMesh base = snapped(shape, g);
+  const test::ExactNormalMesh exact = test::make_exact_normal_mesh(base, levels, test::smooth_offset(0.02, 3.0));
+  EncodeInput in;
+  in.base = base;
+  in.finest_points = exact.finest_points;
+  REQUIRE(reorder_base_for_coding(&in.base, &in.finest_points, levels).is_ok());
+  in.levels = levels;
+  in.input_vertices = in.finest_points.size();
+  in.input_faces = exact.hierarchy.finest().faces.size();
+  in.input_box = box;
+  in.position_bits = bits;
+  std::vector<DecodeResult> decoded;
+  size_t base_bytes[2] = {0, 0};
+  for (bool traversal : {true, false}) {
+    EncodeOptions o;
+    o.base.allow_traversal = traversal;
+    StatusOr<EncodedStream> s = encode_stream(in, o);
+    REQUIRE(s.is_ok());
+    CHECK((chunk_method(s->base_chunk) == uint8_t(BaseMeshMethod::kTraversal)) == traversal);
+    base_bytes[traversal ? 0 : 1] = s->base_chunk.size();
+    StatusOr<Bytes> file = write_stream(*s, 0);
+    REQUIRE(file.is_ok());
+    DecoderOptions d;
+    d.force_level = levels;
+    StatusOr<DecodeResult> r = decode_buffer(file->data(), file->size(), d);
+    REQUIRE(r.is_ok());
+    REQUIRE(r->level == levels);
+    decoded.push_back(*r);
+  }
+  INFO("base chunk " << base_bytes[0] << " bytes with method 2, " << base_bytes[1] << " without");
+  CHECK(base_bytes[0] < base_bytes[1]);
+  CHECK(decoded[0].mesh.faces == decoded[1].mesh.faces);
+  CHECK(same_points(decoded[0].mesh.points, decoded[1].mesh.points));
+  // And it is the normal mesh the encoder was given, up to quantization.
+  double err = 0;
+  for (size_t i = 0; i < in.finest_points.size(); ++i) err = std::max(err, norm(decoded[0].mesh.points[i] - in.finest_points[i]));
+  CHECK(err < 0.01 * bounding_box(shape.points).diagonal());
+}
+
+TEST_CASE("spec/02 §7: every prefix, bit flip and garbage body of a method 2 chunk is safe", "[base_mesh][hostile]") {
+  for (const NamedShape& s : {NamedShape{"icosphere(1)", test::icosphere(1)}, NamedShape{"torus(8,6)", test::torus(8, 6)}}) {
+    INFO(s.name);
+    const PositionGrid g = grid_for(s.mesh, 11);
+    const Bytes chunk = encode_base_mesh(traversal_ordered(s.mesh, g), g);
+    REQUIRE(chunk_method(chunk) == uint8_t(BaseMeshMethod::kTraversal));
+    for (size_t n = 0; n < chunk.size(); ++n) {
+      Bytes prefix(chunk.begin(), chunk.begin() + static_cast<std::ptrdiff_t>(n));
+      CHECK_FALSE(decode_base_mesh(prefix.data(), prefix.size(), g, DecodeLimits()).is_ok());
+    }
+    Bytes longer = chunk;
+    longer.push_back(0);
+    CHECK(decode_base_mesh(longer.data(), longer.size(), g, DecodeLimits()).status().code() == StatusCode::kCorrupt);
+    size_t accepted = 0;
+    for (size_t bit = 0; bit < chunk.size() * 8; ++bit) {
+      Bytes b = chunk;
+      b[bit / 8] ^= uint8_t(1u << (bit % 8));
+      StatusOr<TriMesh> r = decode_base_mesh(b.data(), b.size(), g, DecodeLimits());
+      if (!r.is_ok()) continue;
+      ++accepted;  // a valid closed manifold on the grid
+      for (const Vec3& p : r->points) CHECK((std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z)));
+      CHECK(mesh_topology(*r).euler_characteristic % 2 == 0);
+    }
+    INFO("accepted flips: " << accepted);
+    CHECK(accepted < chunk.size() * 8);
+    // Random bodies behind valid counts: errors, never a crash or a hang.
+    std::mt19937 rng(3);
+    const size_t header = varint_size(s.mesh.points.size()) + varint_size(s.mesh.faces.size()) + 1;
+    for (int trial = 0; trial < 2000; ++trial) {
+      Bytes b(chunk.begin(), chunk.begin() + long(header));
+      const size_t n = rng() % (2 * chunk.size());
+      ByteWriter w;
+      w.write_varint(trial % 2 ? n : rng() % 300);
+      const Bytes size_field = w.take();
+      b.insert(b.end(), size_field.begin(), size_field.end());
+      for (size_t i = 0; i < n; ++i) b.push_back(uint8_t(rng()));
+      StatusOr<TriMesh> r = decode_base_mesh(b.data(), b.size(), g, DecodeLimits());
+      if (r.is_ok()) CHECK(mesh_topology(*r).euler_characteristic % 2 == 0);
+    }
+  }
+}
+
+TEST_CASE("spec/02 §7: method 2 counts are checked before anything is allocated", "[base_mesh][hostile]") {
+  const PositionGrid g = grid_for(tetrahedron(), 8);
+  const auto chunk = [](uint64_t v, uint64_t f, std::vector<uint8_t> rest) {
+    ByteWriter w;
+    w.write_varint(v);
+    w.write_varint(f);
+    w.write_u8(2);
+    w.write_bytes(rest);
+    return w.take();
+  };
+  struct Case {
+    const char* name;
+    Bytes bytes;
+    StatusCode want;
+    const char* message_part;
+  };
+  const std::vector<Case> cases = {
+      {"V0 above 4096", chunk(4097, 8190, {0x01, 0x80}), StatusCode::kCorrupt, "method 2 with 4097"},
+      {"V0 above the limit", chunk(uint64_t(1) << 21, 8, {0x00}), StatusCode::kLimitExceeded, "limit"},
+      {"many faces, one byte", chunk(4096, 8188, {0x01, 0x80}), StatusCode::kCorrupt, "base mesh"},
+      {"size above what is left", chunk(12, 20, {0x05, 1, 2}), StatusCode::kCorrupt, "body size"},
+      {"size below what is left", chunk(12, 20, {0x01, 1, 2}), StatusCode::kCorrupt, "body size"},
+      {"size varint too long", chunk(12, 20, {0xff, 0xff, 0xff, 0xff, 0xff, 0xff, 0xff, 0xff, 0xff, 0xff, 0x01}),
+       StatusCode::kCorrupt, "body size"},
+      {"no size", chunk(12, 20, {}), StatusCode::kCorrupt, "body size"},
+      {"empty body", chunk(12, 20, {0x00}), StatusCode::kCorrupt, "base mesh"},
+      {"all ones", chunk(12, 20, {0x08, 0xff, 0xff, 0xff, 0xff, 0xff, 0xff, 0xff, 0xff}), StatusCode::kCorrupt,
+       "base mesh"},
+  };
+  for (const Case& c : cases) {
+    StatusOr<TriMesh> r = decode_base_mesh(c.bytes.data(), c.bytes.size(), g, DecodeLimits());
+    const Status s = r.is_ok() ? Status::ok() : r.status();
+    INFO(c.name << " -> " << s.to_string());
+    CHECK(s.code() == c.want);
+    CHECK(s.message().find(c.message_part) != std::string::npos);
+  }
 }

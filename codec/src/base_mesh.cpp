@@ -1,8 +1,9 @@
 // The base mesh chunk (spec/02-base-mesh.md): the coarsest level of a normal
 // mesh (Guskov, Vidimče, Sweldens, Schröder, "Normal Meshes", SIGGRAPH 2000),
-// quantized on the input's bounding-box grid and stored as a plain face list,
-// as planned in algorithm.md §11.5. The decoder validates it completely: every
-// finer level is built on it, so it must be a closed, oriented 2-manifold.
+// quantized on the input's bounding-box grid and stored as a plain face list
+// (methods 0, 1; algorithm.md §11.5) or as a range-coded traversal (method 2,
+// base_connectivity*.cpp). The decoder validates it completely: every finer
+// level is built on it, so it must be a closed, oriented 2-manifold.
 #include "nmc/codec/base_mesh.h"
 
 #include <zstd.h>
@@ -10,6 +11,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "base_connectivity.h"
 #include "nmc/codec/hierarchy.h"
 #include "nmc/format/byte_io.h"
 
@@ -189,17 +191,30 @@ std::vector<uint8_t> encode_base_mesh(const TriMesh& base, const PositionGrid& g
   ByteWriter w;
   w.write_varint(base.points.size());
   w.write_varint(base.faces.size());
+  std::vector<uint8_t> body = raw;
+  BaseMeshMethod method = BaseMeshMethod::kRaw;
   if (options.allow_zstd && !raw.empty()) {
     std::vector<uint8_t> packed(ZSTD_compressBound(raw.size()));
     const size_t n = ZSTD_compress(packed.data(), packed.size(), raw.data(), raw.size(), options.zstd_level);
     if (!ZSTD_isError(n) && n < raw.size()) {
-      w.write_u8(static_cast<uint8_t>(BaseMeshMethod::kZstd));
-      w.write_bytes(packed.data(), n);
-      return w.take();
+      packed.resize(n);
+      body = std::move(packed);
+      method = BaseMeshMethod::kZstd;
     }
   }
-  w.write_u8(static_cast<uint8_t>(BaseMeshMethod::kRaw));
-  w.write_bytes(raw);
+  if (options.allow_traversal) {
+    std::vector<uint8_t> coded;
+    ByteWriter t;
+    const bool ok = base_traversal::encode_body(base, grid, &coded);
+    t.write_varint(coded.size());
+    t.write_bytes(coded);
+    if (ok && t.size() < body.size()) {
+      body = t.take();
+      method = BaseMeshMethod::kTraversal;
+    }
+  }
+  w.write_u8(static_cast<uint8_t>(method));
+  w.write_bytes(body);
   return w.take();
 }
 
@@ -226,6 +241,20 @@ StatusOr<TriMesh> decode_base_mesh(const uint8_t* data, size_t size, const Posit
   if (3 * uint64_t(F) > valence * V)
     return NMC_FAILURE(kLimitExceeded, "base mesh: %u faces on %u vertices needs a valence above %llu", F, V,
                        static_cast<unsigned long long>(valence));
+  if (method == static_cast<uint8_t>(BaseMeshMethod::kTraversal)) {
+    // spec/02 §7: the stored size must be what is left, so a cut chunk fails here.
+    uint64_t coded = 0;
+    if (V > base_traversal::kMaxTraversalVertices)
+      return NMC_FAILURE(kCorrupt, "base mesh: method 2 with %u vertices, at most %u", V,
+                         base_traversal::kMaxTraversalVertices);
+    if (!r.read_varint64(&coded).is_ok() || coded != r.remaining())
+      return NMC_FAILURE(kCorrupt, "base mesh: the traversal body size does not match the %zu bytes left",
+                         r.remaining());
+    TriMesh mesh;
+    NMC_RETURN_IF_ERROR(base_traversal::decode_body(r.cursor(), r.remaining(), V, F, grid, &mesh));
+    NMC_RETURN_IF_ERROR(validate_connectivity(mesh.faces, V, static_cast<uint32_t>(valence)));
+    return mesh;
+  }
   const uint64_t bits = body_bits(V, F, grid.bits);
   const uint64_t body_bytes = (bits + 7) / 8;  // V < 2^32, F ≤ 32V/3: under 2^44
   std::vector<uint8_t> unpacked;

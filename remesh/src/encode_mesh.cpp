@@ -80,6 +80,9 @@ StatusOr<EncodeMeshResult> encode_mesh(const TriMesh& input, const EncodeMeshOpt
     res.flipped_faces = r.flipped_faces;
     res.stage_seconds = r.stage_seconds;
   }
+  // Base chunk method 2 codes the base in its own traversal order (spec/02 §7):
+  // renumber now, before anything depends on the order.
+  NMC_RETURN_IF_ERROR(reorder_base_for_coding(&in.base, &in.finest_points, in.levels));
   NMC_ASSIGN_OR_RETURN(Hierarchy h, build_hierarchy(in.base.faces, static_cast<uint32_t>(in.base.points.size()), in.levels));
   res.normal_mesh = TriMesh{in.finest_points, h.finest().faces};
   res.remesh_seconds = seconds_since(t0);

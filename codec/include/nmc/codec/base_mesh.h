@@ -1,10 +1,12 @@
 // The base mesh: its quantization grid and its chunk (spec/02-base-mesh.md).
 //
-// Positions are B-bit integers on a grid fixed by the input bounding box;
-// connectivity is a face list at ceil(log2 V0) bits per index; the packed
-// body is stored raw or as one zstd frame, whichever is smaller (design
-// note: algorithm.md §11.5). The base is quantized before remeshing, so the
-// decoder's level 0 is bit-exact.
+// Positions are B-bit integers on a grid fixed by the input bounding box.
+// Methods 0 and 1: a face list at ceil(log2 V0) bits per index and raw
+// positions, stored raw or as one zstd frame (design note: algorithm.md
+// §11.5). Method 2: an Edgebreaker-class traversal with parallelogram-predicted
+// positions, range coded (spec/02 §7); it fixes the vertex and face order, so
+// the encoder first renumbers the base (reorder_base_for_coding). The base is
+// quantized before remeshing, so the decoder's level 0 is bit-exact.
 #pragma once
 
 #include <array>
@@ -49,20 +51,32 @@ Vec3 dequantize_position(const PositionGrid& grid, const std::array<uint32_t, 3>
 void quantize_mesh_positions(TriMesh& mesh, const PositionGrid& grid);
 
 // Body method byte (on-disk values: never renumber).
-enum class BaseMeshMethod : uint8_t { kRaw = 0, kZstd = 1 };
+enum class BaseMeshMethod : uint8_t { kRaw = 0, kZstd = 1, kTraversal = 2 };
 
 struct BaseMeshEncodeOptions {
   bool allow_zstd = true;   // try zstd and keep it only if strictly smaller
   int zstd_level = 19;      // deterministic for a given libzstd version
+  bool allow_traversal = true;  // method 2 when the base is in traversal order and it is strictly smaller
 };
 
 // Encodes the base mesh chunk payload. Vertex and face order are kept as
-// given (they define the canonical edge order of spec/03). Deterministic.
+// given (they define the canonical edge order of spec/03): method 2 is used
+// only if the base is already in its traversal order (reorder_base_for_coding),
+// else the smaller of methods 0 and 1. Deterministic.
 // Preconditions: base is closed, manifold, oriented, 4 ≤ V0 < 2^32, indices in
 // range (decode_base_mesh would accept the result); positions are quantized
 // with quantize_position (already-snapped points round-trip exactly).
 std::vector<uint8_t> encode_base_mesh(const TriMesh& base, const PositionGrid& grid,
                                       const BaseMeshEncodeOptions& options = BaseMeshEncodeOptions());
+// Renumbers the base's vertices and faces (keeping each face's orientation)
+// into the traversal order of method 2, so encode_base_mesh can use it, and
+// moves `finest_points` (the finest level of `levels` quadrisections over the
+// base, may be null) along, so the normal mesh stays the same surface. Call it
+// before the hierarchy is built. Leaves the base as is when method 2 cannot
+// code it (V0 > 4096, or not a closed oriented manifold). Idempotent.
+// kInvalidArgument if finest_points has the wrong size for `levels`.
+Status reorder_base_for_coding(TriMesh* base, std::vector<Vec3>* finest_points = nullptr, int levels = 0);
+
 // Upper bound of encode_base_mesh's size for V vertices, F faces.
 size_t encode_base_mesh_bound(size_t vertices, size_t faces, int bits);
 
@@ -72,7 +86,8 @@ size_t encode_base_mesh_bound(size_t vertices, size_t faces, int bits);
 // faces, every vertex used, closed, edge-manifold, consistently oriented,
 // vertex-manifold (one fan per vertex), valence 3..min(limits.max_valence,
 // kMaxValence). The chunk is complete (length-delimited by the TOC), so a
-// body shorter or longer than the counts need is kCorrupt. Errors: kCorrupt
+// body shorter or longer than the counts need is kCorrupt (method 2: its
+// stored body size must match, V0 ≤ 4096). Errors: kCorrupt
 // (invalid data; the message names the face, edge or vertex), kLimitExceeded,
 // kUnsupportedFeature (unknown method byte), kInvalidArgument (bad grid).
 StatusOr<TriMesh> decode_base_mesh(const uint8_t* data, size_t size, const PositionGrid& grid,
