@@ -16,6 +16,8 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <numeric>
 #include "nmc/remesh/base_domain.h"
 
@@ -118,6 +120,7 @@ LevelExtract extract_level(const MapsMesh& m, const MapsState& st, const std::ve
 struct ComponentResult {
   std::vector<LevelExtract> levels;  // after each pass; the last is the base
   int passes = 0;
+  int max_relax = 0;  // most relaxed threshold step used
   size_t inconsistent = 0;
 };
 
@@ -146,6 +149,22 @@ ComponentResult simplify_component(const TriMesh& input, const Component& comp, 
   st.min_quality = opt.min_triangle_quality;
   st.min_dot = opt.min_normal_dot;
   st.fan_epsilon = opt.fan_area_epsilon;
+  // The component's triangles, for the per-collapse flip check.
+  st.tri_begin.assign(comp.verts.size() + 1, 0);
+  for (uint32_t f : comp.faces) {
+    const Face& F = input.faces[f];
+    st.tris.push_back({local[F[0]], local[F[1]], local[F[2]]});
+    st.degenerate.push_back(!(norm(cross(input.points[F[1]] - input.points[F[0]],
+                                         input.points[F[2]] - input.points[F[0]])) > 0));
+    for (uint32_t v : F) ++st.tri_begin[local[v] + 1];
+  }
+  for (size_t i = 0; i < comp.verts.size(); ++i) st.tri_begin[i + 1] += st.tri_begin[i];
+  st.tri_list.resize(st.tri_begin.back());
+  {
+    std::vector<uint32_t> fill(st.tri_begin.begin(), st.tri_begin.end() - 1);
+    for (uint32_t t = 0; t < st.tris.size(); ++t)
+      for (uint32_t v : st.tris[t]) st.tri_list[fill[v]++] = t;
+  }
 
   ComponentResult res;
   {
@@ -163,10 +182,31 @@ ComponentResult simplify_component(const TriMesh& input, const Component& comp, 
     size_t nv = m.n_vertices(), last_kept = nv;
     // One pass = one MAPS level: ModIndependentSetsT locks v1 and its ring
     // after each collapse, so the removed vertices form an independent set.
+    // When a pass finds no legal collapse, the shape thresholds relax one
+    // step (thin parts: a few-sided tube cannot keep adjacent normals within
+    // 78°); after a pass that collapsed something they return to the strict
+    // values, so relaxed collapses are only taken where nothing better exists.
+    int relax = 0;
+    static const bool debug = std::getenv("NMC_MAPS_DEBUG") != nullptr;
     while (nv > target) {
       for (auto v : m.vertices()) m.status(v).set_locked(false);
+      std::fill(std::begin(st.refused), std::end(st.refused), 0);
+      st.min_quality = opt.min_triangle_quality * std::pow(0.7, relax);
+      st.min_dot = std::max(-0.95, opt.min_normal_dot - 0.3 * relax);
       const size_t n = dec.decimate(nv - target);
-      if (n == 0) break;
+      if (n == 0) {
+        if (debug) {
+          std::fprintf(stderr, "stuck at %zu (target %zu, relax %d):", nv, target, relax);
+          for (size_t r : st.refused) std::fprintf(stderr, " %zu", r);
+          std::fprintf(stderr, "\n");
+        }
+        if (relax >= opt.max_relax_steps) break;
+        ++relax;
+        continue;
+      }
+      if (debug && relax) std::fprintf(stderr, "relax %d: %zu collapses at %zu\n", relax, n, nv);
+      res.max_relax = std::max(res.max_relax, relax);
+      relax = 0;
       nv -= n;
       ++res.passes;
       if (opt.keep_snapshots && nv > target && double(nv) <= opt.snapshot_shrink * double(last_kept)) {

@@ -10,7 +10,7 @@ namespace nmc {
 namespace maps {
 
 bool flatten_ring(const Vec3& centre, const std::vector<Vec3>& ring, std::vector<P2>& z,
-                  std::vector<double>* scaled_angles) {
+                  std::vector<double>* scaled_angles, double radius_power) {
   const size_t K = ring.size();
   z.assign(K, P2{});
   if (K < 3) return false;
@@ -34,7 +34,7 @@ bool flatten_ring(const Vec3& centre, const std::vector<Vec3>& ring, std::vector
   bool ok = true;
   for (size_t k = 0; k < K; ++k) {
     // Radii are normalised before the power: a is large at sharp cones.
-    const double r = std::pow(radius[k] / rmax, a);
+    const double r = radius_power == 0 ? 1.0 : std::pow(radius[k] / rmax, a * radius_power);
     z[k] = P2{r * std::cos(phi), r * std::sin(phi)};
     const double s = a * theta[k];
     if (scaled_angles) (*scaled_angles)[k] = s;

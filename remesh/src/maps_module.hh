@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "maps_geometry.h"
+#include "maps_orient.h"
 
 namespace nmc::maps {
 
@@ -42,6 +43,14 @@ struct MapsState {
   double min_quality = 0.2, min_dot = 0.2, fan_epsilon = 1e-10;
   size_t inconsistent = 0;  // bookkeeping mismatches (should stay 0)
   size_t collapses = 0;
+  size_t refused[16] = {};  // per legality test, counted per evaluation (diagnostics)
+
+  // Input triangles (vertex ids of the mesh) and, per vertex, the ones
+  // around it (tri_list[tri_begin[v] .. tri_begin[v+1]]): a collapse that
+  // would flip one of them in the level charts is refused. Empty: no check.
+  std::vector<std::array<uint32_t, 3>> tris;
+  std::vector<uint32_t> tri_begin, tri_list;
+  std::vector<char> degenerate;  // zero area in 3D: cannot be kept positive
 
   void init(size_t n_vertices, size_t n_faces) {
     assign.assign(n_vertices, Assignment{});
@@ -70,57 +79,13 @@ class ModMapsT : public OpenMesh::Decimater::ModBaseT<MeshT> {
       return;
     }
     const size_t K = ring_.size();
-    if (!flatten_ring(to_vec(ci.p0), pos_, z_)) ++state_->inconsistent;  // stale check; keep going
-    const uint32_t v0 = uint32_t(ci.v0.idx()), v1 = uint32_t(ci.v1.idx());
+    if (!flat_chart(to_vec(ci.p0))) ++state_->inconsistent;  // stale check; keep going
+    const uint32_t v1 = uint32_t(ci.v1.idx());
     // Surviving fan faces: f_k for k = 1..K-2 become (v1, r_k, r_{k+1}).
     for (size_t k = 1; k + 1 < K; ++k)
       pending_faces_.push_back({faces_[k], {v1, uint32_t(ring_[k]), uint32_t(ring_[k + 1])}});
-    auto relocate = [&](uint32_t who, P2 p) {
-      // Signed-area location in the fan; the triangle whose smallest
-      // coordinate is largest wins (ties and near-misses), then clamp.
-      double best = -1e300;
-      size_t bk = 1;
-      double bl[3] = {1, 0, 0};
-      for (size_t k = 1; k + 1 < K; ++k) {
-        const P2 A = z_[0], B = z_[k], C = z_[k + 1];
-        const double area = orient2(A, B, C);
-        if (!(area > 0)) continue;
-        const double l1 = orient2(A, p, C) / area, l2 = orient2(A, B, p) / area, l0 = 1 - l1 - l2;
-        const double mn = std::min(l0, std::min(l1, l2));
-        if (mn > best) {
-          best = mn;
-          bk = k;
-          bl[0] = l0, bl[1] = l1, bl[2] = l2;
-        }
-      }
-      double s = 0;
-      for (double& l : bl) s += (l = std::max(0.0, l));
-      if (!(s > 0)) bl[0] = 1, bl[1] = bl[2] = 0, s = 1;
-      Pending q;
-      q.vertex = who;
-      q.face = faces_[bk];
-      q.a.face = faces_[bk];
-      q.a.tri = {v1, uint32_t(ring_[bk]), uint32_t(ring_[bk + 1])};
-      q.a.b = {bl[0] / s, bl[1] / s, bl[2] / s};
-      pending_.push_back(q);
-    };
-    relocate(v0, P2{0, 0});  // v0 is the centre of the polar map
-    for (size_t k = 0; k < K; ++k) {
-      const int f = faces_[k];
-      const uint32_t corner[3] = {v0, uint32_t(ring_[k]), uint32_t(ring_[(k + 1) % K])};
-      for (uint32_t who : state_->carried[f]) {
-        const Assignment& a = state_->assign[who];
-        // Barycentrics in the order (v0, r_k, r_{k+1}), matched by vertex id.
-        double b[3] = {0, 0, 0};
-        int found = 0;
-        for (int j = 0; j < 3; ++j)
-          for (int i = 0; i < 3; ++i)
-            if (a.tri[j] == corner[i]) b[i] += a.b[j], ++found;
-        if (found != 3 || a.face != f) ++state_->inconsistent;
-        relocate(who, b[1] * z_[k] + b[2] * z_[(k + 1) % K]);
-      }
-      state_->carried[f].clear();
-    }
+    relocate_all(ci);
+    for (size_t k = 0; k < K; ++k) state_->carried[faces_[k]].clear();
   }
 
   void postprocess_collapse(const CollapseInfo& /*ci*/) override {
@@ -150,11 +115,143 @@ class ModMapsT : public OpenMesh::Decimater::ModBaseT<MeshT> {
     uint32_t vertex = 0;
     int face = 0;
     Assignment a;
+    P2 z;  // image in the flat chart of star(v0)
   };
   struct PendingFace {
     int face;
     std::array<uint32_t, 3> tri;
   };
+
+  // Where v0 and every vertex carried by star(v0) go in the fan from v1
+  // (ring_, faces_, z_ set up): pending_, one entry per vertex, with its
+  // image in the flat chart.
+  void relocate_all(const CollapseInfo& ci) {
+    pending_.clear();
+    const size_t K = ring_.size();
+    const uint32_t v0 = uint32_t(ci.v0.idx()), v1 = uint32_t(ci.v1.idx());
+    auto relocate = [&](uint32_t who, P2 p) {
+      // Signed-area location in the fan; the triangle whose smallest
+      // coordinate is largest wins (ties and near-misses), then clamp.
+      double best = -1e300;
+      size_t bk = 1;
+      double bl[3] = {1, 0, 0};
+      for (size_t k = 1; k + 1 < K; ++k) {
+        const P2 A = z_[0], B = z_[k], C = z_[k + 1];
+        const double area = orient2(A, B, C);
+        if (!(area > 0)) continue;
+        const double l1 = orient2(A, p, C) / area, l2 = orient2(A, B, p) / area, l0 = 1 - l1 - l2;
+        const double mn = std::min(l0, std::min(l1, l2));
+        if (mn > best) {
+          best = mn;
+          bk = k;
+          bl[0] = l0, bl[1] = l1, bl[2] = l2;
+        }
+      }
+      double s = 0;
+      for (double& l : bl) s += (l = std::max(0.0, l));
+      if (!(s > 0)) bl[0] = 1, bl[1] = bl[2] = 0, s = 1;
+      Pending q;
+      q.vertex = who;
+      q.face = faces_[bk];
+      q.a.face = faces_[bk];
+      q.a.tri = {v1, uint32_t(ring_[bk]), uint32_t(ring_[bk + 1])};
+      q.a.b = {bl[0] / s, bl[1] / s, bl[2] / s};
+      q.z = p;
+      pending_.push_back(q);
+    };
+    relocate(v0, P2{0, 0});  // v0 is the centre of the polar map
+    for (size_t k = 0; k < K; ++k) {
+      const int f = faces_[k];
+      const uint32_t corner[3] = {v0, uint32_t(ring_[k]), uint32_t(ring_[(k + 1) % K])};
+      for (uint32_t who : state_->carried[f]) {
+        const Assignment& a = state_->assign[who];
+        // Barycentrics in the order (v0, r_k, r_{k+1}), matched by vertex id.
+        double b[3] = {0, 0, 0};
+        int found = 0;
+        for (int j = 0; j < 3; ++j)
+          for (int i = 0; i < 3; ++i)
+            if (a.tri[j] == corner[i]) b[i] += a.b[j], ++found;
+        if (found != 3 || a.face != f) ++state_->inconsistent;
+        relocate(who, b[1] * z_[k] + b[2] * z_[(k + 1) % K]);
+      }
+    }
+  }
+
+  // A point of the level after the collapse: pending (relocated), in an
+  // unchanged face, or a level vertex.
+  TriplePoint level_point(uint32_t w) {
+    TriplePoint out;
+    if (pmark_[w] == stamp_) {
+      const Pending& q = pending_[pindex_[w]];
+      out.tri = q.a.tri;
+      out.b = q.a.b;
+    } else if (state_->assign[w].face >= 0) {
+      out.tri = state_->assign[w].tri;
+      out.b = state_->assign[w].b;
+    } else {
+      out.tri = {w, w, w};
+      out.b = {1, 0, 0};
+    }
+    return out;
+  }
+  Vec3 point_of(uint32_t v) { return to_vec(Base::mesh().point(typename MeshT::VertexHandle(int(v)))); }
+  // Neighbours of level vertex c counter-clockwise after collapsing v0 into v1.
+  bool ring_after(const CollapseInfo& ci, uint32_t c, std::vector<uint32_t>& out) {
+    MeshT& m = Base::mesh();
+    out.clear();
+    const uint32_t v0 = uint32_t(ci.v0.idx()), v1 = uint32_t(ci.v1.idx());
+    if (c == v0) return false;
+    const auto vh = typename MeshT::VertexHandle(int(c));
+    if (m.status(vh).deleted()) return false;
+    const auto h0 = m.halfedge_handle(vh);
+    if (!h0.is_valid()) return false;
+    bool has_v0 = false, has_v1 = false;
+    auto h = h0;
+    do {
+      const uint32_t w = uint32_t(m.to_vertex_handle(h).idx());
+      out.push_back(w);
+      has_v0 |= w == v0;
+      has_v1 |= w == v1;
+      h = m.ccw_rotated_halfedge_handle(h);
+    } while (h != h0 && out.size() < 4096);
+    if (!has_v0) return true;
+    const size_t at = size_t(std::find(out.begin(), out.end(), v0) - out.begin());
+    if (c == v1) {  // v0 becomes r_2 .. r_{K-2}
+      out.erase(out.begin() + at);
+      out.insert(out.begin() + at, ring_.begin() + 2, ring_.end() - 1);
+    } else if (has_v1) {  // vl or vr: the edge to v0 disappears
+      out.erase(out.begin() + at);
+    } else {
+      out[at] = v1;
+    }
+    return true;
+  }
+
+  // No input triangle with a relocated vertex may end up flipped in the
+  // level charts (maps_orient.h): the piecewise-linear maps bend along the
+  // new fan edges, which can turn a thin triangle straddling them over.
+  bool flips_ok(const CollapseInfo& ci) {
+    const MapsState& st = *state_;
+    if (st.tri_begin.empty()) return true;
+    if (pmark_.size() < st.assign.size()) pmark_.resize(st.assign.size(), 0), pindex_.resize(st.assign.size(), 0);
+    ++stamp_;
+    for (size_t i = 0; i < pending_.size(); ++i) {
+      pmark_[pending_[i].vertex] = stamp_;
+      pindex_[pending_[i].vertex] = uint32_t(i);
+    }
+    auto pos = [&](uint32_t v) { return point_of(v); };
+    auto ring = [&](uint32_t c, std::vector<uint32_t>& out) { return ring_after(ci, c, out); };
+    for (const Pending& q : pending_)
+      for (uint32_t j = st.tri_begin[q.vertex]; j < st.tri_begin[q.vertex + 1]; ++j) {
+        const uint32_t t = st.tri_list[j];
+        if (st.degenerate[t]) continue;
+        TriplePoint P[3];
+        for (int i = 0; i < 3; ++i) P[i] = level_point(st.tris[t][i]);
+        // 0: spread wider than one star, where no chart checks it; refused too.
+        if (orientation_in_level(P, pos, ring) <= 0) return false;
+      }
+    return true;
+  }
 
   // Ring r_0 = v1, r_1 = vl, ..., r_{K-1} = vr of v0, counter-clockwise,
   // with faces f_k = (v0, r_k, r_{k+1}) and outer faces across (r_k, r_{k+1}).
@@ -180,6 +277,27 @@ class ModMapsT : public OpenMesh::Decimater::ModBaseT<MeshT> {
     return ring_.size() >= 3;
   }
 
+  // The flat chart of star(v0) in z_ (ring_ and pos_ gathered): the MAPS
+  // z^a map if the fan from z(v1) = z_0 is valid in it, else the same angles
+  // with the radii flattened towards the unit circle, where the polygon is
+  // convex and every fan is valid. Any chart with counter-clockwise
+  // triangles (0, z_k, z_{k+1}) and a valid fan gives a bijection from the
+  // old star onto the new fan faces; the z^a one distorts least.
+  // Deterministic, so preprocess_collapse gets the chart legal() accepted.
+  bool flat_chart(const Vec3& p0) {
+    const size_t K = ring_.size();
+    for (double power : {1.0, 0.5, 0.0}) {
+      if (!flatten_ring(p0, pos_, z_, nullptr, power)) return false;  // a scaled angle ≥ π
+      double scale2 = 0;
+      for (const P2& z : z_) scale2 = std::max(scale2, dot2(z, z));
+      bool ok = true;
+      for (size_t k = 1; k + 1 < K && ok; ++k)
+        ok = orient2(z_[0], z_[k], z_[k + 1]) > 2 * state_->fan_epsilon * scale2;
+      if (ok) return true;
+    }
+    return false;
+  }
+
   Vec3 face_normal(typename MeshT::FaceHandle f) {
     MeshT& m = Base::mesh();
     Vec3 p[3];
@@ -188,10 +306,14 @@ class ModMapsT : public OpenMesh::Decimater::ModBaseT<MeshT> {
     return unit_normal(p[0], p[1], p[2]);
   }
 
+  bool refuse(int why) {
+    ++state_->refused[std::min(why, 15)];
+    return false;
+  }
   bool legal(const CollapseInfo& ci) {
     MeshT& m = Base::mesh();
-    if (!ci.fl.is_valid() || !ci.fr.is_valid()) return false;
-    if (!gather(ci)) return false;
+    if (!ci.fl.is_valid() || !ci.fr.is_valid()) return refuse(0);
+    if (!gather(ci)) return refuse(1);
     const size_t K = ring_.size();
     // Link condition: v0 and v1 share exactly the neighbours vl and vr.
     if (mark_.size() < m.n_vertices()) mark_.resize(m.n_vertices(), 0);
@@ -199,17 +321,13 @@ class ModMapsT : public OpenMesh::Decimater::ModBaseT<MeshT> {
     for (int r : ring_) mark_[r] = stamp_;
     int common = 0;
     for (auto w : m.vv_range(ci.v1)) common += mark_[w.idx()] == stamp_;
-    if (common != 2) return false;
+    if (common != 2) return refuse(2);
     // vl, vr lose an edge and v1 gains K-3: nobody may drop below valence 3.
-    if (m.valence(ci.vl) <= 3 || m.valence(ci.vr) <= 3) return false;
-    if (m.valence(ci.v1) + K < 7) return false;
+    if (m.valence(ci.vl) <= 3 || m.valence(ci.vr) <= 3) return refuse(3);
+    if (m.valence(ci.v1) + K < 7) return refuse(4);
 
     // Flat domain: z^a map of star(v0), fan from z(v1) = z_0.
-    if (!flatten_ring(to_vec(ci.p0), pos_, z_)) return false;
-    double scale2 = 0;
-    for (const P2& z : z_) scale2 = std::max(scale2, dot2(z, z));
-    for (size_t k = 1; k + 1 < K; ++k)
-      if (!(orient2(z_[0], z_[k], z_[k + 1]) > 2 * state_->fan_epsilon * scale2)) return false;
+    if (!flat_chart(to_vec(ci.p0))) return refuse(6);
 
     // 3D shape after the collapse (thresholds, or not worse than before).
     const Vec3 p0 = to_vec(ci.p0), p1 = to_vec(ci.p1);
@@ -229,16 +347,18 @@ class ModMapsT : public OpenMesh::Decimater::ModBaseT<MeshT> {
     for (size_t k = 1; k + 1 < K; ++k) {
       const Vec3& a = pos_[k];
       const Vec3& b = pos_[k + 1];
-      if (triangle_quality(p1, a, b) < thr_q) return false;
+      if (triangle_quality(p1, a, b) < thr_q) return refuse(7);
       const Vec3 n = unit_normal(p1, a, b);
-      if (squared_norm(n) == 0) return false;
-      if (dot(n, old_n_[k]) < state_->min_dot) return false;  // no flip against itself
-      if (dot(n, outer_n_[k]) < thr_d) return false;
-      if (k == 1 && dot(n, outer_n_[0]) < thr_d) return false;          // across (v1, vl)
-      if (k + 2 == K && dot(n, outer_n_[K - 1]) < thr_d) return false;  // across (vr, v1)
-      if (k > 1 && dot(n, prev_n) < thr_d) return false;
+      if (squared_norm(n) == 0) return refuse(8);
+      if (dot(n, old_n_[k]) < state_->min_dot) return refuse(9);  // no flip against itself
+      if (dot(n, outer_n_[k]) < thr_d) return refuse(10);
+      if (k == 1 && dot(n, outer_n_[0]) < thr_d) return refuse(11);          // across (v1, vl)
+      if (k + 2 == K && dot(n, outer_n_[K - 1]) < thr_d) return refuse(12);  // across (vr, v1)
+      if (k > 1 && dot(n, prev_n) < thr_d) return refuse(13);
       prev_n = n;
     }
+    relocate_all(ci);
+    if (!flips_ok(ci)) return refuse(14);
     return true;
   }
 
@@ -247,7 +367,8 @@ class ModMapsT : public OpenMesh::Decimater::ModBaseT<MeshT> {
   std::vector<typename MeshT::FaceHandle> outer_;
   std::vector<Vec3> pos_, old_n_, outer_n_;
   std::vector<P2> z_;
-  std::vector<unsigned> mark_;
+  std::vector<unsigned> mark_, pmark_;
+  std::vector<uint32_t> pindex_;
   unsigned stamp_ = 0;
   std::vector<Pending> pending_;
   std::vector<PendingFace> pending_faces_;

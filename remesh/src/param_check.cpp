@@ -10,6 +10,7 @@
 #include <set>
 
 #include "maps_geometry.h"
+#include "maps_orient.h"
 
 namespace nmc {
 namespace {
@@ -82,32 +83,43 @@ ParamCheck check_parameterization(const TriMesh& input, const BaseDomain& d) {
 
   // Flips, in the face, edge or vertex chart that holds the three parameters.
   BaseCharts charts(base);
+  const maps::HalfEdges& bhe = charts.halfedges();
+  auto pos = [&](uint32_t v) { return base.points[v]; };
+  auto ring = [&](uint32_t c, std::vector<uint32_t>& out) {
+    out.clear();
+    const uint32_t start = bhe.out[c];
+    if (start == maps::HalfEdges::kNone) return false;
+    uint32_t h = start;
+    do {
+      out.push_back(bhe.to(h));
+      h = bhe.ccw(h);
+    } while (h != maps::HalfEdges::kNone && h != start && out.size() <= base.faces.size());
+    return h == start;
+  };
   for (const Face& t : input.faces) {
     const BaryPoint* P[3] = {&d.input_param[t[0]], &d.input_param[t[1]], &d.input_param[t[2]]};
     P2 z[3];
     bool ok = true;
+    int oriented = 0;  // decided by orientation_in_level
     std::vector<uint32_t> fs = {P[0]->face, P[1]->face, P[2]->face};
     std::sort(fs.begin(), fs.end());
     fs.erase(std::unique(fs.begin(), fs.end()), fs.end());
     if (fs.size() == 1) {
       for (int i = 0; i < 3; ++i) z[i] = BaseCharts::face_chart(*P[i]);
     } else {
-      // Prefer the edge chart of an edge of the faces involved, then a
-      // vertex chart; points on base edges or at base vertices belong to
-      // several faces and are re-expressed as needed.
-      ok = false;
-      for (size_t i = 0; i < fs.size() && !ok; ++i)
-        for (int k = 0; k < 3 && !ok; ++k) {
-          const Face& F = base.faces[fs[i]];
-          ok = true;
-          for (int j = 0; j < 3 && ok; ++j) ok = charts.edge_chart(F[k], F[(k + 1) % 3], *P[j], z[j]);
-        }
-      for (size_t i = 0; i < fs.size() && !ok; ++i)
-        for (int k = 0; k < 3 && !ok; ++k) {
-          ok = true;
-          for (int j = 0; j < 3 && ok; ++j) ok = charts.vertex_chart(base.faces[fs[i]][k], *P[j], z[j]);
-        }
-      if (!ok) {  // input triangle larger than a base 1-ring: unfold a strip of faces
+      // The charts the simplification refused flips in (maps_orient.h).
+      maps::TriplePoint T[3];
+      for (int i = 0; i < 3; ++i) {
+        const Face& F = base.faces[P[i]->face];
+        T[i].tri = {F[0], F[1], F[2]};
+        T[i].b = {P[i]->b[0], P[i]->b[1], P[i]->b[2]};
+        for (int k = 0; k < 3; ++k)
+          if (P[i]->b[k] == 1) T[i].tri = {F[k], F[k], F[k]}, T[i].b = {1, 0, 0};  // a base vertex
+      }
+      const int o = maps::orientation_in_level(T, pos, ring);
+      if (o != 0) {
+        oriented = o;
+      } else {  // input triangle larger than a base 1-ring: unfold a strip of faces
         maps::Unfolding unfolding;
         unfolding.build(base, charts.halfedges(), fs[0], 0, 1.0, fs, 8);
         ok = true;
@@ -115,6 +127,14 @@ ParamCheck check_parameterization(const TriMesh& input, const BaseDomain& d) {
       }
     }
     static const bool debug = std::getenv("NMC_PARAM_DEBUG") != nullptr;
+    if (oriented) {
+      if (oriented < 0) {
+        ++r.flipped_triangles;
+        if (debug) std::fprintf(stderr, "tri %u %u %u: flipped in a level chart, faces %u %u %u\n", t[0], t[1], t[2],
+                                P[0]->face, P[1]->face, P[2]->face);
+      }
+      continue;
+    }
     if (debug && (!ok || maps::orient2(z[0], z[1], z[2]) < 0)) {
       std::fprintf(stderr, "tri %u %u %u: %s faces", t[0], t[1], t[2], ok ? "flipped" : "unchecked");
       for (int i = 0; i < 3; ++i) {

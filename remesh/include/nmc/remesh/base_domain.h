@@ -41,6 +41,11 @@ struct BaseDomainOptions {
   // before the collapse (no flips).
   double min_triangle_quality = 0.2;
   double min_normal_dot = 0.2;
+  // When no collapse is legal before the target is reached, the thresholds
+  // relax step by step (step i: quality ·0.7^i, normal dot −0.3·i, at least
+  // −0.95) for the passes that need it, at most max_relax_steps steps; 0
+  // keeps them fixed.
+  int max_relax_steps = 5;
   // Flat-fan validity: fan triangles must have area > fan_area_epsilon in
   // the z^a chart, whose radii are normalised to at most 1.
   double fan_area_epsilon = 1e-10;

@@ -1,0 +1,166 @@
+// Orientation of an input triangle in the parameter domain of a MAPS level
+// (Lee et al., "MAPS", SIGGRAPH 1998; stage 1 of Guskov et al., "Normal
+// Meshes", SIGGRAPH 2000, §3). One definition serves both the per-collapse
+// refusal (maps_module.hh) and the final check (param_check.cpp), so a
+// triangle the simplification kept unflipped is counted unflipped:
+//   1. all three points in one level face: that face's affine chart;
+//   2. in the two faces beside an edge: those faces unfolded isometrically;
+//   3. in faces around a common level vertex c: the shortest run of faces
+//      around c that holds them, unfolded isometrically (every such c must
+//      give a positive area);
+//   otherwise no chart (0).
+// Each chart depends only on the faces it unfolds, so a collapse elsewhere
+// cannot change the result.
+#pragma once
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <vector>
+
+#include "maps_geometry.h"
+
+namespace nmc::maps {
+
+// A point of a level: barycentrics b on the vertex triple tri (a face of the
+// level, in its orientation), or a level vertex (tri[0] == tri[1] == tri[2],
+// b = {1, 0, 0}).
+struct TriplePoint {
+  std::array<uint32_t, 3> tri{};
+  std::array<double, 3> b{};
+  bool is_vertex() const { return tri[0] == tri[1]; }
+};
+
+// p's barycentrics on triple F; false unless every vertex of p with a
+// non-zero coordinate is a corner of F.
+inline bool on_triple(const TriplePoint& p, const std::array<uint32_t, 3>& F, double out[3]) {
+  out[0] = out[1] = out[2] = 0;
+  for (int j = 0; j < 3; ++j) {
+    if (p.b[j] == 0) continue;
+    int k = 0;
+    while (k < 3 && F[k] != p.tri[j]) ++k;
+    if (k == 3) return false;
+    out[k] += p.b[j];
+  }
+  return true;
+}
+
+// +1 counter-clockwise, −1 flipped or degenerate, 0 no chart. pos(v): 3D
+// position of level vertex v. ring(c, out): the neighbours of level vertex c
+// counter-clockwise (faces (c, out[k], out[k+1])); false if c is unknown.
+template <class Pos, class Ring>
+int orientation_in_level(const TriplePoint P[3], Pos&& pos, Ring&& ring) {
+  auto sign = [](double area) { return area > 0 ? 1 : -1; };
+  // 1. One face.
+  for (int f = 0; f < 3; ++f) {
+    if (P[f].is_vertex()) continue;
+    double c[3][3];
+    bool ok = true;
+    for (int i = 0; i < 3 && ok; ++i) ok = on_triple(P[i], P[f].tri, c[i]);
+    if (ok) return sign(orient2(P2{c[0][1], c[0][2]}, P2{c[1][1], c[1][2]}, P2{c[2][1], c[2][2]}));
+  }
+  // 2. Two faces beside an edge: F = (u, w, x), G = (w, u, y).
+  for (int f = 0; f < 3; ++f)
+    for (int g = 0; g < 3; ++g) {
+      const auto& F = P[f].tri;
+      const auto& G = P[g].tri;
+      if (P[f].is_vertex() || P[g].is_vertex()) continue;
+      for (int e = 0; e < 3; ++e) {
+        const uint32_t u = F[e], w = F[(e + 1) % 3], x = F[(e + 2) % 3];
+        int ge = -1;
+        for (int k = 0; k < 3; ++k)
+          if (G[k] == w && G[(k + 1) % 3] == u) ge = k;
+        if (ge < 0) continue;
+        const uint32_t y = G[(ge + 2) % 3];
+        const Vec3 U = pos(u), uw = pos(w) - U, ux = pos(x) - U, uy = pos(y) - U;
+        const double l2 = squared_norm(uw);
+        if (!(l2 > 0)) return -1;
+        const P2 Z[4] = {P2{0, 0}, P2{1, 0}, P2{dot(ux, uw) / l2, norm(cross(uw, ux)) / l2},
+                         P2{dot(uy, uw) / l2, -norm(cross(uw, uy)) / l2}};
+        const std::array<uint32_t, 3> Fq = {u, w, x}, Gq = {u, w, y};
+        P2 z[3];
+        bool ok = true;
+        for (int i = 0; i < 3 && ok; ++i) {
+          double c[3];
+          if (on_triple(P[i], Fq, c)) z[i] = c[0] * Z[0] + c[1] * Z[1] + c[2] * Z[2];
+          else if (on_triple(P[i], Gq, c)) z[i] = c[0] * Z[0] + c[1] * Z[1] + c[2] * Z[3];
+          else ok = false;
+        }
+        if (ok) return sign(orient2(z[0], z[1], z[2]));
+      }
+    }
+  // 3. Around a common vertex: candidates are the corners of the points.
+  static thread_local std::vector<uint32_t> nb;
+  static thread_local std::vector<P2> at;
+  uint32_t cand[9];
+  int nc = 0;
+  for (int i = 0; i < 3; ++i)
+    for (uint32_t c : P[i].tri)
+      if (std::find(cand, cand + nc, c) == cand + nc) cand[nc++] = c;
+  int result = 0;
+  for (int ic = 0; ic < nc; ++ic) {
+    const uint32_t c = cand[ic];
+    if (!ring(c, nb) || nb.size() < 3) continue;
+    const size_t K = nb.size();
+    // Faces around c that hold each point (an edge point: two; c itself: all).
+    static thread_local std::vector<uint32_t> holds[3];
+    bool ok = true;
+    for (int i = 0; i < 3 && ok; ++i) {
+      holds[i].clear();
+      for (size_t k = 0; k < K; ++k) {
+        double b[3];
+        if (on_triple(P[i], {c, nb[k], nb[(k + 1) % K]}, b)) holds[i].push_back(uint32_t(k));
+      }
+      ok = !holds[i].empty();
+    }
+    if (!ok) continue;
+    // Shortest run of faces s, s+1, ..., s+len-1 meeting every point's faces.
+    size_t best_s = 0, best_len = K + 1;
+    for (size_t s = 0; s < K; ++s) {
+      size_t len = 1;
+      for (int i = 0; i < 3; ++i) {
+        if (holds[i].size() == K) continue;  // c itself
+        size_t reach = K;
+        for (uint32_t k : holds[i]) reach = std::min(reach, (k + K - s) % K);
+        len = std::max(len, reach + 1);
+      }
+      if (len < best_len) best_len = len, best_s = s;
+    }
+    best_len = std::max<size_t>(best_len, 1);
+    // Unfold faces best_s .. best_s+len-1 around c: c at the origin, the
+    // true edge lengths and angles.
+    const Vec3 C = pos(c);
+    at.assign(best_len + 1, P2{});
+    double phi = 0;
+    bool degenerate = false;
+    for (size_t j = 0; j <= best_len; ++j) {
+      const Vec3 e = pos(nb[(best_s + j) % K]) - C;
+      if (j) {
+        const Vec3 e0 = pos(nb[(best_s + j - 1) % K]) - C;
+        phi += std::atan2(norm(cross(e0, e)), dot(e0, e));
+      }
+      const double r = norm(e);
+      degenerate |= !(r > 0);
+      at[j] = P2{r * std::cos(phi), r * std::sin(phi)};
+    }
+    if (degenerate) return -1;
+    P2 z[3];
+    for (int i = 0; i < 3 && ok; ++i) {
+      ok = false;
+      for (size_t j = 0; j < best_len && !ok; ++j) {
+        double b[3];
+        const size_t k = (best_s + j) % K;
+        if (!on_triple(P[i], {c, nb[k], nb[(k + 1) % K]}, b)) continue;
+        z[i] = b[1] * at[j] + b[2] * at[j + 1];
+        ok = true;
+      }
+    }
+    if (!ok) continue;
+    if (sign(orient2(z[0], z[1], z[2])) < 0) return -1;
+    result = 1;
+  }
+  return result;
+}
+
+}  // namespace nmc::maps
