@@ -67,6 +67,28 @@ TriMesh tetrahedron() {
   return m;
 }
 
+// Every proper prefix of a complete chunk fails; every single-bit flip is
+// either rejected or decodes to a valid mesh (a position moved, or the
+// connectivity became another valid closed manifold) with finite points.
+void check_prefixes_and_flips(const Bytes& chunk, const PositionGrid& g) {
+  for (size_t n = 0; n < chunk.size(); ++n) {
+    Bytes prefix(chunk.begin(), chunk.begin() + static_cast<std::ptrdiff_t>(n));
+    CHECK_FALSE(decode_base_mesh(prefix.data(), prefix.size(), g, DecodeLimits()).is_ok());
+  }
+  size_t accepted = 0;
+  for (size_t bit = 0; bit < chunk.size() * 8; ++bit) {
+    Bytes b = chunk;
+    b[bit / 8] ^= uint8_t(1u << (bit % 8));
+    StatusOr<TriMesh> r = decode_base_mesh(b.data(), b.size(), g, DecodeLimits());
+    if (!r.is_ok()) continue;
+    ++accepted;
+    for (const Vec3& p : r->points) CHECK((std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z)));
+    CHECK(mesh_topology(*r).euler_characteristic % 2 == 0);
+  }
+  INFO("accepted flips: " << accepted);
+  CHECK(accepted < chunk.size() * 8);
+}
+
 }  // namespace
 
 TEST_CASE("spec/02 §2: the grid is origin = box.min, step = largest side / (2^B - 1)", "[base_mesh]") {
@@ -278,25 +300,7 @@ TEST_CASE("spec/02: every prefix and every single-bit flip of a chunk is safe", 
   for (bool zstd : {false, true}) {
     BaseMeshEncodeOptions opt;
     opt.allow_zstd = zstd;
-    const Bytes chunk = encode_base_mesh(ico, g, opt);
-    for (size_t n = 0; n < chunk.size(); ++n) {
-      Bytes prefix(chunk.begin(), chunk.begin() + static_cast<std::ptrdiff_t>(n));
-      CHECK_FALSE(decode_base_mesh(prefix.data(), prefix.size(), g, DecodeLimits()).is_ok());
-    }
-    size_t accepted = 0;
-    for (size_t bit = 0; bit < chunk.size() * 8; ++bit) {
-      Bytes b = chunk;
-      b[bit / 8] ^= uint8_t(1u << (bit % 8));
-      StatusOr<TriMesh> r = decode_base_mesh(b.data(), b.size(), g, DecodeLimits());
-      if (!r.is_ok()) continue;
-      // Accepted means valid: a position moved (connectivity flips are caught
-      // or give another valid closed manifold), and every point is finite.
-      ++accepted;
-      for (const Vec3& p : r->points) CHECK((std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z)));
-      CHECK(mesh_topology(*r).euler_characteristic % 2 == 0);
-    }
-    INFO("accepted flips: " << accepted);
-    CHECK(accepted < chunk.size() * 8);
+    check_prefixes_and_flips(encode_base_mesh(ico, g, opt), g);
   }
 }
 
@@ -528,25 +532,10 @@ TEST_CASE("spec/02 §7: every prefix, bit flip and garbage body of a method 2 ch
     const PositionGrid g = grid_for(s.mesh, 11);
     const Bytes chunk = encode_base_mesh(traversal_ordered(s.mesh, g), g);
     REQUIRE(chunk_method(chunk) == uint8_t(BaseMeshMethod::kTraversal));
-    for (size_t n = 0; n < chunk.size(); ++n) {
-      Bytes prefix(chunk.begin(), chunk.begin() + static_cast<std::ptrdiff_t>(n));
-      CHECK_FALSE(decode_base_mesh(prefix.data(), prefix.size(), g, DecodeLimits()).is_ok());
-    }
+    check_prefixes_and_flips(chunk, g);
     Bytes longer = chunk;
     longer.push_back(0);
     CHECK(decode_base_mesh(longer.data(), longer.size(), g, DecodeLimits()).status().code() == StatusCode::kCorrupt);
-    size_t accepted = 0;
-    for (size_t bit = 0; bit < chunk.size() * 8; ++bit) {
-      Bytes b = chunk;
-      b[bit / 8] ^= uint8_t(1u << (bit % 8));
-      StatusOr<TriMesh> r = decode_base_mesh(b.data(), b.size(), g, DecodeLimits());
-      if (!r.is_ok()) continue;
-      ++accepted;  // a valid closed manifold on the grid
-      for (const Vec3& p : r->points) CHECK((std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z)));
-      CHECK(mesh_topology(*r).euler_characteristic % 2 == 0);
-    }
-    INFO("accepted flips: " << accepted);
-    CHECK(accepted < chunk.size() * 8);
     // Random bodies behind valid counts: errors, never a crash or a hang.
     std::mt19937 rng(3);
     const size_t header = varint_size(s.mesh.points.size()) + varint_size(s.mesh.faces.size()) + 1;
@@ -600,4 +589,27 @@ TEST_CASE("spec/02 §7: method 2 counts are checked before anything is allocated
     CHECK(s.code() == c.want);
     CHECK(s.message().find(c.message_part) != std::string::npos);
   }
+}
+
+TEST_CASE("spec/02 §7 golden v0.1 method 2: an icosahedron at B = 6", "[base_mesh][golden]") {
+  // The icosahedron in traversal order: the fan of vertex 0 (C C C C, then R
+  // closing it), the belt and the fan of vertex 11. A deliberate change to
+  // method 2 must update these bytes and spec/02's change log.
+  const Bytes chunk = {0x0c, 0x14, 0x02, 0x20, 0x33, 0xf8, 0x36, 0x9f, 0xb6, 0x53, 0xf0, 0x6a,
+                       0x96, 0x65, 0xc4, 0x58, 0xf4, 0x65, 0x49, 0x6d, 0x05, 0x74, 0x8b, 0xed,
+                       0x5f, 0x83, 0xce, 0x5e, 0x6f, 0xee, 0x05, 0x2c, 0xec, 0x4f, 0x1c, 0xf9};
+  const std::vector<Face> faces = {{0, 1, 2},  {0, 2, 3},  {0, 3, 4},  {0, 4, 5},   {0, 5, 1},  {1, 5, 6},  {1, 6, 7},
+                                   {1, 7, 2},  {2, 7, 8},  {2, 8, 3},  {3, 8, 9},   {3, 9, 4},  {4, 9, 10}, {4, 10, 5},
+                                   {5, 10, 6}, {6, 10, 11}, {6, 11, 7}, {7, 11, 8}, {8, 11, 9}, {9, 11, 10}};
+  const std::vector<std::array<uint32_t, 3>> q = {{12, 63, 32}, {0, 32, 51},  {32, 51, 63}, {51, 63, 32},
+                                                  {32, 51, 0},  {0, 32, 12},  {12, 0, 32},  {32, 12, 63},
+                                                  {63, 32, 51}, {63, 32, 12}, {32, 12, 0},  {51, 0, 32}};
+  const PositionGrid g = grid_for(test::icosahedron(), 6);
+  StatusOr<TriMesh> m = decode_base_mesh(chunk.data(), chunk.size(), g, DecodeLimits());
+  REQUIRE(m.is_ok());
+  CHECK(m->faces == faces);
+  CHECK(quantized(*m, g) == q);
+  CHECK(encode_base_mesh(*m, g) == chunk);
+  // The same mesh as a raw chunk (spec/02 §3) takes 60 bytes.
+  CHECK(raw_chunk(q, faces, 6).size() == 3 + 57);
 }
