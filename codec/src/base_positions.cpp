@@ -8,9 +8,8 @@ namespace nmc {
 namespace base_coding {
 
 ResidualContexts::ResidualContexts() {
-  std::fill(&zero[0], &zero[0] + 2, rc::kProbInit);
   std::fill(&sign[0], &sign[0] + 2, rc::kProbInit);
-  std::fill(&unary[0][0], &unary[0][0] + 64, rc::kProbInit);
+  std::fill(&length[0][0], &length[0][0] + 64, rc::kProbInit);
   std::fill(&mantissa[0][0], &mantissa[0][0] + 64, rc::kProbInit);
 }
 
@@ -37,16 +36,18 @@ static int bit_length(uint64_t m) {
 }
 
 void Sink::residual(ResidualContexts& c, int kind, int64_t r, int bits) {
-  bit(c.zero[kind], r != 0);
-  if (r == 0) return;
-  bit(c.sign[kind], r < 0);
   const uint64_t m = uint64_t(r < 0 ? -r : r);
-  const int len = bit_length(m);  // 1..bits
-  for (int i = 0; i + 1 < bits; ++i) {
-    const int more = i + 1 < len;
-    bit(c.unary[kind][i], more);
-    if (!more) break;
+  const int len = bit_length(m);  // 0..bits; 0 iff r = 0
+  // len in uniform_bits(bits + 1) bits, most significant first, each with the
+  // context of its node in the binary tree of prefixes.
+  uint32_t node = 1;
+  for (int i = uniform_bits(uint32_t(bits) + 1) - 1; i >= 0; --i) {
+    const int b = (len >> i) & 1;
+    bit(c.length[kind][node], b);
+    node = 2 * node + uint32_t(b);
   }
+  if (len == 0) return;
+  bit(c.sign[kind], r < 0);
   if (len >= 2) {
     bit(c.mantissa[kind][len], int((m >> (len - 2)) & 1u));
     raw(uint32_t(m & ((uint64_t(1) << (len - 2)) - 1)), len - 2);
@@ -80,27 +81,28 @@ Status Source::uniform(uint32_t range, uint32_t* v) {
 }
 
 Status Source::residual(ResidualContexts& c, int kind, int bits, int64_t* r) {
-  int nonzero = 0, negative = 0;
-  NMC_RETURN_IF_ERROR(bit(c.zero[kind], &nonzero));
-  if (!nonzero) {
+  const int levels = uniform_bits(uint32_t(bits) + 1);
+  uint32_t node = 1;
+  for (int i = levels - 1; i >= 0; --i) {
+    int b = 0;
+    NMC_RETURN_IF_ERROR(bit(c.length[kind][node], &b));
+    node = 2 * node + uint32_t(b);
+  }
+  const int len = int(node - (1u << levels));
+  if (len > bits) return NMC_FAILURE(kCorrupt, "base mesh: residual of %d bits on a %d-bit grid", len, bits);
+  if (len == 0) {
     *r = 0;
     return Status::ok();
   }
+  int negative = 0;
   NMC_RETURN_IF_ERROR(bit(c.sign[kind], &negative));
-  int len = 1;
-  while (len < bits) {
-    int more = 0;
-    NMC_RETURN_IF_ERROR(bit(c.unary[kind][len - 1], &more));
-    if (!more) break;
-    ++len;
-  }
   uint64_t m = 1;
   if (len >= 2) {
     int top = 0;
     uint32_t low = 0;
     NMC_RETURN_IF_ERROR(bit(c.mantissa[kind][len], &top));
     NMC_RETURN_IF_ERROR(raw(len - 2, &low));
-    m = (((uint64_t(1) << 1) | uint64_t(top)) << (len - 2)) | low;
+    m = ((uint64_t(2 + top)) << (len - 2)) | low;
   }
   *r = negative ? -int64_t(m) : int64_t(m);
   return Status::ok();

@@ -1,7 +1,9 @@
 // Base-mesh position residuals (internal; normative in spec/02-base-mesh.md §7.4):
 // adaptive binary range coding (the coder of spec/04 §5, range_coder.h) of
-// integer residuals q − prediction, binarized as zero flag, sign, unary bit
-// length and mantissa (Exp-Golomb style, Teuhola 1978), with adaptive contexts.
+// integer residuals q − prediction, binarized as bit length (a binary number
+// with one adaptive context per tree node), sign and mantissa (Exp-Golomb
+// style, Teuhola 1978). A tree of ⌈log2(B+1)⌉ decisions learns from the few
+// hundred residuals of a base mesh faster than a unary code would.
 #pragma once
 
 #include <cstddef>
@@ -19,7 +21,7 @@ enum ResidualKind { kParallelogram = 0, kDelta = 1 };
 
 struct ResidualContexts {
   ResidualContexts();
-  uint16_t zero[2], sign[2], unary[2][32], mantissa[2][32];
+  uint16_t sign[2], length[2][32], mantissa[2][32];  // length: by tree node 1..31
 };
 
 // Encoder side: the project's range coder plus helpers.
