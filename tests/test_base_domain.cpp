@@ -33,7 +33,7 @@ int euler(const TriMesh& m) {
   return int(m.points.size()) - int(edges.size()) + int(m.faces.size());
 }
 
-void check_domain(const TriMesh& mesh, size_t request, const char* name) {
+void check_domain(const TriMesh& mesh, size_t request, const char* name, double min_quality = 0.2) {
   BaseDomainOptions opt;
   opt.base_vertices = request;
   auto r = build_base_domain(mesh, opt);
@@ -72,7 +72,7 @@ void check_domain(const TriMesh& mesh, size_t request, const char* name) {
   const Status base_ok = validate_closed_manifold(d.base);
   INFO(base_ok.to_string());
   CHECK(base_ok.is_ok());
-  CHECK(c.min_base_quality >= 0.2 - 1e-12);
+  CHECK(c.min_base_quality >= min_quality - 1e-12);
   // Every base edge has a curve from one end to the other.
   CHECK(d.curves.size() == 3 * d.base.faces.size() / 2);
   for (const auto& curve : d.curves) {
@@ -201,6 +201,20 @@ TEST_CASE("base domain of generated shapes", "[base_domain]") {
   check_domain(test::two_components(3), 50, "two_components(3)");
 }
 
+TEST_CASE("thin parts: the shape thresholds relax until the request is met", "[base_domain]") {
+  // A tube of radius 0.06 around a unit circle: 24 base vertices leave a
+  // few-sided tube whose adjacent normals differ by more than 78°, which the
+  // strict thresholds (dot ≥ 0.2) refuse.
+  const TriMesh thin = test::torus(96, 12, 1.0, 0.06);
+  BaseDomainOptions strict;
+  strict.base_vertices = 24;
+  strict.max_relax_steps = 0;
+  auto r = build_base_domain(thin, strict);
+  REQUIRE(r.is_ok());
+  CHECK(r->base.points.size() > 30);
+  check_domain(thin, 24, "thin torus", 0.0);
+}
+
 TEST_CASE("snapshots are optional and do not change the base", "[base_domain]") {
   const TriMesh mesh = test::torus(32, 16);
   BaseDomainOptions opt;
@@ -236,8 +250,8 @@ TEST_CASE("automatic base size and visualization files", "[base_domain]") {
   const TriMesh mesh = test::bumpy_sphere(4);
   auto r = build_base_domain(mesh);
   REQUIRE(r.is_ok());
-  CHECK(r->base.points.size() >= 4);
-  CHECK(r->base.points.size() <= mesh.points.size() / 100);
+  // max(V/250, 40) = 40 for 2562 vertices, within 5%.
+  CHECK(std::abs(double(r->base.points.size()) - 40.0) <= 2.0);
   const std::string prefix = std::string(NMC_BINARY_DIR) + "/test_base_domain_vis";
   REQUIRE(write_parameterization_visualization(mesh, *r, prefix).is_ok());
   for (const char* suffix : {"_patches.ply", "_curves.obj", "_base.obj"}) {

@@ -184,8 +184,9 @@ ComponentResult simplify_component(const TriMesh& input, const Component& comp, 
     // after each collapse, so the removed vertices form an independent set.
     // When a pass finds no legal collapse, the shape thresholds relax one
     // step (thin parts: a few-sided tube cannot keep adjacent normals within
-    // 78°); after a pass that collapsed something they return to the strict
-    // values, so relaxed collapses are only taken where nothing better exists.
+    // 78°); after a pass that collapsed something they return towards the
+    // strict values step by step, so relaxed collapses are only taken where nothing
+    // better exists.
     int relax = 0;
     static const bool debug = std::getenv("NMC_MAPS_DEBUG") != nullptr;
     while (nv > target) {
@@ -206,7 +207,7 @@ ComponentResult simplify_component(const TriMesh& input, const Component& comp, 
       }
       if (debug && relax) std::fprintf(stderr, "relax %d: %zu collapses at %zu\n", relax, n, nv);
       res.max_relax = std::max(res.max_relax, relax);
-      relax = 0;
+      relax = std::max(0, relax - 1);  // one step stricter: a stuck pass costs a full heap build
       nv -= n;
       ++res.passes;
       if (opt.keep_snapshots && nv > target && double(nv) <= opt.snapshot_shrink * double(last_kept)) {
@@ -233,14 +234,17 @@ StatusOr<BaseDomain> build_base_domain(const TriMesh& input, const BaseDomainOpt
   size_t used = 0;
   for (const Component& c : comps) used += c.verts.size();
 
-  // Targets per component: proportional to size, never below the genus' need.
+  // Targets per component: proportional to size, never below the genus' need
+  // (automatic: also never below automatic_min_per_genus).
   const size_t total = opt.base_vertices ? opt.base_vertices
-                                         : std::max<size_t>(4 * comps.size(), size_t(std::lround(used / 250.0)));
+                                         : std::max<size_t>(opt.automatic_min, size_t(std::lround(used / 250.0)));
   std::vector<ComponentResult> results;
   for (const Component& c : comps) {
     const int genus = (2 - c.euler) / 2;
     size_t t = size_t(std::lround(double(total) * double(c.verts.size()) / double(used)));
-    t = std::min(c.verts.size(), std::max(t, min_vertices_for_genus(genus)));
+    size_t need = min_vertices_for_genus(genus);
+    if (!opt.base_vertices) need = std::max(need, std::max<size_t>(4, opt.automatic_min_per_genus * size_t(genus)));
+    t = std::min(c.verts.size(), std::max(t, need));
     results.push_back(simplify_component(input, c, t, opt));
   }
   const auto t1 = Clock::now();

@@ -241,8 +241,13 @@ class ModMapsT : public OpenMesh::Decimater::ModBaseT<MeshT> {
     }
     auto pos = [&](uint32_t v) { return point_of(v); };
     auto ring = [&](uint32_t c, std::vector<uint32_t>& out) { return ring_after(ci, c, out); };
-    for (const Pending& q : pending_)
-      for (uint32_t j = st.tri_begin[q.vertex]; j < st.tri_begin[q.vertex + 1]; ++j) {
+    // Triangles at v1 and the ring vertices too: no vertex of theirs moves,
+    // but the run of faces around the level vertex that charts them can.
+    around_.clear();
+    for (const Pending& q : pending_) around_.push_back(q.vertex);
+    for (int r : ring_) around_.push_back(uint32_t(r));
+    for (uint32_t w : around_)
+      for (uint32_t j = st.tri_begin[w]; j < st.tri_begin[w + 1]; ++j) {
         const uint32_t t = st.tri_list[j];
         if (st.degenerate[t]) continue;
         TriplePoint P[3];
@@ -368,7 +373,7 @@ class ModMapsT : public OpenMesh::Decimater::ModBaseT<MeshT> {
   std::vector<Vec3> pos_, old_n_, outer_n_;
   std::vector<P2> z_;
   std::vector<unsigned> mark_, pmark_;
-  std::vector<uint32_t> pindex_;
+  std::vector<uint32_t> pindex_, around_;
   unsigned stamp_ = 0;
   std::vector<Pending> pending_;
   std::vector<PendingFace> pending_faces_;

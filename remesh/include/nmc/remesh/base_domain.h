@@ -27,12 +27,16 @@ struct BaryPoint {
 
 struct BaseDomainOptions {
   // Target number of base vertices over all components; 0 = automatic:
-  // round(V/250), at least 4 per component (the paper used 33–234 base vertices for 10k–50k inputs).
+  // max(round(V/250), automatic_min) (the paper used 33–234 base vertices
+  // for 10k–50k inputs, V/60–V/510; V/250 gives 40–200 there).
   // Split over components in proportion to their vertex counts, never below
   // what a component's genus needs (4 for a sphere, the Heawood bound
-  // ceil((7 + sqrt(1 + 48g)) / 2) for genus g ≥ 1). The simplification stops
-  // earlier when no legal collapse remains.
+  // ceil((7 + sqrt(1 + 48g)) / 2) for genus g ≥ 1; automatic: also at least
+  // automatic_min_per_genus·g, since a handle needs a ring of well-shaped
+  // faces). The simplification stops earlier when no legal collapse remains.
   size_t base_vertices = 0;
+  size_t automatic_min = 40;            // the paper's smallest bases had 33 and 37
+  size_t automatic_min_per_genus = 16;  // Torus3 (genus 3): 98 base vertices
   // Legality thresholds (algorithm.md §2.4): after a collapse every new face
   // has quality 4√3·area / Σ edge² ≥ min_triangle_quality and every pair of
   // adjacent faces touched by it has normal dot ≥ min_normal_dot. Where the
