@@ -3,6 +3,7 @@
 find_package(OpenMesh REQUIRED)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(CGAL REQUIRED)
+find_package(OpenMP REQUIRED)  # the remesher's parallel loops
 
 add_library(nmc_remesh STATIC
   src/remesh_placeholder.cpp
@@ -20,6 +21,7 @@ add_library(nmc_remesh STATIC
   src/param_overlay.cpp
   src/surface_locator.cpp
   src/floater.cpp
+  src/net_smoothing.cpp
   src/piercing.cpp
   src/input_tree.cpp
   src/normal_remesh.cpp
@@ -33,6 +35,9 @@ target_include_directories(nmc_remesh PUBLIC
 target_link_libraries(nmc_remesh PUBLIC nmc_codec PRIVATE OpenMeshCore OpenMeshTools Eigen3::Eigen CGAL::CGAL)
 # OpenMesh's headers use M_PI and friends.
 target_compile_definitions(nmc_remesh PRIVATE _USE_MATH_DEFINES)
+# OpenMP for the remesher's loops; Eigen stays serial inside them.
+target_link_libraries(nmc_remesh PRIVATE OpenMP::OpenMP_CXX)
+target_compile_definitions(nmc_remesh PRIVATE EIGEN_DONT_PARALLELIZE)
 nmc_target_defaults(nmc_remesh)
 
 install(TARGETS nmc_remesh EXPORT nmcTargets)

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <functional>
 #include <map>
+#include <set>
 #include <tuple>
 
 #include "nmc/remesh.h"
@@ -203,7 +204,13 @@ TEST_CASE("aperture 0 gives a pure parameterization remesh", "[normal_remesh]") 
   opt.kappa = {1.0};
   auto r2 = remesh_normal(s.input, s.domain, opt);
   REQUIRE(r2.is_ok());
-  for (size_t v = 0; v < s.domain.base.points.size(); ++v) CHECK(r2->finest_points[v] == s.domain.base.points[v]);
+  // (Stage 3 may move a base vertex, but only onto another input vertex.)
+  std::set<std::tuple<double, double, double>> input_points;
+  for (const Vec3& p : s.input.points) input_points.insert({p.x, p.y, p.z});
+  for (size_t v = 0; v < s.domain.base.points.size(); ++v) {
+    const Vec3& p = r2->finest_points[v];
+    CHECK(input_points.count({p.x, p.y, p.z}) == 1);
+  }
   CHECK(r2->non_normal_count < r->non_normal_count);
 }
 
@@ -214,9 +221,11 @@ TEST_CASE("naive piercing is worse than piercing within the patches", "[normal_r
   TriMesh input = test::torus(60, 24);
   NormalRemeshOptions opt;
   opt.levels = 3;
-  auto good = remesh_to_normal_mesh(input, BaseDomainOptions(), opt);
+  BaseDomainOptions bo;
+  bo.base_vertices = 12;  // coarse: a level-0 line spans the tube
+  auto good = remesh_to_normal_mesh(input, bo, opt);
   opt.naive = true;
-  auto naive = remesh_to_normal_mesh(input, BaseDomainOptions(), opt);
+  auto naive = remesh_to_normal_mesh(input, bo, opt);
   REQUIRE(good.is_ok());
   REQUIRE(naive.is_ok());
   MetroOptions mo;
@@ -236,6 +245,7 @@ TEST_CASE("Floater weights reproduce a planar point and are positive", "[normal_
   opt.levels = 2;
   opt.base_bits = 0;
   opt.kappa = {0.0};
+  opt.net.reposition = opt.net.smooth_curves = false;  // keep the icosahedron's own faces as patches
   auto r = remesh_normal(s.input, s.domain, opt);
   REQUIRE(r.is_ok());
   // On a flat-faced icosahedron parameterized linearly, the parametric
@@ -244,4 +254,62 @@ TEST_CASE("Floater weights reproduce a planar point and are positive", "[normal_
   double worst = 0;
   for (const Vec3& p : r->finest_points) worst = std::max(worst, d.distance(p));
   CHECK(worst < 1e-9);
+}
+
+TEST_CASE("the remesh does not depend on the thread count", "[normal_remesh]") {
+  Synthetic s = make_synthetic(test::icosahedron(), 3, [](const Vec3& x) { return bumpy(x, 0.15); });
+  NormalRemeshOptions opt;
+  opt.levels = 4;  // 1920 level-3 edges: several OpenMP chunks
+  opt.threads = 1;
+  auto one = remesh_normal(s.input, s.domain, opt);
+  REQUIRE(one.is_ok());
+  for (int threads : {2, 3}) {
+    opt.threads = threads;
+    auto many = remesh_normal(s.input, s.domain, opt);
+    REQUIRE(many.is_ok());
+    CHECK(many->finest_points == one->finest_points);
+    CHECK(many->non_normal == one->non_normal);
+    for (int j = 0; j < opt.levels; ++j) CHECK(many->mesh.details[j] == one->mesh.details[j]);
+  }
+}
+
+TEST_CASE("stage 3 moves a badly placed base vertex towards the centre of its patches", "[normal_remesh]") {
+  // The parameterization of a sphere over an icosahedron is exact except that
+  // the input is warped tangentially towards one base vertex: its patches are
+  // crowded on one side, the disk map's centre lies elsewhere. Repositioning
+  // moves the base vertex, and curve smoothing keeps the remesh valid.
+  const TriMesh base = test::icosahedron();
+  const Vec3 pole = base.points[0] / norm(base.points[0]);
+  const Vec3 dir = cross(pole, Vec3(0.3, 0.5, 0.8));
+  auto warp = [&](const Vec3& x) {
+    Vec3 u = x / norm(x);
+    Vec3 t = dir - u * dot(u, dir);  // tangential push, strongest near the pole
+    double w = 0.35 * std::exp(-4 * squared_norm(u - pole));
+    Vec3 y = u + t * w;
+    return y / norm(y);
+  };
+  Synthetic s = make_synthetic(base, 4, warp);
+  NormalRemeshOptions opt;
+  opt.levels = 3;
+  opt.base_bits = 0;
+  opt.net.smooth_curves = false;
+  opt.net.reposition = false;
+  auto fixed = remesh_normal(s.input, s.domain, opt);
+  opt.net.reposition = true;
+  auto moved = remesh_normal(s.input, s.domain, opt);
+  opt.net.smooth_curves = true;
+  auto both = remesh_normal(s.input, s.domain, opt);
+  REQUIRE(fixed.is_ok());
+  REQUIRE(moved.is_ok());
+  REQUIRE(both.is_ok());
+  CHECK(moved->net_moved_vertices >= 1);
+  size_t moved_points = 0;
+  for (size_t v = 0; v < s.domain.base.points.size(); ++v)
+    moved_points += !(moved->finest_points[v] == fixed->finest_points[v]);
+  CHECK(moved_points == moved->net_moved_vertices);
+  Measured m = check_result(s, *both, 3);
+  WARN("non-normal fixed " << fixed->non_normal_count << " moved " << moved->non_normal_count << " both "
+                           << both->non_normal_count << "; rms " << m.rms_rel << " flipped " << both->flipped_faces);
+  CHECK(both->flipped_faces == 0);
+  CHECK(m.rms_rel < 2e-3);
 }

@@ -37,6 +37,11 @@ uint32_t InputTree::closest_face(const Vec3& p) const {
   return static_cast<uint32_t>(r.second - impl_->tris.cbegin());
 }
 
+Vec3 InputTree::closest_point(const Vec3& p) const {
+  auto q = impl_->tree.closest_point(P(p));
+  return Vec3(q.x(), q.y(), q.z());
+}
+
 std::vector<double> InputTree::line_hits(const Vec3& s, const Vec3& d) const {
   K::Line_3 line(P(s), K::Vector_3(d.x, d.y, d.z));
   std::vector<Tree::Intersection_and_primitive_id<K::Line_3>::Type> out;

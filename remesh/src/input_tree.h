@@ -18,6 +18,8 @@ class InputTree {
 
   // Face of the mesh closest to p.
   uint32_t closest_face(const Vec3& p) const;
+  // Point of the mesh closest to p.
+  Vec3 closest_point(const Vec3& p) const;
   // Parameters t of every intersection of the line s + t·d with the mesh.
   std::vector<double> line_hits(const Vec3& s, const Vec3& d) const;
 

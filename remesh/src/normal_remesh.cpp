@@ -1,6 +1,8 @@
 // The normal remesher driver (Guskov, Vidimče, Sweldens, Schröder, "Normal
-// Meshes", SIGGRAPH 2000, §3 stages 5–7; design algorithm.md §4, §7, §8).
+// Meshes", SIGGRAPH 2000, §3 stages 3–7; design algorithm.md §3, §4, §7, §8).
 //
+//  * Stages 3–4 (net_smoothing.cpp): base vertices moved to the centres of
+//    their 1-ring disk maps, every base edge's diamond re-solved.
 //  * Stage 5: the input is cut along the net into one patch per base face and
 //    each patch's interior is re-solved with Floater weights, boundary fixed.
 //  * Stage 6: level by level, every edge is pierced (piercing.cpp); a hit
@@ -13,7 +15,9 @@
 //    the side midpoint; instead a child face that would fold in the parameter
 //    plane (area below a fraction of its parent's quarter) has its most
 //    off-centre normal midpoint moved back to the parametric midpoint, which
-//    always leaves a valid quadrisection.
+//    always leaves a valid quadrisection. A child face that still faces
+//    against the input gets other surface points for its non-normal corners
+//    (repair_flips).
 #include "nmc/remesh/normal_remesh.h"
 
 #include <algorithm>
@@ -21,14 +25,15 @@
 #include <cmath>
 #include <exception>
 #include <stdexcept>
-#include <thread>
 
 #include "floater.h"
 #include "input_tree.h"
+#include "net_smoothing.h"
 #include "nmc/codec/base_mesh.h"
 #include "nmc/codec/transform.h"
 #include "param_charts.h"
 #include "param_overlay.h"
+#include "parallel_for.h"
 #include "piercing.h"
 
 namespace nmc {
@@ -39,34 +44,74 @@ double seconds_since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
 }
 
-// Runs body(i) for i in [0, n) on up to `threads` threads; rethrows the first exception.
-template <typename F>
-void parallel_for(size_t n, int threads, F body) {
-  threads = std::max(1, std::min<int>(threads, static_cast<int>(n / 256) + 1));
-  if (threads == 1) {
-    for (size_t i = 0; i < n; ++i) body(i);
-    return;
-  }
-  std::vector<std::thread> pool;
-  std::vector<std::exception_ptr> errors(threads);
-  for (int t = 0; t < threads; ++t)
-    pool.emplace_back([&, t] {
-      try {
-        for (size_t i = t; i < n; i += threads) body(i);
-      } catch (...) {
-        errors[t] = std::current_exception();
-      }
-    });
-  for (auto& th : pool) th.join();
-  for (auto& e : errors)
-    if (e) std::rethrow_exception(e);
-}
-
 // A child face must keep this fraction of its share (1/4) of the parent's
 // parameter area; below it the quadrisection is considered folding.
 constexpr double kMinChildAreaFraction = 0.1;
 
 Vec3 detail_in_frame(const Frame& fr, const Vec3& d) { return {dot(d, fr.n), dot(d, fr.t1), dot(d, fr.t2)}; }
+
+// Non-normal vertices are free in space (their details are 3-vectors): where
+// a child face still faces against the input — typically all three corners
+// are parametric midpoints over a folded stretch of the parameterization —
+// try other surface points for its non-normal corners (the input point
+// closest to the edge midpoint, to the Butterfly point, the rejected hit) and
+// keep the one leaving the fewest flipped faces around the vertex. Greedy, in
+// edge order, so the result does not depend on the thread count.
+template <typename Facing>
+void repair_flips(const Level& next, uint32_t Vj, const Level& lev, const std::vector<Vec3>& points,
+                  const std::vector<detail::PierceResult>& pr, const std::vector<uint8_t>& normal,
+                  std::vector<Vec3>& place, Facing facing_against, const detail::InputTree& tree, int threads) {
+  const uint32_t E = lev.edge_count(), nF = next.face_count();
+  std::vector<uint32_t> start(E + 1, 0), items;
+  for (uint32_t cf = 0; cf < nF; ++cf)
+    for (uint32_t v : next.faces[cf])
+      if (v >= Vj) ++start[v - Vj + 1];
+  for (uint32_t e = 0; e < E; ++e) start[e + 1] += start[e];
+  items.resize(start[E]);
+  {
+    std::vector<uint32_t> fill(start.begin(), start.end() - 1);
+    for (uint32_t cf = 0; cf < nF; ++cf)
+      for (uint32_t v : next.faces[cf])
+        if (v >= Vj) items[fill[v - Vj]++] = cf;
+  }
+  std::vector<uint8_t> flipped(nF);
+  for (int pass = 0; pass < 3; ++pass) {
+    detail::parallel_for(nF, threads, [&](size_t cf) { flipped[cf] = facing_against(uint32_t(cf)); });
+    std::vector<uint32_t> todo;
+    for (uint32_t cf = 0; cf < nF; ++cf)
+      if (flipped[cf])
+        for (uint32_t v : next.faces[cf])
+          if (v >= Vj && !normal[v - Vj]) todo.push_back(v - Vj);
+    std::sort(todo.begin(), todo.end());
+    todo.erase(std::unique(todo.begin(), todo.end()), todo.end());
+    if (todo.empty()) return;
+    bool changed = false;
+    for (uint32_t e : todo) {
+      auto count = [&] {
+        int n = 0;
+        for (uint32_t i = start[e]; i < start[e + 1]; ++i) n += facing_against(items[i]);
+        return n;
+      };
+      int best = count();
+      if (best == 0) continue;
+      const Vec3 a = points[lev.edges[e].a], c = points[lev.edges[e].c];
+      Vec3 cands[3] = {tree.closest_point((a + c) * 0.5), tree.closest_point(pr[e].s), pr[e].q};
+      const int ncand = pr[e].hit ? 3 : 2;
+      Vec3 keep = place[e];
+      for (int k = 0; k < ncand && best > 0; ++k) {
+        place[e] = cands[k];
+        const int n = count();
+        if (n < best) {
+          best = n;
+          keep = cands[k];
+          changed = true;
+        }
+      }
+      place[e] = keep;
+    }
+    if (!changed) return;
+  }
+}
 
 }  // namespace
 
@@ -107,6 +152,26 @@ StatusOr<NormalRemeshResult> remesh_normal(const TriMesh& input, const BaseDomai
     auto t_all = Clock::now();
     auto t0 = Clock::now();
     TriMesh base = domain.base;
+    std::vector<uint32_t> base_to_input = domain.base_to_input;
+    std::vector<BaryPoint> P = domain.input_param;
+    detail::BaseCharts charts(domain.base);  // topology only: base positions may move (stage 3)
+    auto put_base_at_corners = [&] {
+      for (uint32_t v = 0; v < base.points.size(); ++v) {
+        const uint32_t f = charts.vertex_faces(v).at(0);
+        BaryPoint corner{f, {0, 0, 0}};
+        corner.b[charts.corner(f, v)] = 1;
+        P.at(base_to_input[v]) = corner;
+      }
+    };
+    const NormalRemeshOptions::Net& net_opt = options.net;
+    if (!options.naive && (net_opt.reposition || net_opt.smooth_curves)) {
+      put_base_at_corners();
+      auto st = detail::smooth_net(input, charts, base, base_to_input, P, net_opt, options.threads);
+      res.net_moved_vertices = st.moved_vertices;
+      res.net_reverted = st.reverted;
+      res.stage_seconds.emplace_back("net_smoothing", seconds_since(t0));
+      t0 = Clock::now();
+    }
     if (options.base_bits > 0) {
       PositionGrid grid = make_position_grid(bounding_box(input.points), options.base_bits);
       quantize_mesh_positions(base, grid);
@@ -133,7 +198,7 @@ StatusOr<NormalRemeshResult> remesh_normal(const TriMesh& input, const BaseDomai
         auto& det = res.mesh.details[j];
         det.assign(lev.edge_count(), Vec3());
         std::vector<uint8_t> miss(lev.edge_count(), 0);
-        parallel_for(lev.edge_count(), options.threads, [&](size_t e) {
+        detail::parallel_for(lev.edge_count(), options.threads, [&](size_t e) {
           Vec3 s = butterfly_predict(lev, points, static_cast<uint32_t>(e));
           Vec3 n = edge_normal(lev, points, static_cast<uint32_t>(e));
           auto ts = tree.line_hits(s, n);
@@ -152,21 +217,14 @@ StatusOr<NormalRemeshResult> remesh_normal(const TriMesh& input, const BaseDomai
       res.stage_seconds.emplace_back("piercing", seconds_since(t0));
     } else {
       t0 = Clock::now();
-      detail::BaseCharts charts(domain.base);
-      std::vector<BaryPoint> P = domain.input_param;
-      for (uint32_t v = 0; v < V0; ++v) {
-        const uint32_t f = charts.vertex_faces(v).at(0);
-        BaryPoint corner{f, {0, 0, 0}};
-        corner.b[charts.corner(f, v)] = 1;
-        P.at(domain.base_to_input[v]) = corner;
-      }
+      put_base_at_corners();
       detail::Overlay ov = detail::build_overlay(input, charts, P);
       res.stage_seconds.emplace_back("cut_patches", seconds_since(t0));
       t0 = Clock::now();
       if (options.floater) {
         detail::FloaterOptions fo;
         std::vector<detail::FloaterStats> st(ov.patches.size());
-        parallel_for(ov.patches.size(), options.threads,
+        detail::parallel_for(ov.patches.size(), options.threads,
                      [&](size_t f) { detail::floater_solve(ov.patches[f], fo, &st[f]); });
       }
       detail::build_grids(ov);
@@ -187,7 +245,7 @@ StatusOr<NormalRemeshResult> remesh_normal(const TriMesh& input, const BaseDomai
         const double kappa = aperture_for_level(options, j);
         detail::PierceContext ctx{&charts, &ov, &lev, j, &points, &params};
         std::vector<detail::PierceResult> pr(E);
-        parallel_for(E, options.threads, [&](size_t e) { pr[e] = detail::pierce_edge(ctx, uint32_t(e), kappa); });
+        detail::parallel_for(E, options.threads, [&](size_t e) { pr[e] = detail::pierce_edge(ctx, uint32_t(e), kappa); });
 
         params.resize(Vj + E);
         std::vector<uint8_t> normal(E);
@@ -200,9 +258,20 @@ StatusOr<NormalRemeshResult> remesh_normal(const TriMesh& input, const BaseDomai
         // Stage 7 validity: no child face may fold in the parameter plane, nor
         // face against the input surface where it lies.
         const Level& next = h.levels[j + 1];
+        // Where each new vertex goes: the hit if normal, else `place` (the
+        // parametric midpoint's surface point unless repaired below).
+        std::vector<Vec3> place(E);
+        for (uint32_t e = 0; e < E; ++e) place[e] = pr[e].mid;
         auto position = [&](uint32_t v) -> const Vec3& {
           if (v < Vj) return points[v];
-          return normal[v - Vj] ? pr[v - Vj].q : pr[v - Vj].mid;
+          return normal[v - Vj] ? pr[v - Vj].q : place[v - Vj];
+        };
+        auto facing_against = [&](uint32_t cf) -> bool {
+          const Face& C = next.faces[cf];
+          const Vec3 &x0 = position(C[0]), &x1 = position(C[1]), &x2 = position(C[2]);
+          const Face& T = input.faces[tree.closest_face((x0 + x1 + x2) / 3.0)];
+          Vec3 ni = cross(input.points[T[1]] - input.points[T[0]], input.points[T[2]] - input.points[T[0]]);
+          return dot(ni, cross(x1 - x0, x2 - x0)) < 0;
         };
         // A face needs checking only if it has a normal new corner.
         auto is_bad = [&](uint32_t cf) -> bool {
@@ -219,19 +288,13 @@ StatusOr<NormalRemeshResult> remesh_normal(const TriMesh& input, const BaseDomai
           }
           double parent = detail::signed_area2(p[0], p[1], p[2]);
           bool bad = !(detail::signed_area2(c[0], c[1], c[2]) > kMinChildAreaFraction * parent / 4);
-          if (!bad) {
-            // Facing against the input at the closest point (the measure
-            // count_flipped_faces reports).
-            const Vec3 &x0 = position(C[0]), &x1 = position(C[1]), &x2 = position(C[2]);
-            const Face& T = input.faces[tree.closest_face((x0 + x1 + x2) / 3.0)];
-            Vec3 ni = cross(input.points[T[1]] - input.points[T[0]], input.points[T[2]] - input.points[T[0]]);
-            bad = dot(ni, cross(x1 - x0, x2 - x0)) < 0;
-          }
-          return bad;
+          // Facing against the input at the closest point (the measure
+          // count_flipped_faces reports).
+          return bad || facing_against(cf);
         };
         std::vector<uint8_t> check(next.face_count(), 1), bad(next.face_count()), dirty(E);
         for (;;) {
-          parallel_for(next.face_count(), options.threads,
+          detail::parallel_for(next.face_count(), options.threads,
                        [&](size_t cf) { bad[cf] = check[cf] && is_bad(static_cast<uint32_t>(cf)); });
           std::fill(dirty.begin(), dirty.end(), 0);
           bool changed = false;
@@ -266,6 +329,7 @@ StatusOr<NormalRemeshResult> remesh_normal(const TriMesh& input, const BaseDomai
             check[cf] = d || bad[cf];
           }
         }
+        repair_flips(next, Vj, lev, points, pr, normal, place, facing_against, tree, options.threads);
         // Details in the edge frames; the points are then rebuilt exactly as
         // the decoder's synthesis does, so finer levels see what it will see.
         auto& det = res.mesh.details[j];
@@ -276,7 +340,7 @@ StatusOr<NormalRemeshResult> remesh_normal(const TriMesh& input, const BaseDomai
             det[e] = Vec3(pr[e].q_offset, 0, 0);
           } else {
             Frame fr = edge_frame(lev, points, e);
-            det[e] = detail_in_frame(fr, pr[e].mid - pr[e].s);
+            det[e] = detail_in_frame(fr, place[e] - pr[e].s);
             res.non_normal[Vj + e] = 1;
             ++res.non_normal_per_level.back();
           }

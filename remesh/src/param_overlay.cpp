@@ -228,6 +228,7 @@ Overlay build_overlay(const TriMesh& input, const BaseCharts& ch, const std::vec
           pa.pos.push_back(b.pos);
           pa.input_vertex.push_back(b.input_vertex);
           pa.on_boundary.push_back(b.s.n < 3 ? 1 : 0);
+          pa.key.push_back(b.key);
         } else {
           li = it->second;
         }

@@ -23,6 +23,7 @@ struct Patch {
   std::vector<Vec3> pos;                     // position on the input surface
   std::vector<uint32_t> input_vertex;        // input vertex, or UINT32_MAX for a cut point
   std::vector<uint8_t> on_boundary;          // 1 on the face's boundary (fixed in Floater solves)
+  std::vector<uint64_t> key;                 // shared by the copies of one point in neighbouring patches
   std::vector<std::array<uint32_t, 3>> tris;  // counter-clockwise in uv when the map is valid
   std::vector<uint32_t> tri_input;            // input triangle each piece comes from
 

@@ -38,7 +38,13 @@ struct NormalRemeshOptions {
   int base_bits = 14;   // base positions quantized on this grid over the input's box (0 = keep exact)
   bool floater = true;  // stage 5: re-solve each patch's interior with Floater weights (boundary fixed)
   double adaptive_tolerance = 0;  // reserved: 0 = uniform (adaptive refinement is not implemented)
-  int threads = 2;      // piercing threads per level
+  int threads = 2;      // OpenMP threads (the output does not depend on it)
+  // Stages 3 and 4 before the patches are cut (remesh/src/net_smoothing.h).
+  struct Net {
+    bool reposition = true;     // stage 3: base vertices to the centre of their 1-ring's disk map
+    bool smooth_curves = true;  // stage 4: re-solve each base edge's diamond, straightening its curve
+    double min_fan_area_fraction = 0.25;  // stage 3 keeps every fan triangle this share of its disk wedge
+  } net;
 };
 
 struct NormalRemeshResult {
@@ -49,6 +55,7 @@ struct NormalRemeshResult {
   size_t non_normal_count = 0;
   size_t flipped_faces = 0;  // level-L faces whose normal opposes the input's at the closest point
   size_t no_hit = 0, rejected_aperture = 0, rejected_fold = 0;  // why vertices are non-normal
+  size_t net_moved_vertices = 0, net_reverted = 0;  // stage 3 moves; stage 3/4 regions put back
   std::vector<size_t> non_normal_per_level;  // [j]: non-normal vertices made on level-j edges
   std::vector<std::pair<std::string, double>> stage_seconds;
 

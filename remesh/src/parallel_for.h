@@ -1,0 +1,31 @@
+// A parallel loop over [0, n) on OpenMP threads, for the remesher. Internal to nmc_remesh.
+#pragma once
+
+#include <algorithm>
+#include <cstddef>
+#include <exception>
+
+namespace nmc::detail {
+
+// Runs body(i) for i in [0, n) on up to `threads` OpenMP threads (one thread
+// for small n, static schedule); rethrows an exception thrown by a body.
+// Callers let every body write only its own slot, so results do not depend
+// on the thread count.
+template <typename F>
+void parallel_for(size_t n, int threads, F body) {
+  threads = std::max(1, std::min<int>(threads, static_cast<int>(n / 256) + 1));
+  std::exception_ptr error;
+  const long count = static_cast<long>(n);
+#pragma omp parallel for schedule(static) num_threads(threads) if (threads > 1)
+  for (long i = 0; i < count; ++i) {
+    try {
+      body(static_cast<size_t>(i));
+    } catch (...) {
+#pragma omp critical(nmc_remesh_parallel_for_error)
+      if (!error) error = std::current_exception();
+    }
+  }
+  if (error) std::rethrow_exception(error);
+}
+
+}  // namespace nmc::detail
