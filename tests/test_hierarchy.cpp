@@ -208,6 +208,53 @@ TEST_CASE("hierarchy: numbering of new vertices, faces and child edges", "[hiera
   }
 }
 
+TEST_CASE("hierarchy: extend_hierarchy and quadrisect_faces equal a full build", "[hierarchy]") {
+  for (const TriMesh& base : {bipyramid(5), test::icosahedron(), test::torus(6, 5)}) {
+    const Hierarchy full = must_build(base, 3);
+    Hierarchy grown = must_build(base, 0);
+    for (int l = 1; l <= 3; ++l) {
+      std::vector<Face> faces;
+      quadrisect_faces(grown.levels[l - 1], faces);
+      REQUIRE(faces == full.levels[l].faces);
+      REQUIRE(extend_hierarchy(grown, l).is_ok());
+      REQUIRE(grown.depth() == l);
+      const Level& a = grown.levels[l];
+      const Level& b = full.levels[l];
+      REQUIRE(a.vertex_count == b.vertex_count);
+      REQUIRE(a.faces == b.faces);
+      REQUIRE(a.face_edges == b.face_edges);
+      REQUIRE(a.edge_faces == b.edge_faces);
+      REQUIRE(a.edge_opposite == b.edge_opposite);
+      REQUIRE(a.ring_offset == b.ring_offset);
+      REQUIRE(a.ring == b.ring);
+      REQUIRE(a.edge_ring_pos == b.edge_ring_pos);
+      for (uint32_t e = 0; e < b.edge_count(); ++e) REQUIRE((a.edges[e].a == b.edges[e].a && a.edges[e].c == b.edges[e].c));
+    }
+    REQUIRE(extend_hierarchy(grown, 2).is_ok());  // already deeper: no-op
+    REQUIRE(grown.depth() == 3);
+    CHECK(extend_hierarchy(grown, kMaxLevels + 1).code() == StatusCode::kLimitExceeded);
+  }
+}
+
+TEST_CASE("hierarchy: edge_faces and edge_opposite agree with the faces on every level", "[hierarchy]") {
+  // quadrisect writes them from the parent edge, not by a face scan: check
+  // them against the faces (left face lists a→c, right face c→a).
+  const Hierarchy h = must_build(bipyramid(7), 3);
+  for (const Level& l : h.levels)
+    for (uint32_t e = 0; e < l.edge_count(); ++e) {
+      const Edge ed = l.edges[e];
+      for (int side = 0; side < 2; ++side) {
+        const Face& f = l.faces[l.edge_faces[e][side]];
+        const uint32_t from = side == 0 ? ed.a : ed.c, to = side == 0 ? ed.c : ed.a;
+        int k = 0;
+        while (k < 3 && f[k] != from) ++k;
+        REQUIRE(k < 3);
+        REQUIRE(f[(k + 1) % 3] == to);
+        REQUIRE(f[(k + 2) % 3] == l.edge_opposite[e][side]);
+      }
+    }
+}
+
 TEST_CASE("hierarchy: level >= 1 edge order is parent-derived, not a face scan", "[hierarchy]") {
   // The spec makes the parent-derived order normative on levels >= 1. Record
   // here that it really differs from what a face scan would give (so nobody

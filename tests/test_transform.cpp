@@ -3,6 +3,8 @@
 // mesh fixture has zero tangential parts (spec/03-predictor-transform.md §5).
 #include <catch2/catch.hpp>
 
+#include <algorithm>
+
 #include <cmath>
 #include <cstring>
 #include <random>
@@ -106,6 +108,24 @@ TEST_CASE("transform: synthesis is interpolating and level by level", "[transfor
   REQUIRE(bit_equal(pts, fine));
   // Levels beyond the details are clamped to what exists.
   REQUIRE(bit_equal(synthesize(nm, h, 7), fine));
+}
+
+TEST_CASE("transform: in-place synthesis and one level past the hierarchy give the same bits", "[transform]") {
+  const TriMesh base = test::bumpy_sphere(0);
+  const Hierarchy h = must_build(base, 3);
+  const Hierarchy h2 = must_build(base, 2);  // no edges for level 3
+  const NormalMesh nm = random_normal_mesh(base, h, 4, 0.05);
+  const std::vector<Vec3> fine = synthesize(nm, h, 3);
+  std::vector<Vec3> into;
+  synthesize_into(nm.base.points, nm.details, h2, 3, into);
+  REQUIRE(bit_equal(into, fine));
+  // Details placed at the index of the vertex their edge creates.
+  std::vector<Vec3> pts(fine.size());
+  std::copy(nm.base.points.begin(), nm.base.points.end(), pts.begin());
+  for (int j = 0; j < 3; ++j)
+    std::copy(nm.details[j].begin(), nm.details[j].end(), pts.begin() + h.levels[j].vertex_count);
+  synthesize_in_place(h2, 3, pts);
+  REQUIRE(bit_equal(pts, fine));
 }
 
 TEST_CASE("transform: missing details count as zero, bit-exactly", "[transform]") {

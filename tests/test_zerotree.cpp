@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <random>
 #include <vector>
 
@@ -231,6 +232,14 @@ TEST_CASE("zerotree: byte-by-byte feeding equals one piece and equals a fresh pr
         fresh->reconstruct(b);
         REQUIRE(fresh->symbols_decoded() == bytes->symbols_decoded());
         REQUIRE(squared_error(a, b) == 0.0);
+        // The point-array form holds the same values at the vertex indices.
+        const uint32_t v0 = 5;
+        std::vector<Vec3> pts;
+        bytes->reconstruct_into_points(v0, levels, pts);
+        REQUIRE(pts.size() == v0 + e0 * ((size_t(1) << (2 * levels)) - 1) / 3);
+        size_t at = v0;
+        for (int j = 0; j < levels; ++j)
+          for (const Vec3& v : a[j]) REQUIRE(std::memcmp(&pts[at++], &v, sizeof(Vec3)) == 0);
       }
     }
     REQUIRE(whole->end_plane().is_ok());

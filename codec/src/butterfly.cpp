@@ -14,7 +14,7 @@
 #include <cfloat>
 #include <cmath>
 
-#include "nmc/codec/hierarchy.h"
+#include "butterfly_impl.h"
 
 namespace nmc {
 namespace {
@@ -99,9 +99,13 @@ inline const double* weight_row(int K) {
   return K == 3 ? kWeights3 : (K == 4 ? kWeights4 : kWeightsHalf + half_row_offset(K));
 }
 
+}  // namespace
+
+namespace detail {
+
 // 3/4·v + Σ_{j=0}^{K−1} s_j·r_j, r_0 = ring[pos] (the other end of the edge),
 // r_j = ring[(pos + j) mod K] counter-clockwise; summed left to right.
-Vec3 extraordinary_end(const Level& level, const std::vector<Vec3>& P, uint32_t v, uint32_t pos) {
+Vec3 extraordinary_end(const Level& level, const Vec3* P, uint32_t v, uint32_t pos) {
   const int K = static_cast<int>(level.valence(v));
   const uint32_t* r = level.ring_of(v);
   const double* s = weight_row(K);
@@ -116,25 +120,7 @@ Vec3 extraordinary_end(const Level& level, const std::vector<Vec3>& P, uint32_t 
   return acc;
 }
 
-inline bool usable(double squared_length) { return squared_length > 0 && squared_length <= DBL_MAX; }
-
-// v / |v| if |v|² is positive and finite, else false.
-inline bool normalized(const Vec3& v, Vec3& out) {
-  const double l2 = dot(v, v);
-  if (!usable(l2)) return false;
-  out = v / std::sqrt(l2);
-  return true;
-}
-
-// u minus its component along unit n, twice (the second pass restores
-// orthogonality lost to cancellation when u is nearly parallel to n).
-inline Vec3 project_out(Vec3 u, const Vec3& n) {
-  u = u - n * dot(u, n);
-  u = u - n * dot(u, n);
-  return u;
-}
-
-}  // namespace
+}  // namespace detail
 
 double butterfly_weight(int valence, int j) {
   if (valence < 3 || valence > kMaxValence || j < 0 || j >= valence) return 0.0;
@@ -143,60 +129,15 @@ double butterfly_weight(int valence, int j) {
 }
 
 Vec3 butterfly_predict(const Level& level, const std::vector<Vec3>& P, uint32_t edge) {
-  const Edge ed = level.edges[edge];
-  const uint32_t Ka = level.valence(ed.a), Kc = level.valence(ed.c);
-  const std::array<uint32_t, 2> pos = level.edge_ring_pos[edge];
-  if (Ka == 6 && Kc == 6) {
-    // ring(a) = (.., d, c, b, ..) around a, ring(c) = (.., b, a, d, ..) around c.
-    const uint32_t* ra = level.ring_of(ed.a);
-    const uint32_t* rc = level.ring_of(ed.c);
-    const uint32_t i = pos[0], k = pos[1];
-    const Vec3& A = P[ed.a];
-    const Vec3& C = P[ed.c];
-    const Vec3& B = P[ra[(i + 1) % 6]];
-    const Vec3& D = P[ra[(i + 5) % 6]];
-    const Vec3& w_ab = P[ra[(i + 2) % 6]];  // across ab
-    const Vec3& w_bc = P[rc[(k + 4) % 6]];  // across bc
-    const Vec3& w_cd = P[rc[(k + 2) % 6]];  // across cd
-    const Vec3& w_da = P[ra[(i + 4) % 6]];  // across da
-    return ((A + C) * 0.5 + (B + D) * 0.125) - ((w_ab + w_bc) + (w_cd + w_da)) * 0.0625;
-  }
-  if (Kc == 6) return extraordinary_end(level, P, ed.a, pos[0]);
-  if (Ka == 6) return extraordinary_end(level, P, ed.c, pos[1]);
-  return (extraordinary_end(level, P, ed.a, pos[0]) + extraordinary_end(level, P, ed.c, pos[1])) * 0.5;
+  return detail::predict(level, P.data(), edge);
 }
 
 Vec3 edge_normal(const Level& level, const std::vector<Vec3>& P, uint32_t edge) {
-  const Edge ed = level.edges[edge];
-  const Vec3& A = P[ed.a];
-  const Vec3& C = P[ed.c];
-  const Vec3& B = P[level.edge_opposite[edge][0]];
-  const Vec3& D = P[level.edge_opposite[edge][1]];
-  const Vec3 n1 = cross(C - A, B - A);  // left face (a, c, b)
-  const Vec3 n2 = cross(A - C, D - C);  // right face (c, a, d)
-  Vec3 n;
-  if (normalized(n1 + n2, n)) return n;
-  if (normalized(n1, n)) return n;  // the two faces fold onto each other
-  if (normalized(n2, n)) return n;
-  return Vec3(0, 0, 1);  // both faces degenerate
+  return detail::normal(level, P.data(), edge);
 }
 
 Frame edge_frame(const Level& level, const std::vector<Vec3>& P, uint32_t edge) {
-  Frame fr;
-  fr.n = edge_normal(level, P, edge);
-  const Edge ed = level.edges[edge];
-  if (!normalized(project_out(P[ed.c] - P[ed.a], fr.n), fr.t1)) {
-    // (c − a) is zero or parallel to n: use the coordinate axis least aligned
-    // with n (smallest |n_k|, lowest k on ties).
-    int k = 0;
-    if (std::fabs(fr.n.y) < std::fabs(fr.n[k])) k = 1;
-    if (std::fabs(fr.n.z) < std::fabs(fr.n[k])) k = 2;
-    Vec3 axis;
-    axis[k] = 1.0;
-    if (!normalized(project_out(axis, fr.n), fr.t1)) fr.t1 = Vec3(1, 0, 0);  // unreachable for unit n
-  }
-  fr.t2 = cross(fr.n, fr.t1);
-  return fr;
+  return detail::frame(level, P.data(), edge);
 }
 
 }  // namespace nmc

@@ -142,7 +142,28 @@ StatusOr<Level> build_base(const std::vector<Face>& faces, uint32_t vertex_count
   return level;
 }
 
-// Level j+1 from level j (numbering in hierarchy.h). Trusted input.
+// Midpoints of the three edges of face f: m[i] on (v_i, v_{i+1}), and whether f
+// is the left face (lists a→c) of that edge.
+inline void face_midpoints(const Level& p, uint32_t f, uint32_t m[3], bool left[3]) {
+  const Face& v = p.faces[f];
+  const std::array<uint32_t, 3>& Ei = p.face_edges[f];
+  for (int i = 0; i < 3; ++i) {
+    m[i] = p.vertex_count + Ei[i];
+    left[i] = p.edges[Ei[i]].a == v[i];
+  }
+}
+
+// Faces 4f..4f+3 of the next level (numbering in hierarchy.h).
+inline void child_faces(const Face& v, const uint32_t m[3], Face* out) {
+  out[0] = {v[0], m[0], m[2]};
+  out[1] = {v[1], m[1], m[0]};
+  out[2] = {v[2], m[2], m[1]};
+  out[3] = {m[0], m[1], m[2]};
+}
+
+// Level j+1 from level j (numbering in hierarchy.h). Trusted input. Every
+// array is written once, in order where possible: on a fresh level the cost
+// is mostly first touches of memory.
 Level quadrisect(const Level& p) {
   const uint32_t V = p.vertex_count, F = p.face_count(), E = p.edge_count();
   Level l;
@@ -150,27 +171,24 @@ Level quadrisect(const Level& p) {
   l.faces.resize(static_cast<size_t>(4) * F);
   l.face_edges.resize(static_cast<size_t>(4) * F);
   for (uint32_t f = 0; f < F; ++f) {
-    const Face& v = p.faces[f];
     const std::array<uint32_t, 3>& Ei = p.face_edges[f];
     uint32_t m[3];
-    bool left[3];  // f is the left face of Ei[i] (lists a→c)
-    for (int i = 0; i < 3; ++i) {
-      m[i] = V + Ei[i];  // midpoint of (v_i, v_{i+1})
-      left[i] = p.edges[Ei[i]].a == v[i];
-    }
+    bool left[3];
+    face_midpoints(p, f, m, left);
+    child_faces(p.faces[f], m, &l.faces[4 * f]);
     for (int i = 0; i < 3; ++i) {
       const int i1 = (i + 1) % 3, i2 = (i + 2) % 3;
-      l.faces[4 * f + i] = {v[i], m[i], m[i2]};
       l.face_edges[4 * f + i] = {
           4 * Ei[i] + (left[i] ? 0u : 1u),     // (v_i, m_i): half of E_i at v_i
           4 * Ei[i1] + (left[i1] ? 2u : 3u),   // (m_i, m_{i+2}): parallel to E_{i+1}
           4 * Ei[i2] + (left[i2] ? 1u : 0u)};  // (m_{i+2}, v_i): half of E_{i+2} at v_i
     }
-    l.faces[4 * f + 3] = {m[0], m[1], m[2]};
     l.face_edges[4 * f + 3] = {4 * Ei[2] + (left[2] ? 2u : 3u), 4 * Ei[0] + (left[0] ? 2u : 3u),
                                4 * Ei[1] + (left[1] ? 2u : 3u)};
   }
   l.edges.resize(static_cast<size_t>(4) * E);
+  l.edge_faces.resize(l.edges.size());
+  l.edge_opposite.resize(l.edges.size());
   // Rings (no search needed): an old vertex keeps its ring order with each
   // neighbour r replaced by m(v, r); the new vertex m on e = (a, c) has the
   // counter-clockwise ring (a, m_ad, m_cd, c, m_cb, m_ab).
@@ -185,15 +203,26 @@ Level quadrisect(const Level& p) {
     const uint32_t fl = p.edge_faces[e][0], fr = p.edge_faces[e][1];
     const Face& L = p.faces[fl];
     const Face& R = p.faces[fr];
-    const int k = L[0] == ed.a ? 0 : (L[1] == ed.a ? 1 : 2);  // L = (a, c, b) from corner k
-    const int q = R[0] == ed.c ? 0 : (R[1] == ed.c ? 1 : 2);  // R = (c, a, d) from corner q
+    const uint32_t k = L[0] == ed.a ? 0 : (L[1] == ed.a ? 1 : 2);  // L = (a, c, b) from corner k
+    const uint32_t q = R[0] == ed.c ? 0 : (R[1] == ed.c ? 1 : 2);  // R = (c, a, d) from corner q
+    const uint32_t k1 = (k + 1) % 3, k2 = (k + 2) % 3, q1 = (q + 1) % 3, q2 = (q + 2) % 3;
     const uint32_t m = V + e;
-    const uint32_t m_cb = V + p.face_edges[fl][(k + 1) % 3], m_ab = V + p.face_edges[fl][(k + 2) % 3];
-    const uint32_t m_ad = V + p.face_edges[fr][(q + 1) % 3], m_cd = V + p.face_edges[fr][(q + 2) % 3];
+    const uint32_t m_cb = V + p.face_edges[fl][k1], m_ab = V + p.face_edges[fl][k2];
+    const uint32_t m_ad = V + p.face_edges[fr][q1], m_cd = V + p.face_edges[fr][q2];
     l.edges[4 * e + 0] = {ed.a, m};
     l.edges[4 * e + 1] = {m, ed.c};
     l.edges[4 * e + 2] = {m_ab, m_cb};
     l.edges[4 * e + 3] = {m_ad, m_cd};
+    // Faces on either side of the children, read off child_faces: the
+    // corner faces 4f+i = (v_i, m_i, m_{i+2}) and the centre faces 4f+3.
+    l.edge_faces[4 * e + 0] = {4 * fl + k, 4 * fr + q1};   // (a, m, m_ab), (a, m_ad, m)
+    l.edge_opposite[4 * e + 0] = {m_ab, m_ad};
+    l.edge_faces[4 * e + 1] = {4 * fl + k1, 4 * fr + q};   // (c, m_cb, m), (c, m, m_cd)
+    l.edge_opposite[4 * e + 1] = {m_cb, m_cd};
+    l.edge_faces[4 * e + 2] = {4 * fl + k2, 4 * fl + 3};   // (b, m_ab, m_cb), centre of L
+    l.edge_opposite[4 * e + 2] = {L[k2], m};
+    l.edge_faces[4 * e + 3] = {4 * fr + 3, 4 * fr + q2};   // centre of R, (d, m_cd, m_ad)
+    l.edge_opposite[4 * e + 3] = {m, R[q2]};
     const std::array<uint32_t, 2> pos = p.edge_ring_pos[e];
     l.ring[p.ring_offset[ed.a] + pos[0]] = m;
     l.ring[p.ring_offset[ed.c] + pos[1]] = m;
@@ -213,22 +242,10 @@ Level quadrisect(const Level& p) {
       const Edge ed = l.edges[4 * e + k];
       l.edge_ring_pos[4 * e + k] = {ring_position(l, ed.a, ed.c), ring_position(l, ed.c, ed.a)};
     }
-  l.edge_faces.resize(l.edges.size());
-  l.edge_opposite.resize(l.edges.size());
-  for (uint32_t f = 0; f < l.face_count(); ++f)
-    for (int k = 0; k < 3; ++k) {
-      const uint32_t e = l.face_edges[f][k];
-      const int side = l.edges[e].a == l.faces[f][k] ? 0 : 1;
-      l.edge_faces[e][side] = f;
-      l.edge_opposite[e][side] = l.faces[f][(k + 2) % 3];
-    }
   return l;
 }
 
-}  // namespace
-
-StatusOr<Hierarchy> build_hierarchy(const std::vector<Face>& base_faces, uint32_t base_vertex_count, int levels,
-                                    const HierarchyLimits& limits) {
+Status check_level_request(uint64_t base_count, int levels, const HierarchyLimits& limits) {
   if (levels < 0) return NMC_FAILURE(kInvalidArgument, "hierarchy: negative level count %d", levels);
   if (levels > limits.max_levels || levels > kMaxLevels)
     return NMC_FAILURE(kLimitExceeded, "hierarchy: %d levels, more than the limit %d", levels,
@@ -237,19 +254,44 @@ StatusOr<Hierarchy> build_hierarchy(const std::vector<Face>& base_faces, uint32_
   // meshes, E_L = 1.5·F_L) well inside uint32_t.
   const uint64_t hard_max_faces = uint64_t{1} << 31;
   const uint64_t max_faces = limits.max_faces < hard_max_faces ? limits.max_faces : hard_max_faces;
-  const uint64_t base_count = base_faces.size();
   // base_count ≤ 2^31 before the shift by ≤ 24, so no overflow.
   const uint64_t finest_faces = base_count > max_faces ? base_count : base_count << (2 * levels);
   if (finest_faces > max_faces)
-    return NMC_FAILURE(kLimitExceeded, "hierarchy: %zu base faces and %d levels give %llu faces, more than the limit %llu",
-                       base_faces.size(), levels, static_cast<unsigned long long>(finest_faces),
+    return NMC_FAILURE(kLimitExceeded, "hierarchy: %llu base faces and %d levels give %llu faces, more than the limit %llu",
+                       static_cast<unsigned long long>(base_count), levels, static_cast<unsigned long long>(finest_faces),
                        static_cast<unsigned long long>(max_faces));
+  return Status::ok();
+}
+
+}  // namespace
+
+StatusOr<Hierarchy> build_hierarchy(const std::vector<Face>& base_faces, uint32_t base_vertex_count, int levels,
+                                    const HierarchyLimits& limits) {
+  NMC_RETURN_IF_ERROR(check_level_request(base_faces.size(), levels, limits));
   Hierarchy h;
   h.levels.reserve(static_cast<size_t>(levels) + 1);
   NMC_ASSIGN_OR_RETURN(Level base, build_base(base_faces, base_vertex_count));
   h.levels.push_back(std::move(base));
   for (int j = 0; j < levels; ++j) h.levels.push_back(quadrisect(h.levels.back()));
   return h;
+}
+
+Status extend_hierarchy(Hierarchy& h, int levels, const HierarchyLimits& limits) {
+  if (h.levels.empty()) return NMC_FAILURE(kInvalidArgument, "hierarchy: no base level to extend");
+  NMC_RETURN_IF_ERROR(check_level_request(h.base().face_count(), levels, limits));
+  while (h.depth() < levels) h.levels.push_back(quadrisect(h.levels.back()));
+  return Status::ok();
+}
+
+void quadrisect_faces(const Level& level, std::vector<Face>& faces) {
+  const uint32_t F = level.face_count();
+  faces.resize(static_cast<size_t>(4) * F);
+  for (uint32_t f = 0; f < F; ++f) {
+    uint32_t m[3];
+    bool left[3];
+    face_midpoints(level, f, m, left);
+    child_faces(level.faces[f], m, &faces[4 * f]);
+  }
 }
 
 }  // namespace nmc

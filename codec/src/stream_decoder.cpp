@@ -191,11 +191,15 @@ struct StreamDecoder::Impl {
     return level;
   }
 
+  // Levels 0..level of the connectivity, kept and extended as the output
+  // level grows (a streaming decoder asks for the mesh many times).
   const Hierarchy& hierarchy_to(int level) const {
-    if (!hierarchy || hierarchy->depth() < level) {
-      // The base was validated by decode_base_mesh and the level by the limits.
+    // The base was validated by decode_base_mesh and the level by the limits.
+    if (!hierarchy) {
       StatusOr<Hierarchy> h = build_hierarchy(base.faces, static_cast<uint32_t>(base.points.size()), level);
       hierarchy.emplace(std::move(h).value());
+    } else if (hierarchy->depth() < level) {
+      (void)extend_hierarchy(*hierarchy, level);
     }
     return *hierarchy;
   }
@@ -204,15 +208,24 @@ struct StreamDecoder::Impl {
     TriMesh out;
     if (!have_base) return out;
     level = std::max(0, std::min<int>(level, reader.header().levels));
-    std::vector<std::vector<Vec3>> details;
+    // Synthesis of level `level` reads levels 0..level−1; the output level
+    // itself needs only its faces.
+    const Hierarchy& h = hierarchy_to(std::max(0, level - 1));
     if (stopped) {
-      details = verified;
+      synthesize_into(base.points, verified, h, level, out.points);
     } else {
-      coefficients->reconstruct(details);
+      // Dequantize straight into the output array and synthesize in place:
+      // no separate detail pyramid.
+      const uint32_t v0 = static_cast<uint32_t>(base.points.size());
+      coefficients->reconstruct_into_points(v0, level, out.points);
+      std::copy(base.points.begin(), base.points.end(), out.points.begin());
+      synthesize_in_place(h, level, out.points);
     }
-    const Hierarchy& h = hierarchy_to(level);
-    out.points = synthesize(base.points, details, h, level);
-    out.faces = h.levels[level].faces;
+    if (level == 0) {
+      out.faces = base.faces;
+    } else {
+      quadrisect_faces(h.levels[level - 1], out.faces);
+    }
     return out;
   }
 };

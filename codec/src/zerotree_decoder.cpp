@@ -117,15 +117,17 @@ int CoefficientDecoder::plane_count() const { return impl_->params.plane_count; 
 uint64_t CoefficientDecoder::symbols_decoded() const { return impl_->symbols; }
 int CoefficientDecoder::levels_with_data() const { return impl_->scan.max_level(); }
 
-void CoefficientDecoder::reconstruct(std::vector<std::vector<Vec3>>& details) const {
-  const Impl& im = *impl_;
-  details.resize(im.levels);
-  for (int j = 0; j < im.levels; ++j) details[j].assign(size_t(im.base_edges) << (2 * j), Vec3());
+namespace {
+
+// Calls put(level, id, comp, value) for every significant coefficient below
+// `up_to_level`, id = level offset + e.
+template <class Put>
+void for_each_significant(const CoefficientDecoder::Impl& im, int up_to_level, Put&& put) {
   const auto& lsp = im.scan.lsp();
-  const auto& off = im.scan.level_offset();
   const uint64_t per = im.scan.per_comp();
   for (size_t i = 0; i < lsp.size(); ++i) {
     const zt::SigEntry& s = lsp[i];
+    if (s.level >= up_to_level) continue;
     const uint64_t id = s.gid - uint64_t(s.comp) * per;
     const int32_t m = static_cast<int32_t>(s.mag);
     // Same expression as dequantize_value, with the step precomputed.
@@ -133,8 +135,30 @@ void CoefficientDecoder::reconstruct(std::vector<std::vector<Vec3>>& details) co
     const double r = double(m) + 0.5 * double((int64_t(1) << p) - 1);
     const double v = r * im.steps[s.level];
     const bool neg = (im.scan.flag(s.gid) & zt::kFlagNeg) != 0;
-    details[s.level][id - off[s.level]][s.comp] = neg ? -v : v;
+    put(s.level, id, s.comp, neg ? -v : v);
   }
+}
+
+}  // namespace
+
+void CoefficientDecoder::reconstruct(std::vector<std::vector<Vec3>>& details) const {
+  const Impl& im = *impl_;
+  details.resize(im.levels);
+  for (int j = 0; j < im.levels; ++j) details[j].assign(size_t(im.base_edges) << (2 * j), Vec3());
+  const auto& off = im.scan.level_offset();
+  for_each_significant(im, im.levels, [&](int level, uint64_t id, int comp, double v) {
+    details[level][id - off[level]][comp] = v;
+  });
+}
+
+void CoefficientDecoder::reconstruct_into_points(uint32_t v0, int up_to_level, std::vector<Vec3>& points) const {
+  const Impl& im = *impl_;
+  up_to_level = std::max(0, std::min(up_to_level, im.levels));
+  const uint64_t n = v0 + im.scan.level_offset()[up_to_level];
+  points.resize(n);
+  std::fill(points.begin() + v0, points.end(), Vec3());
+  Vec3* out = points.data() + v0;
+  for_each_significant(im, up_to_level, [&](int, uint64_t id, int comp, double v) { out[id][comp] = v; });
 }
 
 StatusOr<std::vector<std::vector<Vec3>>> decode_coefficients_prefix(uint32_t base_edges, int levels,

@@ -97,6 +97,16 @@ struct HierarchyLimits {
 StatusOr<Hierarchy> build_hierarchy(const std::vector<Face>& base_faces, uint32_t base_vertex_count, int levels,
                                     const HierarchyLimits& limits = {});
 
+// Appends levels to a hierarchy from build_hierarchy until h.depth() ==
+// `levels` (no-op if already that deep); the same limits as build_hierarchy.
+// A decoder that outputs more levels as bytes arrive keeps what it built.
+Status extend_hierarchy(Hierarchy& h, int levels, const HierarchyLimits& limits = {});
+
+// Faces of the level after `level`, in canonical order, without its edges and
+// rings: all a decoder needs of its output level (synthesis of level j+1 reads
+// only levels 0..j).
+void quadrisect_faces(const Level& level, std::vector<Face>& faces);
+
 // Modified Butterfly prediction (Zorin–Schröder–Sweldens 1996) of the vertex
 // on `edge` of `level`, from level points (points[0 .. level.vertex_count)).
 Vec3 butterfly_predict(const Level& level, const std::vector<Vec3>& points, uint32_t edge);

@@ -52,6 +52,19 @@ std::vector<Vec3> synthesize(const NormalMesh& nm, const Hierarchy& h, int up_to
 std::vector<Vec3> synthesize(const std::vector<Vec3>& base_points, const std::vector<std::vector<Vec3>>& details,
                              const Hierarchy& h, int up_to_level);
 
+// The same into `points` (its capacity is reused), reading only levels
+// 0..up_to_level−1 of h: up_to_level is clamped to [0, h.depth() + 1], so a
+// decoder needs no edges or rings for its output level (quadrisect_faces).
+void synthesize_into(const std::vector<Vec3>& base_points, const std::vector<std::vector<Vec3>>& details,
+                     const Hierarchy& h, int up_to_level, std::vector<Vec3>& points);
+
+// In-place synthesis: on entry points[0, V0) holds the base and
+// points[V_j + e] the detail of level-j edge e (the index of the vertex that
+// edge creates) for every j < up_to_level; each detail is replaced by its
+// vertex. points.size() ≥ V_{up_to_level}; h.depth() ≥ up_to_level − 1. The
+// same bits as synthesize (a decoder can dequantize straight into its output).
+void synthesize_in_place(const Hierarchy& h, int up_to_level, std::vector<Vec3>& points);
+
 // Points and faces of level `up_to_level`.
 TriMesh synthesize_mesh(const NormalMesh& nm, const Hierarchy& h, int up_to_level);
 

@@ -159,6 +159,11 @@ class CoefficientDecoder {
 
   // Current dequantized details (resized to the pyramid; insignificant → 0).
   void reconstruct(std::vector<std::vector<Vec3>>& details) const;
+  // The same for levels < up_to_level written as synthesize_in_place expects:
+  // detail (j, e) at points[v0 + E0·(4^j − 1)/3 + e]. Resizes points to that
+  // level's vertex count and zeroes every entry from v0 on; points[0, v0) are
+  // left for the caller's base points.
+  void reconstruct_into_points(uint32_t v0, int up_to_level, std::vector<Vec3>& points) const;
 
   struct Impl;
 
