@@ -4,7 +4,7 @@
 // parameterization, net of curves; Guskov et al., "Normal Meshes", SIGGRAPH
 // 2000, §3) on mesh files or generated shapes. Not a test: a report tool.
 //
-//   bench_base_domain [--base N] [--dot D] [--quality Q] [--vis PREFIX] mesh.obj ...
+//   bench_base_domain [--base N] [--dot D] [--quality Q] [--no-flip-check] [--no-relax] [--vis PREFIX] mesh.obj ...
 //   bench_base_domain                       # generated shapes up to ~40k vertices
 #include <chrono>
 #include <ctime>
@@ -61,6 +61,8 @@ int main(int argc, char** argv) {
     else if (a == "--vis" && i + 1 < argc) vis = argv[++i];
     else if (a == "--dot" && i + 1 < argc) g_opt.min_normal_dot = std::strtod(argv[++i], nullptr);
     else if (a == "--quality" && i + 1 < argc) g_opt.min_triangle_quality = std::strtod(argv[++i], nullptr);
+    else if (a == "--no-flip-check") g_opt.refuse_flips = false;
+    else if (a == "--no-relax") g_opt.max_relax_steps = 0;
     else files.push_back(a);
   }
   int failures = 0;

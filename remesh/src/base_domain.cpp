@@ -150,17 +150,17 @@ ComponentResult simplify_component(const TriMesh& input, const Component& comp, 
   st.min_dot = opt.min_normal_dot;
   st.fan_epsilon = opt.fan_area_epsilon;
   // The component's triangles, for the per-collapse flip check.
-  st.tri_begin.assign(comp.verts.size() + 1, 0);
-  for (uint32_t f : comp.faces) {
-    const Face& F = input.faces[f];
-    st.tris.push_back({local[F[0]], local[F[1]], local[F[2]]});
-    st.degenerate.push_back(!(norm(cross(input.points[F[1]] - input.points[F[0]],
-                                         input.points[F[2]] - input.points[F[0]])) > 0));
-    for (uint32_t v : F) ++st.tri_begin[local[v] + 1];
-  }
-  for (size_t i = 0; i < comp.verts.size(); ++i) st.tri_begin[i + 1] += st.tri_begin[i];
-  st.tri_list.resize(st.tri_begin.back());
-  {
+  if (opt.refuse_flips) {
+    st.tri_begin.assign(comp.verts.size() + 1, 0);
+    for (uint32_t f : comp.faces) {
+      const Face& F = input.faces[f];
+      st.tris.push_back({local[F[0]], local[F[1]], local[F[2]]});
+      st.degenerate.push_back(!(norm(cross(input.points[F[1]] - input.points[F[0]],
+                                           input.points[F[2]] - input.points[F[0]])) > 0));
+      for (uint32_t v : F) ++st.tri_begin[local[v] + 1];
+    }
+    for (size_t i = 0; i < comp.verts.size(); ++i) st.tri_begin[i + 1] += st.tri_begin[i];
+    st.tri_list.resize(st.tri_begin.back());
     std::vector<uint32_t> fill(st.tri_begin.begin(), st.tri_begin.end() - 1);
     for (uint32_t t = 0; t < st.tris.size(); ++t)
       for (uint32_t v : st.tris[t]) st.tri_list[fill[v]++] = t;

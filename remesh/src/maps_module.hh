@@ -234,6 +234,7 @@ class ModMapsT : public OpenMesh::Decimater::ModBaseT<MeshT> {
     const MapsState& st = *state_;
     if (st.tri_begin.empty()) return true;
     if (pmark_.size() < st.assign.size()) pmark_.resize(st.assign.size(), 0), pindex_.resize(st.assign.size(), 0);
+    if (tmark_.size() < st.tris.size()) tmark_.resize(st.tris.size(), 0);
     ++stamp_;
     for (size_t i = 0; i < pending_.size(); ++i) {
       pmark_[pending_[i].vertex] = stamp_;
@@ -249,7 +250,17 @@ class ModMapsT : public OpenMesh::Decimater::ModBaseT<MeshT> {
     for (uint32_t w : around_)
       for (uint32_t j = st.tri_begin[w]; j < st.tri_begin[w + 1]; ++j) {
         const uint32_t t = st.tri_list[j];
-        if (st.degenerate[t]) continue;
+        if (st.degenerate[t] || tmark_[t] == stamp_) continue;  // once per triangle
+        tmark_[t] = stamp_;
+        // All three in one old face and one new face: both maps are affine
+        // and orientation-preserving there, so the sign cannot change.
+        const auto& T = st.tris[t];
+        if (pmark_[T[0]] == stamp_ && pmark_[T[1]] == stamp_ && pmark_[T[2]] == stamp_) {
+          const Pending &a = pending_[pindex_[T[0]]], &b = pending_[pindex_[T[1]]], &c = pending_[pindex_[T[2]]];
+          const Assignment *oa = &st.assign[T[0]], *ob = &st.assign[T[1]], *oc = &st.assign[T[2]];
+          if (oa->face >= 0 && oa->face == ob->face && ob->face == oc->face && a.face == b.face && b.face == c.face)
+            continue;
+        }
         TriplePoint P[3];
         for (int i = 0; i < 3; ++i) P[i] = level_point(st.tris[t][i]);
         // 0: spread wider than one star, where no chart checks it; refused too.
@@ -362,8 +373,10 @@ class ModMapsT : public OpenMesh::Decimater::ModBaseT<MeshT> {
       if (k > 1 && dot(n, prev_n) < thr_d) return refuse(13);
       prev_n = n;
     }
-    relocate_all(ci);
-    if (!flips_ok(ci)) return refuse(14);
+    if (!state_->tri_begin.empty()) {
+      relocate_all(ci);
+      if (!flips_ok(ci)) return refuse(14);
+    }
     return true;
   }
 
@@ -372,7 +385,7 @@ class ModMapsT : public OpenMesh::Decimater::ModBaseT<MeshT> {
   std::vector<typename MeshT::FaceHandle> outer_;
   std::vector<Vec3> pos_, old_n_, outer_n_;
   std::vector<P2> z_;
-  std::vector<unsigned> mark_, pmark_;
+  std::vector<unsigned> mark_, pmark_, tmark_;
   std::vector<uint32_t> pindex_, around_;
   unsigned stamp_ = 0;
   std::vector<Pending> pending_;

@@ -98,9 +98,19 @@ int orientation_in_level(const TriplePoint P[3], Pos&& pos, Ring&& ring) {
   for (int i = 0; i < 3; ++i)
     for (uint32_t c : P[i].tri)
       if (std::find(cand, cand + nc, c) == cand + nc) cand[nc++] = c;
+  // A point inside a face (no zero coordinate) lies in a face around c only
+  // if c is one of its corners.
+  auto possible = [&](uint32_t c) {
+    for (int i = 0; i < 3; ++i)
+      if (P[i].b[0] > 0 && P[i].b[1] > 0 && P[i].b[2] > 0 && P[i].tri[0] != c && P[i].tri[1] != c &&
+          P[i].tri[2] != c)
+        return false;
+    return true;
+  };
   int result = 0;
   for (int ic = 0; ic < nc; ++ic) {
     const uint32_t c = cand[ic];
+    if (!possible(c)) continue;
     if (!ring(c, nb) || nb.size() < 3) continue;
     const size_t K = nb.size();
     // Faces around c that hold each point (an edge point: two; c itself: all).

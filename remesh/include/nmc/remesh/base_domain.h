@@ -50,6 +50,9 @@ struct BaseDomainOptions {
   // −0.95) for the passes that need it, at most max_relax_steps steps; 0
   // keeps them fixed.
   int max_relax_steps = 5;
+  // Refuse a collapse that would flip an input triangle in the level's
+  // charts (the definition check_parameterization counts flips by).
+  bool refuse_flips = true;
   // Flat-fan validity: fan triangles must have area > fan_area_epsilon in
   // the z^a chart, whose radii are normalised to at most 1.
   double fan_area_epsilon = 1e-10;
