@@ -56,6 +56,12 @@ nmc_add_test(test_base_mesh test_base_mesh.cpp LIBS nmc_decoder)
 add_executable(bench_base_domain bench_base_domain.cpp)
 target_link_libraries(bench_base_domain PRIVATE nmc_remesh nmc_test_support)
 nmc_target_defaults(bench_base_domain)
+# Decode-speed report against Draco (not a test; issue 6): bench_decode_speed FILE.nmc ORIGINAL [--repeats N]
+if(TARGET nmc_bench)
+  add_executable(bench_decode_speed bench_decode_speed.cpp)
+  target_link_libraries(bench_decode_speed PRIVATE nmc_bench nmc_remesh)
+  nmc_target_defaults(bench_decode_speed)
+endif()
 # Hostile .nmc and mesh input, table-driven (issue 8); runs the nmc executable too.
 nmc_add_test(test_hostile_input test_hostile_input.cpp LIBS nmc_codec)
 nmc_add_test(test_malformed_input test_malformed_input.cpp LIBS nmc_remesh)
