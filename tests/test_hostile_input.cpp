@@ -42,34 +42,13 @@ namespace {
 
 // ------------------------------------------------------------ valid streams
 
-TriMesh tetrahedron() {
-  TriMesh m;
-  m.points = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
-  m.faces = {{0, 2, 1}, {0, 1, 3}, {0, 3, 2}, {1, 2, 3}};
-  return m;
-}
-
 struct Encoded {
   EncodedStream stream;
   Bytes file;
 };
 
 Encoded encode(const TriMesh& raw, int levels, int planes = 6, uint64_t budget = 0) {
-  BoundingBox box = bounding_box(raw.points);
-  const Vec3 pad = (box.max - box.min) * 0.1;
-  box.min -= pad;
-  box.max += pad;
-  TriMesh base = raw;
-  quantize_mesh_positions(base, make_position_grid(box, 16));
-  test::ExactNormalMesh exact = test::make_exact_normal_mesh(base, levels, test::smooth_offset(0.05, 3.0));
-  EncodeInput in;
-  in.base = base;
-  in.finest_points = exact.finest_points;
-  in.levels = levels;
-  in.input_vertices = exact.finest_points.size();
-  in.input_faces = exact.hierarchy.finest().faces.size();
-  in.input_box = box;
-  in.position_bits = 16;
+  const EncodeInput in = test::make_exact_encode_input(raw, levels, 16, 0.1, test::smooth_offset(0.05, 3.0)).input;
   EncodeOptions o;
   o.coder.planes = planes;
   StatusOr<EncodedStream> s = encode_stream(in, o);
@@ -228,7 +207,7 @@ struct HostileCase {
 TEST_CASE("the raw writer reproduces the encoder's bytes (so the hostile files differ only where intended)",
           "[hostile]") {
   CHECK(serialize(from_file(ico().file)) == ico().file);
-  const Encoded tet = encode(tetrahedron(), 0);
+  const Encoded tet = encode(test::tetrahedron(), 0);
   CHECK(serialize(from_file(tet.file)) == tet.file);
 }
 
@@ -502,17 +481,8 @@ namespace {
 
 
 void spit(const std::string& path, const Bytes& bytes) { nmc::test::spit(path, std::string(bytes.begin(), bytes.end())); }
-bool exists(const std::string& path) { return ::access(path.c_str(), F_OK) == 0; }
-std::vector<std::string> list_dir(const std::string& path) {
-  std::vector<std::string> names;
-  if (DIR* d = ::opendir(path.c_str())) {
-    while (const dirent* e = ::readdir(d))
-      if (std::strcmp(e->d_name, ".") != 0 && std::strcmp(e->d_name, "..") != 0) names.push_back(e->d_name);
-    ::closedir(d);
-  }
-  std::sort(names.begin(), names.end());
-  return names;
-}
+using nmc::test::exists;
+using nmc::test::list_dir;
 
 struct Run {
   int exit_code = -1;

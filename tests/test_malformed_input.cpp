@@ -31,21 +31,12 @@ using namespace nmc;
 using nmc::test::TempDir;
 using nmc::test::slurp;
 using nmc::test::spit;
+using nmc::test::exists;
+using nmc::test::list_dir;
 
 namespace {
 
 
-std::vector<std::string> list_dir(const std::string& path) {
-  std::vector<std::string> names;
-  if (DIR* d = ::opendir(path.c_str())) {
-    while (const dirent* e = ::readdir(d))
-      if (std::strcmp(e->d_name, ".") != 0 && std::strcmp(e->d_name, "..") != 0) names.push_back(e->d_name);
-    ::closedir(d);
-  }
-  std::sort(names.begin(), names.end());
-  return names;
-}
-bool exists(const std::string& path) { return ::access(path.c_str(), F_OK) == 0; }
 
 struct RunResult {
   int exit_code = -1;
@@ -130,8 +121,19 @@ std::vector<Case> cases() {
       {"zero faces", "nofaces.off", off(4, 0, kTetPoints, ""), true, false, "mesh is empty"},
       {"only degenerate faces", "degenerate.off", off(3, 2, "0 0 0\n1 0 0\n0 1 0\n", "3 0 0 1\n3 1 2 2\n"), true,
        false, "mesh is empty"},
-      {"garbage text", "garbage.off", "this is not a mesh\n\x01\x02\x03", true, false, "cannot parse"},
-      {"garbage PLY", "garbage.ply", "ply\nthis is not a header\n", true, false, "cannot parse"},
+      {"garbage text", "garbage.off", "this is not a mesh\n\x01\x02\x03", true, false, "unsupported OFF variant"},
+      // Found by mesh_reader_fuzzer: OpenMesh would reserve 4e9 vertices for this 26-byte file.
+      // Found by mesh_reader_fuzzer: OpenMesh's PLY scanner never returns on a property without a name.
+      {"PLY property without a name", "noname.ply",
+       "ply\nformat binary_little_endian 1.0\nelement vertex 4\nproperty vertex_indices\nend_header\n", true, false,
+       "malformed PLY header"},
+      {"unknown OFF keyword with huge counts", "huge.off", "OFFlist\n4000000000 400 0\n", true, false,
+       "unsupported OFF variant 'OFFlist'"},
+      {"garbage PLY", "garbage.ply", "ply\nthis is not a header\n", true, false, "malformed PLY header"},
+      // Found by mesh_reader_fuzzer: OpenMesh's PLY scanner allocates without bound on this header.
+      {"control bytes in a PLY header", "control.ply",
+       std::string("ply\nformat ascii 1.0\nelement ver\x0c\0x 4\nproperty float x\nend_header\n", 66), true,
+       false, "malformed PLY header"},
       {"unknown extension", "mesh.xyz", off(4, 4, kTetPoints, kTetFaces), true, false, "unknown mesh file extension"},
       {"missing file", "missing.off", "", false, false, "cannot open"},
       {"NaN coordinate", "nan.off", off(4, 4, "0 0 0\n1 0 0\n0 nan 0\n0 0 1\n", kTetFaces), true, false,

@@ -244,6 +244,12 @@ bool ply_coordinates(const std::string& path, std::vector<Vec3>* points) {
   return true;
 }
 
+// True if only white space is left on a header line.
+bool nothing_more(std::istringstream& ls) {
+  std::string extra;
+  return !(ls >> extra);
+}
+
 }  // namespace
 
 bool read_ply_layout(const std::string& path, PlyLayout* layout) {
@@ -253,6 +259,11 @@ bool read_ply_layout(const std::string& path, PlyLayout* layout) {
   bool have_format = false;
   while (std::getline(in, line)) {
     if (!line.empty() && line.back() == '\r') line.pop_back();
+    // A header is text. OpenMesh's header scanner loops and allocates without
+    // bound on some control bytes (found by mesh_reader_fuzzer), so such a
+    // header never reaches it.
+    for (char c : line)
+      if ((static_cast<unsigned char>(c) < 0x20 && c != '\t') || c == 0x7f) return false;
     std::istringstream ls(line);
     std::string word;
     ls >> word;
@@ -266,23 +277,28 @@ bool read_ply_layout(const std::string& path, PlyLayout* layout) {
       have_format = true;
     } else if (word == "element") {
       PlyElement el;
-      if (!(ls >> el.name >> el.count)) return false;
+      if (!(ls >> el.name >> el.count) || !nothing_more(ls)) return false;
       layout->elements.push_back(el);
     } else if (word == "property") {
+      // Every token the grammar asks for, with known types: OpenMesh's header
+      // scanner never returns on a property line without a name (found by
+      // mesh_reader_fuzzer).
       if (layout->elements.empty()) return false;
       PlyProperty p;
       std::string t;
-      ls >> t;
+      if (!(ls >> t)) return false;
       if (t == "list") {
         std::string count_type;
-        ls >> count_type >> p.type >> p.name;
+        if (!(ls >> count_type >> p.type >> p.name)) return false;
         p.list = true;
         p.count_size = ply_type_size(count_type);
+        if (p.count_size == 0) return false;
       } else {
         p.type = t;
-        ls >> p.name;
+        if (!(ls >> p.name)) return false;
       }
       p.size = ply_type_size(p.type);
+      if (p.size == 0 || !nothing_more(ls)) return false;
       layout->elements.back().properties.push_back(p);
     } else if (word == "end_header") {
       if (!have_format) return false;
@@ -336,7 +352,21 @@ bool off_without_comments(const std::string& path, std::string* stripped) {
 std::string off_structure_problem(const std::string& path) {
   std::string text;
   if (!read_all(path, &text)) return "";
-  return scan_off(text).problem;
+  const OffScan scan = scan_off(text);
+  if (scan.understood) return scan.problem;
+  // Everything else would go to OpenMesh's OFF reader, which reserves from the
+  // header's counts unchecked (a 30-byte file asking for 4e9 vertices was
+  // found by mesh_reader_fuzzer): binary OFF, nOFF/4OFF and unknown keywords.
+  std::string keyword;
+  for_each_line(text, 0, true, [&](const char* b, const char* e) {
+    std::istringstream(std::string(b, e)) >> keyword;
+    return false;
+  });
+  if (keyword.size() > 40) keyword = keyword.substr(0, 40) + "...";
+  for (char& c : keyword)
+    if (static_cast<unsigned char>(c) < 0x20 || static_cast<unsigned char>(c) >= 0x7f) c = '?';
+  return "unsupported OFF variant '" + keyword +
+         "' (text OFF, COFF, NOFF, STOFF and their combinations are read; binary OFF, nOFF and 4OFF are not)";
 }
 
 bool read_double_coordinates(const std::string& path, const std::string& format, std::vector<Vec3>* points) {

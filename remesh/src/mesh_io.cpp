@@ -310,11 +310,13 @@ StatusOr<TriMesh> read_mesh(const std::string& path, MeshCleanReport* report) {
 
   if (ext == "ply") {
     // OpenMesh reads zeros past the end of a short binary PLY; catch that first.
+    // Only a header this parser understands goes on to OpenMesh (see read_ply_layout).
     detail::PlyLayout layout;
-    if (detail::read_ply_layout(file, &layout)) {
-      const std::string why = detail::binary_ply_truncation(layout);
-      if (!why.empty()) return NMC_FAILURE(kCorrupt, "%s: truncated binary PLY: %s", name, why.c_str());
-    }
+    if (!detail::read_ply_layout(file, &layout))
+      return NMC_FAILURE(kCorrupt, "%s: malformed PLY header (expected 'ply', 'format', 'element' and "
+                         "'property' lines of plain text up to 'end_header')", name);
+    const std::string why = detail::binary_ply_truncation(layout);
+    if (!why.empty()) return NMC_FAILURE(kCorrupt, "%s: truncated binary PLY: %s", name, why.c_str());
   }
   if (ext == "off") {
     const std::string why = detail::off_structure_problem(file);

@@ -44,7 +44,8 @@ std::string binary_ply_truncation(const PlyLayout& layout);
 // Structural problem of an ASCII OFF file that OpenMesh's reader would not
 // notice (it reads indeterminate values past the end of a short file):
 // "the file ends after 2 of 4 vertices", "face 3 has fewer than the 3 vertex
-// indices it announces". "" if none, or the file is not a text OFF variant.
+// indices it announces", "unsupported OFF variant 'X'" for anything but a
+// text OFF variant (binary OFF, nOFF, 4OFF, unknown keywords). "" if none.
 std::string off_structure_problem(const std::string& path);
 
 // OpenMesh's OFF reader stumbles over '#' comments (CGAL writes them before

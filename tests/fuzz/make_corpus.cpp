@@ -25,34 +25,13 @@ using Bytes = std::vector<uint8_t>;
 
 namespace {
 
-TriMesh tetrahedron() {
-  TriMesh m;
-  m.points = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
-  m.faces = {{0, 2, 1}, {0, 1, 3}, {0, 3, 2}, {1, 2, 3}};
-  return m;
-}
-
 void put(const std::string& path, const Bytes& b) {
   std::ofstream out(path, std::ios::binary);
   out.write(reinterpret_cast<const char*>(b.data()), static_cast<std::streamsize>(b.size()));
 }
 
 Bytes encode(const TriMesh& raw, int levels, int bits, int planes, uint64_t budget) {
-  BoundingBox box = bounding_box(raw.points);
-  const Vec3 pad = (box.max - box.min) * 0.1;
-  box.min -= pad;
-  box.max += pad;
-  TriMesh base = raw;
-  quantize_mesh_positions(base, make_position_grid(box, bits));
-  test::ExactNormalMesh exact = test::make_exact_normal_mesh(base, levels, test::smooth_offset(0.05, 3.0));
-  EncodeInput in;
-  in.base = base;
-  in.finest_points = exact.finest_points;
-  in.levels = levels;
-  in.input_vertices = exact.finest_points.size();
-  in.input_faces = exact.hierarchy.finest().faces.size();
-  in.input_box = box;
-  in.position_bits = bits;
+  const EncodeInput in = test::make_exact_encode_input(raw, levels, bits, 0.1, test::smooth_offset(0.05, 3.0)).input;
   EncodeOptions o;
   o.coder.planes = planes;
   StatusOr<EncodedStream> s = encode_stream(in, o);
@@ -74,8 +53,8 @@ int main(int argc, char** argv) {
     ::mkdir((dir + t).c_str(), 0755);
 
   std::vector<std::pair<std::string, Bytes>> streams;
-  streams.push_back({"tet_l0", encode(tetrahedron(), 0, 12, 8, 0)});
-  streams.push_back({"tet_l2", encode(tetrahedron(), 2, 12, 6, 0)});
+  streams.push_back({"tet_l0", encode(test::tetrahedron(), 0, 12, 8, 0)});
+  streams.push_back({"tet_l2", encode(test::tetrahedron(), 2, 12, 6, 0)});
   streams.push_back({"ico_l2", encode(test::icosahedron(), 2, 16, 8, 0)});
   const Bytes torus = encode(test::torus(6, 4), 1, 14, 6, 0);
   streams.push_back({"torus_l1", torus});
@@ -143,7 +122,7 @@ int main(int argc, char** argv) {
   put(m + "bad_index_off", with_sel(0, text("OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 9\n")));
   put(m + "huge_count_off", with_sel(0, text("OFF\n4000000000 4000000000 0\n0 0 0\n")));
   {  // binary PLY and STL, by hand
-    TriMesh t = tetrahedron();
+    TriMesh t = test::tetrahedron();
     const std::string hdr =
         "ply\nformat binary_little_endian 1.0\nelement vertex 4\nproperty double x\nproperty double y\n"
         "property double z\nelement face 4\nproperty list uchar int vertex_indices\nend_header\n";

@@ -27,13 +27,6 @@ using namespace nmc;
 
 namespace {
 
-TriMesh tetrahedron() {
-  TriMesh m;
-  m.points = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
-  m.faces = {{0, 2, 1}, {0, 1, 3}, {0, 3, 2}, {1, 2, 3}};
-  return m;
-}
-
 bool same_mesh(const TriMesh& a, const TriMesh& b) {
   return a.faces == b.faces && a.points.size() == b.points.size() &&
          (a.points.empty() || std::memcmp(a.points.data(), b.points.data(), a.points.size() * sizeof(Vec3)) == 0);
@@ -45,7 +38,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   fuzz::ByteSource src(data, size);
   TriMesh raw;
   switch (src.byte() % 3) {
-    case 0: raw = tetrahedron(); break;
+    case 0: raw = test::tetrahedron(); break;
     case 1: raw = test::icosahedron(); break;
     default: raw = test::torus(5 + src.range(0, 2), 3 + src.range(0, 1)); break;
   }
@@ -57,24 +50,12 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const double scale = 0.25 * std::ldexp(1.0, -src.range(0, 10));
   const uint8_t budget_byte = src.byte();
 
-  BoundingBox box = bounding_box(raw.points);
-  const Vec3 pad = (box.max - box.min) * 0.25;
-  box.min -= pad;
-  box.max += pad;
-  TriMesh base = raw;
-  quantize_mesh_positions(base, make_position_grid(box, bits));
   // Offsets straight from the bytes, in the fixture's call order.
   auto offset = [&src, scale](const Vec3&) { return scale * static_cast<int8_t>(src.byte()) / 128.0; };
-  test::ExactNormalMesh exact = test::make_exact_normal_mesh(base, levels, offset);
-
-  EncodeInput in;
-  in.base = base;
-  in.finest_points = exact.finest_points;
-  in.levels = levels;
-  in.input_vertices = exact.finest_points.size();
-  in.input_faces = exact.hierarchy.finest().faces.size();
-  in.input_box = box;
-  in.position_bits = bits;
+  const test::ExactEncodeInput made = test::make_exact_encode_input(raw, levels, bits, 0.25, offset);
+  const EncodeInput& in = made.input;
+  const test::ExactNormalMesh& exact = made.exact;
+  const TriMesh& base = in.base;
   for (const Vec3& p : in.finest_points)  // offsets can fold the mesh, but never leave the reals
     FUZZ_CHECK(std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z));
 

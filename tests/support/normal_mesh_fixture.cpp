@@ -1,5 +1,7 @@
 #include "normal_mesh_fixture.h"
 
+#include "nmc/codec/base_mesh.h"
+
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -30,6 +32,27 @@ std::function<double(const Vec3&)> smooth_offset(double amplitude, double freque
   return [=](const Vec3& p) {
     return amplitude * std::sin(frequency * p.x) * std::cos(frequency * p.y) * std::cos(frequency * p.z);
   };
+}
+
+ExactEncodeInput make_exact_encode_input(const TriMesh& raw, int levels, int position_bits, double pad_fraction,
+                                         const std::function<double(const Vec3&)>& offset) {
+  BoundingBox box = bounding_box(raw.points);
+  const Vec3 pad = (box.max - box.min) * pad_fraction;
+  box.min -= pad;
+  box.max += pad;
+  TriMesh base = raw;
+  quantize_mesh_positions(base, make_position_grid(box, position_bits));
+  ExactEncodeInput out;
+  out.exact = make_exact_normal_mesh(base, levels, offset);
+  EncodeInput& in = out.input;
+  in.base = std::move(base);
+  in.finest_points = out.exact.finest_points;
+  in.levels = levels;
+  in.input_vertices = out.exact.finest_points.size();
+  in.input_faces = out.exact.hierarchy.finest().faces.size();
+  in.input_box = box;
+  in.position_bits = position_bits;
+  return out;
 }
 
 }  // namespace nmc::test

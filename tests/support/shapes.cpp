@@ -8,6 +8,13 @@
 
 namespace nmc::test {
 
+TriMesh tetrahedron() {
+  TriMesh m;
+  m.points = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
+  m.faces = {{0, 2, 1}, {0, 1, 3}, {0, 3, 2}, {1, 2, 3}};
+  return m;
+}
+
 TriMesh icosahedron() {
   const double t = (1.0 + std::sqrt(5.0)) / 2.0;
   TriMesh m;

@@ -10,6 +10,7 @@
 
 namespace nmc::test {
 
+TriMesh tetrahedron();                                  // 4 vertices, corners of the unit simplex
 TriMesh icosahedron();                                  // 12 vertices, radius 1
 TriMesh icosphere(int subdivisions, double radius = 1.0);  // 10·4^s + 2 vertices
 TriMesh torus(int major_segments, int minor_segments, double major_radius = 1.0, double minor_radius = 0.35);
