@@ -223,6 +223,7 @@ TEST_CASE("naive piercing is worse than piercing within the patches", "[normal_r
   opt.levels = 3;
   BaseDomainOptions bo;
   bo.base_vertices = 12;  // coarse: a level-0 line spans the tube
+  bo.refuse_flips = false;  // let the simplification reach it
   auto good = remesh_to_normal_mesh(input, bo, opt);
   opt.naive = true;
   auto naive = remesh_to_normal_mesh(input, bo, opt);

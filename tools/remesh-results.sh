@@ -4,6 +4,7 @@
 # the naive-piercing comparison of its Figure 9.
 #
 #   tools/remesh-results.sh [BUILD_DIR]      (default: build)
+#   QUICK=1 tools/remesh-results.sh ...      Table 1 at 4 levels only, naive piercing on genus3 only
 #
 # Development set: the corpus meshes in corpus/ (bunny00 armadillo fandisk
 # knot1 camel homer femur elephant) where present, else generated shapes
@@ -34,6 +35,12 @@ if [ ${#meshes[@]} -eq 0 ]; then
 fi
 genus3="$WORK/genus3.off"
 [ -f "$genus3" ] || { "$SHAPES" "$WORK" > /dev/null; }
+table1_levels="4 5"
+naive_meshes=("$genus3" "${meshes[0]}")
+if [ "${QUICK:-0}" = 1 ]; then
+  table1_levels="4"
+  naive_meshes=("$genus3")
+fi
 
 run() {  # run NAME IN LEVELS [extra args...] -> prints the report path
   local name="$1" in="$2" levels="$3"; shift 3
@@ -67,7 +74,7 @@ EOF
   echo "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"
   for m in "${meshes[@]}"; do
     n="$(basename "${m%.*}")"
-    for L in 4 5; do row "$(run "${n}_L$L" "$m" $L)" "$n"; done
+    for L in $table1_levels; do row "$(run "${n}_L$L" "$m" $L)" "$n"; done
   done
   echo
   echo "## Table 2: aperture schedule on the genus-3 shape, 4 uniform levels (cf. [NM] Table 2)"
@@ -85,7 +92,7 @@ EOF
   echo
   echo "| Model / mode | Input V | Genus | Base V | Levels | Output V | Non-normal | Flipped | RMS/diag | Hausdorff/diag | Seconds |"
   echo "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"
-  for m in "$genus3" "${meshes[0]}"; do
+  for m in "${naive_meshes[@]}"; do
     n="$(basename "${m%.*}")"
     row "$(run "${n}_default" "$m" 4)" "$n default"
     row "$(run "${n}_naive" "$m" 4 --naive)" "$n naive"
@@ -94,8 +101,20 @@ EOF
   echo "## What is simplified relative to the paper"
   echo
   cat <<'EOF'
-- **Stage 3 (base vertex repositioning) and stage 4 (curve smoothing on the finest level) are not
-  done**: the net of curves is the MAPS one from the base domain (remesh/src/base_domain.cpp).
+- **Stage 3** (remesh/src/net_smoothing.cpp): the patches around each base vertex, glued, are
+  mapped with Floater weights onto the disk of its 1-ring chart (ring vertices fixed on the unit
+  circle, the vertex free); the base vertex moves to the input vertex nearest the disk's centre
+  (if every fan triangle keeps a quarter of its wedge's area and no base face flips) and the
+  spokes are redrawn as straight lines from it. One cycle, on the finest level (the input);
+  vertices with no face in common are solved together, then the patches are re-cut.
+- **Stage 4**: every base edge's diamond (its two patches) is re-solved with Floater weights, the
+  outer sides fixed; the component across the diagonal is [NM]'s ρ, so the preimage of the
+  diagonal is the smoothed curve. A disk or diamond whose re-cut has more inverted pieces in or
+  beside it than before is put back, and so is one where the base, through the new
+  parameterization, fits the region's input vertices worse (sum of squared distances): without
+  that check both stages lowered the non-normal share and the flips but doubled or tripled the
+  RMS error on armadillo, homer and elephant (the QEM base puts vertices at feature tips, the
+  disk centre does not). `NormalRemeshOptions::net` turns them off.
 - **Stage 5** re-solves each patch's interior with Floater's shape-preserving weights
   (BiCGSTAB + ILUT with explicit tolerance 1e-10, cap 500, warm start from the MAPS
   parameterization; SparseLU fallback), boundary (the curves) fixed.
@@ -111,8 +130,12 @@ EOF
   with a fixed parameterization the coarse hits stray further from the parametric midpoints;
   Table 2 above shows what each schedule costs.
 - Flipped faces are counted against the input normal at the closest point of each face's
-  centroid; faces whose new corners are all parametric midpoints cannot be repaired by the check
-  and are what remains.
+  centroid. A child face still facing against the input after the fold check gets other surface
+  points for its non-normal corners (their details are 3-vectors): the input point closest to the
+  edge midpoint, to the Butterfly point, or the rejected hit, whichever leaves the fewest flipped
+  faces around the vertex. What remains lies over folds of the base-domain parameterization
+  (inverted pieces in the cut, which the patch-interior Floater solve cannot undo because the
+  curves are its boundary).
 EOF
 } > "$OUT.tmp"
 mv "$OUT.tmp" "$OUT"

@@ -15,6 +15,9 @@
 //    along the boundary), so the preimage of the diagonal is the new curve;
 //    the map itself is the new parameterization of the diamond.
 //
+// A region is changed only if the base, through the new parameterization,
+// fits its input vertices no worse than before (Σ squared distances): the QEM
+// base puts vertices at feature tips, and moving them off costs error.
 // Regions sharing no base face are solved together (in parallel), then the
 // overlay is rebuilt. A region whose cut gets worse (more inverted pieces in
 // or beside it) is put back as it was.
@@ -57,6 +60,33 @@ size_t inverted_in(const Patch& pa) {
   return n;
 }
 
+// Σ over `verts` of the squared distance from the input vertex to the point of
+// the base mesh its parameter names (base vertex v taken at v_pos): how well
+// the base, through the parameterization, approximates the region.
+double base_fit(const TriMesh& input, const TriMesh& base, uint32_t v, const Vec3& v_pos,
+                const std::vector<std::pair<uint32_t, BaryPoint>>& verts) {
+  double sum = 0;
+  for (const auto& pv : verts) {
+    const Face& F = base.faces[pv.second.face];
+    Vec3 x;
+    for (int i = 0; i < 3; ++i) x = x + (F[i] == v ? v_pos : base.points[F[i]]) * pv.second.b[i];
+    sum += squared_norm(input.points[pv.first] - x);
+  }
+  return sum;
+}
+
+// Whether the region's new parameterization fits the base no worse than the old
+// one: stage 3 and 4 serve normality, but a vertex at a feature's tip must stay
+// there ([NM]'s Table 1 error depends on it).
+bool fits_no_worse(const TriMesh& input, const TriMesh& base, const std::vector<BaryPoint>& P, uint32_t v,
+                   const Vec3& v_new, const std::vector<std::pair<uint32_t, BaryPoint>>& updated) {
+  std::vector<std::pair<uint32_t, BaryPoint>> old;
+  old.reserve(updated.size());
+  for (const auto& pv : updated) old.emplace_back(pv.first, P[pv.first]);
+  const Vec3 v_old = v < base.points.size() ? base.points[v] : Vec3();
+  return base_fit(input, base, v, v_new, updated) <= base_fit(input, base, v, v_old, old);
+}
+
 // A solved region: new parameters for the input vertices inside it.
 struct Update {
   bool ok = false;
@@ -85,7 +115,7 @@ Region disk_region(const BaseCharts& ch, uint32_t v) {
 
 // Stage 3 for base vertex v.
 Update reposition(const TriMesh& input, const BaseCharts& ch, const Overlay& ov, const TriMesh& base,
-                  uint32_t v, const NetSmoothingOptions& o) {
+                  const std::vector<BaryPoint>& P, uint32_t v, const NetSmoothingOptions& o) {
   Update up;
   Region r = disk_region(ch, v);
   const size_t K = r.faces.size();
@@ -142,12 +172,13 @@ Update reposition(const TriMesh& input, const BaseCharts& ch, const Overlay& ov,
       pv.second.b[ch.corner(r.faces[0], v)] = 1;
     }
   up.new_centre = w;
-  up.ok = true;
+  up.ok = fits_no_worse(input, base, P, v, input.points[w], up.param);
   return up;
 }
 
 // Stage 4 for base edge (face f, side i).
-Update smooth_curve(const BaseCharts& ch, const Overlay& ov, uint32_t f, int side) {
+Update smooth_curve(const TriMesh& input, const BaseCharts& ch, const Overlay& ov, const TriMesh& base_mesh,
+                    const std::vector<BaryPoint>& P, uint32_t f, int side) {
   Update up;
   const uint32_t g = ch.neighbor(f, side);
   const TriMesh& base = ch.base();
@@ -177,7 +208,7 @@ Update smooth_curve(const BaseCharts& ch, const Overlay& ov, uint32_t f, int sid
     if (dia.on_boundary[p] || dia.input_vertex[p] == UINT32_MAX) continue;
     up.param.emplace_back(dia.input_vertex[p], chart_to_param(r.faces, r.tri, dia.uv[p]));
   }
-  up.ok = true;
+  up.ok = fits_no_worse(input, base_mesh, P, UINT32_MAX, Vec3(), up.param);
   return up;
 }
 
@@ -313,7 +344,7 @@ NetSmoothingStats smooth_net(const TriMesh& input, const BaseCharts& ch, TriMesh
     run_rounds(
         regions,
         [&](const Overlay& x, size_t v) {
-          return reposition(input, ch, x, base, uint32_t(v), o);
+          return reposition(input, ch, x, base, P, uint32_t(v), o);
         },
         [&](size_t v, const Update& u) {
           ++st.resolved_disks;
@@ -334,7 +365,8 @@ NetSmoothingStats smooth_net(const TriMesh& input, const BaseCharts& ch, TriMesh
         }
       }
     run_rounds(
-        regions, [&](const Overlay& x, size_t e) { return smooth_curve(ch, x, edge[e].first, edge[e].second); },
+        regions,
+        [&](const Overlay& x, size_t e) { return smooth_curve(input, ch, x, base, P, edge[e].first, edge[e].second); },
         [&](size_t, const Update&) { ++st.resolved_diamonds; });
   }
   return st;
