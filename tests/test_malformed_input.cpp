@@ -127,6 +127,8 @@ std::vector<Case> cases() {
       {"PLY property without a name", "noname.ply",
        "ply\nformat binary_little_endian 1.0\nelement vertex 4\nproperty vertex_indices\nend_header\n", true, false,
        "malformed PLY header"},
+      {"PLY format line with a garbage version", "version.ply",
+       "ply\nformat binary_little_endian 1ertex_indices\nend_header\n", true, false, "malformed PLY header"},
       {"unknown OFF keyword with huge counts", "huge.off", "OFFlist\n4000000000 400 0\n", true, false,
        "unsupported OFF variant 'OFFlist'"},
       {"garbage PLY", "garbage.ply", "ply\nthis is not a header\n", true, false, "malformed PLY header"},

@@ -268,8 +268,10 @@ bool read_ply_layout(const std::string& path, PlyLayout* layout) {
     std::string word;
     ls >> word;
     if (word == "format") {
-      std::string f;
-      ls >> f;
+      // "format <kind> 1.0" and nothing else: OpenMesh's header scanner never
+      // returns when the version does not parse (found by mesh_reader_fuzzer).
+      std::string f, version;
+      if (!(ls >> f >> version) || version != "1.0" || !nothing_more(ls)) return false;
       if (f == "ascii") layout->format = PlyLayout::kAscii;
       else if (f == "binary_little_endian") layout->format = PlyLayout::kBinaryLittleEndian;
       else if (f == "binary_big_endian") layout->format = PlyLayout::kBinaryBigEndian;
@@ -277,7 +279,12 @@ bool read_ply_layout(const std::string& path, PlyLayout* layout) {
       have_format = true;
     } else if (word == "element") {
       PlyElement el;
-      if (!(ls >> el.name >> el.count) || !nothing_more(ls)) return false;
+      std::string count;
+      if (!(ls >> el.name >> count) || !nothing_more(ls) || count.empty() || count.size() > 10 ||
+          count.find_first_not_of("0123456789") != std::string::npos)
+        return false;
+      el.count = std::stoull(count);
+      if (el.count > 0x7fffffffu) return false;  // OpenMesh counts in int
       layout->elements.push_back(el);
     } else if (word == "property") {
       // Every token the grammar asks for, with known types: OpenMesh's header
