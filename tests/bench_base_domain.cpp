@@ -9,6 +9,7 @@
 #include <chrono>
 #include <ctime>
 #include <cstdio>
+#include <cstdint>
 #include <cstdlib>
 #include <string>
 #include <vector>
@@ -20,6 +21,18 @@
 using namespace nmc;
 
 static BaseDomainOptions g_opt;
+
+// FNV-1a over the base positions and every input vertex's (face, barycentrics):
+// equal hashes mean bit-identical results (to compare speed-ups).
+static uint64_t result_hash(const BaseDomain& r) {
+  uint64_t h = 1469598103934665603ull;
+  auto mix = [&](const void* p, size_t n) {
+    for (size_t i = 0; i < n; ++i) h = (h ^ static_cast<const unsigned char*>(p)[i]) * 1099511628211ull;
+  };
+  for (const Vec3& p : r.base.points) mix(&p, sizeof p);
+  for (const BaryPoint& q : r.input_param) mix(&q.face, sizeof q.face), mix(q.b, sizeof q.b);
+  return h;
+}
 
 static int run(const std::string& name, const TriMesh& mesh, size_t base, const std::string& vis) {
   BaseDomainOptions opt = g_opt;
@@ -40,10 +53,10 @@ static int run(const std::string& name, const TriMesh& mesh, size_t base, const 
               r->levels);
   for (const auto& [stage, s] : r->stage_seconds) std::printf(" %s=%.2fs", stage.c_str(), s);
   std::printf(" total=%.2fs (cpu %.2fs) check=%.2fs | outside=%zu flipped=%zu degenerate=%zu unchecked=%zu crossings=%zu "
-              "curve_failures=%zu base_flipped=%zu min_q=%.3f euler=%d/%d\n",
+              "curve_failures=%zu base_flipped=%zu min_q=%.3f euler=%d/%d hash=%016llx\n",
               total, cpu, check_s, c.vertices_outside, c.flipped_triangles, c.degenerate_triangles, c.unchecked_triangles,
               c.crossing_curves, r->curve_failures, c.base_flipped_faces, c.min_base_quality, c.base_euler,
-              c.input_euler);
+              c.input_euler, (unsigned long long)result_hash(*r));
   if (!vis.empty()) {
     const Status s = write_parameterization_visualization(mesh, *r, vis + "_" + name);
     if (!s.is_ok()) std::printf("  visualization: %s\n", s.to_string().c_str());

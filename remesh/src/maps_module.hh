@@ -67,8 +67,38 @@ class ModMapsT : public OpenMesh::Decimater::ModBaseT<MeshT> {
   explicit ModMapsT(MeshT& mesh) : Base(mesh, true) {}
   void set_state(MapsState* state) { state_ = state; }
 
+  // The decimater's priority module (the quadric), to skip needless checks.
+  void set_priority_module(OpenMesh::Decimater::ModBaseT<MeshT>* m) { prio_ = m; }
+
+  // The decimater (DecimaterT::heap_vertex) evaluates the outgoing
+  // half-edges of v0 one after another and keeps the legal one of least
+  // priority, the first on ties. Once a legal one of priority q is known in
+  // the current round, a later one of priority ≥ q cannot win: it is
+  // answered illegal without the (expensive) checks, which leaves every
+  // choice the decimater makes unchanged.
   float collapse_priority(const CollapseInfo& ci) override {
-    return legal(ci) ? float(Base::LEGAL_COLLAPSE) : float(Base::ILLEGAL_COLLAPSE);
+    const float illegal = float(Base::ILLEGAL_COLLAPSE), ok = float(Base::LEGAL_COLLAPSE);
+    if (!prio_) return legal(ci) ? ok : illegal;
+    const float q = prio_->collapse_priority(ci);
+    if (!(q >= 0)) return illegal;  // the decimater drops it anyway
+    const MapsState& st = *state_;
+    const bool same_round = round_.v0 == ci.v0 && round_.collapses == st.collapses &&
+                            round_.min_quality == st.min_quality && round_.min_dot == st.min_dot &&
+                            std::find(round_.seen.begin(), round_.seen.end(), ci.v0v1) == round_.seen.end();
+    if (!same_round) {
+      round_.v0 = ci.v0;
+      round_.collapses = st.collapses;
+      round_.min_quality = st.min_quality;
+      round_.min_dot = st.min_dot;
+      round_.seen.clear();
+      round_.has_best = false;
+    }
+    round_.seen.push_back(ci.v0v1);
+    if (round_.has_best && round_.best <= q) return illegal;
+    if (!legal(ci)) return illegal;
+    round_.has_best = true;
+    round_.best = q;  // ≤ any earlier legal one, else it would have been skipped
+    return ok;
   }
 
   void preprocess_collapse(const CollapseInfo& ci) override {
@@ -241,7 +271,20 @@ class ModMapsT : public OpenMesh::Decimater::ModBaseT<MeshT> {
       pindex_[pending_[i].vertex] = uint32_t(i);
     }
     auto pos = [&](uint32_t v) { return point_of(v); };
-    auto ring = [&](uint32_t c, std::vector<uint32_t>& out) { return ring_after(ci, c, out); };
+    // Rings after the collapse, walked once per check (the mesh does not
+    // change during it) and shared by all triangles.
+    if (rstamp_.size() < st.assign.size()) rstamp_.resize(st.assign.size(), 0), rslot_.resize(st.assign.size(), 0);
+    rings_used_ = 0;
+    auto ring = [&](uint32_t c) -> LevelRing* {
+      if (rstamp_[c] != stamp_) {
+        rstamp_[c] = stamp_;
+        if (rings_used_ == rings_.size()) rings_.emplace_back();
+        LevelRing& R = rings_[rings_used_];
+        R.measured = false;
+        rslot_[c] = ring_after(ci, c, R.nb) ? int(rings_used_++) : -1;
+      }
+      return rslot_[c] < 0 ? nullptr : &rings_[size_t(rslot_[c])];
+    };
     // Triangles at v1 and the ring vertices too: no vertex of theirs moves,
     // but the run of faces around the level vertex that charts them can.
     around_.clear();
@@ -381,12 +424,25 @@ class ModMapsT : public OpenMesh::Decimater::ModBaseT<MeshT> {
   }
 
   MapsState* state_ = nullptr;
+  OpenMesh::Decimater::ModBaseT<MeshT>* prio_ = nullptr;
+  struct Round {  // collapse_priority: the half-edges of v0 seen since the mesh last changed
+    typename MeshT::VertexHandle v0;
+    size_t collapses = 0;
+    double min_quality = 0, min_dot = 0;
+    std::vector<typename MeshT::HalfedgeHandle> seen;
+    bool has_best = false;
+    float best = 0;
+  } round_;
   std::vector<int> ring_, faces_;
   std::vector<typename MeshT::FaceHandle> outer_;
   std::vector<Vec3> pos_, old_n_, outer_n_;
   std::vector<P2> z_;
   std::vector<unsigned> mark_, pmark_, tmark_;
   std::vector<uint32_t> pindex_, around_;
+  std::vector<unsigned> rstamp_;  // flips_ok: ring of vertex c walked in this check
+  std::vector<int> rslot_;        // its index in rings_, -1 if c has no ring
+  std::vector<LevelRing> rings_;
+  size_t rings_used_ = 0;
   unsigned stamp_ = 0;
   std::vector<Pending> pending_;
   std::vector<PendingFace> pending_faces_;

@@ -46,9 +46,33 @@ inline bool on_triple(const TriplePoint& p, const std::array<uint32_t, 3>& F, do
   return true;
 }
 
+// The 1-ring of a level vertex c as orientation_in_level reads it: the
+// neighbours counter-clockwise (faces (c, nb[k], nb[k+1])) and, measured on
+// first use, the edge lengths and the angles between consecutive edges.
+// Callers keep these across triangles (a collapse check asks for the same
+// few rings many times).
+struct LevelRing {
+  std::vector<uint32_t> nb;
+  std::vector<double> radius;  // |nb[k] − c|
+  std::vector<double> theta;   // angle between nb[k] − c and nb[k+1] − c, radians
+  bool measured = false;
+  template <class Pos>
+  void measure(const Vec3& C, Pos&& pos) {
+    const size_t K = nb.size();
+    radius.resize(K);
+    theta.resize(K);
+    for (size_t k = 0; k < K; ++k) radius[k] = norm(pos(nb[k]) - C);
+    for (size_t k = 0; k < K; ++k) {
+      const Vec3 e0 = pos(nb[k]) - C, e = pos(nb[(k + 1) % K]) - C;
+      theta[k] = std::atan2(norm(cross(e0, e)), dot(e0, e));
+    }
+    measured = true;
+  }
+};
+
 // +1 counter-clockwise, −1 flipped or degenerate, 0 no chart. pos(v): 3D
-// position of level vertex v. ring(c, out): the neighbours of level vertex c
-// counter-clockwise (faces (c, out[k], out[k+1])); false if c is unknown.
+// position of level vertex v. ring(c): the LevelRing of level vertex c, or
+// nullptr if c is unknown.
 template <class Pos, class Ring>
 int orientation_in_level(const TriplePoint P[3], Pos&& pos, Ring&& ring) {
   auto sign = [](double area) { return area > 0 ? 1 : -1; };
@@ -91,7 +115,6 @@ int orientation_in_level(const TriplePoint P[3], Pos&& pos, Ring&& ring) {
       }
     }
   // 3. Around a common vertex: candidates are the corners of the points.
-  static thread_local std::vector<uint32_t> nb;
   static thread_local std::vector<P2> at;
   uint32_t cand[9];
   int nc = 0;
@@ -111,7 +134,9 @@ int orientation_in_level(const TriplePoint P[3], Pos&& pos, Ring&& ring) {
   for (int ic = 0; ic < nc; ++ic) {
     const uint32_t c = cand[ic];
     if (!possible(c)) continue;
-    if (!ring(c, nb) || nb.size() < 3) continue;
+    LevelRing* R = ring(c);
+    if (!R || R->nb.size() < 3) continue;
+    const std::vector<uint32_t>& nb = R->nb;
     const size_t K = nb.size();
     // Faces around c that hold each point (an edge point: two; c itself: all).
     static thread_local std::vector<uint32_t> holds[3];
@@ -126,13 +151,17 @@ int orientation_in_level(const TriplePoint P[3], Pos&& pos, Ring&& ring) {
     }
     if (!ok) continue;
     // Shortest run of faces s, s+1, ..., s+len-1 meeting every point's faces.
+    // holds[i] is increasing, so the nearest face at or after s (cyclically)
+    // is the first one ≥ s, else the first one: next[i] walks along with s.
     size_t best_s = 0, best_len = K + 1;
+    size_t next[3] = {0, 0, 0};
     for (size_t s = 0; s < K; ++s) {
       size_t len = 1;
       for (int i = 0; i < 3; ++i) {
-        if (holds[i].size() == K) continue;  // c itself
-        size_t reach = K;
-        for (uint32_t k : holds[i]) reach = std::min(reach, (k + K - s) % K);
+        const std::vector<uint32_t>& H = holds[i];
+        if (H.size() == K) continue;  // c itself
+        while (next[i] < H.size() && H[next[i]] < s) ++next[i];
+        const size_t reach = next[i] < H.size() ? H[next[i]] - s : H[0] + K - s;
         len = std::max(len, reach + 1);
       }
       if (len < best_len) best_len = len, best_s = s;
@@ -140,17 +169,13 @@ int orientation_in_level(const TriplePoint P[3], Pos&& pos, Ring&& ring) {
     best_len = std::max<size_t>(best_len, 1);
     // Unfold faces best_s .. best_s+len-1 around c: c at the origin, the
     // true edge lengths and angles.
-    const Vec3 C = pos(c);
+    if (!R->measured) R->measure(pos(c), pos);
     at.assign(best_len + 1, P2{});
     double phi = 0;
     bool degenerate = false;
     for (size_t j = 0; j <= best_len; ++j) {
-      const Vec3 e = pos(nb[(best_s + j) % K]) - C;
-      if (j) {
-        const Vec3 e0 = pos(nb[(best_s + j - 1) % K]) - C;
-        phi += std::atan2(norm(cross(e0, e)), dot(e0, e));
-      }
-      const double r = norm(e);
+      if (j) phi += R->theta[(best_s + j - 1) % K];
+      const double r = R->radius[(best_s + j) % K];
       degenerate |= !(r > 0);
       at[j] = P2{r * std::cos(phi), r * std::sin(phi)};
     }

@@ -85,16 +85,21 @@ ParamCheck check_parameterization(const TriMesh& input, const BaseDomain& d) {
   BaseCharts charts(base);
   const maps::HalfEdges& bhe = charts.halfedges();
   auto pos = [&](uint32_t v) { return base.points[v]; };
-  auto ring = [&](uint32_t c, std::vector<uint32_t>& out) {
-    out.clear();
-    const uint32_t start = bhe.out[c];
-    if (start == maps::HalfEdges::kNone) return false;
-    uint32_t h = start;
-    do {
-      out.push_back(bhe.to(h));
-      h = bhe.ccw(h);
-    } while (h != maps::HalfEdges::kNone && h != start && out.size() <= base.faces.size());
-    return h == start;
+  // Base rings, walked and measured once each.
+  std::vector<maps::LevelRing> rings(base.points.size());
+  std::vector<char> ring_state(base.points.size(), 0);  // 0 not walked, 1 closed, 2 unknown
+  auto ring = [&](uint32_t c) -> maps::LevelRing* {
+    if (!ring_state[c]) {
+      std::vector<uint32_t>& out = rings[c].nb;
+      const uint32_t start = bhe.out[c];
+      uint32_t h = start;
+      if (start != maps::HalfEdges::kNone) do {
+          out.push_back(bhe.to(h));
+          h = bhe.ccw(h);
+        } while (h != maps::HalfEdges::kNone && h != start && out.size() <= base.faces.size());
+      ring_state[c] = start != maps::HalfEdges::kNone && h == start ? 1 : 2;
+    }
+    return ring_state[c] == 1 ? &rings[c] : nullptr;
   };
   for (const Face& t : input.faces) {
     const BaryPoint* P[3] = {&d.input_param[t[0]], &d.input_param[t[1]], &d.input_param[t[2]]};
