@@ -255,6 +255,47 @@ TEST_CASE("zerotree: byte-by-byte feeding equals one piece and equals a fresh pr
   CHECK(whole->end_plane().code() == StatusCode::kInvalidArgument);
 }
 
+TEST_CASE("zerotree: refinement bits count once the plane's refinement pass is complete (spec 4.7)", "[zerotree]") {
+  const uint32_t e0 = 12;
+  const int levels = 4;
+  const Details d = make_pyramid(e0, levels, 21, 0.2);
+  nmc::ZerotreeOptions o;
+  o.planes = 8;
+  const EncodedCoefficients enc = encode_ok(e0, levels, d, o);
+  auto dec = CoefficientDecoder::create(e0, levels, enc.params);
+  REQUIRE(dec.is_ok());
+  Details before;  // at the end of the previous plane
+  dec->reconstruct(before);
+  size_t held = 0;
+  for (size_t k = 0; k < enc.planes.size(); ++k) {
+    const auto& plane = enc.planes[k];
+    for (size_t i = 0; i < plane.size(); ++i) {
+      REQUIRE(dec->feed(&plane[i], 1).is_ok());
+      Details now;
+      dec->reconstruct(now);
+      // Every coefficient significant before this plane keeps its value until the plane ends.
+      for (int j = 0; j < levels; ++j)
+        for (size_t e = 0; e < now[j].size(); ++e)
+          for (int c = 0; c < 3; ++c)
+            if (before[j][e][c] != 0) {
+              REQUIRE(now[j][e][c] == before[j][e][c]);
+              ++held;
+            }
+    }
+    REQUIRE(dec->end_plane().is_ok());
+    Details after;
+    dec->reconstruct(after);
+    // ... and then takes its refined value: the plane end is the encoder's reconstruction.
+    Details expected;
+    auto q = nmc::quantize_pyramid(enc.params, d);
+    REQUIRE(q.is_ok());
+    nmc::reconstruct_quantized(enc.params, *q, int(k) + 1, expected);
+    REQUIRE(squared_error(after, expected) == 0.0);
+    before = after;
+  }
+  CHECK(held > 0);
+}
+
 TEST_CASE("zerotree: every byte prefix decodes; longer prefixes are never worse by > 0.05 dB (spec 4.6)",
           "[zerotree]") {
   const uint32_t e0 = 12;

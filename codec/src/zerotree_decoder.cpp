@@ -129,9 +129,11 @@ void for_each_significant(const CoefficientDecoder::Impl& im, int up_to_level, P
     const zt::SigEntry& s = lsp[i];
     if (s.level >= up_to_level) continue;
     const uint64_t id = s.gid - uint64_t(s.comp) * per;
-    const int32_t m = static_cast<int32_t>(s.mag);
-    // Same expression as dequantize_value, with the step precomputed.
+    // Only the bits ≥ p count (a refinement bit decoded in a pass not yet
+    // complete is held back). Same expression as dequantize_value, with the
+    // step precomputed.
     const int p = im.scan.known_plane(i);
+    const int32_t m = static_cast<int32_t>(s.mag & ~((uint32_t(1) << p) - 1));
     const double r = double(m) + 0.5 * double((int64_t(1) << p) - 1);
     const double v = r * im.steps[s.level];
     const bool neg = (im.scan.flag(s.gid) & zt::kFlagNeg) != 0;

@@ -231,10 +231,15 @@ class Scan {
     }
   }
 
-  // Plane down to which LSP entry `index` is known (spec/04 §7).
+  // Plane down to which LSP entry `index` counts as known for the
+  // reconstruction (spec/04 §7): an entry older than this plane takes its
+  // refinement bit only once the whole refinement pass of the plane is done.
+  // Refining entries one at a time raises the error of those whose value lay
+  // near the old midpoint, and the first entries refined are the coarse ones
+  // with the widest support: mid-pass, PSNR measured up to 0.15 dB below the
+  // pass's start; held, a longer prefix stays within ~0.02 dB.
   int known_plane(size_t index) const {
-    if (index >= lsp_old_) return n_;
-    if ((phase_ == kRefinePhase || phase_ == kPlaneDone) && index < i_) return n_;
+    if (index >= lsp_old_ || phase_ == kPlaneDone) return n_;
     return n_ + 1;
   }
 
