@@ -17,6 +17,7 @@
 #include <OpenMesh/Tools/Decimater/ModBaseT.hh>
 #include <algorithm>
 #include <array>
+#include <cfloat>
 #include <vector>
 
 #include "maps_geometry.h"
@@ -70,17 +71,16 @@ class ModMapsT : public OpenMesh::Decimater::ModBaseT<MeshT> {
   // The decimater's priority module (the quadric), to skip needless checks.
   void set_priority_module(OpenMesh::Decimater::ModBaseT<MeshT>* m) { prio_ = m; }
 
-  // The decimater (DecimaterT::heap_vertex) evaluates the outgoing
+  // The decimater (DecimaterT::heap_vertex) asks about the outgoing
   // half-edges of v0 one after another and keeps the legal one of least
-  // priority, the first on ties. Once a legal one of priority q is known in
-  // the current round, a later one of priority ≥ q cannot win: it is
-  // answered illegal without the (expensive) checks, which leaves every
-  // choice the decimater makes unchanged.
+  // priority, the first on ties; the answers for the others do not matter.
+  // So at the first question of such a round this module finds that winner
+  // itself, checking legality in order of priority and stopping at the
+  // first legal one, and answers "legal" for it alone: every choice of the
+  // decimater is unchanged, and most half-edges are never checked.
   float collapse_priority(const CollapseInfo& ci) override {
     const float illegal = float(Base::ILLEGAL_COLLAPSE), ok = float(Base::LEGAL_COLLAPSE);
     if (!prio_) return legal(ci) ? ok : illegal;
-    const float q = prio_->collapse_priority(ci);
-    if (!(q >= 0)) return illegal;  // the decimater drops it anyway
     const MapsState& st = *state_;
     const bool same_round = round_.v0 == ci.v0 && round_.collapses == st.collapses &&
                             round_.min_quality == st.min_quality && round_.min_dot == st.min_dot &&
@@ -91,14 +91,10 @@ class ModMapsT : public OpenMesh::Decimater::ModBaseT<MeshT> {
       round_.min_quality = st.min_quality;
       round_.min_dot = st.min_dot;
       round_.seen.clear();
-      round_.has_best = false;
+      round_.winner = find_winner(ci.v0);
     }
     round_.seen.push_back(ci.v0v1);
-    if (round_.has_best && round_.best <= q) return illegal;
-    if (!legal(ci)) return illegal;
-    round_.has_best = true;
-    round_.best = q;  // ≤ any earlier legal one, else it would have been skipped
-    return ok;
+    return ci.v0v1 == round_.winner ? ok : illegal;
   }
 
   void preprocess_collapse(const CollapseInfo& ci) override {
@@ -151,6 +147,38 @@ class ModMapsT : public OpenMesh::Decimater::ModBaseT<MeshT> {
     int face;
     std::array<uint32_t, 3> tri;
   };
+
+  // BaseDecimaterT::is_collapse_legal: the half-edges heap_vertex asks about.
+  bool decimater_asks(const CollapseInfo& ci) {
+    MeshT& m = Base::mesh();
+    if (m.status(ci.v0).locked() || !m.is_collapse_ok(ci.v0v1)) return false;
+    if (ci.vl.is_valid() && ci.vr.is_valid() && m.find_halfedge(ci.vl, ci.vr).is_valid() &&
+        m.valence(ci.vl) == 3 && m.valence(ci.vr) == 3)
+      return false;
+    if (m.status(ci.v0).feature() && !m.status(m.edge_handle(ci.v0v1)).feature()) return false;
+    if (m.is_boundary(ci.v0) && (!m.is_boundary(ci.v1) || (ci.vl.is_valid() && ci.vr.is_valid()))) return false;
+    return m.cw_rotated_halfedge_handle(m.cw_rotated_halfedge_handle(ci.v0v1)) != ci.v0v1;
+  }
+  // The half-edge heap_vertex(v0) would choose (invalid if none): least
+  // priority in [0, FLT_MAX) among the legal ones, the first in its
+  // circulation order on ties.
+  typename MeshT::HalfedgeHandle find_winner(typename MeshT::VertexHandle v0) {
+    MeshT& m = Base::mesh();
+    candidates_.clear();
+    int index = 0;
+    for (auto voh = m.voh_iter(v0); voh.is_valid(); ++voh, ++index) {
+      CollapseInfo ci(m, *voh);
+      if (!decimater_asks(ci)) continue;
+      const float q = prio_->collapse_priority(ci);
+      if (q >= 0 && q < FLT_MAX) candidates_.push_back({q, index, *voh});
+    }
+    std::sort(candidates_.begin(), candidates_.end(), [](const Candidate& a, const Candidate& b) {
+      return a.q < b.q || (a.q == b.q && a.index < b.index);
+    });
+    for (const Candidate& c : candidates_)
+      if (legal(CollapseInfo(m, c.h))) return c.h;
+    return typename MeshT::HalfedgeHandle();
+  }
 
   // Where v0 and every vertex carried by star(v0) go in the fan from v1
   // (ring_, faces_, z_ set up): pending_, one entry per vertex, with its
@@ -430,9 +458,14 @@ class ModMapsT : public OpenMesh::Decimater::ModBaseT<MeshT> {
     size_t collapses = 0;
     double min_quality = 0, min_dot = 0;
     std::vector<typename MeshT::HalfedgeHandle> seen;
-    bool has_best = false;
-    float best = 0;
+    typename MeshT::HalfedgeHandle winner;
   } round_;
+  struct Candidate {
+    float q;
+    int index;
+    typename MeshT::HalfedgeHandle h;
+  };
+  std::vector<Candidate> candidates_;
   std::vector<int> ring_, faces_;
   std::vector<typename MeshT::FaceHandle> outer_;
   std::vector<Vec3> pos_, old_n_, outer_n_;
