@@ -3,10 +3,12 @@
 // 1998; stage 1 of Guskov et al., "Normal Meshes", SIGGRAPH 2000, §3;
 // algorithm.md §2).
 //
-// collapse_priority (binary, no side effects): flattens star(v0) with the
-// z^a map, requires the fan from z(v1) to be valid (counter-clockwise, area
-// > ε), the link condition, and well-shaped, unflipped faces after the
-// collapse. preprocess_collapse re-expresses v0 and every original vertex
+// collapse_priority (binary; legal() has no side effects): flattens star(v0)
+// with the z^a map, requires the fan from z(v1) to be valid
+// (counter-clockwise, area > ε), the link condition, and well-shaped,
+// unflipped faces after the collapse. With the quadric module set
+// (set_priority_module) it answers "legal" only for the half-edge the
+// decimater would pick among v0's, checking candidates in priority order. preprocess_collapse re-expresses v0 and every original vertex
 // carried by v0's faces as (face, barycentrics) of the surviving faces;
 // postprocess_collapse attaches them. Faces other than the two beside v0v1
 // survive an OpenMesh collapse with v1 in place of v0, so face handles stay
