@@ -129,6 +129,10 @@ std::vector<Case> cases() {
        "malformed PLY header"},
       {"PLY format line with a garbage version", "version.ply",
        "ply\nformat binary_little_endian 1ertex_indices\nend_header\n", true, false, "malformed PLY header"},
+      // Found by mesh_reader_fuzzer: OpenMesh's OFF reader never returns on this.
+      {"OFF with zero counts on the keyword line", "zero.off", "OFF 00 0\n", true, false, "mesh is empty"},
+      {"OFF with the counts on the keyword line, intact", "sameline.off",
+       "OFF 4 4 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n", true, true, "sameline.off"},
       {"unknown OFF keyword with huge counts", "huge.off", "OFFlist\n4000000000 400 0\n", true, false,
        "unsupported OFF variant 'OFFlist'"},
       {"garbage PLY", "garbage.ply", "ply\nthis is not a header\n", true, false, "malformed PLY header"},

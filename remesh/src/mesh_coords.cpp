@@ -94,7 +94,11 @@ OffScan scan_off(const std::string& text) {
         scan.problem = "the line after the OFF keyword must give the vertex and face counts";
         return false;
       }
-      stage = scan.nv > 0 ? 2 : 3;
+      if (scan.nv == 0 || scan.nf == 0) {
+        scan.problem = "mesh is empty (" + std::to_string(scan.nv) + " vertices, " + std::to_string(scan.nf) + " faces)";
+        return false;
+      }
+      stage = 2;
       scan.points.reserve(std::min<uint64_t>(scan.nv, text.size() / 6 + 1));
       return scan.nf > 0 || scan.nv > 0;
     }
@@ -340,15 +344,33 @@ std::string binary_ply_truncation(const PlyLayout& layout) {
 
 bool off_without_comments(const std::string& path, std::string* stripped) {
   std::string text;
-  if (!read_all(path, &text) || text.find('#') == std::string::npos) return false;
+  if (!read_all(path, &text)) return false;
+  // OpenMesh reads the counts only from the line after the keyword (it reads
+  // "OFF 4 4 0" as an empty mesh, and never returns on "OFF 00 0").
+  bool counts_on_keyword_line = false;
+  for_each_line(text, 0, true, [&](const char* b, const char* e) {
+    std::istringstream ls(std::string(b, e));
+    std::string keyword, more;
+    ls >> keyword >> more;
+    counts_on_keyword_line = !more.empty() && more[0] != '#' && more != "BINARY";
+    return false;
+  });
+  if (text.find('#') == std::string::npos && !counts_on_keyword_line) return false;
   stripped->clear();
-  stripped->reserve(text.size());
+  stripped->reserve(text.size() + 1);
+  bool first = true;
   for_each_line(text, 0, true, [&](const char* b, const char* e) {
     const char* hash = static_cast<const char*>(std::memchr(b, '#', static_cast<size_t>(e - b)));
     const char* end = hash ? hash : e;
     while (end > b && (end[-1] == ' ' || end[-1] == '\t' || end[-1] == '\r')) --end;
     if (end > b) {
-      stripped->append(b, end);
+      std::string line(b, end);
+      if (first && counts_on_keyword_line) {
+        const size_t k = line.find_first_of(" \t", line.find_first_not_of(" \t"));
+        if (k != std::string::npos) line[k] = '\n';
+      }
+      first = false;
+      stripped->append(line);
       stripped->push_back('\n');
     }
     return true;

@@ -49,8 +49,9 @@ std::string binary_ply_truncation(const PlyLayout& layout);
 std::string off_structure_problem(const std::string& path);
 
 // OpenMesh's OFF reader stumbles over '#' comments (CGAL writes them before
-// the keyword and between sections). If the file has any, *stripped gets
-// its text without them (and without blank lines) and true is returned.
+// the keyword and between sections) and over counts on the keyword's line.
+// If the file has either, *stripped gets its text without comments and blank
+// lines, the counts on a line of their own, and true is returned.
 bool off_without_comments(const std::string& path, std::string* stripped);
 
 // Vertex coordinates of `path` (format "off", "obj" or "ply") read at double
