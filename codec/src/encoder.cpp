@@ -42,12 +42,15 @@ StatusOr<EncodedStream> encode_stream(const EncodeInput& in, const EncodeOptions
   NMC_RETURN_IF_ERROR(validate_input(in, h, grid));
   const uint32_t e0 = h.base().edge_count();
 
-  // Open-loop details choose the quantizer and give the tangential parts.
+  // Open-loop details choose the quantizer.
   const NormalMesh open = analyze(in.base, in.finest_points, h);
   NMC_ASSIGN_OR_RETURN(CoderParams params, choose_coder_params(e0, in.levels, open.details, options.coder));
 
-  // Closed loop on the normal component: predict from what the decoder will
-  // have reconstructed at full rate, not from the exact coarse levels.
+  // Closed loop: every component is taken in the frame the decoder will have
+  // at full rate, from the coarse points it will have reconstructed, not from
+  // the exact coarse levels. (Open-loop tangential parts, applied in the
+  // decoder's slightly rotated frame, left full-rate errors above the finest
+  // step; found by roundtrip_fuzzer.)
   QuantizedPyramid q(in.levels);
   std::vector<Vec3> points = in.base.points;
   std::vector<Vec3> dequantized;
@@ -59,13 +62,13 @@ StatusOr<EncodedStream> encode_stream(const EncodeInput& in, const EncodeOptions
     for (uint32_t e = 0; e < E; ++e) {
       const Vec3 s = butterfly_predict(level, points, e);
       const Frame f = edge_frame(level, points, e);
-      const double c = dot(in.finest_points[V + e] - s, f.n);
+      const Vec3 d = in.finest_points[V + e] - s;
       std::array<int32_t, 3>& qe = q[j][e];
       qe = {0, 0, 0};
-      bool ok = quantize_value(params, j, c, qe[0]);
+      bool ok = quantize_value(params, j, dot(d, f.n), qe[0]);
       if (params.code_tangential()) {
-        ok = ok && quantize_value(params, j, open.details[j][e].y, qe[1]);
-        ok = ok && quantize_value(params, j, open.details[j][e].z, qe[2]);
+        ok = ok && quantize_value(params, j, dot(d, f.t1), qe[1]);
+        ok = ok && quantize_value(params, j, dot(d, f.t2), qe[2]);
       }
       if (!ok) return NMC_FAILURE(kInvalidArgument, "level %d edge %u: coefficient out of the quantizer's range", j, e);
       dequantized[e] = Vec3(dequantize_value(params, j, qe[0]), dequantize_value(params, j, qe[1]),
