@@ -13,18 +13,15 @@
 
 using namespace nmc;
 
-// Issue 6 asks for 0.05 dB; not met yet. Measured: 0.43 dB with the remesher
-// of session 1, 0.15 dB with that of session 2 (at 12:10), at the automatic
-// and the full level alike. Decoding every 1/40 of every plane showed those
-// drops inside refinement passes, where a bit moves a value from its
-// interval's midpoint to a half-interval's and so raises the error of values
-// near the old midpoint, the coarse entries refined first having the widest
-// support; emulating "a plane's refinement bits count once its pass is
-// complete" (spec/04 §7, part version 0.2) gave 0.014 dB over planes 5–9.
-// With that rule and the remesher as of 13:00 one run still showed a 0.69 dB
-// drop at the automatic level, not yet located (a sorting pass or the
-// automatic level switch). The bound stays where it was until that is found.
-constexpr double kMaxDrop = 0.5;
+// Issue 6 asks for 0.05 dB. History: 0.43 dB with the remesher of session 1;
+// decoding every 1/40 of every plane then showed the drops inside refinement
+// passes (a refinement bit moves a value from its interval's midpoint to a
+// half-interval's, and the coarse entries refined first have the widest
+// support), hence spec/04 §7 part 0.2: a plane's refinement bits count once
+// its pass is complete. With that rule and closed-loop tangential components
+// (encoder.cpp) the largest drop measured 0.005 dB at the automatic level and
+// 0.014 dB at the full level (session 2, 13:30).
+constexpr double kMaxDrop = 0.05;
 
 TEST_CASE("PSNR against the original is monotone over 200+ prefixes", "[progressive]") {
   const TriMesh input = test::bumpy_sphere(4, 0.08, 4.0);
