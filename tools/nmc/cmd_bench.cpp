@@ -52,6 +52,7 @@ struct BenchArgs {
   bench::PeerOptions peers;
   bool no_meshopt = false;
   bool no_nmc = false;
+  bench::NmcCurveOptions nmc;
 };
 
 struct Row {
@@ -321,7 +322,7 @@ int run_bench(BenchArgs args) {
     }
     if (!args.no_nmc) {
       try {
-        bench::NmcCurve curve = bench::nmc_curve(original);
+        bench::NmcCurve curve = bench::nmc_curve(original, args.nmc);
         progress.step(name + " nmc: " + std::to_string(curve.points.size()) + " prefixes");
         progress.add(curve.points.size() + (curve.remesh_floor ? 1 : 0));
         if (curve.remesh_floor) {
@@ -466,6 +467,9 @@ void add_bench_command(CLI::App& root, Commands& commands) {
       ->check(CLI::PositiveNumber);
   app->add_flag("--no-meshopt", args->no_meshopt, "skip the meshoptimizer peers");
   app->add_flag("--no-nmc", args->no_nmc, "skip the nmc curve");
+  app->add_option("--levels", args->nmc.levels, "nmc: quadrisection levels")->capture_default_str();
+  app->add_option("--base-vertices", args->nmc.base_vertices, "nmc: base mesh size (0: automatic)")
+      ->capture_default_str();
   commands.push_back({app, [args] { return run_bench(*args); }});
 }
 

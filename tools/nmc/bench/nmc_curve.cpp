@@ -7,6 +7,7 @@
 #include <set>
 #include <stdexcept>
 
+#include "nmc/format/container.h"
 #include "nmc/remesh.h"
 
 namespace nmc::bench {
@@ -17,24 +18,32 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
 }
 }  // namespace
 
-NmcCurve nmc_curve(const TriMesh& original) {
-  // About as many output vertices as input ones, as the paper's Table 1 does:
-  // the automatic base has ~V/250 vertices, so 4 levels give ~V (5 levels on
-  // bunny00 gave 152k vertices for a 38k input).
+NmcCurve nmc_curve(const TriMesh& original, const NmcCurveOptions& curve_options) {
   EncodeMeshOptions options;
-  options.levels = 4;
+  options.levels = curve_options.levels;
+  options.domain.base_vertices = curve_options.base_vertices;
   const auto t0 = std::chrono::steady_clock::now();
   StatusOr<EncodeMeshResult> enc = encode_mesh(original, options);
   if (!enc.is_ok()) throw std::runtime_error("nmc encode: " + enc.status().to_string());
   const double encode_s = seconds_since(t0);
   const std::vector<uint8_t>& file = enc->file;
 
-  // Prefixes from 0.25 to 16 bits per input vertex (clipped to the file).
+  // Prefixes geometrically spaced from min_bpv to max_bpv bits per input
+  // vertex, clipped to the file; the low end is raised to the end of the base
+  // mesh chunk (nothing shorter decodes), so small meshes, whose base costs
+  // more than 0.25 bpv, still get every prefix.
   const double v = static_cast<double>(original.points.size());
+  ParsedContainer parsed;
+  if (!parse_container(file.data(), file.size(), DecodeLimits(), &parsed).is_ok() || parsed.toc.empty())
+    throw std::runtime_error("nmc encode wrote a file its own container parser refuses");
+  const uint64_t base_end = parsed.toc[0].offset + parsed.toc[0].size;  // the base mesh chunk comes first
+  const double low = std::max(curve_options.min_bpv, 8.0 * static_cast<double>(base_end) / v);
+  const double high = std::max(low, std::min(curve_options.max_bpv, 8.0 * static_cast<double>(file.size()) / v));
   std::set<size_t> sizes;
-  for (int k = 0; k < 14; ++k) {
-    const double bpv = 0.25 * std::pow(64.0, k / 13.0);
-    sizes.insert(std::min(file.size(), static_cast<size_t>(bpv * v / 8.0)));
+  const int n_prefix = std::max(2, curve_options.prefixes);
+  for (int k = 0; k < n_prefix; ++k) {
+    const double bpv = low * std::pow(high / low, k / double(n_prefix - 1));
+    sizes.insert(std::min(file.size(), static_cast<size_t>(std::ceil(bpv * v / 8.0))));
   }
   NmcCurve curve;
   // Rate–distortion is measured at the stream's full level: every prefix is

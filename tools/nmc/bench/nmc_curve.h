@@ -22,9 +22,15 @@ struct NmcCurve {
   std::optional<TriMesh> remesh_floor;
 };
 
-// >>> HOOK for the nmc codec: returns an empty curve until it is filled in. <<<
-// Throw std::runtime_error (or nmc::cli::InputError) with a one-line message
-// when the mesh cannot be coded; the benchmark reports it and goes on.
-NmcCurve nmc_curve(const TriMesh& original);
+struct NmcCurveOptions {
+  int levels = 4;             // quadrisection levels of the one encode
+  size_t base_vertices = 0;   // base mesh size; 0: the remesher's automatic choice
+  int prefixes = 14;          // decoded prefixes (at least 12 whenever the file allows)
+  double min_bpv = 0.25, max_bpv = 16;  // their range, in bits per input vertex
+};
+
+// Throws std::runtime_error with a one-line message when the mesh cannot be
+// coded; the benchmark reports it and goes on.
+NmcCurve nmc_curve(const TriMesh& original, const NmcCurveOptions& options = {});
 
 }  // namespace nmc::bench
