@@ -133,6 +133,17 @@ std::vector<Case> cases() {
       {"OFF with zero counts on the keyword line", "zero.off", "OFF 00 0\n", true, false, "mesh is empty"},
       {"OFF with the counts on the keyword line, intact", "sameline.off",
        "OFF 4 4 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n", true, true, "sameline.off"},
+      // Found by mesh_reader_fuzzer: OpenMesh's ASCII PLY reader appends without bound past a short body.
+      {"ASCII PLY truncated in the faces", "short.ply",
+       "ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\nproperty float z\n"
+       "element face 4\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n"
+       "3 0 2 1\n3 0 1 3\n3 0 3\n",
+       true, false, "malformed ASCII PLY: missing or non-numeric list item at face 2"},
+      {"ASCII PLY, intact", "tet_ascii.ply",
+       "ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\nproperty float z\n"
+       "element face 4\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n"
+       "3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n",
+       true, true, "tet_ascii.ply"},
       {"unknown OFF keyword with huge counts", "huge.off", "OFFlist\n4000000000 400 0\n", true, false,
        "unsupported OFF variant 'OFFlist'"},
       {"garbage PLY", "garbage.ply", "ply\nthis is not a header\n", true, false, "malformed PLY header"},

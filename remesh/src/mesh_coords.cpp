@@ -1,5 +1,6 @@
 // PLY header layout and the double-precision coordinate pass of mesh_io
 // (see mesh_io_internal.h for why it exists).
+#include <cctype>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
@@ -339,6 +340,40 @@ std::string binary_ply_truncation(const PlyLayout& layout) {
       return "file ends inside the " + el.name + " list (" + std::to_string(el.count) + " announced, " +
              std::to_string(body) + " bytes of data present)";
   }
+  return "";
+}
+
+std::string ascii_ply_structure_problem(const std::string& path, const PlyLayout& layout) {
+  if (layout.format != PlyLayout::kAscii) return "";
+  std::string text;
+  if (!read_all(path, &text) || layout.data_offset > text.size()) return "";
+  // Every value the header announces must be there and be a number: OpenMesh's
+  // ASCII reader keeps reading from a failed stream, appending without bound
+  // (found by mesh_reader_fuzzer).
+  const char* p = text.data() + layout.data_offset;
+  const char* const end = text.data() + text.size();
+  auto next_number = [&](double* value) {
+    while (p < end && std::isspace(static_cast<unsigned char>(*p))) ++p;
+    if (p == end) return false;
+    const char* token = p;
+    while (p < end && !std::isspace(static_cast<unsigned char>(*p))) ++p;
+    const std::string t(token, p);
+    char* stop = nullptr;
+    *value = std::strtod(t.c_str(), &stop);
+    return stop == t.c_str() + t.size();
+  };
+  for (const PlyElement& el : layout.elements)
+    for (uint64_t i = 0; i < el.count; ++i)
+      for (const PlyProperty& prop : el.properties) {
+        const std::string where = el.name + " " + std::to_string(i) + ", property " + prop.name;
+        double v = 0;
+        if (!next_number(&v)) return "missing or non-numeric value at " + where;
+        if (!prop.list) continue;
+        if (!(v >= 0 && v <= 1e6) || v != std::floor(v)) return "bad list length at " + where;
+        const uint64_t length = static_cast<uint64_t>(v);
+        for (uint64_t k = 0; k < length; ++k)
+          if (!next_number(&v)) return "missing or non-numeric list item at " + where;
+      }
   return "";
 }
 

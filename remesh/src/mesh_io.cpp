@@ -317,6 +317,8 @@ StatusOr<TriMesh> read_mesh(const std::string& path, MeshCleanReport* report) {
                          "'property' lines of plain text up to 'end_header')", name);
     const std::string why = detail::binary_ply_truncation(layout);
     if (!why.empty()) return NMC_FAILURE(kCorrupt, "%s: truncated binary PLY: %s", name, why.c_str());
+    const std::string ascii_why = detail::ascii_ply_structure_problem(file, layout);
+    if (!ascii_why.empty()) return NMC_FAILURE(kCorrupt, "%s: malformed ASCII PLY: %s", name, ascii_why.c_str());
   }
   if (ext == "off") {
     const std::string why = detail::off_structure_problem(file);

@@ -41,6 +41,11 @@ bool read_ply_layout(const std::string& path, PlyLayout* layout);
 // or cannot be judged (lists of unknown length make only a lower bound).
 std::string binary_ply_truncation(const PlyLayout& layout);
 
+// Problem of an ASCII PLY body that does not hold every value its header
+// announces ("missing or non-numeric value at face 3, property
+// vertex_indices"), or "" if it does or the file is not ASCII PLY.
+std::string ascii_ply_structure_problem(const std::string& path, const PlyLayout& layout);
+
 // Structural problem of an ASCII OFF file that OpenMesh's reader would not
 // notice (it reads indeterminate values past the end of a short file):
 // "the file ends after 2 of 4 vertices", "face 3 has fewer than the 3 vertex
