@@ -144,6 +144,15 @@ std::vector<Case> cases() {
        "element face 4\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n"
        "3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n",
        true, true, "tet_ascii.ply"},
+      // Found by mesh_reader_fuzzer: OpenMesh's OBJ reader asserts on a face with no readable corner.
+      {"OBJ face corners that are not indices", "corners.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf $ x 3Y\n", true,
+       false, "malformed OBJ: face 0 has a corner '$'"},
+      {"OBJ face with two corners", "two.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2\n", true, false,
+       "malformed OBJ: face 0 has 2 corners"},
+      {"OBJ with v/t/n corners, intact", "vtn.obj",
+       "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nvt 0 0\nvn 0 0 1\nf 1/1/1 3/1/1 2/1/1\nf 1//1 2//1 4//1\n"
+       "f 1/1 4/1 3/1\nf -3 -2 -1 # relative\n",
+       true, true, "vtn.obj"},
       {"unknown OFF keyword with huge counts", "huge.off", "OFFlist\n4000000000 400 0\n", true, false,
        "unsupported OFF variant 'OFFlist'"},
       {"garbage PLY", "garbage.ply", "ply\nthis is not a header\n", true, false, "malformed PLY header"},

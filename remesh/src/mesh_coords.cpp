@@ -377,6 +377,58 @@ std::string ascii_ply_structure_problem(const std::string& path, const PlyLayout
   return "";
 }
 
+// One OBJ face corner: v, v/t, v//n or v/t/n, each a non-zero integer.
+bool obj_corner(const std::string& token) {
+  size_t i = 0;
+  for (int field = 0; field < 3; ++field) {
+    const size_t start = i;
+    if (i < token.size() && token[i] == '-') ++i;
+    const size_t digits = i;
+    while (i < token.size() && std::isdigit(static_cast<unsigned char>(token[i]))) ++i;
+    const bool empty = i == start;
+    if (!empty && (i == digits || token.find_first_not_of('0', digits) >= i)) return false;  // "-", or zero
+    if (empty && field != 1) return false;  // only the texture index may be left out
+    if (i == token.size()) return !empty;
+    if (token[i] != '/') return false;
+    ++i;
+  }
+  return false;
+}
+
+std::string obj_structure_problem(const std::string& path) {
+  std::string text;
+  if (!read_all(path, &text)) return "";
+  // OpenMesh's OBJ reader asserts on a face whose corners do not parse
+  // (found by mesh_reader_fuzzer); such a face never reaches it.
+  size_t line_no = 0, face = 0;
+  std::string problem;
+  for_each_line(text, 0, true, [&](const char* b, const char* e) {
+    ++line_no;
+    std::istringstream ls(std::string(b, e));
+    std::string keyword, token;
+    ls >> keyword;
+    if (keyword != "f") return true;
+    int corners = 0;
+    while (ls >> token && token[0] != '#') {
+      if (!obj_corner(token)) {
+        problem = "face " + std::to_string(face) + " has a corner '" + token.substr(0, 20) +
+                  "' that is not a vertex index";
+        for (char& c : problem)
+          if (static_cast<unsigned char>(c) < 0x20 || static_cast<unsigned char>(c) >= 0x7f) c = '?';
+        return false;
+      }
+      ++corners;
+    }
+    if (corners < 3) {
+      problem = "face " + std::to_string(face) + " has " + std::to_string(corners) + " corners";
+      return false;
+    }
+    ++face;
+    return true;
+  });
+  return problem;
+}
+
 bool off_without_comments(const std::string& path, std::string* stripped) {
   std::string text;
   if (!read_all(path, &text)) return false;

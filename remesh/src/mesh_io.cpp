@@ -320,6 +320,10 @@ StatusOr<TriMesh> read_mesh(const std::string& path, MeshCleanReport* report) {
     const std::string ascii_why = detail::ascii_ply_structure_problem(file, layout);
     if (!ascii_why.empty()) return NMC_FAILURE(kCorrupt, "%s: malformed ASCII PLY: %s", name, ascii_why.c_str());
   }
+  if (ext == "obj") {
+    const std::string why = detail::obj_structure_problem(file);
+    if (!why.empty()) return NMC_FAILURE(kCorrupt, "%s: malformed OBJ: %s", name, why.c_str());
+  }
   if (ext == "off") {
     const std::string why = detail::off_structure_problem(file);
     if (!why.empty()) return NMC_FAILURE(kCorrupt, "%s: malformed OFF: %s", name, why.c_str());

@@ -46,6 +46,11 @@ std::string binary_ply_truncation(const PlyLayout& layout);
 // vertex_indices"), or "" if it does or the file is not ASCII PLY.
 std::string ascii_ply_structure_problem(const std::string& path, const PlyLayout& layout);
 
+// Problem of an OBJ file's face lines ("face 3 has a corner 'x' that is not
+// a vertex index", "face 0 has 2 corners"), or "" if every "f" line has at
+// least three corners of the form v, v/t, v//n or v/t/n.
+std::string obj_structure_problem(const std::string& path);
+
 // Structural problem of an ASCII OFF file that OpenMesh's reader would not
 // notice (it reads indeterminate values past the end of a short file):
 // "the file ends after 2 of 4 vertices", "face 3 has fewer than the 3 vertex
