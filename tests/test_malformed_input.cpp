@@ -153,6 +153,9 @@ std::vector<Case> cases() {
        "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nvt 0 0\nvn 0 0 1\nf 1/1/1 3/1/1 2/1/1\nf 1//1 2//1 4//1\n"
        "f 1/1 4/1 3/1\nf -3 -2 -1 # relative\n",
        true, true, "vtn.obj"},
+      // Found by mesh_reader_fuzzer: OpenMesh's OFF reader never returns on faces of no corners.
+      {"OFF face with no corners", "nocorners.off", off(4, 4, kTetPoints, "0\n0\n0\n0\n"), true, false,
+       "malformed OFF: face 0 has 0 corners"},
       {"unknown OFF keyword with huge counts", "huge.off", "OFFlist\n4000000000 400 0\n", true, false,
        "unsupported OFF variant 'OFFlist'"},
       {"garbage PLY", "garbage.ply", "ply\nthis is not a header\n", true, false, "malformed PLY header"},

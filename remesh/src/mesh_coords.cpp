@@ -65,6 +65,8 @@ struct OffScan {
   uint64_t nv = 0, nf = 0;
   std::vector<Vec3> points;
   uint64_t faces = 0;       // complete face lines seen
+  std::vector<int64_t> corners;          // vertex index per face corner, as written
+  std::vector<size_t> polygon_begin{0};  // face i is corners[begin[i], begin[i+1])
   std::string problem;      // structural problem, "" if none
 };
 
@@ -119,6 +121,10 @@ OffScan scan_off(const std::string& text) {
       scan.problem = "face " + std::to_string(scan.faces) + " does not start with its corner count";
       return false;
     }
+    if (n < 3) {
+      scan.problem = "face " + std::to_string(scan.faces) + " has " + std::to_string(n) + " corners";
+      return false;
+    }
     for (long long k = 0; k < n; ++k) {
       long long index;
       if (!(ls >> index)) {
@@ -126,7 +132,9 @@ OffScan scan_off(const std::string& text) {
                        " vertex indices it announces";
         return false;
       }
+      scan.corners.push_back(index);  // bounded by the line's length
     }
+    scan.polygon_begin.push_back(scan.corners.size());
     ++scan.faces;
     return scan.faces < scan.nf;
   });
@@ -429,50 +437,18 @@ std::string obj_structure_problem(const std::string& path) {
   return problem;
 }
 
-bool off_without_comments(const std::string& path, std::string* stripped) {
+std::string read_text_off(const std::string& path, std::vector<Vec3>* points, std::vector<int64_t>* corners,
+                          std::vector<size_t>* polygon_begin) {
   std::string text;
-  if (!read_all(path, &text)) return false;
-  // OpenMesh reads the counts only from the line after the keyword (it reads
-  // "OFF 4 4 0" as an empty mesh, and never returns on "OFF 00 0").
-  bool counts_on_keyword_line = false;
-  for_each_line(text, 0, true, [&](const char* b, const char* e) {
-    std::istringstream ls(std::string(b, e));
-    std::string keyword, more;
-    ls >> keyword >> more;
-    counts_on_keyword_line = !more.empty() && more[0] != '#' && more != "BINARY";
-    return false;
-  });
-  if (text.find('#') == std::string::npos && !counts_on_keyword_line) return false;
-  stripped->clear();
-  stripped->reserve(text.size() + 1);
-  bool first = true;
-  for_each_line(text, 0, true, [&](const char* b, const char* e) {
-    const char* hash = static_cast<const char*>(std::memchr(b, '#', static_cast<size_t>(e - b)));
-    const char* end = hash ? hash : e;
-    while (end > b && (end[-1] == ' ' || end[-1] == '\t' || end[-1] == '\r')) --end;
-    if (end > b) {
-      std::string line(b, end);
-      if (first && counts_on_keyword_line) {
-        const size_t k = line.find_first_of(" \t", line.find_first_not_of(" \t"));
-        if (k != std::string::npos) line[k] = '\n';
-      }
-      first = false;
-      stripped->append(line);
-      stripped->push_back('\n');
-    }
-    return true;
-  });
-  return true;
-}
-
-std::string off_structure_problem(const std::string& path) {
-  std::string text;
-  if (!read_all(path, &text)) return "";
-  const OffScan scan = scan_off(text);
-  if (scan.understood) return scan.problem;
-  // Everything else would go to OpenMesh's OFF reader, which reserves from the
-  // header's counts unchecked (a 30-byte file asking for 4e9 vertices was
-  // found by mesh_reader_fuzzer): binary OFF, nOFF/4OFF and unknown keywords.
+  if (!read_all(path, &text)) return "cannot read the file";
+  OffScan scan = scan_off(text);
+  if (scan.understood) {
+    if (!scan.problem.empty()) return scan.problem;
+    points->swap(scan.points);
+    corners->swap(scan.corners);
+    polygon_begin->swap(scan.polygon_begin);
+    return "";
+  }
   std::string keyword;
   for_each_line(text, 0, true, [&](const char* b, const char* e) {
     std::istringstream(std::string(b, e)) >> keyword;

@@ -5,6 +5,9 @@
 // silently re-adds them on duplicated vertices), which would hide exactly the
 // problems validation has to name. The raw importer keeps the polygon soup as
 // the file has it; cleaning and validation then work on index lists.
+// Text OFF is parsed here, not by OpenMesh (see read_text_off), and every
+// other format is checked structurally before OpenMesh sees it: its readers
+// loop, assert or allocate without bound on hostile files (mesh_reader_fuzzer).
 #include "nmc/remesh/mesh_io.h"
 
 #include "mesh_io_internal.h"
@@ -324,27 +327,15 @@ StatusOr<TriMesh> read_mesh(const std::string& path, MeshCleanReport* report) {
     const std::string why = detail::obj_structure_problem(file);
     if (!why.empty()) return NMC_FAILURE(kCorrupt, "%s: malformed OBJ: %s", name, why.c_str());
   }
-  if (ext == "off") {
-    const std::string why = detail::off_structure_problem(file);
-    if (!why.empty()) return NMC_FAILURE(kCorrupt, "%s: malformed OFF: %s", name, why.c_str());
-  }
-  std::string openmesh_file = file;
-  struct RemoveStripped {
-    std::string p;
-    ~RemoveStripped() {
-      if (!p.empty()) std::remove(p.c_str());
-    }
-  } remove_stripped;
-  if (std::string stripped; ext == "off" && detail::off_without_comments(file, &stripped)) {
-    NMC_ASSIGN_OR_RETURN(remove_stripped.p, write_temp_file(stripped, "off"));
-    openmesh_file = remove_stripped.p;
-  }
   RawImporter raw;
-  bool ok;
-  {
+  bool ok = true;
+  if (ext == "off") {
+    const std::string why = detail::read_text_off(file, &raw.points, &raw.corners, &raw.polygon_begin);
+    if (!why.empty()) return NMC_FAILURE(kCorrupt, "%s: malformed OFF: %s", name, why.c_str());
+  } else {
     MuteOpenMesh mute;
     OpenMesh::IO::Options options;  // positions and faces only
-    ok = OpenMesh::IO::IOManager().read(openmesh_file, raw, options);
+    ok = OpenMesh::IO::IOManager().read(file, raw, options);
   }
   // Full-precision coordinates where the file has them (OpenMesh 9 reads floats).
   std::vector<Vec3> exact;

@@ -1,8 +1,9 @@
-// Internals of mesh_io: PLY header layout and the double-precision pass over
-// vertex coordinates. OpenMesh 9's readers deliver positions as floats; for
-// the formats that can hold more (ASCII OFF/OBJ/PLY, double binary PLY) the
-// coordinates are re-read here at full precision and used when they agree
-// with OpenMesh's to float precision (so OpenMesh stays the parser of record).
+// Internals of mesh_io: the text OFF reader, structural checks that keep
+// hostile files away from OpenMesh's other readers, PLY header layout, and
+// the double-precision pass over vertex coordinates. OpenMesh 9's readers
+// deliver positions as floats; for the formats that can hold more (ASCII
+// OBJ/PLY, double binary PLY) the coordinates are re-read here at full
+// precision and used when they agree with OpenMesh's to float precision.
 #pragma once
 
 #include <cstdint>
@@ -51,18 +52,15 @@ std::string ascii_ply_structure_problem(const std::string& path, const PlyLayout
 // least three corners of the form v, v/t, v//n or v/t/n.
 std::string obj_structure_problem(const std::string& path);
 
-// Structural problem of an ASCII OFF file that OpenMesh's reader would not
-// notice (it reads indeterminate values past the end of a short file):
-// "the file ends after 2 of 4 vertices", "face 3 has fewer than the 3 vertex
-// indices it announces", "unsupported OFF variant 'X'" for anything but a
-// text OFF variant (binary OFF, nOFF, 4OFF, unknown keywords). "" if none.
-std::string off_structure_problem(const std::string& path);
-
-// OpenMesh's OFF reader stumbles over '#' comments (CGAL writes them before
-// the keyword and between sections) and over counts on the keyword's line.
-// If the file has either, *stripped gets its text without comments and blank
-// lines, the counts on a line of their own, and true is returned.
-bool off_without_comments(const std::string& path, std::string* stripped);
+// Reads a text OFF file (OFF, COFF, NOFF, STOFF and their combinations; '#'
+// comments; counts on the keyword's line or the next) with this project's
+// parser: OpenMesh's OFF reader reserves from unchecked counts and never
+// returns on some malformed files (found by mesh_reader_fuzzer). Returns ""
+// and the points and polygons as written, or the problem: "the file ends
+// after 2 of 4 vertices", "face 3 has 2 corners", "unsupported OFF variant
+// 'X'" (binary OFF, nOFF, 4OFF, unknown keywords), ...
+std::string read_text_off(const std::string& path, std::vector<Vec3>* points, std::vector<int64_t>* corners,
+                          std::vector<size_t>* polygon_begin);
 
 // Vertex coordinates of `path` (format "off", "obj" or "ply") read at double
 // precision, in file order. Returns false when the layout is not one this
