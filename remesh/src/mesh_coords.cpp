@@ -150,13 +150,6 @@ OffScan scan_off(const std::string& text) {
   return scan;
 }
 
-bool off_coordinates(const std::string& text, std::vector<Vec3>* points) {
-  OffScan scan = scan_off(text);
-  if (!scan.understood || scan.points.size() != scan.nv) return false;
-  points->swap(scan.points);
-  return true;
-}
-
 bool obj_coordinates(const std::string& text, std::vector<Vec3>* points) {
   bool ok = true;
   for_each_line(text, 0, true, [&](const char* b, const char* e) {
@@ -466,7 +459,6 @@ bool read_double_coordinates(const std::string& path, const std::string& format,
   if (format == "ply") return ply_coordinates(path, points);
   std::string text;
   if (!read_all(path, &text)) return false;
-  if (format == "off") return off_coordinates(text, points);
   if (format == "obj") return obj_coordinates(text, points);
   return false;
 }

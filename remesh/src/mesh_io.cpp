@@ -337,9 +337,10 @@ StatusOr<TriMesh> read_mesh(const std::string& path, MeshCleanReport* report) {
     OpenMesh::IO::Options options;  // positions and faces only
     ok = OpenMesh::IO::IOManager().read(file, raw, options);
   }
-  // Full-precision coordinates where the file has them (OpenMesh 9 reads floats).
+  // Full-precision coordinates where the file has them (OpenMesh 9 reads floats;
+  // read_text_off already gave OFF's at double precision).
   std::vector<Vec3> exact;
-  const bool have_exact = detail::read_double_coordinates(file, ext, &exact);
+  const bool have_exact = ext != "off" && detail::read_double_coordinates(file, ext, &exact);
   auto first_non_finite = [](const std::vector<Vec3>& points) -> size_t {
     for (size_t v = 0; v < points.size(); ++v)
       if (!std::isfinite(points[v].x) || !std::isfinite(points[v].y) || !std::isfinite(points[v].z)) return v;

@@ -62,7 +62,7 @@ std::string obj_structure_problem(const std::string& path);
 std::string read_text_off(const std::string& path, std::vector<Vec3>* points, std::vector<int64_t>* corners,
                           std::vector<size_t>* polygon_begin);
 
-// Vertex coordinates of `path` (format "off", "obj" or "ply") read at double
+// Vertex coordinates of `path` (format "obj" or "ply") read at double
 // precision, in file order. Returns false when the layout is not one this
 // pass understands; then OpenMesh's floats are used as they are.
 bool read_double_coordinates(const std::string& path, const std::string& format, std::vector<Vec3>* points);
