@@ -23,7 +23,12 @@ using namespace nmc;
 // 0.014 dB at the full level (session 2, 13:30).
 constexpr double kMaxDrop = 0.05;
 
-TEST_CASE("PSNR against the original is monotone over 200+ prefixes", "[progressive]") {
+namespace {
+
+// One encode, then every prefix decoded at full_level (-1: the decoder's
+// automatic level). The two levels are separate TEST_CASEs so that CTest runs
+// them in parallel (each is several minutes under ASan).
+void check_monotone_prefixes(int full_level) {
   const TriMesh input = test::bumpy_sphere(4, 0.08, 4.0);
   REQUIRE(validate_closed_manifold(input).is_ok());
   EncodeMeshOptions options;
@@ -39,7 +44,6 @@ TEST_CASE("PSNR against the original is monotone over 200+ prefixes", "[progress
   mo.samples_per_face = 2;
   mo.min_samples = 20000;
   const MeshReference ref(input, mo);
-  const int full_level = GENERATE(-1, 4);  // automatic, then every prefix at L
   DecoderOptions dopt;
   dopt.force_level = full_level;
   std::set<size_t> sizes;
@@ -64,3 +68,9 @@ TEST_CASE("PSNR against the original is monotone over 200+ prefixes", "[progress
   CHECK(decoded >= 200);
   CHECK(best > 60.0);  // the full stream is a faithful 4-level remesh
 }
+
+}  // namespace
+
+TEST_CASE("PSNR is monotone over 200+ prefixes at the automatic level", "[progressive]") { check_monotone_prefixes(-1); }
+
+TEST_CASE("PSNR is monotone over 200+ prefixes decoded at the full level", "[progressive]") { check_monotone_prefixes(4); }
