@@ -1,4 +1,4 @@
-# nmc::remesh — mesh I/O and validation (OpenMesh), the distance meter (CGAL),
+# nmc::remesh — mesh I/O (own parsers) and validation, the distance meter (CGAL),
 # and the normal-mesh remesher (OpenMesh, Eigen).
 find_package(OpenMesh REQUIRED)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
@@ -9,7 +9,11 @@ add_library(nmc_remesh STATIC
   src/remesh_placeholder.cpp
   src/mesh_io.cpp
   src/mesh_validate.cpp
-  src/mesh_coords.cpp
+  src/mesh_read_text.cpp
+  src/mesh_read_off.cpp
+  src/mesh_read_ply.cpp
+  src/mesh_read_obj.cpp
+  src/mesh_read_stl.cpp
   src/mesh_write.cpp
   src/metro.cpp
   src/maps_flatten.cpp

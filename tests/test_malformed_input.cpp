@@ -114,6 +114,7 @@ struct Case {
 };
 
 std::vector<Case> cases() {
+  const std::string stl = ascii_stl_tet();
   const std::string tet_obj = "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\n";
   const std::string ply = binary_ply_tet();
   return {
@@ -190,7 +191,26 @@ std::vector<Case> cases() {
       {"binary PLY truncated in the faces", "cut_faces.ply", ply.substr(0, ply.size() - 20), true, false,
        "truncated binary PLY: file ends inside the face list"},
       {"binary STL truncated", "cut.stl", std::string(80, ' ') + std::string("\x04\0\0\0", 4) + std::string(60, '\0'),
-       true, false, ""},  // message checked only for being one line (OpenMesh decides)
+       true, false, "truncated binary STL: the header announces 4 triangles (284 bytes) but the file has 144 bytes"},
+      {"ASCII STL cut inside a facet", "cut_ascii.stl", stl.substr(0, stl.find("endfacet", stl.find("endfacet") + 1)),
+       true, false, "malformed ASCII STL: facet 1 does not end with 'endfacet'"},
+      {"binary STL with a NaN corner", "nan.stl",
+       std::string(80, ' ') + std::string("\x01\0\0\0", 4) + std::string(16, '\0') + std::string("\0\0\xc0\x7f", 4) +
+           std::string(30, '\0'),
+       true, false, "vertex 0 has a non-finite coordinate"},
+      {"PLY header lines that are not PLY keywords", "words.ply",
+       "ply\nformat binary_little_endian 1.0\nelement vertex 4\nprerty double z\nend_header\n", true, false,
+       "malformed PLY header: unknown header line 'prerty'"},
+      {"PLY face indices of a float type", "floatidx.ply",
+       "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+       "element face 1\nproperty list uchar float vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n",
+       true, false, "vertex indices are not of an integer type"},
+      {"PLY element count larger than the file", "hugecount.ply",
+       "ply\nformat binary_little_endian 1.0\nelement vertex 4000000000\nproperty float x\nproperty float y\n"
+       "property float z\nend_header\n",
+       true, false, "truncated binary PLY: file ends inside the vertex list"},
+      {"OBJ vertex with two coordinates", "short_v.obj", "v 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n", true, false,
+       "malformed OBJ: vertex 0 does not have three coordinates"},
       // Repaired by cleaning, then valid:
       {"polygon soup (quads)", "cube.off", cube_quads(), true, true, "6 polygons triangulated"},
       {"duplicate faces", "dup.off", off(4, 5, kTetPoints, std::string(kTetFaces) + "3 1 2 3\n"), true, true,

@@ -1,134 +1,26 @@
-// Reading mesh files through OpenMesh's readers, and cleaning them.
+// Reading mesh files with this project's parsers (mesh_io_internal.h), and
+// cleaning them.
 //
-// Reading goes through a raw importer rather than an OpenMesh mesh: OpenMesh's
-// own importer refuses faces that would make the mesh non-manifold (or
-// silently re-adds them on duplicated vertices), which would hide exactly the
-// problems validation has to name. The raw importer keeps the polygon soup as
-// the file has it; cleaning and validation then work on index lists.
-// Text OFF is parsed here, not by OpenMesh (see read_text_off), and every
-// other format is checked structurally before OpenMesh sees it: its readers
-// loop, assert or allocate without bound on hostile files (mesh_reader_fuzzer).
+// The parsers keep the polygon soup as the file has it, rather than building
+// an OpenMesh mesh: OpenMesh's importer refuses faces that would make the
+// mesh non-manifold (or silently re-adds them on duplicated vertices), which
+// would hide exactly the problems validation has to name. Cleaning and
+// validation then work on index lists.
 #include "nmc/remesh/mesh_io.h"
 
 #include "mesh_io_internal.h"
 
-// OpenMesh's VectorT leaves its elements uninitialised by design, which GCC
-// flags when properties are default-constructed; not our code to fix.
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
-#include <OpenMesh/Core/IO/MeshIO.hh>
-#include <OpenMesh/Core/IO/importer/BaseImporter.hh>
-#include <OpenMesh/Core/System/omstream.hh>
-#pragma GCC diagnostic pop
-#include <unistd.h>
-
 #include <algorithm>
 #include <cerrno>
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <iostream>
 #include <iterator>
-#include <sstream>
 #include <numeric>
 #include <tuple>
 
 namespace nmc {
-namespace {
-
-using OpenMesh::FaceHandle;
-using OpenMesh::HalfedgeHandle;
-using OpenMesh::VertexHandle;
-using OpenMesh::IO::BaseImporter;
-
-// Collects vertices and polygons exactly as the reader delivers them; every
-// attribute setter is a no-op. Handles are plain indices into the lists.
-class RawImporter : public BaseImporter {
- public:
-  std::vector<Vec3> points;
-  std::vector<int64_t> corners;        // vertex index per polygon corner (may be invalid)
-  std::vector<size_t> polygon_begin{0};  // polygon i is corners[begin[i], begin[i+1])
-
-  size_t polygon_count() const { return polygon_begin.size() - 1; }
-
-  VertexHandle add_vertex(const OpenMesh::Vec3f& p) override { return push({p[0], p[1], p[2]}); }
-  VertexHandle add_vertex(const OpenMesh::Vec3d& p) override { return push({p[0], p[1], p[2]}); }
-  VertexHandle add_vertex() override { return push({0, 0, 0}); }
-  HalfedgeHandle add_edge(VertexHandle, VertexHandle) override { return HalfedgeHandle(); }
-  FaceHandle add_face(const VHandles& indices) override {
-    for (const VertexHandle& v : indices) corners.push_back(v.idx());
-    polygon_begin.push_back(corners.size());
-    return FaceHandle(static_cast<int>(polygon_count() - 1));
-  }
-  FaceHandle add_face(HalfedgeHandle) override { return FaceHandle(); }
-  void add_face_texcoords(FaceHandle, VertexHandle, const std::vector<OpenMesh::Vec2f>&) override {}
-  void add_face_texcoords(FaceHandle, VertexHandle, const std::vector<OpenMesh::Vec3f>&) override {}
-  void set_face_texindex(FaceHandle, int) override {}
-  void set_point(VertexHandle v, const OpenMesh::Vec3f& p) override {
-    if (v.is_valid() && static_cast<size_t>(v.idx()) < points.size()) points[v.idx()] = {p[0], p[1], p[2]};
-  }
-  void set_halfedge(VertexHandle, HalfedgeHandle) override {}
-  void set_normal(VertexHandle, const OpenMesh::Vec3f&) override {}
-  void set_normal(VertexHandle, const OpenMesh::Vec3d&) override {}
-  void set_color(VertexHandle, const OpenMesh::Vec3uc&) override {}
-  void set_color(VertexHandle, const OpenMesh::Vec4uc&) override {}
-  void set_color(VertexHandle, const OpenMesh::Vec3f&) override {}
-  void set_color(VertexHandle, const OpenMesh::Vec4f&) override {}
-  void set_texcoord(VertexHandle, const OpenMesh::Vec2f&) override {}
-  void set_status(VertexHandle, const OpenMesh::Attributes::StatusInfo&) override {}
-  void set_next(HalfedgeHandle, HalfedgeHandle) override {}
-  void set_face(HalfedgeHandle, FaceHandle) override {}
-  void request_face_texcoords2D() override {}
-  void set_texcoord(HalfedgeHandle, const OpenMesh::Vec2f&) override {}
-  void set_texcoord(VertexHandle, const OpenMesh::Vec3f&) override {}
-  void set_texcoord(HalfedgeHandle, const OpenMesh::Vec3f&) override {}
-  void set_status(HalfedgeHandle, const OpenMesh::Attributes::StatusInfo&) override {}
-  void set_color(OpenMesh::EdgeHandle, const OpenMesh::Vec3uc&) override {}
-  void set_color(OpenMesh::EdgeHandle, const OpenMesh::Vec4uc&) override {}
-  void set_color(OpenMesh::EdgeHandle, const OpenMesh::Vec3f&) override {}
-  void set_color(OpenMesh::EdgeHandle, const OpenMesh::Vec4f&) override {}
-  void set_status(OpenMesh::EdgeHandle, const OpenMesh::Attributes::StatusInfo&) override {}
-  void set_normal(FaceHandle, const OpenMesh::Vec3f&) override {}
-  void set_normal(FaceHandle, const OpenMesh::Vec3d&) override {}
-  void set_color(FaceHandle, const OpenMesh::Vec3uc&) override {}
-  void set_color(FaceHandle, const OpenMesh::Vec4uc&) override {}
-  void set_color(FaceHandle, const OpenMesh::Vec3f&) override {}
-  void set_color(FaceHandle, const OpenMesh::Vec4f&) override {}
-  void set_status(FaceHandle, const OpenMesh::Attributes::StatusInfo&) override {}
-  void add_texture_information(int, std::string) override {}
-  size_t n_vertices() const override { return points.size(); }
-  size_t n_faces() const override { return polygon_count(); }
-  size_t n_edges() const override { return 0; }
-
- private:
-  VertexHandle push(const Vec3& p) {
-    points.push_back(p);
-    return VertexHandle(static_cast<int>(points.size() - 1));
-  }
-};
-
-// OpenMesh reports problems on omerr/omlog; we report them ourselves in one
-// line, so its streams are muted while a reader or writer runs.
-class MuteOpenMesh {
- public:
-  MuteOpenMesh() : err_(omerr().is_enabled()), log_(omlog().is_enabled()), out_(omout().is_enabled()) {
-    omerr().disable();
-    omlog().disable();
-    omout().disable();
-  }
-  ~MuteOpenMesh() {
-    if (err_) omerr().enable();
-    if (log_) omlog().enable();
-    if (out_) omout().enable();
-  }
-
- private:
-  bool err_, log_, out_;
-};
-
-}  // namespace
 
 std::string detail::lower_extension(const std::string& path) {
   const size_t slash = path.find_last_of('/');
@@ -163,50 +55,9 @@ std::string sniff_format(const std::string& bytes) {
   return "";
 }
 
-// Writes bytes to a new temporary file with the given extension (OpenMesh
-// chooses its reader by file name).
-StatusOr<std::string> write_temp_file(const std::string& bytes, const std::string& ext) {
-  const char* tmpdir = std::getenv("TMPDIR");
-  std::string templ = std::string(tmpdir && *tmpdir ? tmpdir : "/tmp") + "/nmc-mesh-XXXXXX." + ext;
-  std::vector<char> name(templ.begin(), templ.end());
-  name.push_back('\0');
-  const int fd = ::mkstemps(name.data(), static_cast<int>(ext.size() + 1));
-  if (fd < 0) return NMC_FAILURE(kIoError, "cannot create a temporary file: %s", std::strerror(errno));
-  const bool ok = ::write(fd, bytes.data(), bytes.size()) == static_cast<ssize_t>(bytes.size());
-  ::close(fd);
-  if (!ok) {
-    std::remove(name.data());
-    return NMC_FAILURE(kIoError, "cannot write a temporary file");
-  }
-  return std::string(name.data());
-}
-
-// Reads stdin into a temporary file with the sniffed extension.
-StatusOr<std::string> stdin_to_temp_file(std::string* temp_path) {
-  std::string bytes((std::istreambuf_iterator<char>(std::cin)), std::istreambuf_iterator<char>());
-  if (bytes.empty()) return NMC_FAILURE(kCorrupt, "standard input: mesh is empty");
-  const std::string ext = sniff_format(bytes);
-  if (ext.empty()) return NMC_FAILURE(kInvalidArgument, "standard input: unrecognised mesh format (expected OBJ, OFF, PLY or STL)");
-  NMC_ASSIGN_OR_RETURN(*temp_path, write_temp_file(bytes, ext));
-  return ext;
-}
-
-// True if `exact` holds the same vertices as OpenMesh's float positions:
-// each coordinate rounds to the same float, give or take one ulp (a decimal
-// rounded to float directly can differ from one rounded via double).
-bool agrees_to_float_precision(const std::vector<Vec3>& exact, const std::vector<Vec3>& floats) {
-  if (exact.size() != floats.size()) return false;
-  for (size_t v = 0; v < exact.size(); ++v)
-    for (int k = 0; k < 3; ++k) {
-      const float a = static_cast<float>(exact[v][k]), b = static_cast<float>(floats[v][k]);
-      if (a != b && std::nextafter(a, b) != b) return false;
-    }
-  return true;
-}
-
 // Surface-preserving cleaning of a polygon soup into a triangle mesh; see
 // MeshCleanReport. Indices were checked to be in range.
-TriMesh clean(const RawImporter& raw, bool corners_pre_merged, MeshCleanReport& report) {
+TriMesh clean(const detail::PolygonSoup& raw, MeshCleanReport& report) {
   const size_t n = raw.points.size();
   // Merge exactly coincident positions into the lowest index among them.
   std::vector<uint32_t> order(n);
@@ -224,12 +75,6 @@ TriMesh clean(const RawImporter& raw, bool corners_pre_merged, MeshCleanReport& 
     }
   }
   report.merged_vertices += merged_here;
-  if (corners_pre_merged) {
-    // OpenMesh's STL reader already merged the three corners it reads per
-    // triangle into shared vertices; count those merges too.
-    const size_t stored_corners = 3 * raw.polygon_count();
-    if (stored_corners > n) report.merged_vertices += stored_corners - n;
-  }
 
   // Triangulate (fan), drop faces with fewer than three distinct corners.
   std::vector<Face> tris;
@@ -286,75 +131,49 @@ TriMesh clean(const RawImporter& raw, bool corners_pre_merged, MeshCleanReport& 
   return mesh;
 }
 
+// Reads all of a file; the parsers work on its bytes.
+Status read_file_bytes(const std::string& path, std::string* bytes) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return NMC_FAILURE(kIoError, "cannot open %s: %s", path.c_str(), std::strerror(errno));
+  bytes->assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  if (in.bad()) return NMC_FAILURE(kIoError, "cannot read %s", path.c_str());
+  return Status::ok();
+}
+
+size_t first_non_finite(const std::vector<Vec3>& points) {
+  for (size_t v = 0; v < points.size(); ++v)
+    if (!std::isfinite(points[v].x) || !std::isfinite(points[v].y) || !std::isfinite(points[v].z)) return v;
+  return points.size();
+}
+
 }  // namespace
 
 StatusOr<TriMesh> read_mesh(const std::string& path, MeshCleanReport* report) {
-  std::string file = path, temp, ext;
+  std::string bytes, ext;
+  const char* name = path == "-" ? "standard input" : path.c_str();
   if (path == "-") {
-    NMC_ASSIGN_OR_RETURN(ext, stdin_to_temp_file(&temp));
-    file = temp;
+    bytes.assign(std::istreambuf_iterator<char>(std::cin), std::istreambuf_iterator<char>());
+    if (bytes.empty()) return NMC_FAILURE(kCorrupt, "standard input: mesh is empty");
+    ext = sniff_format(bytes);
+    if (ext.empty())
+      return NMC_FAILURE(kInvalidArgument, "standard input: unrecognised mesh format (expected OBJ, OFF, PLY or STL)");
   } else {
     ext = detail::lower_extension(path);
     if (!readable_extension(ext))
       return NMC_FAILURE(kInvalidArgument, "%s: unknown mesh file extension '%s' (expected .obj, .off, .ply or .stl)",
                          path.c_str(), ext.c_str());
-    std::ifstream probe(path, std::ios::binary);
-    if (!probe) return NMC_FAILURE(kIoError, "cannot open %s: %s", path.c_str(), std::strerror(errno));
-    probe.seekg(0, std::ios::end);
-    if (probe.tellg() <= 0) return NMC_FAILURE(kCorrupt, "%s: mesh is empty (the file has no bytes)", path.c_str());
+    NMC_RETURN_IF_ERROR(read_file_bytes(path, &bytes));
+    if (bytes.empty()) return NMC_FAILURE(kCorrupt, "%s: mesh is empty (the file has no bytes)", name);
   }
-  struct RemoveTemp {
-    std::string p;
-    ~RemoveTemp() {
-      if (!p.empty()) std::remove(p.c_str());
-    }
-  } remove_temp{temp};
-  const char* name = path == "-" ? "standard input" : path.c_str();
 
-  if (ext == "ply") {
-    // OpenMesh reads zeros past the end of a short binary PLY; catch that first.
-    // Only a header this parser understands goes on to OpenMesh (see read_ply_layout).
-    detail::PlyLayout layout;
-    if (!detail::read_ply_layout(file, &layout))
-      return NMC_FAILURE(kCorrupt, "%s: malformed PLY header (expected 'ply', 'format', 'element' and "
-                         "'property' lines of plain text up to 'end_header')", name);
-    const std::string why = detail::binary_ply_truncation(layout);
-    if (!why.empty()) return NMC_FAILURE(kCorrupt, "%s: truncated binary PLY: %s", name, why.c_str());
-    const std::string ascii_why = detail::ascii_ply_structure_problem(file, layout);
-    if (!ascii_why.empty()) return NMC_FAILURE(kCorrupt, "%s: malformed ASCII PLY: %s", name, ascii_why.c_str());
-  }
-  if (ext == "obj") {
-    const std::string why = detail::obj_structure_problem(file);
-    if (!why.empty()) return NMC_FAILURE(kCorrupt, "%s: malformed OBJ: %s", name, why.c_str());
-  }
-  RawImporter raw;
-  bool ok = true;
-  if (ext == "off") {
-    const std::string why = detail::read_text_off(file, &raw.points, &raw.corners, &raw.polygon_begin);
-    if (!why.empty()) return NMC_FAILURE(kCorrupt, "%s: malformed OFF: %s", name, why.c_str());
-  } else {
-    MuteOpenMesh mute;
-    OpenMesh::IO::Options options;  // positions and faces only
-    ok = OpenMesh::IO::IOManager().read(file, raw, options);
-  }
-  // Full-precision coordinates where the file has them (OpenMesh 9 reads floats;
-  // read_text_off already gave OFF's at double precision).
-  std::vector<Vec3> exact;
-  const bool have_exact = ext != "off" && detail::read_double_coordinates(file, ext, &exact);
-  auto first_non_finite = [](const std::vector<Vec3>& points) -> size_t {
-    for (size_t v = 0; v < points.size(); ++v)
-      if (!std::isfinite(points[v].x) || !std::isfinite(points[v].y) || !std::isfinite(points[v].z)) return v;
-    return points.size();
-  };
-  // Checked before OpenMesh's verdict: its text readers may fail on "nan".
-  if (have_exact && first_non_finite(exact) < exact.size())
-    return NMC_FAILURE(kCorrupt, "%s: vertex %zu has a non-finite coordinate", name, first_non_finite(exact));
-  std::string upper = ext;
-  for (char& c : upper) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
-  if (!ok) return NMC_FAILURE(kCorrupt, "%s: cannot parse the file as %s", name, upper.c_str());
+  detail::PolygonSoup raw;
+  const std::string why = ext == "off"   ? detail::read_off(bytes, &raw)
+                          : ext == "ply" ? detail::read_ply(bytes, &raw)
+                          : ext == "obj" ? detail::read_obj(bytes, &raw)
+                                         : detail::read_stl(bytes, &raw);
+  if (!why.empty()) return NMC_FAILURE(kCorrupt, "%s: %s", name, why.c_str());
   if (raw.polygon_count() == 0)
     return NMC_FAILURE(kCorrupt, "%s: mesh is empty (%zu vertices, no faces)", name, raw.points.size());
-  if (have_exact && agrees_to_float_precision(exact, raw.points)) raw.points.swap(exact);
   if (first_non_finite(raw.points) < raw.points.size())
     return NMC_FAILURE(kCorrupt, "%s: vertex %zu has a non-finite coordinate", name, first_non_finite(raw.points));
   for (size_t f = 0; f < raw.polygon_count(); ++f)
@@ -364,7 +183,7 @@ StatusOr<TriMesh> read_mesh(const std::string& path, MeshCleanReport* report) {
                            static_cast<long long>(raw.corners[k]), raw.points.size());
 
   MeshCleanReport local;
-  TriMesh mesh = clean(raw, ext == "stl", local);
+  TriMesh mesh = clean(raw, local);
   if (report) *report = local;
   if (mesh.faces.empty()) return NMC_FAILURE(kCorrupt, "%s: mesh is empty (every face is degenerate)", name);
   return mesh;

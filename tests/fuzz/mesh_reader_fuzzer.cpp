@@ -1,6 +1,6 @@
 // Fuzz target: the mesh readers (remesh/mesh_io.h). Byte 0 picks the format
 // (.off, .obj, .ply, .stl); the rest is written to a temporary file of that
-// extension, which read_mesh parses (through OpenMesh) and cleans.
+// extension, which read_mesh parses (remesh/src/mesh_read_*.cpp) and cleans.
 // Properties: never crash; a read that succeeds gives a non-empty mesh with
 // finite points and in-range indices, as read_mesh documents;
 // validate_closed_manifold and surface_topology never crash and agree.

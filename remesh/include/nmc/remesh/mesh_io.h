@@ -1,4 +1,4 @@
-// Mesh files in (through OpenMesh) and out, surface-preserving cleaning, and
+// Mesh files in (parsed by this project, remesh/src/mesh_read_*.cpp) and out, surface-preserving cleaning, and
 // validation of closed 2-manifold triangle meshes with one-line errors that
 // name the problem and where ("non-manifold edge between vertices 17 and 42").
 #pragma once
