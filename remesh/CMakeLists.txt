@@ -16,6 +16,7 @@ add_library(nmc_remesh STATIC
   src/mesh_read_stl.cpp
   src/mesh_write.cpp
   src/metro.cpp
+  src/self_intersections.cpp
   src/maps_flatten.cpp
   src/base_domain.cpp
   src/param_curves.cpp

@@ -93,6 +93,10 @@ int run_remesh(RemeshArgs& args) {
               args.options.levels, r.non_normal_count, pct, r.flipped_faces, seconds);
   if (!args.report.empty()) {
     const MetroResult m = metro(input, mesh);
+    // Measured for the report only: the remesher does not use it, and it
+    // costs about as much as the metro pass.
+    const size_t input_intersections = count_self_intersections(input);
+    const size_t output_intersections = count_self_intersections(mesh);
     const double diag = bounding_box(input.points).diagonal();
     nlohmann::json stages = nlohmann::json::object();
     stages["base_domain"] = t_domain;
@@ -120,6 +124,8 @@ int run_remesh(RemeshArgs& args) {
                         {"rejected_aperture", r.rejected_aperture},
                         {"rejected_fold", r.rejected_fold},
                         {"flipped_faces", r.flipped_faces},
+                        {"self_intersections", output_intersections},  // pairs of output faces
+                        {"input_self_intersections", input_intersections},
                         {"seconds", seconds},
                         {"stage_seconds", stages},
                         {"rms_rel", m.rms / diag},

@@ -9,4 +9,5 @@
 #include "nmc/remesh/mesh_io.h"
 #include "nmc/remesh/metro.h"
 #include "nmc/remesh/normal_remesh.h"
+#include "nmc/remesh/self_intersections.h"
 #include "nmc/remesh/encode_mesh.h"

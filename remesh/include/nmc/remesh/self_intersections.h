@@ -1,0 +1,17 @@
+// Self-intersection count of a triangle mesh, for the remesher's report
+// (issue 4: a normal mesh must not introduce self-intersections).
+#pragma once
+
+#include <cstddef>
+
+#include "nmc/codec/mesh.h"
+
+namespace nmc {
+
+// Pairs of faces that intersect other than in the edge or vertex they share
+// (CGAL's Polygon_mesh_processing::self_intersections, exact predicates).
+// `mesh` should be an oriented 2-manifold (validate_closed_manifold): faces
+// that would make it non-manifold are left out. Degenerate faces count.
+size_t count_self_intersections(const TriMesh& mesh);
+
+}  // namespace nmc
