@@ -8,7 +8,6 @@
 // flags when properties are default-constructed; not our code to fix.
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
-#include <OpenMesh/Tools/Decimater/DecimaterT.hh>
 #include <OpenMesh/Tools/Decimater/ModIndependentSetsT.hh>
 #include <OpenMesh/Tools/Decimater/ModQuadricT.hh>
 #include "maps_module.hh"
@@ -18,6 +17,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <ctime>
 #include <numeric>
 #include "nmc/remesh/base_domain.h"
 
@@ -168,8 +168,7 @@ ComponentResult simplify_component(const TriMesh& input, const Component& comp, 
 
   ComponentResult res;
   {
-    using Decimater = OpenMesh::Decimater::DecimaterT<MapsMesh>;
-    Decimater dec(m);
+    maps::MapsDecimater dec(m);
     OpenMesh::Decimater::ModQuadricT<MapsMesh>::Handle hq;
     OpenMesh::Decimater::ModIndependentSetsT<MapsMesh>::Handle hi;
     maps::ModMapsT<MapsMesh>::Handle hm;
@@ -206,7 +205,9 @@ ComponentResult simplify_component(const TriMesh& input, const Component& comp, 
         ++relax;
         continue;
       }
-      if (debug && relax) std::fprintf(stderr, "relax %d: %zu collapses at %zu\n", relax, n, nv);
+      if (debug)
+        std::fprintf(stderr, "relax %d: %zu collapses at %zu (cpu %.2f s)\n", relax, n, nv,
+                     double(std::clock()) / CLOCKS_PER_SEC);
       res.max_relax = std::max(res.max_relax, relax);
       relax = std::max(0, relax - 1);  // one step stricter: a stuck pass costs a full heap build
       nv -= n;
@@ -218,10 +219,12 @@ ComponentResult simplify_component(const TriMesh& input, const Component& comp, 
       }
     }
     for (auto v : m.vertices()) m.status(v).set_locked(false);
+    if (debug) std::fprintf(stderr, "level flips at the end: %zu\n", dec.module(hm).level_flips(true));
   }
   res.levels.push_back(extract_level(m, st, comp.verts));  // the base
   res.levels.back().pass = res.passes;
   res.inconsistent = st.inconsistent;
+
   return res;
 }
 
