@@ -4,6 +4,7 @@
 // face and barycentrics), then moved onto a smooth surface.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <functional>
 #include <map>
@@ -313,4 +314,74 @@ TEST_CASE("stage 3 moves a badly placed base vertex towards the centre of its pa
                            << both->non_normal_count << "; rms " << m.rms_rel << " flipped " << both->flipped_faces);
   CHECK(both->flipped_faces == 0);
   CHECK(m.rms_rel < 2e-3);
+}
+
+namespace {
+
+// Distance from p to triangle (a, b, c) (Ericson, Real-Time Collision Detection §5.1.5).
+double point_triangle_distance(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c) {
+  const Vec3 ab = b - a, ac = c - a, ap = p - a;
+  const double d1 = dot(ab, ap), d2 = dot(ac, ap);
+  if (d1 <= 0 && d2 <= 0) return norm(ap);
+  const Vec3 bp = p - b;
+  const double d3 = dot(ab, bp), d4 = dot(ac, bp);
+  if (d3 >= 0 && d4 <= d3) return norm(bp);
+  const double vc = d1 * d4 - d3 * d2;
+  if (vc <= 0 && d1 >= 0 && d3 <= 0) return norm(p - (a + ab * (d1 / (d1 - d3))));
+  const Vec3 cp = p - c;
+  const double d5 = dot(ab, cp), d6 = dot(ac, cp);
+  if (d6 >= 0 && d5 <= d6) return norm(cp);
+  const double vb = d5 * d2 - d1 * d6;
+  if (vb <= 0 && d2 >= 0 && d6 <= 0) return norm(p - (a + ac * (d2 / (d2 - d6))));
+  const double va = d3 * d6 - d5 * d4;
+  if (va <= 0 && d4 - d3 >= 0 && d5 - d6 >= 0)
+    return norm(p - (b + (c - b) * ((d4 - d3) / ((d4 - d3) + (d5 - d6)))));
+  const double den = 1 / (va + vb + vc);
+  return norm(p - (a + ab * (vb * den) + ac * (vc * den)));
+}
+
+double distance_to_mesh(const Vec3& p, const TriMesh& m) {
+  double best = INFINITY;
+  for (const Face& f : m.faces)
+    best = std::min(best, point_triangle_distance(p, m.points[f[0]], m.points[f[1]], m.points[f[2]]));
+  return best;
+}
+
+}  // namespace
+
+TEST_CASE("over a folded parameterization every remesh vertex stays on the input", "[normal_remesh]") {
+  // Fold the exact parameterization: the input vertices inside one base face
+  // get their parameters mirrored across the face's median, so pieces along
+  // its sides are inverted. Non-normal vertices (and the flip repair's
+  // choices) must still be points of the input surface (base positions exact).
+  // Without stages 3–5 the folds reach piercing; with them (and
+  // resolve_folded) the same must hold.
+  Synthetic s = make_synthetic(test::icosahedron(), 3, [](const Vec3& x) { return bumpy(x, 0.1); });
+  size_t folded = 0;
+  for (BaryPoint& p : s.domain.input_param) {
+    if (p.face != 3 || std::min({p.b[0], p.b[1], p.b[2]}) <= 0) continue;
+    std::swap(p.b[1], p.b[2]);
+    ++folded;
+  }
+  REQUIRE(folded >= 3);
+  for (bool resolve : {false, true}) {
+    NormalRemeshOptions opt;
+    opt.levels = 3;
+    opt.base_bits = 0;
+    opt.net.resolve_folded = resolve;
+    opt.net.reposition = opt.net.smooth_curves = opt.floater = resolve;
+    auto r = remesh_normal(s.input, s.domain, opt);
+    REQUIRE(r.is_ok());
+    TriMesh out = r->finest_mesh();
+    SurfaceTopology to;
+    CHECK(validate_closed_manifold(out, &to).is_ok());
+    CHECK(to.genus == 0);
+    const double diag = bounding_box(s.input.points).diagonal();
+    double worst = 0;
+    for (const Vec3& p : out.points) worst = std::max(worst, distance_to_mesh(p, s.input));
+    WARN("resolve_folded " << resolve << ": non-normal " << r->non_normal_count << " flipped " << r->flipped_faces
+                           << " worst vertex distance " << worst / diag);
+    CHECK(worst < 1e-9 * diag);
+    if (!resolve) CHECK(r->non_normal_count > 0);  // the folds reached piercing
+  }
 }

@@ -114,7 +114,22 @@ EOF
   parameterization, fits the region's input vertices worse (sum of squared distances): without
   that check both stages lowered the non-normal share and the flips but doubled or tripled the
   RMS error on armadillo, homer and elephant (the QEM base puts vertices at feature tips, the
-  disk centre does not). `NormalRemeshOptions::net` turns them off.
+  disk centre does not). `NormalRemeshOptions::net` turns them off. The diamond solve is
+  fold-free only inside its fixed outer sides: on femur 913 inverted pieces survive the diamond
+  solves, 740 of them with two or three corners on the fixed sides (they straddle a neighbouring
+  curve), 43 beside open fans. `net.resolve_folded` (off by default, API only) re-solves every
+  diamond whose solve leaves fewer inverted pieces regardless of the fit; measured at 4 levels
+  against the default: non-normal % / flipped / RMS÷diag bunny00 1.20/0/1.09e-4 (default
+  1.21/1/1.07e-4), armadillo 7.04/49/1.91e-3 (8.14/51/9.1e-4), fandisk 2.63/1/1.02e-3
+  (2.62/2/1.04e-3), knot1 3.45/23/4.8e-4 (3.76/22/4.6e-4), camel 10.48/58/6.4e-4
+  (12.78/113/8.2e-4), homer 7.82/34/1.45e-3 (9.71/49/1.03e-3), femur 14.70/219/1.25e-3
+  (16.72/258/1.14e-3), elephant 5.72/20/1.89e-3 (8.36/34/1.89e-3). Not adopted: it doubles the
+  RMS error on armadillo (a few level-4 faces 0.17 of the diagonal long appear over a re-solved
+  diamond). Tried and dropped, all worse on femur/elephant/homer: several stage-4 sweeps
+  (slow convergence: 315 -> 243 inverted pieces after 4 sweeps), holding the input vertices
+  next to the outer sides fixed, a disk re-solve around each fixed base vertex whose disk holds
+  folds (fewer folds, more flipped faces), and stretch-minimizing reweighting of the stage-5
+  Floater solve (Yoshizawa et al. 2004; non-normal share up by half).
 - **Stage 5** re-solves each patch's interior with Floater's shape-preserving weights
   (BiCGSTAB + ILUT with explicit tolerance 1e-10, cap 500, warm start from the MAPS
   parameterization; SparseLU fallback), boundary (the curves) fixed.
@@ -133,9 +148,21 @@ EOF
   centroid. A child face still facing against the input after the fold check gets other surface
   points for its non-normal corners (their details are 3-vectors): the input point closest to the
   edge midpoint, to the Butterfly point, or the rejected hit, whichever leaves the fewest flipped
-  faces around the vertex. What remains lies over folds of the base-domain parameterization
+  faces around the vertex. Only points on the input: the edge midpoint and the Butterfly point
+  themselves, tried last before, stood up to 4 % of the diagonal off the surface (armadillo
+  Hausdorff 4.1e-2). What remains lies over folds of the base-domain parameterization
   (inverted pieces in the cut, which the patch-interior Floater solve cannot undo because the
   curves are its boundary).
+- **Where the RMS error comes from** (per input vertex, distance to the remesh; measured with
+  `net.resolve_folded` and on-surface repair): not from the folds. On elephant, homer and femur the input vertices of inverted pieces (4–7 % of them)
+  carry 1–2 % of the squared error, with their 2-ring 13–18 %; the worst 5 % of input vertices
+  carry 66–86 %, and they sit in base faces far larger than the others on the surface (surface
+  area per base face, max / median: elephant 10, homer 12, armadillo 42, femur 650), which
+  uniform refinement samples like every other face: output edges there are 4–5x (femur 40x)
+  the median. Every output vertex lies on the input (checked on armadillo: none above 2.4e-5 of
+  the diagonal); the error is chord error of those long faces (armadillo: longest level-4 face
+  5.5e-2 of the diagonal, median 5e-3). At 4 levels the RMS
+  target needs base faces of even surface area (the base domain) or adaptive refinement.
 EOF
 } > "$OUT.tmp"
 mv "$OUT.tmp" "$OUT"

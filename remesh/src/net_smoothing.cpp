@@ -17,7 +17,9 @@
 //
 // A region is changed only if the base, through the new parameterization,
 // fits its input vertices no worse than before (Σ squared distances): the QEM
-// base puts vertices at feature tips, and moving them off costs error.
+// base puts vertices at feature tips, and moving them off costs error. With
+// Net::resolve_folded, a diamond whose solve leaves fewer inverted pieces is
+// changed regardless.
 // Regions sharing no base face are solved together (in parallel), then the
 // overlay is rebuilt. A region whose cut gets worse (more inverted pieces in
 // or beside it) is put back as it was.
@@ -178,7 +180,7 @@ Update reposition(const TriMesh& input, const BaseCharts& ch, const Overlay& ov,
 
 // Stage 4 for base edge (face f, side i).
 Update smooth_curve(const TriMesh& input, const BaseCharts& ch, const Overlay& ov, const TriMesh& base_mesh,
-                    const std::vector<BaryPoint>& P, uint32_t f, int side) {
+                    const std::vector<BaryPoint>& P, uint32_t f, int side, const NetSmoothingOptions& o) {
   Update up;
   const uint32_t g = ch.neighbor(f, side);
   const TriMesh& base = ch.base();
@@ -202,13 +204,17 @@ Update smooth_curve(const TriMesh& input, const BaseCharts& ch, const Overlay& o
   for (auto e : {std::make_pair(i, l), std::make_pair(l, k), std::make_pair(k, m), std::make_pair(m, i)})
     r.boundary_edges.emplace_back(std::min(e.first, e.second), std::max(e.first, e.second));
   Patch dia = glue_region(ov, ch, r);
+  const size_t folded = inverted_in(dia);
   FloaterOptions fo;
   floater_solve(dia, fo, nullptr);
   for (size_t p = 0; p < dia.uv.size(); ++p) {
     if (dia.on_boundary[p] || dia.input_vertex[p] == UINT32_MAX) continue;
     up.param.emplace_back(dia.input_vertex[p], chart_to_param(r.faces, r.tri, dia.uv[p]));
   }
-  up.ok = fits_no_worse(input, base_mesh, P, UINT32_MAX, Vec3(), up.param);
+  // Folds left after the solve have two or three corners on the fixed outer
+  // sides (measured on femur): they straddle a neighbouring curve.
+  up.ok = (o.resolve_folded && inverted_in(dia) < folded) ||
+          fits_no_worse(input, base_mesh, P, UINT32_MAX, Vec3(), up.param);
   return up;
 }
 
@@ -366,7 +372,7 @@ NetSmoothingStats smooth_net(const TriMesh& input, const BaseCharts& ch, TriMesh
       }
     run_rounds(
         regions,
-        [&](const Overlay& x, size_t e) { return smooth_curve(input, ch, x, base, P, edge[e].first, edge[e].second); },
+        [&](const Overlay& x, size_t e) { return smooth_curve(input, ch, x, base, P, edge[e].first, edge[e].second, o); },
         [&](size_t, const Update&) { ++st.resolved_diamonds; });
   }
   return st;

@@ -53,11 +53,14 @@ Vec3 detail_in_frame(const Frame& fr, const Vec3& d) { return {dot(d, fr.n), dot
 // Non-normal vertices are free in space (their details are 3-vectors): where
 // a child face still faces against the input — typically all three corners
 // are parametric midpoints over a folded stretch of the parameterization —
-// try other points for its non-normal corners (the input point closest to the
-// edge midpoint, to the Butterfly point, the rejected hit, then the edge
-// midpoint and the Butterfly point themselves) and keep the first one leaving
-// the fewest flipped faces around the vertex. Greedy, in
-// edge order, so the result does not depend on the thread count.
+// try other surface points for its non-normal corners (the input point
+// closest to the edge midpoint, to the Butterfly point, the rejected hit) and
+// keep the first one leaving the fewest flipped faces around the vertex.
+// Only points on the input: the edge midpoint or the Butterfly point itself,
+// once tried last, stood up to 4 % of the diagonal off the surface for no
+// fewer flips overall (armadillo without them: RMS 1.38e-3 -> 9.1e-4,
+// Hausdorff 4.1e-2 -> 1.3e-2; docs/remesh-results.md). Greedy, in edge order, so the result does not
+// depend on the thread count.
 template <typename Facing>
 void repair_flips(const Level& next, uint32_t Vj, const Level& lev, const std::vector<Vec3>& points,
                   const std::vector<detail::PierceResult>& pr, const std::vector<uint8_t>& normal,
@@ -96,12 +99,8 @@ void repair_flips(const Level& next, uint32_t Vj, const Level& lev, const std::v
       int best = count();
       if (best == 0) continue;
       const Vec3 a = points[lev.edges[e].a], c = points[lev.edges[e].c];
-      // On the surface first; the edge midpoint and the Butterfly point itself
-      // (off the surface by the local curvature) last.
-      Vec3 cands[5] = {tree.closest_point((a + c) * 0.5), tree.closest_point(pr[e].s), pr[e].q, (a + c) * 0.5,
-                       pr[e].s};
-      if (!pr[e].hit) cands[2] = cands[0];
-      const int ncand = 5;
+      Vec3 cands[3] = {tree.closest_point((a + c) * 0.5), tree.closest_point(pr[e].s), pr[e].q};
+      const int ncand = pr[e].hit ? 3 : 2;
       Vec3 keep = place[e];
       for (int k = 0; k < ncand && best > 0; ++k) {
         place[e] = cands[k];

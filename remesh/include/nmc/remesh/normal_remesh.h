@@ -44,6 +44,11 @@ struct NormalRemeshOptions {
     bool reposition = true;     // stage 3: base vertices to the centre of their 1-ring's disk map
     bool smooth_curves = true;  // stage 4: re-solve each base edge's diamond, straightening its curve
     double min_fan_area_fraction = 0.25;  // stage 3 keeps every fan triangle this share of its disk wedge
+    // Stage 4: a diamond holding inverted pieces is re-solved whenever that
+    // leaves fewer of them, even if the base then fits its input vertices
+    // worse. Off by default: fewer non-normal vertices and flips on 7 of 8
+    // dev meshes, but RMS x2 on armadillo (docs/remesh-results.md).
+    bool resolve_folded = false;
   } net;
 };
 
