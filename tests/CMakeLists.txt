@@ -47,6 +47,7 @@ nmc_add_test(test_range_coder test_range_coder.cpp LIBS nmc_decoder)
 nmc_add_test(test_zerotree test_zerotree.cpp LIBS nmc_codec)
 nmc_add_test(test_codec_stream test_codec_stream.cpp LIBS nmc_codec)
 nmc_add_test(test_progressive_quality test_progressive_quality.cpp LIBS nmc_remesh)
+nmc_add_test(test_base_search test_base_search.cpp LIBS nmc_remesh)
 # MAPS base domain; also unit-tests OpenMesh's collapse directly.
 find_package(OpenMesh REQUIRED)
 nmc_add_test(test_base_domain test_base_domain.cpp LIBS nmc_remesh OpenMeshCore)

@@ -43,19 +43,51 @@ MetroOptions rd_table_metro_options() {
   return o;
 }
 
-StatusOr<EncodeMeshResult> encode_mesh(const TriMesh& input, const EncodeMeshOptions& o) {
-  const auto t0 = std::chrono::steady_clock::now();
-  if (input.points.size() > o.max_input_vertices)
-    return NMC_FAILURE(kLimitExceeded, "the input has %zu vertices, above the limit of %zu", input.points.size(),
-                       o.max_input_vertices);
-  EncodeMeshResult res;
-  EncodeInput in;
-  in.input_vertices = input.points.size();
-  in.input_faces = input.faces.size();
-  in.input_box = bounding_box(input.points);
-  in.position_bits = o.remesh.base_bits > 0 ? o.remesh.base_bits : 16;
-  const PositionGrid grid = make_position_grid(in.input_box, in.position_bits);
+double rd_window_score(const std::vector<std::pair<uint64_t, double>>& plane_psnr, uint64_t input_vertices,
+                       double min_bpv, double max_bpv) {
+  // The frontier in (log bpv, PSNR).
+  std::vector<std::pair<double, double>> c;
+  for (const auto& [bytes, psnr] : plane_psnr) {
+    const double bpv = 8.0 * static_cast<double>(bytes) / static_cast<double>(std::max<uint64_t>(1, input_vertices));
+    if (bpv > 0 && std::isfinite(psnr) && (c.empty() || psnr > c.back().second)) c.emplace_back(std::log(bpv), psnr);
+  }
+  if (c.empty() || !(max_bpv > min_bpv) || !(min_bpv > 0)) return 0;
+  const double a = std::log(min_bpv), b = std::log(max_bpv);
+  const int n = 256;  // midpoint rule; plane ends are far apart in log rate
+  double sum = 0;
+  size_t k = 0;
+  for (int i = 0; i < n; ++i) {
+    const double x = a + (b - a) * (i + 0.5) / n;
+    if (x < c.front().first) continue;  // 0 dB
+    while (k + 1 < c.size() && c[k + 1].first <= x) ++k;
+    if (k + 1 == c.size()) { sum += c.back().second; continue; }
+    const double f = (x - c[k].first) / (c[k + 1].first - c[k].first);
+    sum += c[k].second + f * (c[k + 1].second - c[k].second);
+  }
+  return sum / n;
+}
 
+namespace {
+
+// One remesh (or recognised normal mesh) → coded stream → PSNR per plane.
+struct Attempt {
+  EncodeInput in;
+  Hierarchy h;
+  EncodedStream stream;
+  std::vector<uint64_t> ends;                           // plane_end_offsets(stream)
+  std::vector<std::pair<uint64_t, double>> plane_psnr;  // per plane when measured
+  size_t non_normal_vertices = 0, flipped_faces = 0;
+  std::vector<std::pair<std::string, double>> stage_seconds;
+  double remesh_seconds = 0, code_seconds = 0, rd_seconds = 0;
+};
+
+StatusOr<Attempt> attempt_encode(const TriMesh& input, const EncodeMeshOptions& o, const EncodeInput& proto,
+                                 size_t base_vertices, const MeshReference* ref) {
+  const auto t0 = std::chrono::steady_clock::now();
+  Attempt a;
+  a.in = proto;
+  EncodeInput& in = a.in;
+  const PositionGrid grid = make_position_grid(in.input_box, in.position_bits);
   if (o.semi_regular) {
     int levels = o.levels;
     StatusOr<RemeshedInput> r = recognize_semi_regular(input, o.levels);
@@ -67,59 +99,133 @@ StatusOr<EncodeMeshResult> encode_mesh(const TriMesh& input, const EncodeMeshOpt
     in.finest_points = r->finest_points;
     std::copy(in.base.points.begin(), in.base.points.end(), in.finest_points.begin());
     in.levels = levels;
-    res.remeshed_input = true;
   } else {
+    BaseDomainOptions domain = o.domain;
+    domain.base_vertices = base_vertices;
     NormalRemeshOptions ro = o.remesh;
     ro.levels = o.levels;
     ro.base_bits = in.position_bits;
-    NMC_ASSIGN_OR_RETURN(NormalRemeshResult r, remesh_to_normal_mesh(input, o.domain, ro));
+    NMC_ASSIGN_OR_RETURN(NormalRemeshResult r, remesh_to_normal_mesh(input, domain, ro));
     in.base = r.mesh.base;
     in.finest_points = std::move(r.finest_points);
     in.levels = o.levels;
-    res.non_normal_vertices = r.non_normal_count;
-    res.flipped_faces = r.flipped_faces;
-    res.stage_seconds = r.stage_seconds;
+    a.non_normal_vertices = r.non_normal_count;
+    a.flipped_faces = r.flipped_faces;
+    a.stage_seconds = r.stage_seconds;
   }
   // Base chunk method 2 codes the base in its own traversal order (spec/02 §7):
   // renumber now, before anything depends on the order.
   NMC_RETURN_IF_ERROR(reorder_base_for_coding(&in.base, &in.finest_points, in.levels));
-  NMC_ASSIGN_OR_RETURN(Hierarchy h, build_hierarchy(in.base.faces, static_cast<uint32_t>(in.base.points.size()), in.levels));
-  res.normal_mesh = TriMesh{in.finest_points, h.finest().faces};
-  res.remesh_seconds = seconds_since(t0);
-  res.levels = in.levels;
-  res.base_vertices = in.base.points.size();
-  res.base_faces = in.base.faces.size();
-  res.output_vertices = in.finest_points.size();
+  NMC_ASSIGN_OR_RETURN(a.h, build_hierarchy(in.base.faces, static_cast<uint32_t>(in.base.points.size()), in.levels));
+  a.remesh_seconds = seconds_since(t0);
 
   const auto t1 = std::chrono::steady_clock::now();
   EncodeOptions eo;
   eo.coder = o.coder;
-  NMC_ASSIGN_OR_RETURN(res.stream, encode_stream(in, eo));
-  EncodedStream& stream = res.stream;
-  res.code_seconds = seconds_since(t1);
-
-  const std::vector<uint64_t> ends = plane_end_offsets(stream);
-  std::unique_ptr<MeshReference> ref;
-  if (o.rd_table || o.target_psnr > 0 || o.trim_planes) {
+  NMC_ASSIGN_OR_RETURN(a.stream, encode_stream(in, eo));
+  a.code_seconds = seconds_since(t1);
+  a.ends = plane_end_offsets(a.stream);
+  if (ref) {
     const auto t2 = std::chrono::steady_clock::now();
+    for (size_t k = 0; k < a.ends.size(); ++k)
+      a.plane_psnr.emplace_back(a.ends[k], ref->measure(decoder_view(a.stream, a.h, static_cast<int>(k + 1))).psnr);
+    a.rd_seconds = seconds_since(t2);
+  }
+  return a;
+}
+
+double full_psnr(const Attempt& a) {
+  double best = 0;
+  for (const auto& p : a.plane_psnr) best = std::max(best, p.second);
+  return best;
+}
+
+}  // namespace
+
+StatusOr<EncodeMeshResult> encode_mesh(const TriMesh& input, const EncodeMeshOptions& o) {
+  const auto t0 = std::chrono::steady_clock::now();
+  if (input.points.size() > o.max_input_vertices)
+    return NMC_FAILURE(kLimitExceeded, "the input has %zu vertices, above the limit of %zu", input.points.size(),
+                       o.max_input_vertices);
+  EncodeMeshResult res;
+  EncodeInput proto;
+  proto.input_vertices = input.points.size();
+  proto.input_faces = input.faces.size();
+  proto.input_box = bounding_box(input.points);
+  proto.position_bits = o.remesh.base_bits > 0 ? o.remesh.base_bits : 16;
+
+  const BaseSearchOptions& bs = o.base_search;
+  const bool search = !o.semi_regular && o.domain.base_vertices == 0 && bs.steps > 0 && bs.factor > 1;
+  std::unique_ptr<MeshReference> ref;
+  if (o.rd_table || o.target_psnr > 0 || o.trim_planes || search)
     ref = std::make_unique<MeshReference>(input, o.rd_metro);
-    for (size_t k = 0; k < ends.size(); ++k) {
-      const double psnr = ref->measure(decoder_view(stream, h, static_cast<int>(k + 1))).psnr;
-      res.plane_psnr.emplace_back(ends[k], psnr);
+
+  const auto ta = std::chrono::steady_clock::now();
+  NMC_ASSIGN_OR_RETURN(Attempt best, attempt_encode(input, o, proto, o.domain.base_vertices, ref.get()));
+  if (search) {
+    // Every larger base up to `steps`, the best score kept: the floor is not
+    // monotone in the base size (homer, session 3: 57.1 dB at 40 base
+    // vertices, 56.2 at 80, 69.1 at 160), so a lower score does not end the
+    // search; a remesh that fails does.
+    const double v = static_cast<double>(proto.input_vertices);
+    auto score = [&](const Attempt& a) { return rd_window_score(a.plane_psnr, proto.input_vertices, bs.score_min_bpv, bs.score_max_bpv); };
+    double best_score = score(best);
+    res.base_candidates.push_back({0, best.in.base.points.size(), true, full_psnr(best), best_score, seconds_since(ta)});
+    size_t size = best.in.base.points.size();
+    for (int step = 0; step < bs.steps && full_psnr(best) < bs.enough_psnr; ++step) {
+      size = static_cast<size_t>(std::lround(static_cast<double>(size) * bs.factor));
+      if (static_cast<double>(size) > v / bs.min_input_per_base) break;
+      const auto tc = std::chrono::steady_clock::now();
+      StatusOr<Attempt> next = attempt_encode(input, o, proto, size, ref.get());
+      BaseCandidate c{size, next.is_ok() ? next->in.base.points.size() : 0, next.is_ok(), 0, 0, 0};
+      if (next.is_ok()) c.full_psnr = full_psnr(*next), c.score = score(*next);
+      c.seconds = seconds_since(tc);
+      res.base_candidates.push_back(c);
+      if (!c.ok) break;
+      if (c.score > best_score) {
+        best_score = c.score;
+        best = std::move(*next);
+      }
+    }
+  }
+
+  EncodeInput& in = best.in;
+  const Hierarchy& h = best.h;
+  res.remeshed_input = o.semi_regular;
+  res.non_normal_vertices = best.non_normal_vertices;
+  res.flipped_faces = best.flipped_faces;
+  res.stage_seconds = best.stage_seconds;
+  res.normal_mesh = TriMesh{in.finest_points, h.finest().faces};
+  res.levels = in.levels;
+  res.base_vertices = in.base.points.size();
+  res.base_faces = in.base.faces.size();
+  res.output_vertices = in.finest_points.size();
+  // Times of the kept attempt; a search's other attempts count in `seconds` only.
+  res.remesh_seconds = best.remesh_seconds;
+  res.code_seconds = best.code_seconds;
+  res.rd_seconds = best.rd_seconds;
+  res.stream = std::move(best.stream);
+  EncodedStream& stream = res.stream;
+  const std::vector<uint64_t>& ends = best.ends;
+
+  if (ref) {
+    const auto t2 = std::chrono::steady_clock::now();
+    for (const auto& [bytes, psnr] : best.plane_psnr) {
+      res.plane_psnr.emplace_back(bytes, psnr);
       // chunk_bytes must increase strictly: a plane of zero bytes adds nothing.
-      if (o.rd_table && (stream.header.rd_table.empty() || stream.header.rd_table.back().chunk_bytes < ends[k]))
-        stream.header.rd_table.push_back({ends[k], centi_db(psnr)});
+      if (o.rd_table && (stream.header.rd_table.empty() || stream.header.rd_table.back().chunk_bytes < bytes))
+        stream.header.rd_table.push_back({bytes, centi_db(psnr)});
     }
     if (o.trim_planes && !res.plane_psnr.empty()) {
-      double best = res.plane_psnr.front().second;
-      for (const auto& p : res.plane_psnr) best = std::max(best, p.second);
+      double top = res.plane_psnr.front().second;
+      for (const auto& p : res.plane_psnr) top = std::max(top, p.second);
       size_t keep = 0;
-      while (res.plane_psnr[keep].second < best - o.trim_tolerance_db) ++keep;
+      while (res.plane_psnr[keep].second < top - o.trim_tolerance_db) ++keep;
       stream.coefficients.planes.resize(keep + 1);
       res.plane_psnr.resize(keep + 1);
       res.trimmed_planes = ends.size() - (keep + 1);
     }
-    res.rd_seconds = seconds_since(t2);
+    res.rd_seconds += seconds_since(t2);
   }
 
   NMC_ASSIGN_OR_RETURN(std::vector<uint8_t> full, write_stream(stream, 0));

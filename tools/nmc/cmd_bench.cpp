@@ -66,6 +66,9 @@ struct MeshResult {
   size_t vertices = 0, faces = 0;
   std::vector<Row> rows;
   std::optional<double> floor_psnr;
+  size_t nmc_base_vertices = 0;  // the nmc encode's base and levels
+  int nmc_levels = 0;
+  double nmc_encode_cpu_s = 0;   // process CPU seconds of the one nmc encode
 };
 
 // Progress on stderr: a redrawn bar on a terminal, otherwise one line per step.
@@ -196,7 +199,15 @@ std::string command_line(const BenchArgs& a) {
   if (a.metro.min_samples != MetroOptions{}.min_samples) s << " --min-samples " << a.metro.min_samples;
   if (a.metro.samples_per_face != MetroOptions{}.samples_per_face) s << " --samples-per-face " << a.metro.samples_per_face;
   if (a.no_meshopt) s << " --no-meshopt";
+  if (a.peers.draco_levels != bench::PeerOptions().draco_levels) {
+    s << " --draco-levels ";
+    for (size_t i = 0; i < a.peers.draco_levels.size(); ++i) s << (i ? "," : "") << a.peers.draco_levels[i];
+  }
   if (a.no_nmc) s << " --no-nmc";
+  const bench::NmcCurveOptions nmc_defaults;
+  if (a.nmc.levels != nmc_defaults.levels) s << " --levels " << a.nmc.levels;
+  if (a.nmc.base_vertices != nmc_defaults.base_vertices) s << " --base-vertices " << a.nmc.base_vertices;
+  if (a.nmc.base_search_steps != nmc_defaults.base_search_steps) s << " --base-search-steps " << a.nmc.base_search_steps;
   if (!a.doc.empty()) s << " --doc " << a.doc;
   return s.str();
 }
@@ -239,6 +250,9 @@ std::string markdown(const BenchArgs& args, const std::vector<MeshResult>& resul
     const Json& s = summary["meshes"][m.name];
     md << "\n## " << m.name << "\n\n" << m.vertices << " vertices, " << m.faces << " faces";
     if (m.floor_psnr) md << "; remesher floor (full normal mesh) " << fmt(*m.floor_psnr, "%.2f") << " dB";
+    if (m.nmc_levels > 0)
+      md << "; nmc: " << m.nmc_base_vertices << " base vertices, " << m.nmc_levels << " levels, encode "
+         << fmt(m.nmc_encode_cpu_s, "%.1f") << " CPU s";
     md << ".\n\n";
     const fs::path svg = fs::path(args.out) / (m.name + ".svg");
     std::error_code ec;
@@ -323,6 +337,9 @@ int run_bench(BenchArgs args) {
     if (!args.no_nmc) {
       try {
         bench::NmcCurve curve = bench::nmc_curve(original, args.nmc);
+        m.nmc_encode_cpu_s = curve.encode_cpu_s;
+        m.nmc_base_vertices = curve.base_vertices;
+        m.nmc_levels = curve.levels;
         progress.step(name + " nmc: " + std::to_string(curve.points.size()) + " prefixes");
         progress.add(curve.points.size() + (curve.remesh_floor ? 1 : 0));
         if (curve.remesh_floor) {
@@ -385,7 +402,10 @@ int run_bench(BenchArgs args) {
   std::vector<std::string> all_codecs;
   for (const MeshResult& m : results) {
     Json mj = {{"file", m.file}, {"vertices", m.vertices}, {"faces", m.faces},
-                         {"remesh_floor_psnr", opt_json(m.floor_psnr)}};
+                         {"remesh_floor_psnr", opt_json(m.floor_psnr)},
+                         {"nmc_base_vertices", m.nmc_base_vertices},
+                         {"nmc_levels", m.nmc_levels},
+                         {"nmc_encode_cpu_s", m.nmc_encode_cpu_s}};
     for (const std::string& codec : codec_order(m.rows)) {
       if (std::find(all_codecs.begin(), all_codecs.end(), codec) == all_codecs.end()) all_codecs.push_back(codec);
       const Json c = codec_summary(m.rows, codec);
@@ -462,12 +482,18 @@ void add_bench_command(CLI::App& root, Commands& commands) {
       ->check(CLI::NonNegativeNumber);
   app->add_option("--min-samples", args->metro.min_samples, "metro: area samples per side, at least")
       ->capture_default_str();
+  app->add_option("--draco-levels", args->peers.draco_levels, "Draco compression levels, comma separated (7 is the reference)")
+      ->delimiter(',')
+      ->capture_default_str();
   app->add_option("--timing-repeats", args->peers.timing_repeats, "peer times are the best of N runs")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
   app->add_flag("--no-meshopt", args->no_meshopt, "skip the meshoptimizer peers");
   app->add_flag("--no-nmc", args->no_nmc, "skip the nmc curve");
   app->add_option("--levels", args->nmc.levels, "nmc: quadrisection levels")->capture_default_str();
+  app->add_option("--base-search-steps", args->nmc.base_search_steps,
+                  "nmc: with an automatic base, at most N larger bases tried (0: the remesher's automatic base only)")
+      ->capture_default_str();
   app->add_option("--base-vertices", args->nmc.base_vertices, "nmc: base mesh size (0: automatic)")
       ->capture_default_str();
   commands.push_back({app, [args] { return run_bench(*args); }});

@@ -23,6 +23,9 @@ void add_encode_command(CLI::App& root, Commands& commands) {
   app->add_option("OUT", a->out, "output .nmc file ('-' for standard output)")->required();
   app->add_option("--levels", a->o.levels, "quadrisection levels")->capture_default_str()->check(CLI::Range(0, 8));
   app->add_option("--base-vertices", a->base_vertices, "base mesh size (0: chosen from the input)")->capture_default_str();
+  app->add_option("--base-search-steps", a->o.base_search.steps,
+                  "with an automatic base: also try bases 2x, 4x, ... larger while the measured rate-distortion score improves, at most N more remeshes (0: the remesher's automatic base only)")
+      ->capture_default_str()->check(CLI::Range(0, 8));
   app->add_option("--kappa", a->kappa, "aperture per level, comma separated (>= 1: accept every hit)")->delimiter(',');
   app->add_option("--base-bits", a->base_bits, "base position quantization bits")->capture_default_str()->check(CLI::Range(8, 24));
   app->add_option("--planes", a->planes, "coefficient bit-planes")->capture_default_str()->check(CLI::Range(1, 30));
@@ -51,6 +54,9 @@ void add_encode_command(CLI::App& root, Commands& commands) {
     if (!r.is_ok()) check(r.status(), a->in);
     write_file_atomic(a->out, r->file);
     info.update(encode_report(*r, input.points.size()));
+    for (const BaseCandidate& c : r->base_candidates)
+      info["base_search"].push_back({{"requested", c.requested}, {"base_vertices", c.base_vertices}, {"ok", c.ok},
+                                     {"full_psnr", c.full_psnr}, {"score", c.score}, {"seconds", c.seconds}});
     if (!a->report.empty()) write_json_atomic(a->report, info);
     if (a->out != "-")
       std::cerr << "nmc encode: " << a->out << ": " << r->file.size() << " bytes, "

@@ -4,6 +4,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <ctime>
 #include <set>
 #include <stdexcept>
 
@@ -22,8 +23,11 @@ NmcCurve nmc_curve(const TriMesh& original, const NmcCurveOptions& curve_options
   EncodeMeshOptions options;
   options.levels = curve_options.levels;
   options.domain.base_vertices = curve_options.base_vertices;
+  options.base_search.steps = curve_options.base_search_steps;
   const auto t0 = std::chrono::steady_clock::now();
+  const std::clock_t cpu0 = std::clock();
   StatusOr<EncodeMeshResult> enc = encode_mesh(original, options);
+  const double encode_cpu_s = double(std::clock() - cpu0) / CLOCKS_PER_SEC;
   if (!enc.is_ok()) throw std::runtime_error("nmc encode: " + enc.status().to_string());
   const double encode_s = seconds_since(t0);
   const std::vector<uint8_t>& file = enc->file;
@@ -66,6 +70,9 @@ NmcCurve nmc_curve(const TriMesh& original, const NmcCurveOptions& curve_options
     curve.points.push_back(std::move(p));
   }
   curve.remesh_floor = enc->normal_mesh;
+  curve.base_vertices = enc->base_vertices;
+  curve.levels = enc->levels;
+  curve.encode_cpu_s = encode_cpu_s;
   return curve;
 }
 

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "bench/peers.h"
+#include "nmc/remesh/encode_mesh.h"
 
 namespace nmc::bench {
 
@@ -20,11 +21,15 @@ struct NmcCurve {
   // The full normal mesh before quantization, to report the remesher's own
   // PSNR floor (issue 7 item 3); empty when not available.
   std::optional<TriMesh> remesh_floor;
+  size_t base_vertices = 0;  // of the one encode
+  int levels = 0;
+  double encode_cpu_s = 0;   // process CPU seconds (all threads) of the one encode
 };
 
 struct NmcCurveOptions {
   int levels = 4;             // quadrisection levels of the one encode
-  size_t base_vertices = 0;   // base mesh size; 0: the remesher's automatic choice
+  size_t base_vertices = 0;   // base mesh size; 0: automatic (the encoder's base search)
+  int base_search_steps = BaseSearchOptions().steps;  // 0: the remesher's automatic base only
   int prefixes = 14;          // decoded prefixes (at least 12 whenever the file allows)
   double min_bpv = 0.25, max_bpv = 16;  // their range, in bits per input vertex
 };

@@ -38,9 +38,48 @@ class MeshReference {
 // `nmc metro` default; the figures are informative.
 MetroOptions rd_table_metro_options();
 
+// Rate–distortion score of one stream from its per-plane table: the mean PSNR
+// over log(rate) from min_bpv to max_bpv bits per input vertex (a BD-PSNR-style
+// integral over a fixed rate window), the PSNR interpolated linearly in
+// log(rate) between plane ends, held at the last plane's value after it, and
+// 0 dB below the first plane (nothing better than the base is decodable
+// there). `plane_psnr` is (stream bytes at plane end, PSNR), as in
+// EncodeMeshResult; a plane that does not raise the PSNR is skipped.
+double rd_window_score(const std::vector<std::pair<uint64_t, double>>& plane_psnr, uint64_t input_vertices,
+                       double min_bpv, double max_bpv);
+
+// Automatic base size by measurement (issue 7): the remesher's automatic base
+// (BaseDomainOptions::base_vertices = 0, about V/250) gives the lowest base
+// cost, but on small or detailed inputs its patches are too large for a
+// faithful parameterization and the full normal mesh stops at 54–66 dB; a
+// base 2–4 times larger raises that floor by 7–12 dB at little cost.
+struct BaseSearchOptions {
+  // Bases tried after the automatic one, each `factor` times the previous
+  // size, `steps` more remeshes (0: the automatic base only); the one with the
+  // best rd_window_score is kept.
+  int steps = 2;
+  double factor = 2.0;
+  // No search when the automatic base's full stream already reaches this PSNR.
+  double enough_psnr = 75.0;
+  // No base above input vertices / min_input_per_base (the simplification needs room).
+  double min_input_per_base = 8.0;
+  double score_min_bpv = 2.0, score_max_bpv = 16.0;  // rd_window_score's window
+};
+
+// One base size the encoder tried.
+struct BaseCandidate {
+  size_t requested = 0;      // BaseDomainOptions::base_vertices (0: automatic)
+  size_t base_vertices = 0;  // what the remesher made
+  bool ok = false;           // remeshed and coded
+  double full_psnr = 0;      // PSNR of the full stream (the rd metric), when ok
+  double score = 0;          // rd_window_score, when ok
+  double seconds = 0;
+};
+
 struct EncodeMeshOptions {
   int levels = 4;                  // quadrisection levels (ignored for a recognised semi-regular input)
-  BaseDomainOptions domain;        // base size etc.
+  BaseDomainOptions domain;        // base size etc. (base_vertices > 0: that size, no search)
+  BaseSearchOptions base_search;   // when domain.base_vertices == 0 and the input is remeshed
   NormalRemeshOptions remesh;      // κ schedule, base_bits (also the header's position grid)
   ZerotreeOptions coder;           // planes, γ, tangential
   bool semi_regular = false;       // the input is already a normal mesh in canonical order
@@ -68,6 +107,7 @@ struct EncodeMeshResult {
   std::vector<std::pair<std::string, double>> stage_seconds;  // remesher stages
   std::vector<std::pair<uint64_t, double>> plane_psnr;        // (chunk bytes at plane end, PSNR), kept planes
   size_t trimmed_planes = 0;                                  // planes dropped by trim_planes
+  std::vector<BaseCandidate> base_candidates;                 // in the order tried; empty: one fixed base
   double remesh_seconds = 0, code_seconds = 0, rd_seconds = 0, seconds = 0;
 };
 

@@ -1,0 +1,70 @@
+// The encoder's automatic base size by measurement (encode_mesh.h,
+// BaseSearchOptions): the rate–distortion window score it ranks bases by,
+// and the search's bookkeeping on a small remesh.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+
+#include "nmc/remesh.h"
+#include "shapes.h"
+
+using namespace nmc;
+
+namespace {
+using Table = std::vector<std::pair<uint64_t, double>>;
+// 1000 input vertices: 125 bytes are 1 bit per vertex.
+constexpr uint64_t kV = 1000;
+}  // namespace
+
+TEST_CASE("rd_window_score: a curve with fewer bytes at every PSNR scores higher", "[base_search]") {
+  const Table a = {{250, 40}, {500, 50}, {1000, 60}, {2000, 70}};
+  Table cheaper = a;
+  for (auto& p : cheaper) p.first = p.first * 3 / 4;
+  const double sa = rd_window_score(a, kV, 2, 16), sc = rd_window_score(cheaper, kV, 2, 16);
+  CHECK(sc > sa);
+  // Higher PSNR at every rate: higher score too.
+  Table better = a;
+  for (auto& p : better) p.second += 3;
+  CHECK(rd_window_score(better, kV, 2, 16) == Approx(sa + 3));
+}
+
+TEST_CASE("rd_window_score: 0 dB below the first plane, the last plane held after it", "[base_search]") {
+  // One plane at 4 bpv (500 bytes), 60 dB: 0 over [2, 4), 60 over [4, 16]
+  // in log rate, so 60 * log(16/4) / log(16/2) = 40.
+  CHECK(rd_window_score({{500, 60}}, kV, 2, 16) == Approx(40).epsilon(0.01));
+  // Entirely beyond the window: nothing is decodable inside it.
+  CHECK(rd_window_score({{4000, 80}}, kV, 2, 16) == 0);
+  // A plane that lowers the PSNR is not part of the frontier.
+  CHECK(rd_window_score({{250, 50}, {500, 40}}, kV, 2, 16) == Approx(50));
+  CHECK(rd_window_score({}, kV, 2, 16) == 0);
+}
+
+TEST_CASE("the base search keeps the best-scoring base and reports every try", "[base_search]") {
+  const TriMesh input = test::bumpy_sphere(3, 0.08, 4.0);  // 642 vertices: bases of 40 and 80 fit V/8
+  REQUIRE(validate_closed_manifold(input).is_ok());
+  EncodeMeshOptions options;
+  options.rd_table = false;
+  options.levels = 3;
+  options.base_search.enough_psnr = 1000;  // always search
+  StatusOr<EncodeMeshResult> r = encode_mesh(input, options);
+  REQUIRE(r.is_ok());
+  REQUIRE(r->base_candidates.size() >= 2);
+  CHECK(r->base_candidates[0].requested == 0);
+  double best = -1;
+  size_t best_base = 0;
+  for (const BaseCandidate& c : r->base_candidates) {
+    if (c.requested > 0) CHECK(static_cast<double>(c.requested) <= input.points.size() / options.base_search.min_input_per_base);
+    if (c.ok && c.score > best) best = c.score, best_base = c.base_vertices;
+  }
+  CHECK(r->base_vertices == best_base);
+  // The kept stream is the one that was scored.
+  CHECK(rd_window_score(r->plane_psnr, input.points.size(), options.base_search.score_min_bpv,
+                        options.base_search.score_max_bpv) == Approx(best).margin(0.5));
+
+  // An explicit base size, or steps = 0, means one remesh and no search.
+  options.base_search.steps = 0;
+  StatusOr<EncodeMeshResult> fixed = encode_mesh(input, options);
+  REQUIRE(fixed.is_ok());
+  CHECK(fixed->base_candidates.empty());
+  CHECK(fixed->base_vertices == r->base_candidates[0].base_vertices);
+}
