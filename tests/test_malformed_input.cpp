@@ -209,6 +209,10 @@ std::vector<Case> cases() {
        "ply\nformat binary_little_endian 1.0\nelement vertex 4000000000\nproperty float x\nproperty float y\n"
        "property float z\nend_header\n",
        true, false, "truncated binary PLY: file ends inside the vertex list"},
+      {"ASCII PLY list length beyond any integer", "hugelist.ply",
+       "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+       "element face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n3e107 0 1 2\n",
+       true, false, "malformed ASCII PLY: bad list length at face 0"},
       {"OBJ vertex with two coordinates", "short_v.obj", "v 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n", true, false,
        "malformed OBJ: vertex 0 does not have three coordinates"},
       // Repaired by cleaning, then valid:

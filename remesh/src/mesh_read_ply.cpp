@@ -220,7 +220,10 @@ std::string read_ply(const std::string& bytes, PolygonSoup* soup) {
             if (static_cast<int>(k) == xyz[c]) point[c] = v;
           continue;
         }
-        if (!(v >= 0) || v != std::floor(v)) return std::string(what) + "bad list length at " + where;
+        // An ASCII length can be any number: bound it before converting
+        // (found by mesh_reader_fuzzer: 3e107 overflowed the cast).
+        if (!(v >= 0 && v <= 4294967295.0) || v != std::floor(v))
+          return std::string(what) + "bad list length at " + where;
         if (!body.can_hold(static_cast<uint64_t>(v), type_size(p.type), 1))
           return body.ascii() ? std::string(what) + "missing or non-numeric list item at " + where : ends_inside(i);
         const uint64_t length = static_cast<uint64_t>(v);
