@@ -51,8 +51,12 @@ double rd_window_score(const std::vector<std::pair<uint64_t, double>>& plane_psn
 // Automatic base size by measurement (issue 7): the remesher's automatic base
 // (BaseDomainOptions::base_vertices = 0, about V/250) gives the lowest base
 // cost, but on small or detailed inputs its patches are too large for a
-// faithful parameterization and the full normal mesh stops at 54–66 dB; a
-// base 2–4 times larger raises that floor by 7–12 dB at little cost.
+// faithful parameterization and the full normal mesh stops at 55–64 dB; a
+// base 2–4 times larger raises that floor by 8–17 dB (development set,
+// docs/benchmark/benchmark.md) for more bits below ~55 dB. At equal output
+// vertex count a larger base with fewer levels has the higher floor, so the
+// parameterization, not the sampling, limits it; more levels (5) raise it
+// too but cost more bits at every PSNR. A search costs 3–4× the encode time.
 struct BaseSearchOptions {
   // Bases tried after the automatic one, each `factor` times the previous
   // size, `steps` more remeshes (0: the automatic base only); the one with the
