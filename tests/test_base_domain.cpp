@@ -20,6 +20,8 @@
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 #include <OpenMesh/Tools/Decimater/DecimaterT.hh>
+#include <OpenMesh/Tools/Decimater/ModIndependentSetsT.hh>
+#include <OpenMesh/Tools/Decimater/ModQuadricT.hh>
 #include "../remesh/src/maps_module.hh"
 #pragma GCC diagnostic pop
 
@@ -234,8 +236,15 @@ std::pair<size_t, size_t> stale_collapses(const TriMesh& shape, size_t target) {
   Dec dec(m);
   typename ModWitnessT<MapsMesh>::Handle hw;
   typename maps::ModMapsT<MapsMesh>::Handle hm;
-  dec.add(hw);  // first: it asks before ModMapsT's bookkeeping
-  maps::add_maps_modules(dec, &st, hm);
+  OpenMesh::Decimater::ModIndependentSetsT<MapsMesh>::Handle hi;
+  OpenMesh::Decimater::ModQuadricT<MapsMesh>::Handle hq;
+  dec.add(hw);
+  dec.add(hm);
+  dec.add(hi);
+  dec.add(hq);
+  dec.module(hq).unset_max_err();
+  dec.module(hm).set_state(&st);
+  dec.module(hm).set_priority_module(&dec.module(hq));
   dec.module(hw).maps = &dec.module(hm);
   REQUIRE(dec.initialize());
   size_t nv = m.n_vertices();

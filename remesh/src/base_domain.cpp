@@ -8,6 +8,8 @@
 // flags when properties are default-constructed; not our code to fix.
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#include <OpenMesh/Tools/Decimater/ModIndependentSetsT.hh>
+#include <OpenMesh/Tools/Decimater/ModQuadricT.hh>
 #include "maps_module.hh"
 #pragma GCC diagnostic pop
 #include <algorithm>
@@ -167,8 +169,15 @@ ComponentResult simplify_component(const TriMesh& input, const Component& comp, 
   ComponentResult res;
   {
     maps::MapsDecimater dec(m);
+    OpenMesh::Decimater::ModQuadricT<MapsMesh>::Handle hq;
+    OpenMesh::Decimater::ModIndependentSetsT<MapsMesh>::Handle hi;
     maps::ModMapsT<MapsMesh>::Handle hm;
-    maps::add_maps_modules(dec, &st, hm);
+    dec.add(hm);
+    dec.add(hi);
+    dec.add(hq);
+    dec.module(hq).unset_max_err();
+    dec.module(hm).set_state(&st);
+    dec.module(hm).set_priority_module(&dec.module(hq));
     if (!dec.initialize()) throw std::runtime_error("build_base_domain: decimater did not initialise");
     size_t nv = m.n_vertices(), last_kept = nv;
     // One pass = one MAPS level: ModIndependentSetsT locks v1 and its ring

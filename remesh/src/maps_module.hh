@@ -21,8 +21,6 @@
 
 #include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
 #include <OpenMesh/Tools/Decimater/BaseDecimaterT.hh>
-#include <OpenMesh/Tools/Decimater/ModIndependentSetsT.hh>
-#include <OpenMesh/Tools/Decimater/ModQuadricT.hh>
 #include <OpenMesh/Tools/Decimater/ModBaseT.hh>
 #include <OpenMesh/Tools/Utils/HeapT.hh>
 #include <algorithm>
@@ -794,21 +792,5 @@ class MapsDecimater : public OpenMesh::Decimater::BaseDecimaterT<MapsMesh> {
   OpenMesh::VPropHandleT<float> priority_;
   OpenMesh::VPropHandleT<int> heap_position_;
 };
-
-// The modules of a MAPS simplification, added to `dec` after any it already
-// has: ModMapsT on `state` (handle in hm), ModIndependentSetsT (one level
-// per pass) and the quadric priority without an error bound. Then call
-// dec.initialize().
-template <class Dec>
-void add_maps_modules(Dec& dec, MapsState* state, typename ModMapsT<MapsMesh>::Handle& hm) {
-  typename OpenMesh::Decimater::ModQuadricT<MapsMesh>::Handle hq;
-  typename OpenMesh::Decimater::ModIndependentSetsT<MapsMesh>::Handle hi;
-  dec.add(hm);
-  dec.add(hi);
-  dec.add(hq);
-  dec.module(hq).unset_max_err();
-  dec.module(hm).set_state(state);
-  dec.module(hm).set_priority_module(&dec.module(hq));
-}
 
 }  // namespace nmc::maps
