@@ -444,10 +444,6 @@ class ModMapsT : public OpenMesh::Decimater::ModBaseT<MeshT> {
         }
         TriplePoint P[3];
         for (int i = 0; i < 3; ++i) P[i] = level_point(st.tris[t][i]);
-        // No vertex relocated and charted in one or two faces, which are not
-        // in star(v0): nothing changes.
-        if (pmark_[T[0]] != stamp_ && pmark_[T[1]] != stamp_ && pmark_[T[2]] != stamp_ && orientation_in_faces(P, pos))
-          continue;
         // Three level vertices forming a level face in this orientation:
         // every chart orientation_in_level tries is that face unfolded,
         // counter-clockwise (its 3D area is not zero). Most triangles of the
@@ -476,24 +472,12 @@ class ModMapsT : public OpenMesh::Decimater::ModBaseT<MeshT> {
           for (uint32_t j = st.tri_begin[w]; j < st.tri_begin[w + 1]; ++j) {
             const uint32_t t = st.tri_list[j];
             if (st.degenerate[t] || tmark_[t] == stamp_) continue;
-            const auto& T = st.tris[t];
-            // Charted around c only if every point lies in a face around c
-            // (a level vertex, a point of a face at c, or one on an edge);
-            // else it is the business of another vertex of the ring, if any.
-            auto near_c = [&](uint32_t x) {
-              const Assignment& a = st.assign[x];
-              if (a.face < 0 || a.tri[0] == uint32_t(c.idx()) || a.tri[1] == uint32_t(c.idx()) ||
-                  a.tri[2] == uint32_t(c.idx()))
-                return true;
-              return a.b[0] == 0 || a.b[1] == 0 || a.b[2] == 0;
-            };
-            if (!near_c(T[0]) || !near_c(T[1]) || !near_c(T[2])) continue;
             tmark_[t] = stamp_;
+            const auto& T = st.tris[t];
             const int face = st.assign[T[0]].face;
             if (face >= 0 && st.assign[T[1]].face == face && st.assign[T[2]].face == face) continue;
             TriplePoint P[3];
             for (int i = 0; i < 3; ++i) P[i] = level_point(T[i]);
-            if (orientation_in_faces(P, pos)) continue;  // charted in unchanged faces
             if (orientation_in_level(P, pos, ring) <= 0) return false;
           }
       }

@@ -70,11 +70,11 @@ struct LevelRing {
   }
 };
 
-// Charts 1 and 2 (one face; two faces beside an edge): +1 counter-clockwise,
-// −1 flipped or degenerate, 0 if the points are in neither. They read only
-// the faces that hold the points.
-template <class Pos>
-int orientation_in_faces(const TriplePoint P[3], Pos&& pos) {
+// +1 counter-clockwise, −1 flipped or degenerate, 0 no chart. pos(v): 3D
+// position of level vertex v. ring(c): the LevelRing of level vertex c, or
+// nullptr if c is unknown.
+template <class Pos, class Ring>
+int orientation_in_level(const TriplePoint P[3], Pos&& pos, Ring&& ring) {
   auto sign = [](double area) { return area > 0 ? 1 : -1; };
   // 1. One face.
   for (int f = 0; f < 3; ++f) {
@@ -114,16 +114,6 @@ int orientation_in_faces(const TriplePoint P[3], Pos&& pos) {
         if (ok) return sign(orient2(z[0], z[1], z[2]));
       }
     }
-  return 0;
-}
-
-// +1 counter-clockwise, −1 flipped or degenerate, 0 no chart. pos(v): 3D
-// position of level vertex v. ring(c): the LevelRing of level vertex c, or
-// nullptr if c is unknown.
-template <class Pos, class Ring>
-int orientation_in_level(const TriplePoint P[3], Pos&& pos, Ring&& ring) {
-  auto sign = [](double area) { return area > 0 ? 1 : -1; };
-  if (const int o = orientation_in_faces(P, pos)) return o;
   // 3. Around a common vertex: candidates are the corners of the points.
   static thread_local std::vector<P2> at;
   uint32_t cand[9];
