@@ -224,6 +224,7 @@ ComponentResult simplify_component(const TriMesh& input, const Component& comp, 
   res.levels.push_back(extract_level(m, st, comp.verts));  // the base
   res.levels.back().pass = res.passes;
   res.inconsistent = st.inconsistent;
+
   return res;
 }
 
