@@ -15,15 +15,6 @@
 #include "nmc/remesh/base_domain.h"
 #include "nmc/remesh/mesh_io.h"
 #include "shapes.h"
-// Internal: the decimater and module of the base domain, and the
-// orientation test shared by the collapse check and check_parameterization.
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
-#include <OpenMesh/Tools/Decimater/DecimaterT.hh>
-#include <OpenMesh/Tools/Decimater/ModIndependentSetsT.hh>
-#include <OpenMesh/Tools/Decimater/ModQuadricT.hh>
-#include "../remesh/src/maps_module.hh"
-#pragma GCC diagnostic pop
 
 using namespace nmc;
 
@@ -158,121 +149,6 @@ TEST_CASE("z^a flattening rejects folded and degenerate rings", "[base_domain]")
   std::vector<Vec3> degenerate = circle(5, 0);
   degenerate[2] = Vec3(0, 0, 0);
   CHECK_FALSE(flatten_one_ring(Vec3(0, 0, 0), degenerate, xy));
-}
-
-TEST_CASE("level-chart orientation does not depend on where a ring walk starts", "[base_domain]") {
-  // A sharp cone: apex 0 over four neighbours 1..4 (total angle ≈ 147°).
-  // The input triangle (apex, p, q) with p in face (0,1,2) and q in face
-  // (0,3,4) has two shortest runs of faces around the apex, over face
-  // (0,2,3) and over face (0,4,1), which orient it oppositely. The collapse
-  // check and the final check walk the ring from different half-edges, so
-  // the choice must not depend on the start (it once did: flips the
-  // simplification had refused were counted afterwards, and the reverse).
-  const std::vector<Vec3> pos = {{0, 0, 2}, {1, 0, 0}, {0, 1, 0}, {-1, 0, 0}, {0, -1, 0}};
-  auto at = [&](uint32_t v) { return pos[v]; };
-  maps::TriplePoint P[3];
-  P[0].tri = {0, 0, 0};
-  P[0].b = {1, 0, 0};
-  P[1].tri = {0, 1, 2};
-  P[1].b = {0.2, 0.4, 0.4};
-  P[2].tri = {0, 3, 4};
-  P[2].b = {0.2, 0.4, 0.4};
-  std::set<int> results;
-  for (int start = 0; start < 4; ++start) {
-    maps::LevelRing R;
-    for (int k = 0; k < 4; ++k) R.nb.push_back(uint32_t(1 + (start + k) % 4));
-    auto ring = [&](uint32_t c) -> maps::LevelRing* { return c == 0 ? &R : nullptr; };
-    const int o = maps::orientation_in_level(P, at, ring);
-    CHECK(o != 0);
-    results.insert(o);
-  }
-  CHECK(results.size() == 1);
-}
-
-namespace {
-
-// Asks ModMapsT, before each collapse (ahead of ModMapsT's own bookkeeping),
-// whether the collapse is still legal; counts the ones that are not.
-template <class MeshT>
-class ModWitnessT : public OpenMesh::Decimater::ModBaseT<MeshT> {
- public:
-  DECIMATING_MODULE(ModWitnessT, MeshT, Witness);
-  explicit ModWitnessT(MeshT& mesh) : Base(mesh, true) {}
-  float collapse_priority(const CollapseInfo&) override { return float(Base::LEGAL_COLLAPSE); }
-  void preprocess_collapse(const CollapseInfo& ci) override {
-    ++collapses;
-    if (!maps->legal_now(ci)) ++stale;
-  }
-  maps::ModMapsT<MeshT>* maps = nullptr;
-  size_t collapses = 0, stale = 0;
-};
-
-// Simplifies `shape` to `target` vertices in passes of independent sets, as
-// build_base_domain does, with decimater Dec; returns {collapses, collapses
-// that ModMapsT refused at the time they were made}.
-template <class Dec>
-std::pair<size_t, size_t> stale_collapses(const TriMesh& shape, size_t target) {
-  using maps::MapsMesh;
-  MapsMesh m;
-  std::vector<MapsMesh::VertexHandle> vh;
-  for (const Vec3& p : shape.points) vh.push_back(m.add_vertex(MapsMesh::Point(p.x, p.y, p.z)));
-  for (const Face& f : shape.faces) m.add_face(vh[f[0]], vh[f[1]], vh[f[2]]);
-  m.request_vertex_status();
-  m.request_edge_status();
-  m.request_face_status();
-  maps::MapsState st;
-  st.init(m.n_vertices(), m.n_faces());
-  st.tri_begin.assign(shape.points.size() + 1, 0);
-  for (const Face& f : shape.faces) {
-    st.tris.push_back({f[0], f[1], f[2]});
-    st.degenerate.push_back(0);
-    for (uint32_t v : f) ++st.tri_begin[v + 1];
-  }
-  for (size_t i = 0; i < shape.points.size(); ++i) st.tri_begin[i + 1] += st.tri_begin[i];
-  st.tri_list.resize(st.tri_begin.back());
-  std::vector<uint32_t> fill(st.tri_begin.begin(), st.tri_begin.end() - 1);
-  for (uint32_t t = 0; t < st.tris.size(); ++t)
-    for (uint32_t v : st.tris[t]) st.tri_list[fill[v]++] = t;
-  Dec dec(m);
-  typename ModWitnessT<MapsMesh>::Handle hw;
-  typename maps::ModMapsT<MapsMesh>::Handle hm;
-  OpenMesh::Decimater::ModIndependentSetsT<MapsMesh>::Handle hi;
-  OpenMesh::Decimater::ModQuadricT<MapsMesh>::Handle hq;
-  dec.add(hw);
-  dec.add(hm);
-  dec.add(hi);
-  dec.add(hq);
-  dec.module(hq).unset_max_err();
-  dec.module(hm).set_state(&st);
-  dec.module(hm).set_priority_module(&dec.module(hq));
-  dec.module(hw).maps = &dec.module(hm);
-  REQUIRE(dec.initialize());
-  size_t nv = m.n_vertices();
-  while (nv > target) {
-    for (auto v : m.vertices()) m.status(v).set_locked(false);
-    const size_t n = dec.decimate(nv - target);
-    if (n == 0) break;
-    nv -= n;
-  }
-  CHECK(st.inconsistent == 0);
-  return {dec.module(hw).collapses, dec.module(hw).stale};
-}
-
-}  // namespace
-
-TEST_CASE("no collapse is made on a stale legality answer", "[base_domain]") {
-  // OpenMesh's DecimaterT re-asks only the ring of a collapsed vertex, but
-  // the MAPS checks read two steps further, so it makes collapses that are
-  // no longer legal (folds, flipped input triangles). MapsDecimater asks
-  // again before each collapse.
-  const TriMesh shape = test::torus(48, 24);
-  const auto plain = stale_collapses<OpenMesh::Decimater::DecimaterT<maps::MapsMesh>>(shape, 40);
-  const auto ours = stale_collapses<maps::MapsDecimater>(shape, 40);
-  std::printf("stale collapses: DecimaterT %zu of %zu, MapsDecimater %zu of %zu\n", plain.second, plain.first,
-              ours.second, ours.first);
-  CHECK(plain.second > 0);  // the situation arises here (6 of 1112 with OpenMesh 9.0)
-  CHECK(ours.first > 0);
-  CHECK(ours.second == 0);
 }
 
 TEST_CASE("OpenMesh collapses keep every face handle but the two beside the edge", "[base_domain]") {

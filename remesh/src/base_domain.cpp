@@ -8,6 +8,7 @@
 // flags when properties are default-constructed; not our code to fix.
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#include <OpenMesh/Tools/Decimater/DecimaterT.hh>
 #include <OpenMesh/Tools/Decimater/ModIndependentSetsT.hh>
 #include <OpenMesh/Tools/Decimater/ModQuadricT.hh>
 #include "maps_module.hh"
@@ -17,7 +18,6 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
-#include <ctime>
 #include <numeric>
 #include "nmc/remesh/base_domain.h"
 
@@ -168,7 +168,8 @@ ComponentResult simplify_component(const TriMesh& input, const Component& comp, 
 
   ComponentResult res;
   {
-    maps::MapsDecimater dec(m);
+    using Decimater = OpenMesh::Decimater::DecimaterT<MapsMesh>;
+    Decimater dec(m);
     OpenMesh::Decimater::ModQuadricT<MapsMesh>::Handle hq;
     OpenMesh::Decimater::ModIndependentSetsT<MapsMesh>::Handle hi;
     maps::ModMapsT<MapsMesh>::Handle hm;
@@ -205,9 +206,7 @@ ComponentResult simplify_component(const TriMesh& input, const Component& comp, 
         ++relax;
         continue;
       }
-      if (debug)
-        std::fprintf(stderr, "relax %d: %zu collapses at %zu (cpu %.2f s)\n", relax, n, nv,
-                     double(std::clock()) / CLOCKS_PER_SEC);
+      if (debug && relax) std::fprintf(stderr, "relax %d: %zu collapses at %zu\n", relax, n, nv);
       res.max_relax = std::max(res.max_relax, relax);
       relax = std::max(0, relax - 1);  // one step stricter: a stuck pass costs a full heap build
       nv -= n;
@@ -219,12 +218,10 @@ ComponentResult simplify_component(const TriMesh& input, const Component& comp, 
       }
     }
     for (auto v : m.vertices()) m.status(v).set_locked(false);
-    if (debug) std::fprintf(stderr, "level flips at the end: %zu\n", dec.module(hm).level_flips(true));
   }
   res.levels.push_back(extract_level(m, st, comp.verts));  // the base
   res.levels.back().pass = res.passes;
   res.inconsistent = st.inconsistent;
-
   return res;
 }
 

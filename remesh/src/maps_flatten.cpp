@@ -34,8 +34,7 @@ bool flatten_ring(const Vec3& centre, const std::vector<Vec3>& ring, std::vector
   bool ok = true;
   for (size_t k = 0; k < K; ++k) {
     // Radii are normalised before the power: a is large at sharp cones.
-    const double e = radius_power < 0 ? -radius_power : a * radius_power;
-    const double r = e == 0 ? 1.0 : std::pow(radius[k] / rmax, e);
+    const double r = radius_power == 0 ? 1.0 : std::pow(radius[k] / rmax, a * radius_power);
     z[k] = P2{r * std::cos(phi), r * std::sin(phi)};
     const double s = a * theta[k];
     if (scaled_angles) (*scaled_angles)[k] = s;

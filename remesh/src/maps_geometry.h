@@ -112,9 +112,7 @@ struct Unfolding {
 // success z gets the K images.
 // radius_power scales the exponent of the radii: 1 is the MAPS map, 0 puts
 // every neighbour on the unit circle (a convex polygon: any fan is valid),
-// in between blends; a negative value −e gives the radii the exponent e
-// itself (−1: true radii, only the angles scaled); the angles are the same
-// for all.
+// in between blends; the angles are the same for all.
 bool flatten_ring(const Vec3& centre, const std::vector<Vec3>& ring, std::vector<P2>& z,
                   std::vector<double>* scaled_angles = nullptr, double radius_power = 1.0);
 

@@ -3,16 +3,12 @@
 // 1998; stage 1 of Guskov et al., "Normal Meshes", SIGGRAPH 2000, §3;
 // algorithm.md §2).
 //
-// collapse_priority (binary; legal() changes nothing but memos): flattens star(v0)
-// with the z^a map (or a less distorting chart where that one flips an input
-// triangle), requires the fan from z(v1) to be valid
+// collapse_priority (binary; legal() has no side effects): flattens star(v0)
+// with the z^a map, requires the fan from z(v1) to be valid
 // (counter-clockwise, area > ε), the link condition, and well-shaped,
 // unflipped faces after the collapse. With the quadric module set
 // (set_priority_module) it answers "legal" only for the half-edge the
-// decimater would pick among v0's, checking candidates in priority order,
-// and keeps that answer until a collapse within kDirtyRadius steps (or a
-// change of thresholds). MapsDecimater asks again before each collapse.
-// preprocess_collapse re-expresses v0 and every original vertex
+// decimater would pick among v0's, checking candidates in priority order. preprocess_collapse re-expresses v0 and every original vertex
 // carried by v0's faces as (face, barycentrics) of the surviving faces;
 // postprocess_collapse attaches them. Faces other than the two beside v0v1
 // survive an OpenMesh collapse with v1 in place of v0, so face handles stay
@@ -20,15 +16,10 @@
 #pragma once
 
 #include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
-#include <OpenMesh/Tools/Decimater/BaseDecimaterT.hh>
 #include <OpenMesh/Tools/Decimater/ModBaseT.hh>
-#include <OpenMesh/Tools/Utils/HeapT.hh>
 #include <algorithm>
 #include <array>
 #include <cfloat>
-#include <cstddef>
-#include <cstdlib>
-#include <cstdio>
 #include <vector>
 
 #include "maps_geometry.h"
@@ -102,58 +93,10 @@ class ModMapsT : public OpenMesh::Decimater::ModBaseT<MeshT> {
       round_.min_quality = st.min_quality;
       round_.min_dot = st.min_dot;
       round_.seen.clear();
-      // The last answer for v0 holds while nothing within kDirtyRadius steps
-      // changed and the thresholds are the same.
-      const size_t vi = size_t(ci.v0.idx());
-      if (cache_.size() < Base::mesh().n_vertices()) cache_.resize(Base::mesh().n_vertices());
-      if (dirty_.size() < Base::mesh().n_vertices()) dirty_.resize(Base::mesh().n_vertices(), 0);
-      Cached& c = cache_[vi];
-      if (c.valid && dirty_[vi] <= c.time && c.min_quality == st.min_quality && c.min_dot == st.min_dot) {
-        round_.winner = c.winner;
-      } else {
-        round_.winner = find_winner(ci.v0);
-        c = Cached{true, st.collapses, st.min_quality, st.min_dot, round_.winner};
-      }
+      round_.winner = find_winner(ci.v0);
     }
     round_.seen.push_back(ci.v0v1);
     return ci.v0v1 == round_.winner ? ok : illegal;
-  }
-
-  // Whether the collapse is legal in the current mesh (for tests: a
-  // decimater must not perform a collapse this refuses).
-  bool legal_now(const CollapseInfo& ci) { return legal(ci); }
-
-  // Diagnostics (NMC_MAPS_DEBUG, NMC_MAPS_VERIFY): input triangles flipped
-  // in the current level's charts (maps_orient.h), optionally listed.
-  size_t level_flips(bool print = false) {
-    MeshT& m = Base::mesh();
-    const MapsState& st = *state_;
-    if (pmark_.size() < st.assign.size()) pmark_.resize(st.assign.size(), 0), pindex_.resize(st.assign.size(), 0);
-    ++stamp_;
-    std::vector<LevelRing> rings(m.n_vertices());
-    std::vector<char> have(m.n_vertices(), 0);
-    auto ring = [&](uint32_t c) -> LevelRing* {
-      const auto vh = typename MeshT::VertexHandle(int(c));
-      if (m.status(vh).deleted()) return nullptr;
-      if (!have[c]) {
-        have[c] = 1;
-        for (auto h = m.cvoh_ccwbegin(vh); h.is_valid(); ++h) rings[c].nb.push_back(uint32_t(m.to_vertex_handle(*h).idx()));
-      }
-      return &rings[c];
-    };
-    auto pos = [&](uint32_t v) { return point_of(v); };
-    size_t n = 0;
-    for (size_t t = 0; t < st.tris.size(); ++t) {
-      if (st.degenerate[t]) continue;
-      TriplePoint P[3];
-      for (int i = 0; i < 3; ++i) P[i] = level_point(st.tris[t][i]);
-      const int o = orientation_in_level(P, pos, ring);
-      if (o <= 0) {
-        ++n;
-        if (print) std::fprintf(stderr, "  level flip tri %zu (%u %u %u) o=%d\n", t, st.tris[t][0], st.tris[t][1], st.tris[t][2], o);
-      }
-    }
-    return n;
   }
 
   void preprocess_collapse(const CollapseInfo& ci) override {
@@ -164,11 +107,7 @@ class ModMapsT : public OpenMesh::Decimater::ModBaseT<MeshT> {
       return;
     }
     const size_t K = ring_.size();
-    // The chart legal() accepted this collapse in (deterministic, and
-    // nothing within two steps of v0 changed since: see postprocess).
-    const size_t hi = size_t(ci.v0v1.idx());
-    const int chart = hi < chart_of_.size() ? chart_of_[hi] : first_chart(to_vec(ci.p0));
-    if (chart < 0 || !flat_chart(to_vec(ci.p0), chart)) ++state_->inconsistent;  // stale check; keep going
+    if (!flat_chart(to_vec(ci.p0))) ++state_->inconsistent;  // stale check; keep going
     const uint32_t v1 = uint32_t(ci.v1.idx());
     // Surviving fan faces: f_k for k = 1..K-2 become (v1, r_k, r_{k+1}).
     for (size_t k = 1; k + 1 < K; ++k)
@@ -177,7 +116,7 @@ class ModMapsT : public OpenMesh::Decimater::ModBaseT<MeshT> {
     for (size_t k = 0; k < K; ++k) state_->carried[faces_[k]].clear();
   }
 
-  void postprocess_collapse(const CollapseInfo& ci) override {
+  void postprocess_collapse(const CollapseInfo& /*ci*/) override {
     MeshT& m = Base::mesh();
     // Every fan face must have survived as (v1, r_k, r_{k+1}).
     for (const auto& pf : pending_faces_) {
@@ -197,38 +136,6 @@ class ModMapsT : public OpenMesh::Decimater::ModBaseT<MeshT> {
     }
     pending_.clear();
     ++state_->collapses;
-    // NMC_MAPS_VERIFY: recount the whole level after every collapse (slow)
-    // and report the collapses that change the count.
-    static const bool verify = std::getenv("NMC_MAPS_VERIFY") != nullptr;
-    if (verify) {
-      const size_t n = level_flips();
-      if (n != verify_flips_)
-        std::fprintf(stderr, "collapse %zu (%d -> %d, valence %zu): level flips %zu -> %zu\n", state_->collapses,
-                     ci.v0.idx(), ci.v1.idx(), ring_.size(), verify_flips_, n);
-      verify_flips_ = n;
-    }
-    // Rings changed at v1 and its neighbours (v0 is gone).
-    if (cur_valid_.size() > size_t(ci.v0.idx())) {
-      cur_valid_[ci.v0.idx()] = cur_valid_[ci.v1.idx()] = 0;
-      for (auto w : m.vv_range(ci.v1)) cur_valid_[w.idx()] = 0;
-    }
-    // Answers of find_winner within kDirtyRadius steps of v1 are stale.
-    ++stamp_;
-    if (mark_.size() < m.n_vertices()) mark_.resize(m.n_vertices(), 0);
-    if (dirty_.size() < m.n_vertices()) dirty_.resize(m.n_vertices(), 0);
-    bfs_.assign(1, uint32_t(ci.v1.idx()));
-    mark_[ci.v1.idx()] = stamp_;
-    for (size_t begin = 0, d = 0; d <= kDirtyRadius && begin < bfs_.size(); ++d) {
-      const size_t end = bfs_.size();
-      for (size_t i = begin; i < end; ++i) {
-        const auto x = typename MeshT::VertexHandle(int(bfs_[i]));
-        dirty_[bfs_[i]] = state_->collapses;
-        if (d == kDirtyRadius) continue;
-        for (auto w : m.vv_range(x))
-          if (mark_[w.idx()] != stamp_) mark_[w.idx()] = stamp_, bfs_.push_back(uint32_t(w.idx()));
-      }
-      begin = end;
-    }
   }
 
  private:
@@ -398,22 +305,7 @@ class ModMapsT : public OpenMesh::Decimater::ModBaseT<MeshT> {
     // change during it) and shared by all triangles.
     if (rstamp_.size() < st.assign.size()) rstamp_.resize(st.assign.size(), 0), rslot_.resize(st.assign.size(), 0);
     rings_used_ = 0;
-    // Rings that do not change keep their walk and measurement across
-    // checks (cur_rings_, reset in postprocess_collapse around v1).
-    if (cur_valid_.size() < st.assign.size()) cur_valid_.resize(st.assign.size(), 0), cur_rings_.resize(st.assign.size());
-    if (cmark_.size() < st.assign.size()) cmark_.resize(st.assign.size(), 0);
-    cmark_[ci.v1.idx()] = stamp_;
-    for (int r : ring_) cmark_[r] = stamp_;
     auto ring = [&](uint32_t c) -> LevelRing* {
-      if (cmark_[c] != stamp_) {
-        if (c == uint32_t(ci.v0.idx()) || st.assign[c].face >= 0) return nullptr;  // not a level vertex
-        if (!cur_valid_[c]) {
-          cur_rings_[c].measured = false;
-          if (!ring_after(ci, c, cur_rings_[c].nb)) return nullptr;
-          cur_valid_[c] = 1;
-        }
-        return &cur_rings_[c];
-      }
       if (rstamp_[c] != stamp_) {
         rstamp_[c] = stamp_;
         if (rings_used_ == rings_.size()) rings_.emplace_back();
@@ -444,52 +336,10 @@ class ModMapsT : public OpenMesh::Decimater::ModBaseT<MeshT> {
         }
         TriplePoint P[3];
         for (int i = 0; i < 3; ++i) P[i] = level_point(st.tris[t][i]);
-        // Three level vertices forming a level face in this orientation:
-        // every chart orientation_in_level tries is that face unfolded,
-        // counter-clockwise (its 3D area is not zero). Most triangles of the
-        // first levels; the answer is the same, without the ring walks.
-        if (P[0].is_vertex() && P[1].is_vertex() && P[2].is_vertex()) {
-          const LevelRing* R = ring(P[0].tri[0]);
-          if (R && follows(R->nb, P[1].tri[0], P[2].tri[0])) continue;
-        }
         // 0: spread wider than one star, where no chart checks it; refused too.
         if (orientation_in_level(P, pos, ring) <= 0) return false;
       }
-    // Triangles with no vertex in star(v0) or at a ring vertex whose points
-    // lie in faces around v1 or a ring vertex c: their chart may be a run
-    // of faces around c through the new fan faces (points in faces on both
-    // sides of them), which changes with the collapse. Within one
-    // unchanged face the chart is that face.
-    MeshT& m = Base::mesh();
-    if (fmark_.size() < m.n_faces()) fmark_.resize(m.n_faces(), 0);
-    for (int k = 0; k <= int(ring_.size()); ++k) {
-      const auto c = typename MeshT::VertexHandle(k == int(ring_.size()) ? ci.v1.idx() : ring_[size_t(k)]);
-      for (auto f : m.vf_range(c)) {
-        if (fmark_[f.idx()] == stamp_) continue;
-        fmark_[f.idx()] = stamp_;
-        if (std::find(faces_.begin(), faces_.end(), f.idx()) != faces_.end()) continue;  // star(v0): done above
-        for (uint32_t w : st.carried[f.idx()])
-          for (uint32_t j = st.tri_begin[w]; j < st.tri_begin[w + 1]; ++j) {
-            const uint32_t t = st.tri_list[j];
-            if (st.degenerate[t] || tmark_[t] == stamp_) continue;
-            tmark_[t] = stamp_;
-            const auto& T = st.tris[t];
-            const int face = st.assign[T[0]].face;
-            if (face >= 0 && st.assign[T[1]].face == face && st.assign[T[2]].face == face) continue;
-            TriplePoint P[3];
-            for (int i = 0; i < 3; ++i) P[i] = level_point(T[i]);
-            if (orientation_in_level(P, pos, ring) <= 0) return false;
-          }
-      }
-    }
     return true;
-  }
-
-  // Whether y comes right after x in the cyclic list nb.
-  static bool follows(const std::vector<uint32_t>& nb, uint32_t x, uint32_t y) {
-    for (size_t k = 0; k < nb.size(); ++k)
-      if (nb[k] == x) return nb[(k + 1) % nb.size()] == y;
-    return false;
   }
 
   // Ring r_0 = v1, r_1 = vl, ..., r_{K-1} = vr of v0, counter-clockwise,
@@ -516,35 +366,25 @@ class ModMapsT : public OpenMesh::Decimater::ModBaseT<MeshT> {
     return ring_.size() >= 3;
   }
 
-  // Flat charts of star(v0) in z_ (ring_ and pos_ gathered), in order of
-  // preference: the MAPS z^a map; the same scaled angles with the true
-  // radii; radii with half the exponent; every neighbour on the unit circle
-  // (a convex polygon, where every fan is valid). Any chart with
-  // counter-clockwise triangles (0, z_k, z_{k+1}) and a valid fan gives a
-  // bijection from the old star onto the new fan faces; the z^a one
-  // distorts least in angle, the true radii least along thin parts (a cone
-  // with a small total angle, where r^a squeezes the ring's inner points).
-  static constexpr int kCharts = 4;
-  static double chart_power(int chart) {
-    static constexpr double powers[kCharts] = {1.0, -1.0, 0.5, 0.0};  // flatten_ring's radius_power
-    return powers[chart];
-  }
-  // Chart `chart` into z_; false if its fan from z(v1) = z_0 is not valid
-  // (or a scaled angle is ≥ π, which no chart mends).
-  bool flat_chart(const Vec3& p0, int chart) {
+  // The flat chart of star(v0) in z_ (ring_ and pos_ gathered): the MAPS
+  // z^a map if the fan from z(v1) = z_0 is valid in it, else the same angles
+  // with the radii flattened towards the unit circle, where the polygon is
+  // convex and every fan is valid. Any chart with counter-clockwise
+  // triangles (0, z_k, z_{k+1}) and a valid fan gives a bijection from the
+  // old star onto the new fan faces; the z^a one distorts least.
+  // Deterministic, so preprocess_collapse gets the chart legal() accepted.
+  bool flat_chart(const Vec3& p0) {
     const size_t K = ring_.size();
-    if (!flatten_ring(p0, pos_, z_, nullptr, chart_power(chart))) return false;  // a scaled angle ≥ π
-    double scale2 = 0;
-    for (const P2& z : z_) scale2 = std::max(scale2, dot2(z, z));
-    for (size_t k = 1; k + 1 < K; ++k)
-      if (!(orient2(z_[0], z_[k], z_[k + 1]) > 2 * state_->fan_epsilon * scale2)) return false;
-    return true;
-  }
-  // The first chart with a valid fan, -1 if none.
-  int first_chart(const Vec3& p0) {
-    for (int c = 0; c < kCharts; ++c)
-      if (flat_chart(p0, c)) return c;
-    return -1;
+    for (double power : {1.0, 0.5, 0.0}) {
+      if (!flatten_ring(p0, pos_, z_, nullptr, power)) return false;  // a scaled angle ≥ π
+      double scale2 = 0;
+      for (const P2& z : z_) scale2 = std::max(scale2, dot2(z, z));
+      bool ok = true;
+      for (size_t k = 1; k + 1 < K && ok; ++k)
+        ok = orient2(z_[0], z_[k], z_[k + 1]) > 2 * state_->fan_epsilon * scale2;
+      if (ok) return true;
+    }
+    return false;
   }
 
   Vec3 face_normal(typename MeshT::FaceHandle f) {
@@ -576,8 +416,7 @@ class ModMapsT : public OpenMesh::Decimater::ModBaseT<MeshT> {
     if (m.valence(ci.v1) + K < 7) return refuse(4);
 
     // Flat domain: z^a map of star(v0), fan from z(v1) = z_0.
-    const int chart0 = first_chart(to_vec(ci.p0));
-    if (chart0 < 0) return refuse(6);
+    if (!flat_chart(to_vec(ci.p0))) return refuse(6);
 
     // 3D shape after the collapse (thresholds, or not worse than before).
     const Vec3 p0 = to_vec(ci.p0), p1 = to_vec(ci.p1);
@@ -607,19 +446,10 @@ class ModMapsT : public OpenMesh::Decimater::ModBaseT<MeshT> {
       if (k > 1 && dot(n, prev_n) < thr_d) return refuse(13);
       prev_n = n;
     }
-    int chart = chart0;
     if (!state_->tri_begin.empty()) {
-      // The first chart with a valid fan that flips no input triangle.
-      for (; chart < kCharts; ++chart) {
-        if (chart != chart0 && !flat_chart(p0, chart)) continue;
-        relocate_all(ci);
-        if (flips_ok(ci)) break;
-      }
-      if (chart == kCharts) return refuse(14);
+      relocate_all(ci);
+      if (!flips_ok(ci)) return refuse(14);
     }
-    const size_t hi = size_t(ci.v0v1.idx());
-    if (chart_of_.size() <= hi) chart_of_.resize(m.n_halfedges(), -1);
-    chart_of_[hi] = int8_t(chart);
     return true;
   }
 
@@ -638,32 +468,12 @@ class ModMapsT : public OpenMesh::Decimater::ModBaseT<MeshT> {
     typename MeshT::HalfedgeHandle h;
   };
   std::vector<Candidate> candidates_;
-  // find_winner's answers (collapse_priority). A collapse changes faces at
-  // v1, the rings and valences of v1's neighbours and the assignments in
-  // v1's faces; a vertex's legality reads its star, the faces across its
-  // ring, its ring vertices' rings and the level charts of input triangles
-  // at its ring vertices: all within three steps of v1.
-  static constexpr size_t kDirtyRadius = 3;
-  struct Cached {
-    bool valid = false;
-    size_t time = 0;  // state_->collapses when computed
-    double min_quality = 0, min_dot = 0;
-    typename MeshT::HalfedgeHandle winner;
-  };
-  std::vector<Cached> cache_;
-  std::vector<size_t> dirty_;  // per vertex: state_->collapses after the last collapse within kDirtyRadius
-  std::vector<uint32_t> bfs_;
-  size_t verify_flips_ = 0;
-  std::vector<int8_t> chart_of_;  // per half-edge: the chart of its last legal() answer
   std::vector<int> ring_, faces_;
   std::vector<typename MeshT::FaceHandle> outer_;
   std::vector<Vec3> pos_, old_n_, outer_n_;
   std::vector<P2> z_;
-  std::vector<unsigned> mark_, pmark_, tmark_, fmark_;
+  std::vector<unsigned> mark_, pmark_, tmark_;
   std::vector<uint32_t> pindex_, around_;
-  std::vector<LevelRing> cur_rings_;  // flips_ok: rings of the current level, walked on demand
-  std::vector<char> cur_valid_;
-  std::vector<unsigned> cmark_;       // flips_ok: v1 and the ring vertices (rings that change)
   std::vector<unsigned> rstamp_;  // flips_ok: ring of vertex c walked in this check
   std::vector<int> rslot_;        // its index in rings_, -1 if c has no ring
   std::vector<LevelRing> rings_;
@@ -671,110 +481,6 @@ class ModMapsT : public OpenMesh::Decimater::ModBaseT<MeshT> {
   unsigned stamp_ = 0;
   std::vector<Pending> pending_;
   std::vector<PendingFace> pending_faces_;
-};
-
-// OpenMesh's DecimaterT with one change: a vertex taken from the heap is
-// asked again before its collapse. DecimaterT re-asks only the former ring
-// of a collapsed vertex, but ModMapsT's legality reaches two steps further
-// (the faces across the ring, the valences and links of the ring vertices,
-// the level charts around them), so a vertex nearby could collapse on a
-// stale answer: unchecked folds and flipped input triangles. Asking again
-// costs little, since ModMapsT keeps answers that nothing changed.
-class MapsDecimater : public OpenMesh::Decimater::BaseDecimaterT<MapsMesh> {
- public:
-  using Mesh = MapsMesh;
-  using VertexHandle = Mesh::VertexHandle;
-  using HalfedgeHandle = Mesh::HalfedgeHandle;
-  explicit MapsDecimater(Mesh& mesh) : BaseDecimaterT<Mesh>(mesh), mesh_(mesh) {
-    mesh_.add_property(target_);
-    mesh_.add_property(priority_);
-    mesh_.add_property(heap_position_);
-  }
-  ~MapsDecimater() override {
-    mesh_.remove_property(target_);
-    mesh_.remove_property(priority_);
-    mesh_.remove_property(heap_position_);
-  }
-
-  // At most max_collapses collapses, cheapest first (DecimaterT::decimate).
-  size_t decimate(size_t max_collapses) {
-    if (!this->is_initialized()) return 0;
-    Heap heap(HeapInterface(mesh_, priority_, heap_position_));
-    heap_ = &heap;
-    heap.reserve(mesh_.n_vertices());
-    for (auto v : mesh_.vertices()) {
-      heap.reset_heap_position(v);
-      if (!mesh_.status(v).deleted()) heap_vertex(v);
-    }
-    size_t n = 0;
-    std::vector<VertexHandle> support;
-    while (!heap.empty() && n < max_collapses) {
-      const VertexHandle v = heap.front();
-      const HalfedgeHandle h = mesh_.property(target_, v);
-      const float prio = mesh_.property(priority_, v);
-      heap.pop_front();
-      CollapseInfo ci(mesh_, h);
-      if (!this->is_collapse_legal(ci)) continue;
-      // Ask again; if the answer changed, the vertex goes back in the heap.
-      heap_vertex(v);
-      if (mesh_.property(target_, v) != h || mesh_.property(priority_, v) != prio) continue;
-      heap.remove(v);
-      support.clear();
-      for (auto w : mesh_.vv_range(ci.v0)) support.push_back(w);
-      this->preprocess_collapse(ci);
-      mesh_.collapse(h);
-      ++n;
-      this->postprocess_collapse(ci);
-      for (VertexHandle w : support) heap_vertex(w);
-    }
-    heap_ = nullptr;
-    return n;
-  }
-
- private:
-  class HeapInterface {  // as DecimaterT::HeapInterface
-   public:
-    HeapInterface(Mesh& mesh, OpenMesh::VPropHandleT<float> prio, OpenMesh::VPropHandleT<int> pos)
-        : mesh_(mesh), prio_(prio), pos_(pos) {}
-    bool less(VertexHandle a, VertexHandle b) { return mesh_.property(prio_, a) < mesh_.property(prio_, b); }
-    bool greater(VertexHandle a, VertexHandle b) { return mesh_.property(prio_, a) > mesh_.property(prio_, b); }
-    int get_heap_position(VertexHandle v) { return mesh_.property(pos_, v); }
-    void set_heap_position(VertexHandle v, int pos) { mesh_.property(pos_, v) = pos; }
-
-   private:
-    Mesh& mesh_;
-    OpenMesh::VPropHandleT<float> prio_;
-    OpenMesh::VPropHandleT<int> pos_;
-  };
-  using Heap = OpenMesh::Utils::HeapT<VertexHandle, HeapInterface>;
-
-  // DecimaterT::heap_vertex: the legal half-edge of least priority (the
-  // first on ties) becomes v's target, or v leaves the heap.
-  void heap_vertex(VertexHandle v) {
-    float best = FLT_MAX;
-    HalfedgeHandle target;
-    for (auto voh = mesh_.voh_iter(v); voh.is_valid(); ++voh) {
-      CollapseInfo ci(mesh_, *voh);
-      if (!this->is_collapse_legal(ci)) continue;
-      const float prio = this->collapse_priority(ci);
-      if (prio >= 0 && prio < best) best = prio, target = *voh;
-    }
-    mesh_.property(target_, v) = target;
-    if (target.is_valid()) {
-      mesh_.property(priority_, v) = best;
-      if (heap_->is_stored(v)) heap_->update(v);
-      else heap_->insert(v);
-    } else {
-      mesh_.property(priority_, v) = -1;
-      if (heap_->is_stored(v)) heap_->remove(v);
-    }
-  }
-
-  Mesh& mesh_;
-  Heap* heap_ = nullptr;
-  OpenMesh::VPropHandleT<HalfedgeHandle> target_;
-  OpenMesh::VPropHandleT<float> priority_;
-  OpenMesh::VPropHandleT<int> heap_position_;
 };
 
 }  // namespace nmc::maps

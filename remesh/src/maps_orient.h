@@ -151,21 +151,17 @@ int orientation_in_level(const TriplePoint P[3], Pos&& pos, Ring&& ring) {
     }
     if (!ok) continue;
     // Shortest run of faces s, s+1, ..., s+len-1 meeting every point's faces.
-    // Ties go to the first s counted from the neighbour of least id, so the
-    // answer does not depend on where a walk around c happens to start (the
-    // collapse check and the final check walk from different half-edges).
-    // holds[i] is increasing: the nearest face at or after s (cyclically) is
-    // the first one ≥ s, else the first one.
-    const size_t s0 = size_t(std::min_element(nb.begin(), nb.end()) - nb.begin());
+    // holds[i] is increasing, so the nearest face at or after s (cyclically)
+    // is the first one ≥ s, else the first one: next[i] walks along with s.
     size_t best_s = 0, best_len = K + 1;
-    for (size_t j = 0; j < K; ++j) {
-      const size_t s = (s0 + j) % K;
+    size_t next[3] = {0, 0, 0};
+    for (size_t s = 0; s < K; ++s) {
       size_t len = 1;
       for (int i = 0; i < 3; ++i) {
         const std::vector<uint32_t>& H = holds[i];
         if (H.size() == K) continue;  // c itself
-        const auto it = std::lower_bound(H.begin(), H.end(), uint32_t(s));
-        const size_t reach = it != H.end() ? *it - s : H[0] + K - s;
+        while (next[i] < H.size() && H[next[i]] < s) ++next[i];
+        const size_t reach = next[i] < H.size() ? H[next[i]] - s : H[0] + K - s;
         len = std::max(len, reach + 1);
       }
       if (len < best_len) best_len = len, best_s = s;
