@@ -89,6 +89,8 @@ class TokenReader {
   // The next token parsed in full as a number (strtod's syntax, so "nan" and
   // "inf" parse: read_mesh names non-finite coordinates itself).
   bool next_number(double* value);
+  // Three numbers (next_number each) into p.
+  bool next_point(Vec3* p) { return next_number(&p->x) && next_number(&p->y) && next_number(&p->z); }
   // The next token parsed in full as an integer in [lo, hi].
   bool next_integer(int64_t lo, int64_t hi, int64_t* value);
   bool at_end();

@@ -44,11 +44,10 @@ std::string read_obj(const std::string& text, PolygonSoup* soup) {
     line.next(&keyword);
     if (keyword == "v") {
       Vec3 p;
-      for (int k = 0; k < 3; ++k)
-        if (!line.next_number(&p[k])) {
-          problem = "vertex " + std::to_string(soup->points.size()) + " does not have three coordinates";
-          return false;
-        }
+      if (!line.next_point(&p)) {
+        problem = "vertex " + std::to_string(soup->points.size()) + " does not have three coordinates";
+        return false;
+      }
       soup->points.push_back(p);
       return true;
     }

@@ -57,11 +57,10 @@ std::string read_off(const std::string& text, PolygonSoup* soup) {
     }
     if (stage == kVertices) {
       Vec3 p;
-      for (int k = 0; k < 3; ++k)
-        if (!line.next_number(&p[k])) {
-          problem = "vertex " + std::to_string(soup->points.size()) + " does not have three coordinates";
-          return false;
-        }
+      if (!line.next_point(&p)) {
+        problem = "vertex " + std::to_string(soup->points.size()) + " does not have three coordinates";
+        return false;
+      }
       soup->points.push_back(p);
       if (soup->points.size() == nv) stage = kFaces;
       return true;

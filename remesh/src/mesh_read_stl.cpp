@@ -52,8 +52,7 @@ std::string read_ascii(const std::string& text, PolygonSoup* soup) {
     size_t corners = 0;
     while (in.next(&word) && word == "vertex") {
       Vec3 p;
-      for (int k = 0; k < 3; ++k)
-        if (!in.next_number(&p[k])) return problem("has a vertex without three coordinates");
+      if (!in.next_point(&p)) return problem("has a vertex without three coordinates");
       soup->corners.push_back(static_cast<int64_t>(soup->points.size()));
       soup->points.push_back(p);
       ++corners;
