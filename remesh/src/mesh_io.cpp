@@ -45,11 +45,8 @@ std::string sniff_format(const std::string& bytes) {
   auto starts = [&](const char* s) { return start.compare(0, std::strlen(s), s) == 0; };
   if (starts("ply")) return "ply";
   if (starts("OFF") || starts("COFF") || starts("NOFF") || starts("CNOFF") || starts("STOFF")) return "off";
-  if (bytes.size() >= 84) {  // binary STL: 80-byte header, count, 50 bytes per triangle
-    uint32_t n;
-    std::memcpy(&n, bytes.data() + 80, 4);
-    if (bytes.size() == 84 + 50 * static_cast<uint64_t>(n)) return "stl";
-  }
+  uint32_t triangles = 0;
+  if (detail::is_binary_stl(bytes, &triangles)) return "stl";
   if (starts("solid")) return "stl";
   if (starts("v ") || starts("#") || starts("o ") || starts("g ") || starts("mtllib")) return "obj";
   return "";

@@ -57,6 +57,9 @@ std::string read_obj(const std::string& bytes, PolygonSoup* soup);
 // (read_mesh merges coincident ones). Problems: "truncated binary STL: ...",
 // "malformed ASCII STL: facet 3 ...".
 std::string read_stl(const std::string& bytes, PolygonSoup* soup);
+// True if the bytes are a binary STL: the size matches the triangle count
+// exactly (*count gets that count). read_stl and format sniffing share it.
+bool is_binary_stl(const std::string& bytes, uint32_t* count);
 
 // ---- shared by the parsers (mesh_read_text.cpp) ----
 

@@ -9,13 +9,13 @@
 #include "mesh_io_internal.h"
 
 namespace nmc::detail {
-namespace {
-
 bool is_binary_stl(const std::string& bytes, uint32_t* count) {
   if (bytes.size() < 84) return false;
   std::memcpy(count, bytes.data() + 80, 4);
   return bytes.size() == 84 + 50 * static_cast<uint64_t>(*count);
 }
+
+namespace {
 
 std::string read_binary(const std::string& bytes, uint32_t count, PolygonSoup* soup) {
   soup->points.reserve(3 * static_cast<size_t>(count));  // the size was checked against count
@@ -33,12 +33,11 @@ std::string read_binary(const std::string& bytes, uint32_t count, PolygonSoup* s
 }
 
 std::string read_ascii(const std::string& text, PolygonSoup* soup) {
-  TokenReader in(text.data(), text.data() + text.size());
-  std::string word;
-  in.next(&word);  // "solid"; the rest of the line is the solid's name
-  size_t i = text.find('\n');
+  // The first line is "solid" and the solid's name.
+  const size_t i = text.find('\n');
   if (i == std::string::npos) return "the file ends after 'solid'";
-  in = TokenReader(text.data() + i, text.data() + text.size());
+  TokenReader in(text.data() + i, text.data() + text.size());
+  std::string word;
   size_t facet = 0;
   auto expect = [&](const char* w) { return in.next(&word) && word == w; };
   auto problem = [&](const std::string& what) { return "facet " + std::to_string(facet) + " " + what; };
