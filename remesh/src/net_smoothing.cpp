@@ -204,7 +204,7 @@ Update smooth_curve(const TriMesh& input, const BaseCharts& ch, const Overlay& o
   for (auto e : {std::make_pair(i, l), std::make_pair(l, k), std::make_pair(k, m), std::make_pair(m, i)})
     r.boundary_edges.emplace_back(std::min(e.first, e.second), std::max(e.first, e.second));
   Patch dia = glue_region(ov, ch, r);
-  const size_t folded = inverted_in(dia);
+  const size_t folded = o.resolve_folded ? inverted_in(dia) : 0;  // counted only when it can decide
   FloaterOptions fo;
   floater_solve(dia, fo, nullptr);
   for (size_t p = 0; p < dia.uv.size(); ++p) {
