@@ -70,4 +70,8 @@ nmc_add_test(test_malformed_input test_malformed_input.cpp LIBS nmc_remesh)
 # It runs the nmc executable (NMC_EXE), so nmc must be built first.
 if(TARGET nmc)
   add_dependencies(test_malformed_input nmc)
+  # `nmc remesh --report` end to end (issue 4 item 6).
+  find_package(nlohmann_json REQUIRED)
+  nmc_add_test(test_cli_remesh test_cli_remesh.cpp LIBS nmc_remesh nlohmann_json::nlohmann_json)
+  add_dependencies(test_cli_remesh nmc)
 endif()

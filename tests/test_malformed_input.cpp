@@ -38,20 +38,8 @@ namespace {
 
 
 
-struct RunResult {
-  int exit_code = -1;
-  std::string out, err;
-};
-RunResult run_nmc(const TempDir& dir, const std::string& args) {
-  const std::string out = dir.file("stdout.txt"), err = dir.file("stderr.txt");
-  const std::string cmd = std::string("'") + NMC_EXE + "' " + args + " >'" + out + "' 2>'" + err + "' </dev/null";
-  const int status = std::system(cmd.c_str());
-  RunResult r;
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.out = slurp(out);
-  r.err = slurp(err);
-  return r;
-}
+using nmc::test::RunResult;
+RunResult run_nmc(const TempDir& dir, const std::string& args) { return nmc::test::run_program(dir, NMC_EXE, args); }
 size_t line_count(const std::string& s) {
   size_t n = 0;
   for (char c : s) n += c == '\n';

@@ -5,6 +5,7 @@
 #include <catch2/catch.hpp>
 #include <dirent.h>
 #include <stdlib.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -55,6 +56,23 @@ inline std::vector<std::string> list_dir(const std::string& path) {
   }
   std::sort(names.begin(), names.end());
   return names;
+}
+
+// Runs `exe args` through the shell with stdin from /dev/null, stdout and
+// stderr captured in files of `dir`. exit_code is -1 when it did not exit.
+struct RunResult {
+  int exit_code = -1;
+  std::string out, err;
+};
+inline RunResult run_program(const TempDir& dir, const std::string& exe, const std::string& args) {
+  const std::string out = dir.file("stdout.txt"), err = dir.file("stderr.txt");
+  const std::string cmd = "'" + exe + "' " + args + " >'" + out + "' 2>'" + err + "' </dev/null";
+  const int status = std::system(cmd.c_str());
+  RunResult r;
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.out = slurp(out);
+  r.err = slurp(err);
+  return r;
 }
 
 }  // namespace nmc::test

@@ -23,6 +23,8 @@ struct RemeshArgs {
   size_t base_vertices = 0;
   size_t max_input_vertices = EncodeMeshOptions().max_input_vertices;
   bool no_floater = false;
+  bool no_reposition = false;
+  bool no_curve_smoothing = false;
   NormalRemeshOptions options;
 };
 
@@ -62,6 +64,8 @@ int run_remesh(RemeshArgs& args) {
                      std::to_string(args.max_input_vertices));
   if (!args.kappa.empty()) args.options.kappa = parse_kappa(args.kappa);
   args.options.floater = !args.no_floater;
+  args.options.net.reposition = !args.no_reposition;
+  args.options.net.smooth_curves = !args.no_curve_smoothing;
 
   BaseDomainOptions bo;
   bo.base_vertices = args.base_vertices;
@@ -115,6 +119,11 @@ int run_remesh(RemeshArgs& args) {
                         {"levels", args.options.levels},
                         {"kappa", kappa},
                         {"naive", args.options.naive},
+                        {"options",
+                         {{"reposition", args.options.net.reposition},
+                          {"smooth_curves", args.options.net.smooth_curves},
+                          {"resolve_folded", args.options.net.resolve_folded},
+                          {"floater", args.options.floater}}},
                         {"output_vertices", mesh.points.size()},
                         {"output_faces", mesh.faces.size()},
                         {"non_normal_vertices", r.non_normal_count},
@@ -156,6 +165,10 @@ void add_remesh_command(CLI::App& root, Commands& commands) {
       ->check(CLI::Range(0, 30));
   app->add_flag("--naive", args->options.naive, "naive piercing against the whole mesh (no parameterization)");
   app->add_flag("--no-floater", args->no_floater, "keep the base-domain parameterization inside the patches");
+  app->add_flag("--no-reposition", args->no_reposition, "skip stage 3 (base vertices stay where simplification left them)");
+  app->add_flag("--no-curve-smoothing", args->no_curve_smoothing, "skip stage 4 (curves as the base domain made them)");
+  app->add_flag("--resolve-folded", args->options.net.resolve_folded,
+                "stage 4 re-solves a diamond with inverted pieces whenever that leaves fewer, even at a worse fit");
   app->add_option("--threads", args->options.threads, "piercing threads")->capture_default_str();
   app->add_option("--stage", args->stage, "stop after a stage: 'param' writes the base mesh to OUT and "
                                           "OUT-prefix parameterization pictures")

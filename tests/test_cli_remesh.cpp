@@ -1,0 +1,87 @@
+// `nmc remesh --report` end to end (issue 4 item 6): the report has every
+// key the issue names, its counts agree with the mesh written beside it,
+// and the stage switches reach the remesher.
+#include <catch2/catch.hpp>
+
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+#include <string>
+
+#include "nmc/remesh.h"
+#include "support/shapes.h"
+#include "support/temp_dir.h"
+
+#ifndef NMC_EXE
+#error "test_cli_remesh needs NMC_EXE (the nmc executable)"
+#endif
+
+using namespace nmc;
+using nmc::test::TempDir;
+
+namespace {
+
+nlohmann::json remesh(const TempDir& dir, const std::string& in, const std::string& out, const std::string& flags) {
+  const std::string report = out + ".json";
+  const nmc::test::RunResult r =
+      nmc::test::run_program(dir, NMC_EXE, "remesh '" + in + "' '" + out + "' --levels 2 --report '" + report + "' " + flags);
+  INFO(r.err);
+  REQUIRE(r.exit_code == 0);
+  return nlohmann::json::parse(nmc::test::slurp(report));
+}
+
+}  // namespace
+
+TEST_CASE("remesh report: every key, consistent with the output mesh") {
+  TempDir dir("nmc-cli-remesh");
+  const std::string in = dir.file("torus.off");
+  REQUIRE(write_mesh(in, nmc::test::torus(48, 16)).is_ok());
+  const nlohmann::json j = remesh(dir, in, dir.file("out.obj"), "");
+
+  for (const char* key : {"input_vertices", "input_faces", "genus", "components", "base_vertices", "base_faces",
+                          "levels", "output_vertices", "output_faces", "non_normal_vertices", "non_normal_percent",
+                          "flipped_faces", "seconds", "stage_seconds", "rms_rel", "hausdorff_rel"}) {
+    INFO(key);
+    CHECK(j.contains(key));
+  }
+  StatusOr<TriMesh> out = read_mesh(dir.file("out.obj"));
+  REQUIRE(out.is_ok());
+  SurfaceTopology topo;
+  REQUIRE(validate_closed_manifold(*out, &topo).is_ok());
+  CHECK(j["genus"] == 1);
+  CHECK(j["components"] == 1);
+  CHECK(topo.genus == 1);
+  CHECK(topo.components == 1);
+  CHECK(j["input_vertices"] == 48 * 16);
+  CHECK(j["output_vertices"] == out->points.size());
+  CHECK(j["output_faces"] == out->faces.size());
+  CHECK(j["output_faces"].get<size_t>() == j["base_faces"].get<size_t>() * 16);  // two quadrisections
+  // Percent of the vertices piercing made (all but the base).
+  const double pct = 100.0 * j["non_normal_vertices"].get<double>() /
+                     (j["output_vertices"].get<double>() - j["base_vertices"].get<double>());
+  CHECK(std::abs(j["non_normal_percent"].get<double>() - pct) < 1e-9);
+  // The symmetric distance is measured, not left at zero: a 2-level remesh
+  // of a torus sits near it but not on it.
+  CHECK(j["rms_rel"].get<double>() > 0);
+  CHECK(j["rms_rel"].get<double>() < 0.02);
+  CHECK(j["hausdorff_rel"].get<double>() >= j["rms_rel"].get<double>());
+  CHECK(j["stage_seconds"].is_object());
+  CHECK(!j["stage_seconds"].empty());
+}
+
+TEST_CASE("remesh stage switches reach the remesher") {
+  TempDir dir("nmc-cli-remesh");
+  const std::string in = dir.file("bumpy.off");
+  REQUIRE(write_mesh(in, nmc::test::bumpy_sphere(3)).is_ok());
+  const nlohmann::json on = remesh(dir, in, dir.file("on.obj"), "");
+  const nlohmann::json off = remesh(dir, in, dir.file("off.obj"), "--no-reposition --no-curve-smoothing --resolve-folded");
+  CHECK(on["options"]["reposition"] == true);
+  CHECK(on["options"]["smooth_curves"] == true);
+  CHECK(on["options"]["resolve_folded"] == false);
+  CHECK(off["options"]["reposition"] == false);
+  CHECK(off["options"]["smooth_curves"] == false);
+  CHECK(off["options"]["resolve_folded"] == true);
+  // Same base connectivity, different base positions (stage 3 moves them).
+  CHECK(on["base_vertices"] == off["base_vertices"]);
+  CHECK(nmc::test::slurp(dir.file("on.obj")) != nmc::test::slurp(dir.file("off.obj")));
+}
