@@ -53,10 +53,10 @@ row() {  # row REPORT LABEL
   python3 - "$1" "$2" <<'EOF'
 import json, sys
 j = json.load(open(sys.argv[1]))
-print("| %s | %d | %d | %d | %d | %d | %d (%.2f %%) | %d | %.2e | %.2e | %.2f |" % (
+print("| %s | %d | %d | %d | %d | %d | %d (%.2f %%) | %d | %d (%d) | %.2e | %.2e | %.2f |" % (
     sys.argv[2], j["input_vertices"], j["genus"], j["base_vertices"], j["levels"], j["output_vertices"],
-    j["non_normal_vertices"], j["non_normal_percent"], j["flipped_faces"], j["rms_rel"], j["hausdorff_rel"],
-    j["seconds"]))
+    j["non_normal_vertices"], j["non_normal_percent"], j["flipped_faces"], j["self_intersections"],
+    j["input_self_intersections"], j["rms_rel"], j["hausdorff_rel"], j["seconds"]))
 EOF
 }
 
@@ -67,11 +67,12 @@ EOF
   echo "Errors are Metro-style (nmc/remesh/metro.h) symmetric RMS and Hausdorff distances over the input's"
   echo "bounding-box diagonal. Default aperture schedule: κ = 0.3, 0.5, 0.7 on levels 0–2, then"
   echo "accept-all (always on the finest level); base positions quantized to 14 bits before piercing."
+  echo "Self-int.: pairs of output faces that intersect (CGAL), with the input's own pairs in brackets."
   echo
   echo "## Table 1: uniform normal meshes (cf. [NM] Table 1)"
   echo
-  echo "| Model | Input V | Genus | Base V | Levels | Output V | Non-normal | Flipped | RMS/diag | Hausdorff/diag | Seconds |"
-  echo "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"
+  echo "| Model | Input V | Genus | Base V | Levels | Output V | Non-normal | Flipped | Self-int. (input) | RMS/diag | Hausdorff/diag | Seconds |"
+  echo "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"
   for m in "${meshes[@]}"; do
     n="$(basename "${m%.*}")"
     for L in $table1_levels; do row "$(run "${n}_L$L" "$m" $L)" "$n"; done
@@ -79,8 +80,8 @@ EOF
   echo
   echo "## Table 2: aperture schedule on the genus-3 shape, 4 uniform levels (cf. [NM] Table 2)"
   echo
-  echo "| κ per level | Input V | Genus | Base V | Levels | Output V | Non-normal | Flipped | RMS/diag | Hausdorff/diag | Seconds |"
-  echo "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"
+  echo "| κ per level | Input V | Genus | Base V | Levels | Output V | Non-normal | Flipped | Self-int. (input) | RMS/diag | Hausdorff/diag | Seconds |"
+  echo "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"
   for k in 0 0.2 0.4 0.6 1 "0.2,0.2,0.2,1" "0.3,0.5,0.7,1"; do
     row "$(run "genus3_k$k" "$genus3" 4 --kappa "$k")" "$k"
   done
@@ -90,8 +91,8 @@ EOF
   echo "Subdivide the base and shoot every line at the whole input (nearest hit to the Butterfly point),"
   echo "without the parameterization, against the default."
   echo
-  echo "| Model / mode | Input V | Genus | Base V | Levels | Output V | Non-normal | Flipped | RMS/diag | Hausdorff/diag | Seconds |"
-  echo "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"
+  echo "| Model / mode | Input V | Genus | Base V | Levels | Output V | Non-normal | Flipped | Self-int. (input) | RMS/diag | Hausdorff/diag | Seconds |"
+  echo "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"
   for m in "${naive_meshes[@]}"; do
     n="$(basename "${m%.*}")"
     row "$(run "${n}_default" "$m" 4)" "$n default"
@@ -117,7 +118,7 @@ EOF
   disk centre does not). `NormalRemeshOptions::net` turns them off. The diamond solve is
   fold-free only inside its fixed outer sides: on femur 913 inverted pieces survive the diamond
   solves, 740 of them with two or three corners on the fixed sides (they straddle a neighbouring
-  curve), 43 beside open fans. `net.resolve_folded` (off by default, API only) re-solves every
+  curve), 43 beside open fans. `net.resolve_folded` (off by default; `nmc remesh --resolve-folded`) re-solves every
   diamond whose solve leaves fewer inverted pieces regardless of the fit; measured at 4 levels
   against the default: non-normal % / flipped / RMS÷diag bunny00 1.20/0/1.09e-4 (default
   1.21/1/1.07e-4), armadillo 7.04/49/1.91e-3 (8.14/51/9.1e-4), fandisk 2.63/1/1.02e-3
