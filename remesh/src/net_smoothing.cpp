@@ -277,11 +277,8 @@ NetSmoothingStats smooth_net(const TriMesh& input, const BaseCharts& ch, TriMesh
                              const NetSmoothingOptions& o, int threads) {
   NetSmoothingStats st;
   const size_t nF = base.faces.size(), nV = base.points.size();
-  auto rebuild = [&] {
-    ++st.rebuilds;
-    return build_overlay(input, ch, P);
-  };
-  Overlay ov = rebuild();
+  ++st.rebuilds;
+  Overlay ov = build_overlay(input, ch, P, threads);
   // Rounds of regions with no base face in common: each region is a list of faces.
   auto run_rounds = [&](std::vector<std::vector<uint32_t>> regions, auto solve, auto commit) {
     std::vector<uint8_t> done(regions.size(), 0);
@@ -312,15 +309,20 @@ NetSmoothingStats smooth_net(const TriMesh& input, const BaseCharts& ch, TriMesh
       };
       std::vector<Update> ups(round.size());
       std::vector<size_t> before(round.size());
-      parallel_for(round.size(), threads, [&](size_t q) {
-        before[q] = around(ov, round[q]);
-        ups[q] = solve(ov, round[q]);
-      });
+      parallel_for(
+          round.size(), threads,
+          [&](size_t q) {
+            before[q] = around(ov, round[q]);
+            ups[q] = solve(ov, round[q]);
+          },
+          1);
       const std::vector<BaryPoint> saved = P;
       for (const Update& u : ups)
         if (u.ok)
           for (const auto& pv : u.param) P[pv.first] = pv.second;
-      Overlay next = rebuild();
+      Overlay next = ov;  // re-cut only where P changed
+      update_overlay(next, P, threads);
+      ++st.rebuilds;
       bool reverted = false;
       std::vector<uint8_t> keep(round.size(), 1);
       for (size_t q = 0; q < round.size(); ++q) {
@@ -337,7 +339,10 @@ NetSmoothingStats smooth_net(const TriMesh& input, const BaseCharts& ch, TriMesh
         P = saved;
         continue;
       }
-      if (reverted) next = rebuild();
+      if (reverted) {
+        update_overlay(next, P, threads);
+        ++st.rebuilds;
+      }
       for (size_t q = 0; q < round.size(); ++q)
         if (ups[q].ok && keep[q]) commit(round[q], ups[q]);
       ov = std::move(next);

@@ -7,13 +7,14 @@
 
 namespace nmc::detail {
 
-// Runs body(i) for i in [0, n) on up to `threads` OpenMP threads (one thread
-// for small n, static schedule); rethrows an exception thrown by a body.
-// Callers let every body write only its own slot, so results do not depend
-// on the thread count.
+// Runs body(i) for i in [0, n) on up to `threads` OpenMP threads, one more
+// thread per `grain` items (cheap bodies: the default; costly ones, such as a
+// linear solve each: 1), static schedule; rethrows an exception thrown by a
+// body. Callers let every body write only its own slot, so results do not
+// depend on the thread count.
 template <typename F>
-void parallel_for(size_t n, int threads, F body) {
-  threads = std::max(1, std::min<int>(threads, static_cast<int>(n / 256) + 1));
+void parallel_for(size_t n, int threads, F body, size_t grain = 256) {
+  threads = std::max(1, std::min<int>(threads, static_cast<int>(n / std::max<size_t>(grain, 1)) + 1));
   std::exception_ptr error;
   const long count = static_cast<long>(n);
 #pragma omp parallel for schedule(static) num_threads(threads) if (threads > 1)

@@ -10,6 +10,7 @@
 
 #include <array>
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 #include "nmc/codec/mesh.h"
@@ -33,17 +34,57 @@ struct Patch {
   std::vector<uint32_t> cell_start, cell_items;
 };
 
+// Base vertices carrying weight in a parameter point, sorted.
+struct Support {
+  uint32_t v[3];
+  int n = 0;
+  bool contains(uint32_t x) const { return (n > 0 && v[0] == x) || (n > 1 && v[1] == x) || (n > 2 && v[2] == x); }
+};
+
+// Where an input edge meets the net.
+struct Crossing {
+  double t;     // along the edge from its lower-numbered end
+  BaryPoint p;  // on a base edge
+};
+
+struct OverlayTopology;  // the input's edges and vertex-triangle incidence (param_overlay.cpp)
+
 struct Overlay {
   std::vector<Patch> patches;  // one per base face
   size_t cut_edges = 0;        // input edges crossing the net
   size_t broken_edges = 0;     // input edges with no chart holding both ends (their triangles dropped)
   size_t dropped_triangles = 0;
   size_t inverted_pieces = 0;  // pieces with negative area in the parameter plane (after build_grids)
+
+  // The cut as update_overlay needs it: everything of an input triangle
+  // depends only on its own vertices' parameters, so a change of some
+  // parameters re-cuts only the patches their triangles reach.
+  const TriMesh* input = nullptr;
+  const BaseCharts* charts = nullptr;
+  std::shared_ptr<const OverlayTopology> topology;
+  std::vector<BaryPoint> param;             // as given
+  std::vector<BaryPoint> clean_param;       // tiny barycentrics cleared
+  std::vector<Support> support;             // of clean_param
+  std::vector<uint8_t> edge_state;          // per input edge: 0 inside one face, 1 cut, 2 broken
+  std::vector<std::vector<Crossing>> crossings;  // per input edge, by t
+  std::vector<std::vector<uint32_t>> reach;  // per input triangle: base faces it is cut into (sorted)
+  std::vector<uint8_t> dropped;             // per input triangle: no piece anywhere
+  std::vector<std::vector<uint32_t>> members;  // per patch: input triangles reaching it (sorted)
+  std::vector<std::vector<uint8_t>> made_piece;  // per patch, per member: it left a piece there
 };
 
 // Cuts the input along the net defined by `param` (one BaryPoint per input
-// vertex, base vertices at corners).
-Overlay build_overlay(const TriMesh& input, const BaseCharts& charts, const std::vector<BaryPoint>& param);
+// vertex, base vertices at corners). `input` and `charts` must outlive the
+// result. The patches are cut in parallel on `threads` threads; the result
+// does not depend on the thread count.
+Overlay build_overlay(const TriMesh& input, const BaseCharts& charts, const std::vector<BaryPoint>& param,
+                      int threads = 1);
+
+// Re-cuts `overlay` (from build_overlay or update_overlay) for new parameters:
+// the patches reached by the triangles of the vertices whose parameter
+// changed are cut again. The result equals build_overlay(param) (point keys
+// aside, which only identify points). Grids are not rebuilt.
+void update_overlay(Overlay& overlay, const std::vector<BaryPoint>& param, int threads = 1);
 
 // (Re)builds every patch's point-location grid; call after changing uv.
 void build_grids(Overlay& overlay);
