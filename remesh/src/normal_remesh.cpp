@@ -21,9 +21,12 @@
 #include "nmc/remesh/normal_remesh.h"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <exception>
+#include <memory>
 #include <stdexcept>
 
 #include "floater.h"
@@ -128,18 +131,30 @@ double aperture_for_level(const NormalRemeshOptions& options, int j) {
   return 0.3 + 0.2 * j;
 }
 
-size_t count_flipped_faces(const TriMesh& mesh, const TriMesh& reference) {
-  detail::InputTree tree(reference);
-  size_t flipped = 0;
-  for (const Face& f : mesh.faces) {
+namespace {
+
+// count_flipped_faces against the tree of `reference`, on `threads` threads.
+size_t count_flipped(const TriMesh& mesh, const TriMesh& reference, const detail::InputTree& tree, int threads) {
+  std::vector<uint8_t> flipped(mesh.faces.size(), 0);
+  detail::parallel_for(mesh.faces.size(), threads, [&](size_t i) {
+    const Face& f = mesh.faces[i];
     const Vec3 &a = mesh.points[f[0]], &b = mesh.points[f[1]], &c = mesh.points[f[2]];
     Vec3 n = cross(b - a, c - a);
-    if (!(squared_norm(n) > 0)) continue;
+    if (!(squared_norm(n) > 0)) return;
     const Face& g = reference.faces[tree.closest_face((a + b + c) / 3.0)];
     const Vec3 &p = reference.points[g[0]], &q = reference.points[g[1]], &r = reference.points[g[2]];
-    if (dot(n, cross(q - p, r - p)) < 0) ++flipped;
-  }
-  return flipped;
+    flipped[i] = dot(n, cross(q - p, r - p)) < 0;
+  });
+  size_t count = 0;
+  for (uint8_t x : flipped) count += x;
+  return count;
+}
+
+}  // namespace
+
+size_t count_flipped_faces(const TriMesh& mesh, const TriMesh& reference) {
+  detail::InputTree tree(reference);
+  return count_flipped(mesh, reference, tree, 1);
 }
 
 StatusOr<NormalRemeshResult> remesh_normal(const TriMesh& input, const BaseDomain& domain,
@@ -191,10 +206,12 @@ StatusOr<NormalRemeshResult> remesh_normal(const TriMesh& input, const BaseDomai
     res.mesh.details.resize(L);
     res.non_normal.assign(h.finest().vertex_count, 0);
 
+    std::unique_ptr<detail::InputTree> tree_owner;  // the input's, also for the flip count
     if (options.naive) {
       // [NM] Figure 9: subdivide and shoot at the whole input, no parameterization.
       t0 = Clock::now();
-      detail::InputTree tree(input);
+      tree_owner = std::make_unique<detail::InputTree>(input);
+      const detail::InputTree& tree = *tree_owner;
       res.stage_seconds.emplace_back("tree", seconds_since(t0));
       t0 = Clock::now();
       for (int j = 0; j < L; ++j) {
@@ -222,7 +239,7 @@ StatusOr<NormalRemeshResult> remesh_normal(const TriMesh& input, const BaseDomai
     } else {
       t0 = Clock::now();
       put_base_at_corners();
-      detail::Overlay ov = detail::build_overlay(input, charts, P);
+      detail::Overlay ov = detail::build_overlay(input, charts, P, options.threads);
       res.stage_seconds.emplace_back("cut_patches", seconds_since(t0));
       t0 = Clock::now();
       if (options.floater) {
@@ -235,7 +252,8 @@ StatusOr<NormalRemeshResult> remesh_normal(const TriMesh& input, const BaseDomai
       res.stage_seconds.emplace_back("floater", seconds_since(t0));
 
       t0 = Clock::now();
-      detail::InputTree tree(input);
+      tree_owner = std::make_unique<detail::InputTree>(input);
+      const detail::InputTree& tree = *tree_owner;
       // Parameter point of every semi-regular vertex; base vertices at corners.
       std::vector<BaryPoint> params(V0);
       for (uint32_t v = 0; v < V0; ++v) {
@@ -270,12 +288,22 @@ StatusOr<NormalRemeshResult> remesh_normal(const TriMesh& input, const BaseDomai
           if (v < Vj) return points[v];
           return normal[v - Vj] ? pr[v - Vj].q : place[v - Vj];
         };
+        // Memoized per child face with the corners it was computed for: the
+        // fold and flip passes below ask again about faces none of whose
+        // corners moved, and the closest-face query dominates their cost.
+        std::vector<std::array<Vec3, 3>> facing_at(next.face_count());
+        std::vector<uint8_t> facing_known(next.face_count(), 0), facing_value(next.face_count());
         auto facing_against = [&](uint32_t cf) -> bool {
           const Face& C = next.faces[cf];
-          const Vec3 &x0 = position(C[0]), &x1 = position(C[1]), &x2 = position(C[2]);
-          const Face& T = input.faces[tree.closest_face((x0 + x1 + x2) / 3.0)];
+          const std::array<Vec3, 3> x = {position(C[0]), position(C[1]), position(C[2])};
+          if (facing_known[cf] && std::memcmp(&facing_at[cf], &x, sizeof x) == 0) return facing_value[cf];
+          const Face& T = input.faces[tree.closest_face((x[0] + x[1] + x[2]) / 3.0)];
           Vec3 ni = cross(input.points[T[1]] - input.points[T[0]], input.points[T[2]] - input.points[T[0]]);
-          return dot(ni, cross(x1 - x0, x2 - x0)) < 0;
+          const bool against = dot(ni, cross(x[1] - x[0], x[2] - x[0])) < 0;
+          facing_at[cf] = x;
+          facing_known[cf] = 1;
+          facing_value[cf] = against;
+          return against;
         };
         // A face needs checking only if it has a normal new corner.
         auto is_bad = [&](uint32_t cf) -> bool {
@@ -357,7 +385,7 @@ StatusOr<NormalRemeshResult> remesh_normal(const TriMesh& input, const BaseDomai
     res.finest_points = std::move(points);
     res.finest_faces = h.finest().faces;
     t0 = Clock::now();
-    res.flipped_faces = count_flipped_faces(res.finest_mesh(), input);
+    res.flipped_faces = count_flipped(res.finest_mesh(), input, *tree_owner, options.threads);
     res.stage_seconds.emplace_back("flip_check", seconds_since(t0));
     res.stage_seconds.emplace_back("total", seconds_since(t_all));
     return res;
