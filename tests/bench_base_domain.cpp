@@ -4,8 +4,12 @@
 // parameterization, net of curves; Guskov et al., "Normal Meshes", SIGGRAPH
 // 2000, §3) on mesh files or generated shapes. Not a test: a report tool.
 //
-//   bench_base_domain [--base N] [--dot D] [--quality Q] [--no-flip-check] [--no-relax] [--vis PREFIX] mesh.obj ...
+//   bench_base_domain [--base N] [--dot D] [--quality Q] [--no-flip-check] [--no-relax]
+//                     [--area-weight W] [--area-power P] [--area-cap C] [--vis PREFIX] mesh.obj ...
+// "area max/med" is the max/median input surface area carried by a base face
+// (base_face_surface_areas).
 //   bench_base_domain                       # generated shapes up to ~40k vertices
+#include <algorithm>
 #include <chrono>
 #include <ctime>
 #include <cstdio>
@@ -52,6 +56,14 @@ static int run(const std::string& name, const TriMesh& mesh, size_t base, const 
   std::printf("%-14s V=%-6zu base=%-4zu levels=%-2d", name.c_str(), mesh.points.size(), r->base.points.size(),
               r->levels);
   for (const auto& [stage, s] : r->stage_seconds) std::printf(" %s=%.2fs", stage.c_str(), s);
+  std::vector<double> areas = base_face_surface_areas(mesh, *r);
+  std::sort(areas.begin(), areas.end());
+  const double med = areas.empty() ? 0 : areas[areas.size() / 2];
+  double sum = 0;
+  for (double a : areas) sum += a;
+  std::printf(" area max/med=%.1f p90/med=%.1f max/mean=%.1f", med > 0 ? areas.back() / med : 0.0,
+              med > 0 ? areas[areas.size() * 9 / 10] / med : 0.0,
+              sum > 0 ? areas.back() * double(areas.size()) / sum : 0.0);
   std::printf(" total=%.2fs (cpu %.2fs) check=%.2fs | outside=%zu flipped=%zu degenerate=%zu unchecked=%zu crossings=%zu "
               "curve_failures=%zu base_flipped=%zu min_q=%.3f euler=%d/%d hash=%016llx\n",
               total, cpu, check_s, c.vertices_outside, c.flipped_triangles, c.degenerate_triangles, c.unchecked_triangles,
@@ -76,6 +88,9 @@ int main(int argc, char** argv) {
     else if (a == "--quality" && i + 1 < argc) g_opt.min_triangle_quality = std::strtod(argv[++i], nullptr);
     else if (a == "--no-flip-check") g_opt.refuse_flips = false;
     else if (a == "--no-relax") g_opt.max_relax_steps = 0;
+    else if (a == "--area-weight" && i + 1 < argc) g_opt.area_weight = std::strtod(argv[++i], nullptr);
+    else if (a == "--area-power" && i + 1 < argc) g_opt.area_power = std::strtod(argv[++i], nullptr);
+    else if (a == "--area-cap" && i + 1 < argc) g_opt.area_cap = std::strtod(argv[++i], nullptr);
     else files.push_back(a);
   }
   int failures = 0;

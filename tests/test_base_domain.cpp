@@ -8,6 +8,7 @@
 #include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
 #pragma GCC diagnostic pop
 #include <catch2/catch.hpp>
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <set>
@@ -261,4 +262,36 @@ TEST_CASE("automatic base size and visualization files", "[base_domain]") {
     CHECK(std::ftell(f) > 100);
     std::fclose(f);
   }
+}
+
+TEST_CASE("base faces carry comparable surface area where curvature is uneven", "[base_domain]") {
+  // A dome: the upper half of a sphere on an almost flat disc. The quadric
+  // error of a collapse on the disc is about zero, so the quadric alone
+  // (area_cap = 0: max/median 4.1 here, 2.1 with the default cap) spreads the disc over a few huge
+  // base faces, which uniform refinement then samples as coarsely as the
+  // dome's small ones. The area cap keeps the heaviest face within a few
+  // times the median.
+  TriMesh dome = test::icosphere(4);
+  for (Vec3& p : dome.points)
+    if (p.z < 0) p.z *= 0.05;
+  BaseDomainOptions opt;
+  opt.base_vertices = 60;
+  auto r = build_base_domain(dome, opt);
+  REQUIRE(r.is_ok());
+  std::vector<double> areas = base_face_surface_areas(dome, *r);
+  REQUIRE(areas.size() == r->base.faces.size());
+  double total = 0;
+  for (double a : areas) total += a;
+  double input_area = 0;
+  for (const Face& f : dome.faces)
+    input_area += 0.5 * norm(cross(dome.points[f[1]] - dome.points[f[0]], dome.points[f[2]] - dome.points[f[0]]));
+  CHECK(std::abs(total - input_area) <= 1e-9 * input_area);  // every input triangle counted once
+  std::sort(areas.begin(), areas.end());
+  const double ratio = areas.back() / areas[areas.size() / 2];
+  INFO("max/median base-face surface area " << ratio);
+  CHECK(ratio < 3.0);
+  CHECK(std::abs(double(r->base.points.size()) - 60.0) <= 3.0);
+  const ParamCheck c = check_parameterization(dome, *r);
+  CHECK(c.vertices_outside == 0);
+  CHECK(c.crossing_curves == 0);
 }

@@ -145,7 +145,20 @@ ComponentResult simplify_component(const TriMesh& input, const Component& comp, 
   m.request_edge_status();
   m.request_face_status();
   MapsState st;
+  // Lumped surface area per vertex and the area a base face should carry.
+  st.mass.assign(m.n_vertices(), 0.0);
+  double area = 0;
+  for (uint32_t f : comp.faces) {
+    const Face& F = input.faces[f];
+    const double a = 0.5 * norm(cross(input.points[F[1]] - input.points[F[0]], input.points[F[2]] - input.points[F[0]]));
+    area += a;
+    for (uint32_t v : F) st.mass[local[v]] += a / 3;
+  }
   st.init(m.n_vertices(), m.n_faces());
+  const double base_faces = std::max(4.0, 2.0 * double(target) - 2.0 * double(comp.euler));
+  st.area_target = area / base_faces;
+  st.area_weight = opt.area_weight;
+  st.area_power = opt.area_power;
   st.min_quality = opt.min_triangle_quality;
   st.min_dot = opt.min_normal_dot;
   st.fan_epsilon = opt.fan_area_epsilon;
@@ -170,13 +183,14 @@ ComponentResult simplify_component(const TriMesh& input, const Component& comp, 
   {
     using Decimater = OpenMesh::Decimater::DecimaterT<MapsMesh>;
     Decimater dec(m);
-    OpenMesh::Decimater::ModQuadricT<MapsMesh>::Handle hq;
+    maps::ModAreaQuadricT<MapsMesh>::Handle hq;
     OpenMesh::Decimater::ModIndependentSetsT<MapsMesh>::Handle hi;
     maps::ModMapsT<MapsMesh>::Handle hm;
     dec.add(hm);
     dec.add(hi);
     dec.add(hq);
     dec.module(hq).unset_max_err();
+    dec.module(hq).set_state(&st);
     dec.module(hm).set_state(&st);
     dec.module(hm).set_priority_module(&dec.module(hq));
     if (!dec.initialize()) throw std::runtime_error("build_base_domain: decimater did not initialise");
@@ -188,19 +202,25 @@ ComponentResult simplify_component(const TriMesh& input, const Component& comp, 
     // 78°); after a pass that collapsed something they return towards the
     // strict values step by step, so relaxed collapses are only taken where nothing
     // better exists.
-    int relax = 0;
+    int relax = 0, area_relax = 0;
     static const bool debug = std::getenv("NMC_MAPS_DEBUG") != nullptr;
     while (nv > target) {
       for (auto v : m.vertices()) m.status(v).set_locked(false);
       std::fill(std::begin(st.refused), std::end(st.refused), 0);
       st.min_quality = opt.min_triangle_quality * std::pow(0.7, relax);
       st.min_dot = std::max(-0.95, opt.min_normal_dot - 0.3 * relax);
+      st.area_cap = opt.area_cap * std::pow(opt.area_cap_relax, area_relax);
       const size_t n = dec.decimate(nv - target);
       if (n == 0) {
         if (debug) {
-          std::fprintf(stderr, "stuck at %zu (target %zu, relax %d):", nv, target, relax);
+          std::fprintf(stderr, "stuck at %zu (target %zu, relax %d, area %d):", nv, target, relax, area_relax);
           for (size_t r : st.refused) std::fprintf(stderr, " %zu", r);
           std::fprintf(stderr, "\n");
+        }
+        // The area cap gives way first (it is a preference; shape is not).
+        if (st.area_cap > 0 && st.refused[15] > 0 && area_relax < opt.max_area_relax_steps) {
+          ++area_relax;
+          continue;
         }
         if (relax >= opt.max_relax_steps) break;
         ++relax;
@@ -209,6 +229,7 @@ ComponentResult simplify_component(const TriMesh& input, const Component& comp, 
       if (debug && relax) std::fprintf(stderr, "relax %d: %zu collapses at %zu\n", relax, n, nv);
       res.max_relax = std::max(res.max_relax, relax);
       relax = std::max(0, relax - 1);  // one step stricter: a stuck pass costs a full heap build
+      area_relax = std::max(0, area_relax - 1);
       nv -= n;
       ++res.passes;
       if (opt.keep_snapshots && nv > target && double(nv) <= opt.snapshot_shrink * double(last_kept)) {
@@ -313,6 +334,30 @@ StatusOr<BaseDomain> build_base_domain(const TriMesh& input, const BaseDomainOpt
   auto secs = [](Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double>(b - a).count(); };
   d.stage_seconds = {{"simplify", secs(t0, t1)}, {"assemble", secs(t1, t2)}, {"curves", secs(t2, t3)}};
   return d;
+}
+
+std::vector<double> base_face_surface_areas(const TriMesh& input, const BaseDomain& domain) {
+  std::vector<double> mass(input.points.size(), 0.0);
+  for (const Face& F : input.faces) {
+    const double a = 0.5 * norm(cross(input.points[F[1]] - input.points[F[0]], input.points[F[2]] - input.points[F[0]]));
+    for (uint32_t v : F) mass[v] += a / 3;
+  }
+  std::vector<double> out(domain.base.faces.size(), 0.0);
+  std::vector<uint32_t> valence(domain.base.points.size(), 0);
+  for (const Face& F : domain.base.faces)
+    for (uint32_t b : F) ++valence[b];
+  for (uint32_t v = 0; v < input.points.size() && v < domain.input_param.size(); ++v) {
+    const uint32_t b = v < domain.input_to_base.size() ? domain.input_to_base[v] : BaseDomain::kNotBase;
+    if (b == BaseDomain::kNotBase) {
+      if (domain.input_param[v].face < out.size()) out[domain.input_param[v].face] += mass[v];
+      continue;
+    }
+    if (valence[b] == 0) continue;
+    for (size_t f = 0; f < domain.base.faces.size(); ++f)  // base vertices are few
+      for (uint32_t c : domain.base.faces[f])
+        if (c == b) out[f] += mass[v] / valence[b];
+  }
+  return out;
 }
 
 }  // namespace nmc

@@ -17,9 +17,11 @@
 
 #include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
 #include <OpenMesh/Tools/Decimater/ModBaseT.hh>
+#include <OpenMesh/Tools/Decimater/ModQuadricT.hh>
 #include <algorithm>
 #include <array>
 #include <cfloat>
+#include <cmath>
 #include <vector>
 
 #include "maps_geometry.h"
@@ -55,9 +57,21 @@ struct MapsState {
   std::vector<uint32_t> tri_begin, tri_list;
   std::vector<char> degenerate;  // zero area in 3D: cannot be kept positive
 
+  // Surface-area balance (MAPS's area term): mass = input surface area a
+  // vertex stands for (a third of its input triangles), face_mass = the mass
+  // of the removed vertices a face carries; area_target = component area /
+  // requested base faces. ModAreaQuadricT adds area_weight·area_target²·
+  // (S/area_target)^area_power to the quadric error, S the estimated mass of
+  // the heaviest new fan face; legal() refuses a collapse whose heaviest new
+  // face would carry more than area_cap·area_target (0: no cap).
+  std::vector<double> mass, face_mass;
+  double area_target = 0, area_weight = 0, area_power = 2, area_cap = 0;
+
   void init(size_t n_vertices, size_t n_faces) {
     assign.assign(n_vertices, Assignment{});
     carried.assign(n_faces, {});
+    face_mass.assign(n_faces, 0.0);
+    if (mass.size() != n_vertices) mass.assign(n_vertices, 0.0);
   }
 };
 
@@ -113,7 +127,7 @@ class ModMapsT : public OpenMesh::Decimater::ModBaseT<MeshT> {
     for (size_t k = 1; k + 1 < K; ++k)
       pending_faces_.push_back({faces_[k], {v1, uint32_t(ring_[k]), uint32_t(ring_[k + 1])}});
     relocate_all(ci);
-    for (size_t k = 0; k < K; ++k) state_->carried[faces_[k]].clear();
+    for (size_t k = 0; k < K; ++k) state_->carried[faces_[k]].clear(), state_->face_mass[faces_[k]] = 0;
   }
 
   void postprocess_collapse(const CollapseInfo& /*ci*/) override {
@@ -133,6 +147,7 @@ class ModMapsT : public OpenMesh::Decimater::ModBaseT<MeshT> {
     for (const Pending& q : pending_) {
       state_->assign[q.vertex] = q.a;
       state_->carried[q.face].push_back(q.vertex);
+      state_->face_mass[q.face] += state_->mass[q.vertex];
     }
     pending_.clear();
     ++state_->collapses;
@@ -387,6 +402,22 @@ class ModMapsT : public OpenMesh::Decimater::ModBaseT<MeshT> {
     return false;
   }
 
+  // The area cap on the relocated vertices (pending_): no new fan face may
+  // carry more than area_cap·area_target, unless no face of the old star
+  // carried less (then "not heavier than before").
+  bool mass_ok() {
+    const MapsState& st = *state_;
+    const size_t K = ring_.size();
+    new_mass_.assign(K, 0.0);
+    for (const Pending& q : pending_)
+      for (size_t k = 1; k + 1 < K; ++k)
+        if (faces_[k] == q.face) new_mass_[k] += st.mass[q.vertex];
+    double old_max = 0, new_max = 0;
+    for (size_t k = 0; k < K; ++k) old_max = std::max(old_max, st.face_mass[faces_[k]]);
+    for (double w : new_mass_) new_max = std::max(new_max, w);
+    return new_max <= std::max(st.area_cap * st.area_target, old_max);
+  }
+
   Vec3 face_normal(typename MeshT::FaceHandle f) {
     MeshT& m = Base::mesh();
     Vec3 p[3];
@@ -446,10 +477,9 @@ class ModMapsT : public OpenMesh::Decimater::ModBaseT<MeshT> {
       if (k > 1 && dot(n, prev_n) < thr_d) return refuse(13);
       prev_n = n;
     }
-    if (!state_->tri_begin.empty()) {
-      relocate_all(ci);
-      if (!flips_ok(ci)) return refuse(14);
-    }
+    if (!state_->tri_begin.empty() || state_->area_cap > 0) relocate_all(ci);
+    if (state_->area_cap > 0 && !mass_ok()) return refuse(15);
+    if (!state_->tri_begin.empty() && !flips_ok(ci)) return refuse(14);
     return true;
   }
 
@@ -471,6 +501,7 @@ class ModMapsT : public OpenMesh::Decimater::ModBaseT<MeshT> {
   std::vector<int> ring_, faces_;
   std::vector<typename MeshT::FaceHandle> outer_;
   std::vector<Vec3> pos_, old_n_, outer_n_;
+  std::vector<double> new_mass_;
   std::vector<P2> z_;
   std::vector<unsigned> mark_, pmark_, tmark_;
   std::vector<uint32_t> pindex_, around_;
@@ -481,6 +512,49 @@ class ModMapsT : public OpenMesh::Decimater::ModBaseT<MeshT> {
   unsigned stamp_ = 0;
   std::vector<Pending> pending_;
   std::vector<PendingFace> pending_faces_;
+};
+
+// The decimater's priority: OpenMesh's quadric error plus MAPS's area term
+// (Lee et al. 1998, §3.2: λ·area + (1−λ)·curvature), so that flat regions,
+// where the quadric error stays near zero, do not end up in a few base faces
+// much larger than the rest: uniform refinement samples every base face
+// alike, so those faces' chord error dominates the remesh error. S, the mass
+// of the heaviest face of the new fan from v1, is estimated as the star's
+// mass (v0's and its faces') shared in proportion to the new faces' 3D
+// areas, which needs no relocation.
+template <class MeshT>
+class ModAreaQuadricT : public OpenMesh::Decimater::ModQuadricT<MeshT> {
+ public:
+  typedef OpenMesh::Decimater::ModQuadricT<MeshT> Quadric;
+  DECIMATING_MODULE(ModAreaQuadricT, MeshT, AreaQuadric);
+  explicit ModAreaQuadricT(MeshT& mesh) : Quadric(mesh) {}
+  void set_state(const MapsState* state) { state_ = state; }
+
+  float collapse_priority(const CollapseInfo& ci) override {
+    const float q = Quadric::collapse_priority(ci);
+    const MapsState* st = state_;
+    if (!(q >= 0) || !st || !(st->area_weight > 0) || !(st->area_target > 0)) return q;
+    MeshT& m = Base::mesh();
+    double S = st->mass[size_t(ci.v0.idx())], sum = 0, biggest = 0;
+    const Vec3 p1 = to_vec(ci.p1);
+    // Faces around v0; the fan from v1 reuses all but the two beside v0v1.
+    for (auto h : m.voh_range(ci.v0)) {
+      const auto f = m.face_handle(h);
+      if (!f.is_valid()) continue;
+      S += st->face_mass[size_t(f.idx())];
+      const auto a = m.to_vertex_handle(h), b = m.to_vertex_handle(m.next_halfedge_handle(h));
+      if (a == ci.v1 || b == ci.v1) continue;
+      const double area = norm(cross(to_vec(m.point(a)) - p1, to_vec(m.point(b)) - p1));
+      sum += area;
+      biggest = std::max(biggest, area);
+    }
+    const double s = (sum > 0 ? S * biggest / sum : S) / st->area_target;
+    const double p = double(q) + st->area_weight * st->area_target * st->area_target * std::pow(s, st->area_power);
+    return float(std::min(p, 0.5 * double(FLT_MAX)));
+  }
+
+ private:
+  const MapsState* state_ = nullptr;
 };
 
 }  // namespace nmc::maps

@@ -53,6 +53,27 @@ struct BaseDomainOptions {
   // Refuse a collapse that would flip an input triangle in the level's
   // charts (the definition check_parameterization counts flips by).
   bool refuse_flips = true;
+  // Surface-area balance (MAPS, Lee et al. 1998, §3.2, whose priority mixes
+  // area and curvature): the quadric error of a collapse gets
+  // area_weight·A²·(S/A)^area_power added, A = the component's surface area
+  // over its requested base faces, S = the input surface area the heaviest
+  // new face would carry (estimated). The quadric alone lets nearly flat
+  // regions grow a few huge base faces, whose chord error at uniform
+  // refinement dominates the remesh error. 0 = the quadric alone.
+  double area_weight = 0;
+  double area_power = 2;
+  // Legality cap: refuse a collapse whose heaviest new face would carry more
+  // than area_cap·A (unless the star already had such a face); 0 = no cap.
+  // When no collapse is legal and the cap refused some, the cap grows
+  // ·area_cap_relax per step (at most max_area_relax_steps steps) before the
+  // shape thresholds relax, and returns one step after each pass that
+  // collapsed something. Measured at 4 levels on the dev set (session 4):
+  // cap 2 lowers the geometric-mean RMS 7.3e-4 → 6.3e-4 and remesh flips
+  // 530 → 483; cap 1.5 and 3 helped less, and area_weight (0.01–1, with or
+  // without the cap) added flips.
+  double area_cap = 2;
+  double area_cap_relax = 1.5;
+  int max_area_relax_steps = 12;
   // Flat-fan validity: fan triangles must have area > fan_area_epsilon in
   // the z^a chart, whose radii are normalised to at most 1.
   double fan_area_epsilon = 1e-10;
@@ -148,6 +169,12 @@ struct ParamCheck {
   int base_euler = 0, input_euler = 0;
 };
 ParamCheck check_parameterization(const TriMesh& input, const BaseDomain& domain);
+
+// Input surface area carried by each base face: every input triangle gives a
+// third of its area to the base face of each of its vertices (a base
+// vertex's third is shared equally by its base faces). The max/median ratio
+// measures how unevenly uniform refinement will sample the surface.
+std::vector<double> base_face_surface_areas(const TriMesh& input, const BaseDomain& domain);
 
 // --- building blocks, exposed for unit tests -------------------------------
 
