@@ -8,7 +8,9 @@
 // no geometry: a cut point lies on its input edge. Internal to nmc_remesh.
 #pragma once
 
+#include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <memory>
 #include <vector>
@@ -32,6 +34,7 @@ struct Patch {
   int gw = 0, gh = 0;
   double cell = 1;
   std::vector<uint32_t> cell_start, cell_items;
+  std::vector<std::array<int, 2>> piece_cell;  // per piece: its lowest (column, row) of cells
 };
 
 // Base vertices carrying weight in a parameter point, sorted.
@@ -102,7 +105,24 @@ SurfaceHit locate(const Overlay& overlay, uint32_t f, const Vec2& uv);
 // The surface point of a parameter point.
 SurfaceHit surface_point(const Overlay& overlay, const BaryPoint& p);
 
-// Pieces of patch f whose uv box overlaps [lo, hi] (appended to out).
-void pieces_in_box(const Patch& patch, const Vec2& lo, const Vec2& hi, std::vector<uint32_t>& out);
+// Calls visit(t) once for every piece t of `patch` in a grid cell that
+// [lo, hi] overlaps, in no particular order (each piece is reported in the
+// first such cell it occupies).
+template <typename Visit>
+void for_pieces_in_box(const Patch& pa, const Vec2& lo, const Vec2& hi, Visit visit) {
+  if (pa.tris.empty()) return;
+  auto column = [&](double x) { return std::clamp(int(std::floor(x / pa.cell)), 0, pa.gw - 1); };
+  auto row = [&](double y) { return std::clamp(int(std::floor(y / pa.cell)), 0, pa.gh - 1); };
+  const int i0 = column(lo.x), i1 = column(hi.x), j0 = row(lo.y), j1 = row(hi.y);
+  for (int j = j0; j <= j1; ++j)
+    for (int i = i0; i <= i1; ++i) {
+      const size_t k = size_t(j) * pa.gw + i;
+      for (uint32_t m = pa.cell_start[k]; m < pa.cell_start[k + 1]; ++m) {
+        const uint32_t t = pa.cell_items[m];
+        const auto& c = pa.piece_cell[t];
+        if (std::max(c[0], i0) == i && std::max(c[1], j0) == j) visit(t);
+      }
+    }
+}
 
 }  // namespace nmc::detail

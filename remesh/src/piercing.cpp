@@ -8,6 +8,7 @@
 // it is accepted if |u(q) − u(v)| < κ·|u(a) − u(v)|.
 #include "piercing.h"
 
+#include <array>
 #include <cmath>
 #include <stdexcept>
 
@@ -119,8 +120,9 @@ PierceResult pierce_edge(const PierceContext& ctx, uint32_t e, double kappa) {
   r.mid = surface_point(*ctx.overlay, r.mid_param).point;
   const double radius = norm2(ua - uv);
 
+  // Of equally near hits the first in (side, chart, piece) order wins.
   double best = INFINITY;
-  std::vector<uint32_t> cand;
+  std::array<uint32_t, 3> best_at = {0, 0, 0};
   for (int side = 0; side < 2; ++side) {
     const uint32_t F = base_face[side];
     const Face& lf = L.faces[side_face[side]];
@@ -141,26 +143,26 @@ PierceResult pierce_edge(const PierceContext& ctx, uint32_t e, double kappa) {
       }
       if (hi.x < 0 || lo.x > 1 || hi.y < 0 || lo.y > reference_corners()[2].y) continue;
       const Patch& pa = ctx.overlay->patches[g];
-      cand.clear();
-      pieces_in_box(pa, lo, hi, cand);
-      for (uint32_t t : cand) {
+      for_pieces_in_box(pa, lo, hi, [&](uint32_t t) {
         const auto& T = pa.tris[t];
         double b[3], tt;
-        if (!line_triangle(r.s, r.n, pa.pos[T[0]], pa.pos[T[1]], pa.pos[T[2]], b, &tt)) continue;
+        if (!line_triangle(r.s, r.n, pa.pos[T[0]], pa.pos[T[1]], pa.pos[T[2]], b, &tt)) return;
         Vec2 local = pa.uv[T[0]] * b[0] + pa.uv[T[1]] * b[1] + pa.uv[T[2]] * b[2];
-        if (!inside(m.from_local(local), tri)) continue;
+        if (!inside(m.from_local(local), tri)) return;
         BaryPoint bp = local_to_bary(g, local);
         // The vertex must be placeable in the charts of both faces beside the edge.
         auto ql = ch.to_chart(Fl, bp);
-        if (!ql || !ch.to_chart(base_face[1], bp)) continue;
-        double d = norm2(*ql - uv);
-        if (d < best) {
+        if (!ql || !ch.to_chart(base_face[1], bp)) return;
+        const double d = norm2(*ql - uv);
+        const std::array<uint32_t, 3> at = {uint32_t(side), uint32_t(gi), t};
+        if (d < best || (d == best && at < best_at)) {
           best = d;
+          best_at = at;
           r.hit = true;
           r.q = r.s + r.n * tt;
           r.q_param = bp;
         }
-      }
+      });
     }
   }
   if (r.hit) {

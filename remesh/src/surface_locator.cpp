@@ -18,6 +18,7 @@ void build_grids(Overlay& ov) {
     pa.gh = std::max(1, static_cast<int>(std::ceil(g * H)));
     pa.cell = 1.0 / g;
     std::vector<std::vector<uint32_t>> cells(size_t(pa.gw) * pa.gh);
+    pa.piece_cell.resize(n);
     for (uint32_t t = 0; t < n; ++t) {
       const auto& T = pa.tris[t];
       Vec2 a = pa.uv[T[0]], b = pa.uv[T[1]], c = pa.uv[T[2]];
@@ -28,6 +29,7 @@ void build_grids(Overlay& ov) {
       int i1 = std::clamp(int(std::floor(x1 / pa.cell)), 0, pa.gw - 1);
       int j0 = std::clamp(int(std::floor(y0 / pa.cell)), 0, pa.gh - 1);
       int j1 = std::clamp(int(std::floor(y1 / pa.cell)), 0, pa.gh - 1);
+      pa.piece_cell[t] = {i0, j0};
       for (int j = j0; j <= j1; ++j)
         for (int i = i0; i <= i1; ++i) cells[size_t(j) * pa.gw + i].push_back(t);
     }
@@ -39,22 +41,6 @@ void build_grids(Overlay& ov) {
     }
     pa.cell_start[cells.size()] = static_cast<uint32_t>(pa.cell_items.size());
   }
-}
-
-void pieces_in_box(const Patch& pa, const Vec2& lo, const Vec2& hi, std::vector<uint32_t>& out) {
-  if (pa.tris.empty()) return;
-  int i0 = std::clamp(int(std::floor(lo.x / pa.cell)), 0, pa.gw - 1);
-  int i1 = std::clamp(int(std::floor(hi.x / pa.cell)), 0, pa.gw - 1);
-  int j0 = std::clamp(int(std::floor(lo.y / pa.cell)), 0, pa.gh - 1);
-  int j1 = std::clamp(int(std::floor(hi.y / pa.cell)), 0, pa.gh - 1);
-  size_t start = out.size();
-  for (int j = j0; j <= j1; ++j)
-    for (int i = i0; i <= i1; ++i) {
-      size_t k = size_t(j) * pa.gw + i;
-      out.insert(out.end(), pa.cell_items.begin() + pa.cell_start[k], pa.cell_items.begin() + pa.cell_start[k + 1]);
-    }
-  std::sort(out.begin() + start, out.end());
-  out.erase(std::unique(out.begin() + start, out.end()), out.end());
 }
 
 namespace {
