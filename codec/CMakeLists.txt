@@ -27,6 +27,7 @@ nmc_target_exact_fp(nmc_decoder)
 # nmc::codec — the decoder plus the forward transform and the encoder.
 add_library(nmc_codec STATIC
   src/encoder.cpp
+  src/prefix_nudge.cpp
   src/zerotree_encoder.cpp
   src/transform_analysis.cpp
   src/semi_regular_input.cpp

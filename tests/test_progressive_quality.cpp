@@ -6,6 +6,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <fstream>
+#include <iterator>
 #include <set>
 
 #include "nmc/remesh.h"
@@ -24,6 +26,28 @@ using namespace nmc;
 constexpr double kMaxDrop = 0.05;
 
 namespace {
+
+// Decodes every prefix of `file` in `sizes` at full_level (-1: automatic) and
+// checks that PSNR against `ref` never falls more than kMaxDrop below the best
+// of the shorter prefixes. Returns the largest drop and the final PSNR.
+std::pair<double, double> check_prefix_psnr(const std::vector<uint8_t>& file, const std::set<size_t>& sizes,
+                                            const MeshReference& ref, int full_level) {
+  DecoderOptions dopt;
+  dopt.force_level = full_level;
+  double best = -1, worst_drop = 0;
+  for (size_t n : sizes) {
+    std::vector<uint8_t> cut(file.begin(), file.begin() + std::min(n, file.size()));
+    StatusOr<DecodeResult> d = decode_buffer(cut.data(), cut.size(), dopt);
+    REQUIRE(d.is_ok());
+    INFO("prefix " << n << " of " << file.size());
+    REQUIRE(validate_closed_manifold(d->mesh).is_ok());
+    const double psnr = ref.measure(d->mesh).psnr;
+    if (best >= 0) worst_drop = std::max(worst_drop, best - psnr);
+    CHECK(psnr >= best - kMaxDrop);
+    best = std::max(best, psnr);
+  }
+  return {worst_drop, best};
+}
 
 // One encode, then every prefix decoded at full_level (-1: the decoder's
 // automatic level). The two levels are separate TEST_CASEs so that CTest runs
@@ -44,28 +68,13 @@ void check_monotone_prefixes(int full_level) {
   mo.samples_per_face = 2;
   mo.min_samples = 20000;
   const MeshReference ref(input, mo);
-  DecoderOptions dopt;
-  dopt.force_level = full_level;
   std::set<size_t> sizes;
   for (int k = 0; k < 260; ++k)
     sizes.insert(static_cast<size_t>(head * std::pow(double(file.size()) / head, k / 259.0)));
   sizes.insert(file.size());
-  double best = -1, worst_drop = 0;
-  size_t decoded = 0;
-  for (size_t n : sizes) {
-    std::vector<uint8_t> cut(file.begin(), file.begin() + std::min(n, file.size()));
-    StatusOr<DecodeResult> d = decode_buffer(cut.data(), cut.size(), dopt);
-    REQUIRE(d.is_ok());
-    ++decoded;
-    INFO("prefix " << n << " of " << file.size());
-    REQUIRE(validate_closed_manifold(d->mesh).is_ok());
-    const double psnr = ref.measure(d->mesh).psnr;
-    if (best >= 0) worst_drop = std::max(worst_drop, best - psnr);
-    CHECK(psnr >= best - kMaxDrop);
-    best = std::max(best, psnr);
-  }
+  CHECK(sizes.size() >= 200);
+  const auto [worst_drop, best] = check_prefix_psnr(file, sizes, ref, full_level);
   WARN("level " << full_level << ": largest PSNR drop to a longer prefix: " << worst_drop << " dB; final " << best << " dB");
-  CHECK(decoded >= 200);
   CHECK(best > 60.0);  // the full stream is a faithful 4-level remesh
 }
 
@@ -74,3 +83,67 @@ void check_monotone_prefixes(int full_level) {
 TEST_CASE("PSNR is monotone over 200+ prefixes at the automatic level", "[progressive]") { check_monotone_prefixes(-1); }
 
 TEST_CASE("PSNR is monotone over 200+ prefixes decoded at the full level", "[progressive]") { check_monotone_prefixes(4); }
+
+// The remesher decides the normal mesh, the codec must not rely on it: a
+// normal mesh of the same bumpy sphere from another base domain (remesher of
+// commit f964511, since reverted), where the end of the third bit-plane lost
+// 0.14-0.19 dB with plain rounding (one level-0 value 2 % of an interval
+// below its refinement boundary; codec/src/prefix_nudge.cpp). The fixture is
+// that normal mesh as the unguarded encoder coded it, all 16 planes (11 KB):
+// decoded in full it is the normal mesh to within half a finest step, and it
+// is re-encoded here with the current encoder. No remeshing, so it is quick.
+namespace {
+
+void check_fixed_normal_mesh(int full_level) {
+  std::ifstream in(NMC_TEST_DATA_DIR "/bumpy_sphere_remesh_f964511.nmc", std::ios::binary);
+  REQUIRE(in.good());
+  const std::vector<uint8_t> fixture((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  DecoderOptions full;
+  full.force_level = 4;
+  StatusOr<DecodeResult> d = decode_buffer(fixture.data(), fixture.size(), full);
+  REQUIRE(d.is_ok());
+  REQUIRE(d->stream_status.is_ok());
+  StatusOr<RemeshedInput> nm = recognize_semi_regular(d->mesh, 4);
+  REQUIRE(nm.is_ok());
+
+  const TriMesh input = test::bumpy_sphere(4, 0.08, 4.0);
+  EncodeInput ei;
+  ei.base = nm->base;
+  ei.finest_points = nm->finest_points;
+  ei.levels = 4;
+  ei.input_vertices = input.points.size();
+  ei.input_faces = input.faces.size();
+  ei.input_box.min = Vec3(d->header.box_min[0], d->header.box_min[1], d->header.box_min[2]);
+  ei.input_box.max = Vec3(d->header.box_max[0], d->header.box_max[1], d->header.box_max[2]);
+  ei.position_bits = d->header.position_bits;
+  StatusOr<EncodedStream> st = encode_stream(ei);
+  REQUIRE(st.is_ok());
+  StatusOr<std::vector<uint8_t>> file = write_stream(*st);
+  REQUIRE(file.is_ok());
+
+  MetroOptions mo;
+  mo.samples_per_face = 2;
+  mo.min_samples = 20000;
+  const MeshReference ref(input, mo);
+  // Every plane end and the byte before it (where a refinement pass counts as
+  // a whole), plus 40 sizes spread in log scale over the stream.
+  const std::vector<uint64_t> ends = plane_end_offsets(*st);
+  const size_t chunk_start = file->size() - ends.back();  // first byte of the base chunk
+  std::set<size_t> sizes;
+  for (uint64_t e : ends) sizes.insert({size_t(chunk_start + e - 1), size_t(chunk_start + e)});
+  const double head = double(chunk_start + st->base_chunk.size());
+  for (int k = 0; k < 40; ++k) sizes.insert(static_cast<size_t>(head * std::pow(double(file->size()) / head, k / 39.0)));
+  const auto [worst_drop, best] = check_prefix_psnr(*file, sizes, ref, full_level);
+  WARN("fixed normal mesh, level " << full_level << ": largest PSNR drop " << worst_drop << " dB; final " << best << " dB");
+  CHECK(best > 70.0);
+}
+
+}  // namespace
+
+TEST_CASE("PSNR is monotone over the plane ends of a fixed hard normal mesh, automatic level", "[progressive]") {
+  check_fixed_normal_mesh(-1);
+}
+
+TEST_CASE("PSNR is monotone over the plane ends of a fixed hard normal mesh, full level", "[progressive]") {
+  check_fixed_normal_mesh(4);
+}

@@ -6,6 +6,7 @@
 
 #include "nmc/codec/decoder.h"
 #include "nmc/codec/encoder.h"
+#include "prefix_nudge.h"
 
 namespace nmc {
 
@@ -30,30 +31,19 @@ Status validate_input(const EncodeInput& in, const Hierarchy& h, const PositionG
   return Status::ok();
 }
 
-}  // namespace
-
-StatusOr<EncodedStream> encode_stream(const EncodeInput& in, const EncodeOptions& options) {
-  if (in.levels < 0 || in.levels > kMaxLevels)
-    return NMC_FAILURE(kInvalidArgument, "levels must be in [0, %d]", kMaxLevels);
-  if (in.position_bits < 1 || in.position_bits > 31)
-    return NMC_FAILURE(kInvalidArgument, "position bits must be in [1, 31]");
-  NMC_ASSIGN_OR_RETURN(Hierarchy h, build_hierarchy(in.base.faces, static_cast<uint32_t>(in.base.points.size()), in.levels));
-  const PositionGrid grid = make_position_grid(in.input_box, in.position_bits);
-  NMC_RETURN_IF_ERROR(validate_input(in, h, grid));
-  const uint32_t e0 = h.base().edge_count();
-
-  // Open-loop details choose the quantizer.
-  const NormalMesh open = analyze(in.base, in.finest_points, h);
-  NMC_ASSIGN_OR_RETURN(CoderParams params, choose_coder_params(e0, in.levels, open.details, options.coder));
-
-  // Closed loop: every component is taken in the frame the decoder will have
-  // at full rate, from the coarse points it will have reconstructed, not from
-  // the exact coarse levels. (Open-loop tangential parts, applied in the
-  // decoder's slightly rotated frame, left full-rate errors above the finest
-  // step; found by roundtrip_fuzzer.)
-  QuantizedPyramid q(in.levels);
+// Closed loop: every component is taken in the frame the decoder will have
+// at full rate, from the coarse points it will have reconstructed, not from
+// the exact coarse levels. (Open-loop tangential parts, applied in the
+// decoder's slightly rotated frame, left full-rate errors above the finest
+// step; found by roundtrip_fuzzer.) `nudges` (prefix_nudge.h) move chosen
+// values across a refinement boundary; the finer levels follow the moved
+// vertices.
+Status closed_loop(const EncodeInput& in, const Hierarchy& h, const CoderParams& params,
+                   const std::vector<PrefixNudge>& nudges, QuantizedPyramid& q) {
+  q.assign(in.levels, {});
   std::vector<Vec3> points = in.base.points;
   std::vector<Vec3> dequantized;
+  const double max_move = PrefixNudgeOptions().max_move;
   for (int j = 0; j < in.levels; ++j) {
     const Level& level = h.levels[j];
     const uint32_t V = level.vertex_count, E = level.edge_count();
@@ -71,10 +61,45 @@ StatusOr<EncodedStream> encode_stream(const EncodeInput& in, const EncodeOptions
         ok = ok && quantize_value(params, j, dot(d, f.t2), qe[2]);
       }
       if (!ok) return NMC_FAILURE(kInvalidArgument, "level %d edge %u: coefficient out of the quantizer's range", j, e);
+    }
+    // In the order found, higher planes first (each keeps the bits above its plane).
+    for (const PrefixNudge& nd : nudges)
+      if (int(nd.level) == j) apply_prefix_nudge(nd, max_move, q[j][nd.edge][nd.comp]);
+    for (uint32_t e = 0; e < E; ++e) {
+      const std::array<int32_t, 3>& qe = q[j][e];
       dequantized[e] = Vec3(dequantize_value(params, j, qe[0]), dequantize_value(params, j, qe[1]),
                             dequantize_value(params, j, qe[2]));
     }
     synthesize_level(h, j, dequantized, points);
+  }
+  return Status::ok();
+}
+
+}  // namespace
+
+StatusOr<EncodedStream> encode_stream(const EncodeInput& in, const EncodeOptions& options) {
+  if (in.levels < 0 || in.levels > kMaxLevels)
+    return NMC_FAILURE(kInvalidArgument, "levels must be in [0, %d]", kMaxLevels);
+  if (in.position_bits < 1 || in.position_bits > 31)
+    return NMC_FAILURE(kInvalidArgument, "position bits must be in [1, 31]");
+  NMC_ASSIGN_OR_RETURN(Hierarchy h, build_hierarchy(in.base.faces, static_cast<uint32_t>(in.base.points.size()), in.levels));
+  const PositionGrid grid = make_position_grid(in.input_box, in.position_bits);
+  NMC_RETURN_IF_ERROR(validate_input(in, h, grid));
+  const uint32_t e0 = h.base().edge_count();
+
+  // Open-loop details choose the quantizer.
+  const NormalMesh open = analyze(in.base, in.finest_points, h);
+  NMC_ASSIGN_OR_RETURN(CoderParams params, choose_coder_params(e0, in.levels, open.details, options.coder));
+
+  QuantizedPyramid q;
+  std::vector<PrefixNudge> nudges;
+  NMC_RETURN_IF_ERROR(closed_loop(in, h, params, nudges, q));
+  if (options.guard_plane_ends) {
+    // Bounded: every round moves on by at least one plane.
+    for (int from = 1, k; (k = find_prefix_nudges(in, h, params, options.coder.min_plane, q, from,
+                                                    PrefixNudgeOptions(), nudges)) >= 0;
+         from = k + 1)
+      NMC_RETURN_IF_ERROR(closed_loop(in, h, params, nudges, q));
   }
 
   EncodedStream out;

@@ -5,8 +5,12 @@
 // component is quantized closed-loop: each level's offset is measured from the
 // prediction and normal the decoder will compute from the *reconstructed*
 // coarser levels, so decoding the whole stream lands every vertex within half
-// a quantization step of the input along its normal; the tangential
-// components (non-zero only at non-normal vertices) are coded open-loop.
+// a quantization step of the input in each frame component (tangential ones
+// too, non-zero only at non-normal vertices). Exception, with
+// EncodeOptions::guard_plane_ends: a value moved across a refinement boundary
+// so that a plane end does not lose quality is off by at most 1/8 of that
+// plane's interval (codec/src/prefix_nudge.cpp; only where a plane end would
+// otherwise lose quality).
 #pragma once
 
 #include <cstdint>
@@ -36,6 +40,11 @@ struct EncodeOptions {
   ZerotreeOptions coder;                 // quantization step / plane count / γ / tangential
   BaseMeshEncodeOptions base;
   std::vector<RdPoint> rd_table;         // informative table for the header (see encode_with_rd_table)
+  // Check every bit-plane end against the end of its sorting pass and move
+  // values lying just below or above a refinement boundary across it where the
+  // plane end would lose quality (codec/src/prefix_nudge.cpp). false: plain
+  // rounding (the stream of earlier versions).
+  bool guard_plane_ends = true;
 };
 
 // An encoded stream before it is laid out as a file: lets callers cut it at a
