@@ -90,25 +90,36 @@ std::vector<double> floater_weights(const Vec3& p, const std::vector<Vec3>& ring
 
 void floater_solve(Patch& pa, const FloaterOptions& options, FloaterStats* stats) {
   const size_t n = pa.uv.size();
-  // Ordered fans: next[(i, a)] = b for every piece (i, a, b).
-  std::vector<std::vector<std::pair<uint32_t, uint32_t>>> fan(n);
+  // Ordered fans: for every piece (i, a, b), the pair (a, b) in i's fan, kept
+  // in piece order (flat arrays: this runs once per region and patch).
+  std::vector<uint32_t> fan_start(n + 1, 0);
   for (const auto& T : pa.tris)
-    for (int k = 0; k < 3; ++k) fan[T[k]].push_back({T[(k + 1) % 3], T[(k + 2) % 3]});
+    for (int k = 0; k < 3; ++k) ++fan_start[T[k] + 1];
+  for (size_t i = 0; i < n; ++i) fan_start[i + 1] += fan_start[i];
+  std::vector<std::pair<uint32_t, uint32_t>> fan(fan_start[n]);
+  {
+    std::vector<uint32_t> fill(fan_start.begin(), fan_start.end() - 1);
+    for (const auto& T : pa.tris)
+      for (int k = 0; k < 3; ++k) fan[fill[T[k]]++] = {T[(k + 1) % 3], T[(k + 2) % 3]};
+  }
+  // A closed ring has as many vertices as its fan has pieces: ring i is
+  // stored where its fan is.
   std::vector<int32_t> unknown(n, -1);
-  std::vector<std::vector<uint32_t>> rings(n);
+  std::vector<uint32_t> rings(fan_start[n]);
   int32_t m = 0;
   for (uint32_t i = 0; i < n; ++i) {
-    if (pa.on_boundary[i] || fan[i].empty()) continue;
-    auto& F = fan[i];
-    std::vector<uint32_t> ring;
-    uint32_t start = F[0].first, cur = start;
+    const uint32_t f0 = fan_start[i], f1 = fan_start[i + 1];
+    if (pa.on_boundary[i] || f0 == f1) continue;
+    uint32_t size = 0;
+    uint32_t start = fan[f0].first, cur = start;
     bool closed = false;
-    for (size_t guard = 0; guard <= F.size(); ++guard) {
-      ring.push_back(cur);
+    for (size_t guard = 0; guard <= f1 - f0; ++guard) {
+      if (size == f1 - f0) break;  // longer than the fan: not a simple ring
+      rings[f0 + size++] = cur;
       uint32_t nxt = UINT32_MAX;
-      for (const auto& e : F)
-        if (e.first == cur) {
-          nxt = e.second;
+      for (uint32_t e = f0; e < f1; ++e)
+        if (fan[e].first == cur) {
+          nxt = fan[e].second;
           break;
         }
       if (nxt == UINT32_MAX) break;
@@ -118,26 +129,28 @@ void floater_solve(Patch& pa, const FloaterOptions& options, FloaterStats* stats
       }
       cur = nxt;
     }
-    if (!closed || ring.size() != F.size()) {
+    if (!closed || size != f1 - f0) {
       if (stats) ++stats->pinned;
       continue;
     }
-    rings[i] = std::move(ring);
     unknown[i] = m++;
   }
   if (m == 0) return;
   std::vector<Eigen::Triplet<double>> trip;
+  trip.reserve(size_t(m) + fan_start[n]);
   Eigen::MatrixXd rhs = Eigen::MatrixXd::Zero(m, 2), guess(m, 2);
   std::vector<Vec3> ringpos;
   for (uint32_t i = 0; i < n; ++i) {
     int32_t row = unknown[i];
     if (row < 0) continue;
+    const uint32_t* ring = &rings[fan_start[i]];
+    const size_t degree = fan_start[i + 1] - fan_start[i];
     ringpos.clear();
-    for (uint32_t j : rings[i]) ringpos.push_back(pa.pos[j]);
+    for (size_t k = 0; k < degree; ++k) ringpos.push_back(pa.pos[ring[k]]);
     std::vector<double> w = floater_weights(pa.pos[i], ringpos);
     trip.emplace_back(row, row, 1.0);
-    for (size_t k = 0; k < rings[i].size(); ++k) {
-      uint32_t j = rings[i][k];
+    for (size_t k = 0; k < degree; ++k) {
+      uint32_t j = ring[k];
       if (unknown[j] >= 0) {
         trip.emplace_back(row, unknown[j], -w[k]);
       } else {
