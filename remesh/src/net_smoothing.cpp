@@ -274,7 +274,7 @@ BaryPoint chart_to_param(const std::vector<uint32_t>& faces, const std::vector<s
 
 NetSmoothingStats smooth_net(const TriMesh& input, const BaseCharts& ch, TriMesh& base,
                              std::vector<uint32_t>& base_to_input, std::vector<BaryPoint>& P,
-                             const NetSmoothingOptions& o, int threads) {
+                             const NetSmoothingOptions& o, int threads, Overlay* overlay) {
   NetSmoothingStats st;
   const size_t nF = base.faces.size(), nV = base.points.size();
   ++st.rebuilds;
@@ -380,6 +380,7 @@ NetSmoothingStats smooth_net(const TriMesh& input, const BaseCharts& ch, TriMesh
         [&](const Overlay& x, size_t e) { return smooth_curve(input, ch, x, base, P, edge[e].first, edge[e].second, o); },
         [&](size_t, const Update&) { ++st.resolved_diamonds; });
   }
+  if (overlay) *overlay = std::move(ov);
   return st;
 }
 

@@ -50,9 +50,10 @@ struct NetSmoothingStats {
 
 // Runs stages 3 and 4 on (base, base_to_input, param): moves base vertices
 // (positions copied from the input) and rewrites param. Base vertices stay at
-// a corner of one of their faces.
+// a corner of one of their faces. If `overlay` is given it receives the cut
+// of the final param (for update_overlay).
 NetSmoothingStats smooth_net(const TriMesh& input, const BaseCharts& charts, TriMesh& base,
                              std::vector<uint32_t>& base_to_input, std::vector<BaryPoint>& param,
-                             const NetSmoothingOptions& options, int threads);
+                             const NetSmoothingOptions& options, int threads, Overlay* overlay = nullptr);
 
 }  // namespace nmc::detail

@@ -183,9 +183,11 @@ StatusOr<NormalRemeshResult> remesh_normal(const TriMesh& input, const BaseDomai
       }
     };
     const NormalRemeshOptions::Net& net_opt = options.net;
+    std::unique_ptr<detail::Overlay> net_overlay;  // the cut stages 3-4 ended with
     if (!options.naive && (net_opt.reposition || net_opt.smooth_curves)) {
       put_base_at_corners();
-      auto st = detail::smooth_net(input, charts, base, base_to_input, P, net_opt, options.threads);
+      net_overlay = std::make_unique<detail::Overlay>();
+      auto st = detail::smooth_net(input, charts, base, base_to_input, P, net_opt, options.threads, net_overlay.get());
       res.net_moved_vertices = st.moved_vertices;
       res.net_reverted = st.reverted;
       res.stage_seconds.emplace_back("net_smoothing", seconds_since(t0));
@@ -239,7 +241,13 @@ StatusOr<NormalRemeshResult> remesh_normal(const TriMesh& input, const BaseDomai
     } else {
       t0 = Clock::now();
       put_base_at_corners();
-      detail::Overlay ov = detail::build_overlay(input, charts, P, options.threads);
+      detail::Overlay ov;
+      if (net_overlay) {
+        ov = std::move(*net_overlay);
+        detail::update_overlay(ov, P, options.threads);
+      } else {
+        ov = detail::build_overlay(input, charts, P, options.threads);
+      }
       res.stage_seconds.emplace_back("cut_patches", seconds_since(t0));
       t0 = Clock::now();
       if (options.floater) {
