@@ -47,6 +47,9 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   EncodeOptions options;
   options.coder.planes = src.range(1, 20);
   options.coder.gamma_eighths = src.range(0, 12);
+  // The plane-end guard may leave a value up to 1/8 of a coarse plane's
+  // interval off (encoder.h); the bound below is the plain closed loop's.
+  options.guard_plane_ends = false;
   const double scale = 0.25 * std::ldexp(1.0, -src.range(0, 10));
   const uint8_t budget_byte = src.byte();
 
