@@ -47,11 +47,11 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   EncodeOptions options;
   options.coder.planes = src.range(1, 20);
   options.coder.gamma_eighths = src.range(0, 12);
-  // The plane-end guard may leave a value up to 1/8 of a coarse plane's
-  // interval off (encoder.h); the bound below is the plain closed loop's.
-  options.guard_plane_ends = false;
   const double scale = 0.25 * std::ldexp(1.0, -src.range(0, 10));
   const uint8_t budget_byte = src.byte();
+  // The plane-end guard (encoder.h) may leave a value up to 1/8 of a coarse
+  // plane's interval off, so the closed-loop bound below holds without it only.
+  options.guard_plane_ends = (budget_byte & 1) != 0;
 
   // Offsets straight from the bytes, in the fixture's call order.
   auto offset = [&src, scale](const Vec3&) { return scale * static_cast<int8_t>(src.byte()) / 128.0; };
@@ -86,7 +86,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   FUZZ_CHECK(d->mesh.faces == exact.hierarchy.finest().faces);
   FUZZ_CHECK(d->mesh.points.size() == exact.finest_points.size());
   for (size_t v = 0; v < base.points.size(); ++v) FUZZ_CHECK(d->mesh.points[v] == base.points[v]);
-  if (levels > 0) {
+  if (levels > 0 && !options.guard_plane_ends) {
     // Closed loop: each vertex is within its level's step of the input (the
     // largest step is the finest level's for γ ≥ 0).
     const double bound = level_step(s->coefficients.params, levels - 1) * (1 + 1e-9);
