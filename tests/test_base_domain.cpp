@@ -267,15 +267,16 @@ TEST_CASE("automatic base size and visualization files", "[base_domain]") {
 TEST_CASE("base faces carry comparable surface area where curvature is uneven", "[base_domain]") {
   // A dome: the upper half of a sphere on an almost flat disc. The quadric
   // error of a collapse on the disc is about zero, so the quadric alone
-  // (area_cap = 0: max/median 4.1 here, 2.1 with the default cap) spreads the disc over a few huge
-  // base faces, which uniform refinement then samples as coarsely as the
-  // dome's small ones. The area cap keeps the heaviest face within a few
-  // times the median.
+  // (area_cap = 0: max/median 4.1 here; the default cap 4 is too loose to
+  // matter on this small dome) spreads the disc over a few huge base faces,
+  // which uniform refinement then samples as coarsely as the dome's small
+  // ones. Cap 2 keeps the heaviest face near twice the median (2.1).
   TriMesh dome = test::icosphere(4);
   for (Vec3& p : dome.points)
     if (p.z < 0) p.z *= 0.05;
   BaseDomainOptions opt;
   opt.base_vertices = 60;
+  opt.area_cap = 2;
   auto r = build_base_domain(dome, opt);
   REQUIRE(r.is_ok());
   std::vector<double> areas = base_face_surface_areas(dome, *r);

@@ -67,11 +67,13 @@ struct BaseDomainOptions {
   // When no collapse is legal and the cap refused some, the cap grows
   // ·area_cap_relax per step (at most max_area_relax_steps steps) before the
   // shape thresholds relax, and returns one step after each pass that
-  // collapsed something. Measured at 4 levels on the dev set (session 4):
-  // cap 2 lowers the geometric-mean RMS 7.3e-4 → 6.3e-4 and remesh flips
-  // 530 → 483; cap 1.5 and 3 helped less, and area_weight (0.01–1, with or
-  // without the cap) added flips.
-  double area_cap = 2;
+  // collapsed something. Measured on the dev set at 4 levels (session 4;
+  // geometric-mean RMS / remesh flipped faces): none 7.3e-4 / 530, cap 2
+  // 6.3e-4 / 483, cap 4 6.5e-4 / 552; but on the codec's bases (nmc bench,
+  // elephant + femur, BD-rate vs Draco cl7) none -29.3%, cap 2 -27.9%
+  // (elephant at 96 base vertices worse), cap 4 -31.5%. area_weight
+  // (0.01–1, with or without the cap) added flips.
+  double area_cap = 4;
   double area_cap_relax = 1.5;
   int max_area_relax_steps = 12;
   // Flat-fan validity: fan triangles must have area > fan_area_epsilon in
