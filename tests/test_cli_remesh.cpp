@@ -5,6 +5,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include <sys/stat.h>
+
 #include <cmath>
 #include <string>
 
@@ -84,4 +86,25 @@ TEST_CASE("remesh stage switches reach the remesher") {
   // Same base connectivity, different base positions (stage 3 moves them).
   CHECK(on["base_vertices"] == off["base_vertices"]);
   CHECK(nmc::test::slurp(dir.file("on.obj")) != nmc::test::slurp(dir.file("off.obj")));
+}
+
+// A report sent to a FIFO (or /dev/null) is written into it, not renamed over
+// it: the rename would replace the special file with a regular one.
+TEST_CASE("remesh report into a FIFO stays a FIFO") {
+  TempDir dir("nmc-cli-remesh");
+  const std::string in = dir.file("sphere.off"), fifo = dir.file("report.fifo"), got = dir.file("got.json");
+  REQUIRE(write_mesh(in, nmc::test::icosphere(2)).is_ok());
+  REQUIRE(::mkfifo(fifo.c_str(), 0600) == 0);
+  // The reader gives up after 60 s, so a broken writer fails the test instead of hanging it.
+  const std::string cmd = "timeout 60 cat '" + fifo + "' > '" + got + "' & '" + std::string(NMC_EXE) + "' remesh '" +
+                          in + "' '" + dir.file("out.obj") + "' --levels 1 --report '" + fifo +
+                          "' >/dev/null 2>&1; rc=$?; wait; exit $rc";
+  const int status = std::system(("bash -c \"" + cmd + "\"").c_str());
+  CHECK(WIFEXITED(status));
+  CHECK(WEXITSTATUS(status) == 0);
+  struct stat st;
+  REQUIRE(::stat(fifo.c_str(), &st) == 0);
+  CHECK(S_ISFIFO(st.st_mode));
+  const nlohmann::json j = nlohmann::json::parse(nmc::test::slurp(got));
+  CHECK(j["levels"] == 1);
 }

@@ -1,5 +1,6 @@
 #include "cli.h"
 
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -30,13 +31,25 @@ std::string temp_name_for(const std::string& target) {
 }
 }  // namespace
 
-AtomicOutput::AtomicOutput(std::string target) : target_(std::move(target)), temp_(temp_name_for(target_)) {}
+AtomicOutput::AtomicOutput(std::string target) : target_(std::move(target)), temp_(temp_name_for(target_)) {
+  // A device or a pipe (/dev/null, /dev/stdout, a FIFO) is written in place:
+  // renaming a file over it would replace the device node, not write to it.
+  struct stat st;
+  if (::stat(target_.c_str(), &st) == 0 && !S_ISREG(st.st_mode) && !S_ISDIR(st.st_mode)) {
+    temp_ = target_;
+    in_place_ = true;
+  }
+}
 
 AtomicOutput::~AtomicOutput() {
-  if (!committed_) std::remove(temp_.c_str());
+  if (!committed_ && !in_place_) std::remove(temp_.c_str());
 }
 
 void AtomicOutput::commit() {
+  if (in_place_) {
+    committed_ = true;
+    return;
+  }
   if (std::rename(temp_.c_str(), target_.c_str()) != 0) {
     const std::string why = std::strerror(errno);
     std::remove(temp_.c_str());

@@ -47,6 +47,8 @@ void warn(const std::string& message);
 // temporary is removed, so a failed command leaves no partial file and never
 // touches an existing one. The temporary keeps the target's extension, so
 // writers that choose a format by extension still work on temp_path().
+// An existing target that is neither a regular file nor a directory (a device
+// such as /dev/null, a FIFO) is written in place: nothing to rename there.
 class AtomicOutput {
  public:
   explicit AtomicOutput(std::string target);
@@ -60,6 +62,7 @@ class AtomicOutput {
  private:
   std::string target_, temp_;
   bool committed_ = false;
+  bool in_place_ = false;  // target is a device or pipe: temp_path() is the target itself
 };
 
 // Whole-file helpers; "-" means stdin / stdout. Throw InputError on failure.
