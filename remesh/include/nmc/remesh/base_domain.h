@@ -72,8 +72,12 @@ struct BaseDomainOptions {
   // 6.3e-4 / 483, cap 4 6.5e-4 / 552; but on the codec's bases (nmc bench,
   // elephant + femur, BD-rate vs Draco cl7) none -29.3%, cap 2 -27.9%
   // (elephant at 96 base vertices worse), cap 4 -31.5%. area_weight
-  // (0.01–1, with or without the cap) added flips.
-  double area_cap = 4;
+  // (0.01–1, with or without the cap) added flips. Off by default: on all
+  // eight dev meshes (full nmc bench) cap 4 averaged -48.4% against -50.1%
+  // without (camel -46.5 -> -34.3%, homer -54.7 -> -47.5%), cap 2 -49.6%,
+  // and both added remesh self-intersections (4 levels: 2080 -> 2489 pairs
+  // over the dev set at cap 4; homer 146 -> 287, fandisk 0 -> 8).
+  double area_cap = 0;
   double area_cap_relax = 1.5;
   int max_area_relax_steps = 12;
   // Flat-fan validity: fan triangles must have area > fan_area_epsilon in
