@@ -208,6 +208,8 @@ std::string command_line(const BenchArgs& a) {
   if (a.nmc.levels != nmc_defaults.levels) s << " --levels " << a.nmc.levels;
   if (a.nmc.base_vertices != nmc_defaults.base_vertices) s << " --base-vertices " << a.nmc.base_vertices;
   if (a.nmc.base_search_steps != nmc_defaults.base_search_steps) s << " --base-search-steps " << a.nmc.base_search_steps;
+  if (a.nmc.gamma_eighths != nmc_defaults.gamma_eighths) s << " --gamma " << a.nmc.gamma_eighths / 8.0;
+  if (!a.nmc.tangential) s << " --no-tangential";
   if (!a.doc.empty()) s << " --doc " << a.doc;
   return s.str();
 }
@@ -496,6 +498,13 @@ void add_bench_command(CLI::App& root, Commands& commands) {
       ->capture_default_str();
   app->add_option("--base-vertices", args->nmc.base_vertices, "nmc: base mesh size (0: automatic)")
       ->capture_default_str();
+  app->add_option_function<double>(
+         "--gamma", [args](double g) { args->nmc.gamma_eighths = static_cast<int>(std::lround(8 * g)); },
+         "nmc: level weight exponent (level j weighted 2^(-gamma*j)), rounded to eighths (default 0.5)")
+      ->check(CLI::Range(0.0, 4.0));
+  app->add_flag_function(
+      "--no-tangential", [args](int64_t) { args->nmc.tangential = false; },
+      "nmc: drop the tangential components of non-normal vertices");
   commands.push_back({app, [args] { return run_bench(*args); }});
 }
 

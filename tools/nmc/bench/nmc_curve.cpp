@@ -24,6 +24,8 @@ NmcCurve nmc_curve(const TriMesh& original, const NmcCurveOptions& curve_options
   options.levels = curve_options.levels;
   options.domain.base_vertices = curve_options.base_vertices;
   options.base_search.steps = curve_options.base_search_steps;
+  options.coder.gamma_eighths = curve_options.gamma_eighths;
+  options.coder.code_tangential = curve_options.tangential;
   const auto t0 = std::chrono::steady_clock::now();
   const std::clock_t cpu0 = std::clock();
   StatusOr<EncodeMeshResult> enc = encode_mesh(original, options);

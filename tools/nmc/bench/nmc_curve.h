@@ -30,6 +30,8 @@ struct NmcCurveOptions {
   int levels = 4;             // quadrisection levels of the one encode
   size_t base_vertices = 0;   // base mesh size; 0: automatic (the encoder's base search)
   int base_search_steps = BaseSearchOptions().steps;  // 0: the remesher's automatic base only
+  int gamma_eighths = ZerotreeOptions().gamma_eighths;  // level weight exponent ×8
+  bool tangential = true;  // code the tangential components of non-normal vertices
   int prefixes = 14;          // decoded prefixes (at least 12 whenever the file allows)
   double min_bpv = 0.25, max_bpv = 16;  // their range, in bits per input vertex
 };
