@@ -4,7 +4,7 @@
 set -euo pipefail
 
 packages=(
-  build-essential cmake pkg-config
+  build-essential cmake pkg-config python3
   libopenmesh-dev libeigen3-dev libzstd-dev libxxhash-dev
   libcgal-dev libgmp-dev libmpfr-dev
   libdraco-dev libmeshoptimizer-dev
