@@ -58,6 +58,11 @@ nmc_add_test(test_base_mesh test_base_mesh.cpp LIBS nmc_decoder)
 add_executable(bench_base_domain bench_base_domain.cpp)
 target_link_libraries(bench_base_domain PRIVATE nmc_remesh nmc_test_support)
 nmc_target_defaults(bench_base_domain)
+# Where the normal remesh's error comes from (not a test; issue 4): bench_remesh_error [--levels L] meshes...
+find_package(CGAL REQUIRED)
+add_executable(bench_remesh_error bench_remesh_error.cpp)
+target_link_libraries(bench_remesh_error PRIVATE nmc_remesh CGAL::CGAL)
+nmc_target_defaults(bench_remesh_error)
 # Decode-speed report against Draco (not a test; issue 6): bench_decode_speed FILE.nmc ORIGINAL [--repeats N]
 if(TARGET nmc_bench)
   add_executable(bench_decode_speed bench_decode_speed.cpp)
