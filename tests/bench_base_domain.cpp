@@ -5,7 +5,9 @@
 // 2000, §3) on mesh files or generated shapes. Not a test: a report tool.
 //
 //   bench_base_domain [--base N] [--dot D] [--quality Q] [--no-flip-check] [--no-relax]
-//                     [--area-weight W] [--area-power P] [--area-cap C] [--vis PREFIX] mesh.obj ...
+//                     [--area-weight W] [--area-power P] [--area-cap C] [--repair ROUNDS] [--recheck]
+//                     [--vis PREFIX] mesh.obj ...
+// A base that stopped above its request prints the last pass's refusals by test.
 // "area max/med" is the max/median input surface area carried by a base face
 // (base_face_surface_areas).
 //   bench_base_domain                       # generated shapes up to ~40k vertices
@@ -69,6 +71,12 @@ static int run(const std::string& name, const TriMesh& mesh, size_t base, const 
               total, cpu, check_s, c.vertices_outside, c.flipped_triangles, c.degenerate_triangles, c.unchecked_triangles,
               c.crossing_curves, r->curve_failures, c.base_flipped_faces, c.min_base_quality, c.base_euler,
               c.input_euler, (unsigned long long)result_hash(*r));
+  if (!r->stall_refusals.empty()) {  // why the request was not reached
+    std::printf("  stalled, refusals in the last pass:");
+    for (size_t i = 0; i < r->stall_refusals.size(); ++i)
+      if (r->stall_refusals[i]) std::printf(" %s=%zu", BaseDomain::kRefusalNames[i], r->stall_refusals[i]);
+    std::printf("\n");
+  }
   if (!vis.empty()) {
     const Status s = write_parameterization_visualization(mesh, *r, vis + "_" + name);
     if (!s.is_ok()) std::printf("  visualization: %s\n", s.to_string().c_str());
@@ -91,6 +99,8 @@ int main(int argc, char** argv) {
     else if (a == "--area-weight" && i + 1 < argc) g_opt.area_weight = std::strtod(argv[++i], nullptr);
     else if (a == "--area-power" && i + 1 < argc) g_opt.area_power = std::strtod(argv[++i], nullptr);
     else if (a == "--area-cap" && i + 1 < argc) g_opt.area_cap = std::strtod(argv[++i], nullptr);
+    else if (a == "--repair" && i + 1 < argc) g_opt.flip_repair_rounds = std::atoi(argv[++i]);
+    else if (a == "--recheck") g_opt.recheck = true;
     else files.push_back(a);
   }
   int failures = 0;

@@ -16,6 +16,9 @@
 #include "nmc/remesh/base_domain.h"
 #include "nmc/remesh/mesh_io.h"
 #include "shapes.h"
+// Internal charts of the base domain (not installed headers).
+#include "../remesh/src/maps_geometry.h"
+#include "../remesh/src/maps_orient.h"
 
 using namespace nmc;
 
@@ -213,7 +216,75 @@ TEST_CASE("thin parts: the shape thresholds relax until the request is met", "[b
   auto r = build_base_domain(thin, strict);
   REQUIRE(r.is_ok());
   CHECK(r->base.points.size() > 30);
+  // The stall is explained: refusals by test in the last pass.
+  REQUIRE(r->stall_refusals.size() == 16);
+  size_t refusals = 0;
+  for (size_t n : r->stall_refusals) refusals += n;
+  CHECK(refusals > 0);
   check_domain(thin, 24, "thin torus", 0.0);
+  strict.max_relax_steps = BaseDomainOptions().max_relax_steps;
+  auto relaxed = build_base_domain(thin, strict);
+  REQUIRE(relaxed.is_ok());
+  CHECK(relaxed->stall_refusals.empty());  // request met
+}
+
+TEST_CASE("a level chart's orientation does not depend on where the ring starts", "[base_domain]") {
+  // Vertex c = 0 on a cone over the square 1..4 (total angle < 2π). Points
+  // A, C inside face (c, 1, 2) and B inside the opposite face (c, 3, 4):
+  // the two shortest runs holding them (through face (c, 2, 3) or through
+  // (c, 4, 1)) unfold B on opposite sides of the ray through A and C, so
+  // the sign depends on which run is taken. The level (OpenMesh) and the
+  // base (check_parameterization) start the ring at different neighbours;
+  // the answer must be the same for every start, or a collapse the
+  // simplification accepted is counted as a flip at the end.
+  const std::vector<Vec3> P = {Vec3(0, 0, 1), Vec3(1, 0, 0), Vec3(0, 1, 0), Vec3(-1, 0, 0), Vec3(0, -1, 0)};
+  auto pos = [&](uint32_t v) { return P[v]; };
+  maps::TriplePoint T[3];
+  T[0].tri = {0, 1, 2}, T[0].b = {0.8, 0.1, 0.1};     // A, near c
+  T[1].tri = {0, 3, 4}, T[1].b = {0.8, 0.1, 0.1};     // B
+  T[2].tri = {0, 1, 2}, T[2].b = {0.4, 0.3, 0.3};     // C, outwards from A
+  std::set<int> answers;
+  for (uint32_t start = 0; start < 4; ++start) {
+    maps::LevelRing R;
+    for (uint32_t k = 0; k < 4; ++k) R.nb.push_back(1 + (start + k) % 4);
+    auto ring = [&](uint32_t c) -> maps::LevelRing* { return c == 0 ? &R : nullptr; };
+    answers.insert(maps::orientation_in_level(T, pos, ring));
+  }
+  CHECK(answers.size() == 1);
+}
+
+TEST_CASE("the ray chart unfolds a vertex star isometrically from the edge", "[base_domain]") {
+  // The curve tracer decides sides and crossing points in the ray chart;
+  // it must place the two faces beside the edge as the isometric edge chart
+  // does (the z^a chart does not: it scales radii and angles), so that
+  // curves through neighbouring charts agree with the flip check's charts.
+  TriMesh cone = test::icosphere(0);
+  for (Vec3& p : cone.points) p.z *= 0.6;  // unequal faces
+  maps::BaseCharts charts(cone);
+  const maps::HalfEdges& he = charts.halfedges();
+  const uint32_t v = 0, w = he.to(he.out[v]);
+  const double len = norm(cone.points[w] - cone.points[v]);
+  int checked = 0, beside = 0;
+  for (uint32_t f = 0; f < cone.faces.size(); ++f) {
+    if (!charts.face_has_vertex(f, v)) continue;
+    BaryPoint p;
+    p.face = f;
+    p.b[0] = 0.2, p.b[1] = 0.3, p.b[2] = 0.5;
+    maps::P2 z;
+    REQUIRE(charts.ray_chart(v, w, p, z));
+    const Face& F = cone.faces[f];
+    const Vec3 X = p.b[0] * cone.points[F[0]] + p.b[1] * cone.points[F[1]] + p.b[2] * cone.points[F[2]];
+    CHECK(std::abs(std::sqrt(maps::dot2(z, z)) - norm(X - cone.points[v])) < 1e-12);  // distances from v kept
+    ++checked;
+    maps::P2 e;
+    if (charts.edge_chart(v, w, p, e)) {  // a face beside (v, w): the edge chart scaled by |vw|
+      CHECK(std::abs(z.x - len * e.x) < 1e-12);
+      CHECK(std::abs(z.y - len * e.y) < 1e-12);
+      ++beside;
+    }
+  }
+  CHECK(checked == 5);
+  CHECK(beside == 2);
 }
 
 TEST_CASE("snapshots are optional and do not change the base", "[base_domain]") {

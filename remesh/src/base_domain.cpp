@@ -14,6 +14,7 @@
 #include "maps_module.hh"
 #pragma GCC diagnostic pop
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -122,6 +123,8 @@ struct ComponentResult {
   int passes = 0;
   int max_relax = 0;  // most relaxed threshold step used
   size_t inconsistent = 0;
+  bool stalled = false;                  // stopped above the target: no legal collapse left
+  std::array<size_t, 16> stall_refusals{};  // refusals by test in that last pass
 };
 
 ComponentResult simplify_component(const TriMesh& input, const Component& comp, size_t target,
@@ -162,6 +165,7 @@ ComponentResult simplify_component(const TriMesh& input, const Component& comp, 
   st.min_quality = opt.min_triangle_quality;
   st.min_dot = opt.min_normal_dot;
   st.fan_epsilon = opt.fan_area_epsilon;
+  st.repair_rounds = opt.flip_repair_rounds;
   // The component's triangles, for the per-collapse flip check.
   if (opt.refuse_flips) {
     st.tri_begin.assign(comp.verts.size() + 1, 0);
@@ -180,9 +184,9 @@ ComponentResult simplify_component(const TriMesh& input, const Component& comp, 
   }
 
   ComponentResult res;
-  {
-    using Decimater = OpenMesh::Decimater::DecimaterT<MapsMesh>;
-    Decimater dec(m);
+  // Either decimater runs the same passes; MapsDecimater asks again before
+  // each collapse (BaseDomainOptions::recheck).
+  auto simplify = [&](auto& dec) {
     maps::ModAreaQuadricT<MapsMesh>::Handle hq;
     OpenMesh::Decimater::ModIndependentSetsT<MapsMesh>::Handle hi;
     maps::ModMapsT<MapsMesh>::Handle hm;
@@ -222,7 +226,11 @@ ComponentResult simplify_component(const TriMesh& input, const Component& comp, 
           ++area_relax;
           continue;
         }
-        if (relax >= opt.max_relax_steps) break;
+        if (relax >= opt.max_relax_steps) {
+          std::copy(std::begin(st.refused), std::end(st.refused), res.stall_refusals.begin());
+          res.stalled = true;
+          break;
+        }
         ++relax;
         continue;
       }
@@ -239,6 +247,13 @@ ComponentResult simplify_component(const TriMesh& input, const Component& comp, 
       }
     }
     for (auto v : m.vertices()) m.status(v).set_locked(false);
+  };
+  if (opt.recheck) {
+    maps::MapsDecimater dec(m);
+    simplify(dec);
+  } else {
+    OpenMesh::Decimater::DecimaterT<MapsMesh> dec(m);
+    simplify(dec);
   }
   res.levels.push_back(extract_level(m, st, comp.verts));  // the base
   res.levels.back().pass = res.passes;
@@ -278,6 +293,10 @@ StatusOr<BaseDomain> build_base_domain(const TriMesh& input, const BaseDomainOpt
     levels = std::max(levels, int(r.levels.size()));
     d.levels = std::max(d.levels, r.passes);
     inconsistent += r.inconsistent;
+    if (r.stalled) {
+      d.stall_refusals.resize(r.stall_refusals.size());
+      for (size_t i = 0; i < r.stall_refusals.size(); ++i) d.stall_refusals[i] += r.stall_refusals[i];
+    }
   }
   if (inconsistent)
     return NMC_FAILURE(kCorrupt, "base domain: %zu MAPS bookkeeping mismatches", inconsistent);

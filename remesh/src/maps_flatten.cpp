@@ -97,6 +97,16 @@ BaseCharts::VertexChart& BaseCharts::chart(uint32_t v) {
   // embedding there, and checks through it may report flips).
   flatten_ring(base_.points[v], pos, c.z);
   c.ok = c.ring.size() >= 3;
+  const size_t K = c.ring.size();
+  c.radius.resize(K);
+  c.theta.resize(K);
+  for (size_t k = 0; k < K; ++k) {
+    const Vec3 e0 = pos[k] - base_.points[v], e1 = pos[(k + 1) % K] - base_.points[v];
+    c.radius[k] = norm(e0);
+    c.theta[k] = std::atan2(norm(cross(e0, e1)), dot(e0, e1));
+    c.total += c.theta[k];
+  }
+  c.ok = c.ok && c.total > 0;
   return c;
 }
 
@@ -146,6 +156,46 @@ bool BaseCharts::vertex_chart(uint32_t v, const BaryPoint& p_in, P2& out) {
       if (F[j] == c.ring[k]) out = out + p.b[j] * c.z[k];
       else if (F[j] == c.ring[(k + 1) % K]) out = out + p.b[j] * c.z[(k + 1) % K];
     }
+    return true;
+  }
+  return false;
+}
+
+bool BaseCharts::ray_chart(uint32_t v, uint32_t w, const BaryPoint& p_in, P2& out) {
+  VertexChart& c = chart(v);
+  if (!c.ok) return false;
+  BaryPoint p;
+  if (!in_star(v, p_in, p)) return false;
+  const size_t K = c.ring.size();
+  size_t j = K;
+  for (size_t k = 0; k < K && j == K; ++k)
+    if (c.ring[k] == w) j = k;
+  if (j == K) return false;
+  for (size_t k = 0; k < K; ++k) {
+    if (c.faces[k] != p.face) continue;
+    // Face f_k placed isometrically, r_k at angle phi (counter-clockwise from
+    // w), then the point's polar angle folded into (−Θ/2, Θ/2].
+    double phi = 0;
+    for (size_t m = j; m != k; m = (m + 1) % K) phi += c.theta[m];
+    const Face& F = base_.faces[p.face];
+    P2 z{};
+    for (int i = 0; i < 3; ++i) {
+      if (F[i] == c.ring[k]) z = z + p.b[i] * P2{c.radius[k] * std::cos(phi), c.radius[k] * std::sin(phi)};
+      else if (F[i] == c.ring[(k + 1) % K]) {
+        const double a = phi + c.theta[k], r = c.radius[(k + 1) % K];
+        z = z + p.b[i] * P2{r * std::cos(a), r * std::sin(a)};
+      }
+    }
+    const double r = std::sqrt(dot2(z, z));
+    if (!(r > 0)) {
+      out = P2{0, 0};
+      return true;
+    }
+    // Angle of z continued from phi (z lies within the face's wedge).
+    double ang = phi + std::atan2(cross2(P2{std::cos(phi), std::sin(phi)}, z), dot2(P2{std::cos(phi), std::sin(phi)}, z));
+    if (ang > 0.5 * c.total) ang -= c.total;
+    if (c.total > 2 * M_PI) ang *= 2 * M_PI / c.total;
+    out = P2{r * std::cos(ang), r * std::sin(ang)};
     return true;
   }
   return false;

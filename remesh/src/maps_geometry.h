@@ -69,6 +69,15 @@ class BaseCharts {
   bool vertex_chart(uint32_t v, const BaryPoint& p, P2& out);
   // Image of base vertex w (a neighbour of v) in v's chart.
   bool vertex_chart_corner(uint32_t v, uint32_t w, P2& out);
+  // Ray chart of v towards neighbour w: v's star unfolded isometrically
+  // from the edge (v, w) on the +x axis, counter-clockwise up to half the
+  // total angle Θ at v and clockwise for the other half; where Θ > 2π the
+  // angles are scaled by 2π/Θ (the radii are not). Unlike the z^a chart it
+  // places the two faces beside (v, w) as the isometric edge chart does and
+  // the faces of a run around v as the flip check does (maps_orient.h), so
+  // curves traced through it agree with those charts. False if p is not in
+  // v's star.
+  bool ray_chart(uint32_t v, uint32_t w, const BaryPoint& p, P2& out);
   // Edge chart; false if p.face is neither face beside edge (a, c).
   bool edge_chart(uint32_t a, uint32_t c, const BaryPoint& p, P2& out) const;
   // The same point written in base face `face`; false unless every corner
@@ -87,6 +96,8 @@ class BaseCharts {
     bool built = false, ok = false;
     std::vector<uint32_t> ring, faces;  // r_k and f_k = (v, r_k, r_{k+1})
     std::vector<P2> z;
+    std::vector<double> radius, theta;  // |r_k − v|, angle of f_k at v (ray_chart)
+    double total = 0;                   // Σ theta
   };
   VertexChart& chart(uint32_t v);
   const TriMesh& base_;

@@ -13,11 +13,16 @@
 // postprocess_collapse attaches them. Faces other than the two beside v0v1
 // survive an OpenMesh collapse with v1 in place of v0, so face handles stay
 // valid; each assignment also records the face's vertex triple.
+// relocate_checked can mend a relocation that flips input triangles instead
+// of refusing it (BaseDomainOptions::flip_repair_rounds, off), and
+// MapsDecimater re-asks legality before each collapse (recheck, off).
 #pragma once
 
 #include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
 #include <OpenMesh/Tools/Decimater/ModBaseT.hh>
+#include <OpenMesh/Tools/Decimater/BaseDecimaterT.hh>
 #include <OpenMesh/Tools/Decimater/ModQuadricT.hh>
+#include <OpenMesh/Tools/Utils/HeapT.hh>
 #include <algorithm>
 #include <array>
 #include <cfloat>
@@ -46,9 +51,10 @@ struct MapsState {
   std::vector<Assignment> assign;              // per mesh vertex
   std::vector<std::vector<uint32_t>> carried;  // per face: removed vertices inside it
   double min_quality = 0.2, min_dot = 0.2, fan_epsilon = 1e-10;
+  int repair_rounds = 0;  // BaseDomainOptions::flip_repair_rounds
   size_t inconsistent = 0;  // bookkeeping mismatches (should stay 0)
   size_t collapses = 0;
-  size_t refused[16] = {};  // per legality test, counted per evaluation (diagnostics)
+  size_t refused[16] = {};  // per legality test (BaseDomain::kRefusalNames), counted per evaluation
 
   // Input triangles (vertex ids of the mesh) and, per vertex, the ones
   // around it (tri_list[tri_begin[v] .. tri_begin[v+1]]): a collapse that
@@ -126,7 +132,7 @@ class ModMapsT : public OpenMesh::Decimater::ModBaseT<MeshT> {
     // Surviving fan faces: f_k for k = 1..K-2 become (v1, r_k, r_{k+1}).
     for (size_t k = 1; k + 1 < K; ++k)
       pending_faces_.push_back({faces_[k], {v1, uint32_t(ring_[k]), uint32_t(ring_[k + 1])}});
-    relocate_all(ci);
+    relocate_checked(ci);  // false only for a stale answer; keep going
     for (size_t k = 0; k < K; ++k) state_->carried[faces_[k]].clear(), state_->face_mass[faces_[k]] = 0;
   }
 
@@ -203,35 +209,11 @@ class ModMapsT : public OpenMesh::Decimater::ModBaseT<MeshT> {
   void relocate_all(const CollapseInfo& ci) {
     pending_.clear();
     const size_t K = ring_.size();
-    const uint32_t v0 = uint32_t(ci.v0.idx()), v1 = uint32_t(ci.v1.idx());
+    const uint32_t v0 = uint32_t(ci.v0.idx());
     auto relocate = [&](uint32_t who, P2 p) {
-      // Signed-area location in the fan; the triangle whose smallest
-      // coordinate is largest wins (ties and near-misses), then clamp.
-      double best = -1e300;
-      size_t bk = 1;
-      double bl[3] = {1, 0, 0};
-      for (size_t k = 1; k + 1 < K; ++k) {
-        const P2 A = z_[0], B = z_[k], C = z_[k + 1];
-        const double area = orient2(A, B, C);
-        if (!(area > 0)) continue;
-        const double l1 = orient2(A, p, C) / area, l2 = orient2(A, B, p) / area, l0 = 1 - l1 - l2;
-        const double mn = std::min(l0, std::min(l1, l2));
-        if (mn > best) {
-          best = mn;
-          bk = k;
-          bl[0] = l0, bl[1] = l1, bl[2] = l2;
-        }
-      }
-      double s = 0;
-      for (double& l : bl) s += (l = std::max(0.0, l));
-      if (!(s > 0)) bl[0] = 1, bl[1] = bl[2] = 0, s = 1;
       Pending q;
       q.vertex = who;
-      q.face = faces_[bk];
-      q.a.face = faces_[bk];
-      q.a.tri = {v1, uint32_t(ring_[bk]), uint32_t(ring_[bk + 1])};
-      q.a.b = {bl[0] / s, bl[1] / s, bl[2] / s};
-      q.z = p;
+      place(q, p);
       pending_.push_back(q);
     };
     relocate(v0, P2{0, 0});  // v0 is the centre of the polar map
@@ -250,6 +232,125 @@ class ModMapsT : public OpenMesh::Decimater::ModBaseT<MeshT> {
         relocate(who, b[1] * z_[k] + b[2] * z_[(k + 1) % K]);
       }
     }
+  }
+
+  // q (vertex set) at chart point p of the new fan from v1 = z_0.
+  void place(Pending& q, P2 p) {
+    const size_t K = ring_.size();
+    const uint32_t v1 = uint32_t(ring_[0]);
+    // Signed-area location in the fan; the triangle whose smallest
+    // coordinate is largest wins (ties and near-misses), then clamp.
+    double best = -1e300;
+    size_t bk = 1;
+    double bl[3] = {1, 0, 0};
+    for (size_t k = 1; k + 1 < K; ++k) {
+      const P2 A = z_[0], B = z_[k], C = z_[k + 1];
+      const double area = orient2(A, B, C);
+      if (!(area > 0)) continue;
+      const double l1 = orient2(A, p, C) / area, l2 = orient2(A, B, p) / area, l0 = 1 - l1 - l2;
+      const double mn = std::min(l0, std::min(l1, l2));
+      if (mn > best) {
+        best = mn;
+        bk = k;
+        bl[0] = l0, bl[1] = l1, bl[2] = l2;
+      }
+    }
+    double s = 0;
+    for (double& l : bl) s += (l = std::max(0.0, l));
+    if (!(s > 0)) bl[0] = 1, bl[1] = bl[2] = 0, s = 1;
+    q.face = faces_[bk];
+    q.a.face = faces_[bk];
+    q.a.tri = {v1, uint32_t(ring_[bk]), uint32_t(ring_[bk + 1])};
+    q.a.b = {bl[0] / s, bl[1] / s, bl[2] / s};
+    // The point actually used (after clamping), for later smoothing.
+    q.z = q.a.b[0] * z_[0] + q.a.b[1] * z_[bk] + q.a.b[2] * z_[bk + 1];
+  }
+
+  // Relocation whose flips can be mended: if the plain relocation flips an
+  // input triangle, the relocated vertices of the flipped triangles are
+  // moved, a few Gauss–Seidel rounds, to the mean chart position of their
+  // input neighbours (Tutte's barycentric rule, which untangles a fold whose
+  // surroundings are embedded), and the check runs again. Deterministic, so
+  // preprocess_collapse repeats what legal() accepted. Returns flips_ok.
+  bool relocate_checked(const CollapseInfo& ci) {
+    relocate_all(ci);
+    if (state_->tri_begin.empty()) return true;
+    if (flips_ok(ci)) return true;
+    if (state_->repair_rounds <= 0) return false;
+    build_chart_lookup();
+    for (int round = 0; round < state_->repair_rounds; ++round) {
+      // Movable: relocated vertices of the triangles found flipped.
+      movable_.clear();
+      for (uint32_t t : flipped_)
+        for (uint32_t w : state_->tris[t])
+          if (pmark_[w] == stamp_ && std::find(movable_.begin(), movable_.end(), pindex_[w]) == movable_.end())
+            movable_.push_back(pindex_[w]);
+      if (movable_.empty()) return false;
+      std::sort(movable_.begin(), movable_.end());
+      for (int sweep = 0; sweep < 4; ++sweep)
+        for (uint32_t i : movable_) {
+          Pending& q = pending_[i];
+          P2 sum{0, 0};
+          int n = 0;
+          for (uint32_t j = state_->tri_begin[q.vertex]; j < state_->tri_begin[q.vertex + 1]; ++j)
+            for (uint32_t w : state_->tris[state_->tri_list[j]]) {
+              P2 zw;
+              if (w != q.vertex && chart_position(w, zw)) sum = sum + zw, ++n;
+            }
+          if (n) place(q, (1.0 / n) * sum);
+        }
+      if (flips_ok(ci)) return true;
+    }
+    return false;
+  }
+
+  // Chart positions of the points around the star: ring vertices (z_k) and
+  // points carried by the outer faces (each outer face unfolded across its
+  // ring edge with its 3D shape).
+  void build_chart_lookup() {
+    const size_t K = ring_.size();
+    MeshT& m = Base::mesh();
+    if (cmark_.size() < state_->assign.size()) cmark_.resize(state_->assign.size(), 0), cslot_.resize(state_->assign.size(), 0);
+    ++cstamp_;
+    for (size_t k = 0; k < K; ++k) cmark_[uint32_t(ring_[k])] = cstamp_, cslot_[uint32_t(ring_[k])] = uint32_t(k);
+    outer_z_.resize(K);
+    outer_tri_.resize(K);
+    for (size_t k = 0; k < K; ++k) {
+      // Outer face across (r_k, r_{k+1}): its third vertex o on the right of
+      // z_k -> z_{k+1} (the star is on the left: the ring is counter-clockwise).
+      const uint32_t a = uint32_t(ring_[k]), b = uint32_t(ring_[(k + 1) % K]);
+      uint32_t o = a;
+      for (auto v : m.fv_range(outer_[k]))
+        if (uint32_t(v.idx()) != a && uint32_t(v.idx()) != b) o = uint32_t(v.idx());
+      const Vec3 A = point_of(a), e = point_of(b) - A, ao = point_of(o) - A;
+      const double l2 = squared_norm(e);
+      const P2 d = z_[(k + 1) % K] - z_[k];
+      const P2 right{d.y, -d.x};
+      const double t = l2 > 0 ? dot(ao, e) / l2 : 0.5, h = l2 > 0 ? norm(cross(e, ao)) / l2 : 0;
+      outer_tri_[k] = {a, b, o};
+      outer_z_[k] = {z_[k], z_[(k + 1) % K], z_[k] + t * d + h * right};
+    }
+  }
+  bool chart_position(uint32_t w, P2& out) {
+    if (pmark_[w] == stamp_) {
+      out = pending_[pindex_[w]].z;
+      return true;
+    }
+    if (cmark_[w] == cstamp_) {
+      out = z_[cslot_[w]];
+      return true;
+    }
+    const Assignment& a = state_->assign[w];
+    if (a.face < 0) return false;
+    for (size_t k = 0; k < outer_.size(); ++k) {
+      if (outer_[k].idx() != a.face) continue;
+      out = P2{0, 0};
+      for (int j = 0; j < 3; ++j)
+        for (int c = 0; c < 3; ++c)
+          if (a.tri[j] == outer_tri_[k][c]) out = out + a.b[j] * outer_z_[k][c];
+      return true;
+    }
+    return false;
   }
 
   // A point of the level after the collapse: pending (relocated), in an
@@ -332,6 +433,7 @@ class ModMapsT : public OpenMesh::Decimater::ModBaseT<MeshT> {
     };
     // Triangles at v1 and the ring vertices too: no vertex of theirs moves,
     // but the run of faces around the level vertex that charts them can.
+    flipped_.clear();
     around_.clear();
     for (const Pending& q : pending_) around_.push_back(q.vertex);
     for (int r : ring_) around_.push_back(uint32_t(r));
@@ -352,9 +454,13 @@ class ModMapsT : public OpenMesh::Decimater::ModBaseT<MeshT> {
         TriplePoint P[3];
         for (int i = 0; i < 3; ++i) P[i] = level_point(st.tris[t][i]);
         // 0: spread wider than one star, where no chart checks it; refused too.
-        if (orientation_in_level(P, pos, ring) <= 0) return false;
+        if (orientation_in_level(P, pos, ring) <= 0) {
+          flipped_.push_back(t);
+          // Refusing needs one; mending, a few to know what to move.
+          if (state_->repair_rounds <= 0 || flipped_.size() >= 16) return false;
+        }
       }
-    return true;
+    return flipped_.empty();
   }
 
   // Ring r_0 = v1, r_1 = vl, ..., r_{K-1} = vr of v0, counter-clockwise,
@@ -477,9 +583,10 @@ class ModMapsT : public OpenMesh::Decimater::ModBaseT<MeshT> {
       if (k > 1 && dot(n, prev_n) < thr_d) return refuse(13);
       prev_n = n;
     }
-    if (!state_->tri_begin.empty() || state_->area_cap > 0) relocate_all(ci);
+    if (state_->tri_begin.empty() && !(state_->area_cap > 0)) return true;
+    const bool flat = relocate_checked(ci);
     if (state_->area_cap > 0 && !mass_ok()) return refuse(15);
-    if (!state_->tri_begin.empty() && !flips_ok(ci)) return refuse(14);
+    if (!flat) return refuse(14);
     return true;
   }
 
@@ -504,7 +611,12 @@ class ModMapsT : public OpenMesh::Decimater::ModBaseT<MeshT> {
   std::vector<double> new_mass_;
   std::vector<P2> z_;
   std::vector<unsigned> mark_, pmark_, tmark_;
-  std::vector<uint32_t> pindex_, around_;
+  std::vector<uint32_t> pindex_, around_, flipped_, movable_;
+  std::vector<unsigned> cmark_;  // relocate_checked: ring vertex marks and slots
+  std::vector<uint32_t> cslot_;
+  unsigned cstamp_ = 0;
+  std::vector<std::array<uint32_t, 3>> outer_tri_;
+  std::vector<std::array<P2, 3>> outer_z_;
   std::vector<unsigned> rstamp_;  // flips_ok: ring of vertex c walked in this check
   std::vector<int> rslot_;        // its index in rings_, -1 if c has no ring
   std::vector<LevelRing> rings_;
@@ -555,6 +667,111 @@ class ModAreaQuadricT : public OpenMesh::Decimater::ModQuadricT<MeshT> {
 
  private:
   const MapsState* state_ = nullptr;
+};
+
+// OpenMesh's DecimaterT with one change (BaseDomainOptions::recheck): a
+// vertex taken from the heap is asked again before its collapse (session 3,
+// 12efe3d). DecimaterT re-asks only the former ring
+// of a collapsed vertex, but ModMapsT's legality reaches two steps further
+// (the faces across the ring, the valences and links of the ring vertices,
+// the level charts around them), so a vertex nearby could collapse on a
+// stale answer: unchecked folds and flipped input triangles. Asking again
+// costs little, since ModMapsT keeps answers that nothing changed.
+class MapsDecimater : public OpenMesh::Decimater::BaseDecimaterT<MapsMesh> {
+ public:
+  using Mesh = MapsMesh;
+  using VertexHandle = Mesh::VertexHandle;
+  using HalfedgeHandle = Mesh::HalfedgeHandle;
+  explicit MapsDecimater(Mesh& mesh) : BaseDecimaterT<Mesh>(mesh), mesh_(mesh) {
+    mesh_.add_property(target_);
+    mesh_.add_property(priority_);
+    mesh_.add_property(heap_position_);
+  }
+  ~MapsDecimater() override {
+    mesh_.remove_property(target_);
+    mesh_.remove_property(priority_);
+    mesh_.remove_property(heap_position_);
+  }
+
+  // At most max_collapses collapses, cheapest first (DecimaterT::decimate).
+  size_t decimate(size_t max_collapses) {
+    if (!this->is_initialized()) return 0;
+    Heap heap(HeapInterface(mesh_, priority_, heap_position_));
+    heap_ = &heap;
+    heap.reserve(mesh_.n_vertices());
+    for (auto v : mesh_.vertices()) {
+      heap.reset_heap_position(v);
+      if (!mesh_.status(v).deleted()) heap_vertex(v);
+    }
+    size_t n = 0;
+    std::vector<VertexHandle> support;
+    while (!heap.empty() && n < max_collapses) {
+      const VertexHandle v = heap.front();
+      const HalfedgeHandle h = mesh_.property(target_, v);
+      const float prio = mesh_.property(priority_, v);
+      heap.pop_front();
+      CollapseInfo ci(mesh_, h);
+      if (!this->is_collapse_legal(ci)) continue;
+      // Ask again; if the answer changed, the vertex goes back in the heap.
+      heap_vertex(v);
+      if (mesh_.property(target_, v) != h || mesh_.property(priority_, v) != prio) continue;
+      heap.remove(v);
+      support.clear();
+      for (auto w : mesh_.vv_range(ci.v0)) support.push_back(w);
+      this->preprocess_collapse(ci);
+      mesh_.collapse(h);
+      ++n;
+      this->postprocess_collapse(ci);
+      for (VertexHandle w : support) heap_vertex(w);
+    }
+    heap_ = nullptr;
+    return n;
+  }
+
+ private:
+  class HeapInterface {  // as DecimaterT::HeapInterface
+   public:
+    HeapInterface(Mesh& mesh, OpenMesh::VPropHandleT<float> prio, OpenMesh::VPropHandleT<int> pos)
+        : mesh_(mesh), prio_(prio), pos_(pos) {}
+    bool less(VertexHandle a, VertexHandle b) { return mesh_.property(prio_, a) < mesh_.property(prio_, b); }
+    bool greater(VertexHandle a, VertexHandle b) { return mesh_.property(prio_, a) > mesh_.property(prio_, b); }
+    int get_heap_position(VertexHandle v) { return mesh_.property(pos_, v); }
+    void set_heap_position(VertexHandle v, int pos) { mesh_.property(pos_, v) = pos; }
+
+   private:
+    Mesh& mesh_;
+    OpenMesh::VPropHandleT<float> prio_;
+    OpenMesh::VPropHandleT<int> pos_;
+  };
+  using Heap = OpenMesh::Utils::HeapT<VertexHandle, HeapInterface>;
+
+  // DecimaterT::heap_vertex: the legal half-edge of least priority (the
+  // first on ties) becomes v's target, or v leaves the heap.
+  void heap_vertex(VertexHandle v) {
+    float best = FLT_MAX;
+    HalfedgeHandle target;
+    for (auto voh = mesh_.voh_iter(v); voh.is_valid(); ++voh) {
+      CollapseInfo ci(mesh_, *voh);
+      if (!this->is_collapse_legal(ci)) continue;
+      const float prio = this->collapse_priority(ci);
+      if (prio >= 0 && prio < best) best = prio, target = *voh;
+    }
+    mesh_.property(target_, v) = target;
+    if (target.is_valid()) {
+      mesh_.property(priority_, v) = best;
+      if (heap_->is_stored(v)) heap_->update(v);
+      else heap_->insert(v);
+    } else {
+      mesh_.property(priority_, v) = -1;
+      if (heap_->is_stored(v)) heap_->remove(v);
+    }
+  }
+
+  Mesh& mesh_;
+  Heap* heap_ = nullptr;
+  OpenMesh::VPropHandleT<HalfedgeHandle> target_;
+  OpenMesh::VPropHandleT<float> priority_;
+  OpenMesh::VPropHandleT<int> heap_position_;
 };
 
 }  // namespace nmc::maps

@@ -164,7 +164,10 @@ int orientation_in_level(const TriplePoint P[3], Pos&& pos, Ring&& ring) {
         const size_t reach = next[i] < H.size() ? H[next[i]] - s : H[0] + K - s;
         len = std::max(len, reach + 1);
       }
-      if (len < best_len) best_len = len, best_s = s;
+      // Ties go to the run starting at the least vertex id, not the first
+      // in ring order: the level (OpenMesh) and the base (param_check) start
+      // their rings at different neighbours, and ids keep their order there.
+      if (len < best_len || (len == best_len && nb[s] < nb[best_s])) best_len = len, best_s = s;
     }
     best_len = std::max<size_t>(best_len, 1);
     // Unfold faces best_s .. best_s+len-1 around c: c at the origin, the

@@ -6,7 +6,9 @@
 // the edge unfolded into one rhombus) the side of a vertex in F1 = (a,c,b)
 // is +, in F2 = (c,a,d) it is − unless its d-coordinate is 0 (a point on the
 // edge counts as +); vertices in other faces around a (or c) get their side
-// in the z^a chart of the base 1-ring of a (or c), where the edge is a ray.
+// in the ray chart of a (or c) towards the other end (BaseCharts::ray_chart,
+// isometric like the rhombus and the flip check's charts, so neighbouring
+// curves see the same geometry and do not cross where those charts agree).
 // Crossing points on input edges are computed once per input edge, so
 // curves that share a triangle are consistent.
 #include <algorithm>
@@ -31,8 +33,6 @@ struct EdgeTracer {
   BaseCharts& charts;
   uint32_t a = 0, c = 0, F1 = 0, F2 = 0;
   int ib = 0, id = 0;  // corner of b in F1, of d in F2
-  P2 zc_a, za_c;       // c in a's chart, a in c's chart
-  bool ok_a = false, ok_c = false;
   double hb = 1, hd = 1;  // heights of b and d in the rhombus chart
   maps::Unfolding unfolding;
   bool unfolded = false;
@@ -57,8 +57,6 @@ struct EdgeTracer {
     hd = l2 > 0 ? norm(cross(ac, B.points[vd] - B.points[a])) / l2 : 1.0;
     if (!(hb > 0)) hb = 1.0;
     if (!(hd > 0)) hd = 1.0;
-    ok_a = charts.vertex_chart_corner(a, c, zc_a);
-    ok_c = charts.vertex_chart_corner(c, a, za_c);
     return true;
   }
 
@@ -93,12 +91,12 @@ struct EdgeTracer {
       case Chart::kRhombus:
         if (locate(p, q) != Chart::kRhombus) return 0;
         return q.face == F1 ? q.b[ib] * hb : -q.b[id] * hd;
-      case Chart::kA:
-        if (!ok_a || !charts.vertex_chart(a, d.input_param[p], z)) return 0;
-        return cross2(zc_a, z);
-      case Chart::kC:
-        if (!ok_c || !charts.vertex_chart(c, d.input_param[p], z)) return 0;
-        return -cross2(za_c, z);
+      case Chart::kA:  // c on a's +x axis: + on F1's side is +y
+        if (!charts.ray_chart(a, c, d.input_param[p], z)) return 0;
+        return z.y;
+      case Chart::kC:  // a on c's +x axis: F1 is clockwise from a, −y
+        if (!charts.ray_chart(c, a, d.input_param[p], z)) return 0;
+        return -z.y;
       case Chart::kUnfold:
         if (!unfolding.map(d.input_param[p], z)) return 0;
         return z.y;

@@ -83,6 +83,23 @@ struct BaseDomainOptions {
   // Flat-fan validity: fan triangles must have area > fan_area_epsilon in
   // the z^a chart, whose radii are normalised to at most 1.
   double fan_area_epsilon = 1e-10;
+  // Mending flips instead of refusing (refuse_flips): when relocating a
+  // collapse's carried vertices flips an input triangle, up to this many
+  // rounds move the relocated vertices of the flipped triangles to the mean
+  // chart position of their input neighbours (4 Gauss–Seidel sweeps a round)
+  // and check again. 0 = refuse at once. Off: measured (session 5,
+  // bench_base_domain, request 40) femur 117 -> 109 / 91 / 87 base vertices
+  // at 1 / 3 / 8 rounds and camel 72 -> 67 / 64 / 64, but parameterization
+  // flips femur 3 -> 13 / 11 / 7, camel 8 -> 7 / 27 / 29 and curve crossings
+  // 0 -> up to 11: a mended collapse passes its own check, yet flips appear
+  // later (stale legality answers of the decimater, see the issue-3 notes).
+  int flip_repair_rounds = 0;
+  // Ask legality again for each vertex taken from the decimater's heap
+  // before collapsing it: OpenMesh's DecimaterT re-asks only the ring of a
+  // collapsed vertex, but the legality tests reach two rings further, so a
+  // collapse can run on a stale answer (the parameterization flips left at
+  // the end). Session 3 (12efe3d): 0 flips but curve crossings, 1.5x CPU.
+  bool recheck = false;
   // Keep Snapshots of intermediate levels (later stages need them): after
   // the first level whose vertex count is at most snapshot_shrink times that
   // of the previous snapshot (the input for the first), and the base.
@@ -138,6 +155,14 @@ struct BaseDomain {
   std::vector<Snapshot> snapshots;
 
   int levels = 0;                     // simplification passes (max over components)
+  // Why the simplification stopped above the request (empty if it did not):
+  // refusals per legality test in the last, most relaxed pass that found no
+  // legal collapse, summed over components; index = test, named by
+  // kRefusalNames (counted per evaluated half-edge, its first failed test).
+  std::vector<size_t> stall_refusals;
+  static constexpr const char* kRefusalNames[16] = {
+      "boundary", "ring",       "link",      "valence",   "valence_v1", "unused5",     "flat_fan",  "quality",
+      "degenerate", "self_flip", "outer_dot", "left_dot", "right_dot", "fan_dot",    "param_flip", "area_cap"};
   std::vector<std::pair<std::string, double>> stage_seconds;  // "simplify", "assemble", "curves"
 };
 
