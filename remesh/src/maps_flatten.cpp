@@ -193,8 +193,13 @@ bool BaseCharts::ray_chart(uint32_t v, uint32_t w, const BaryPoint& p_in, P2& ou
     }
     // Angle of z continued from phi (z lies within the face's wedge).
     double ang = phi + std::atan2(cross2(P2{std::cos(phi), std::sin(phi)}, z), dot2(P2{std::cos(phi), std::sin(phi)}, z));
-    if (ang > 0.5 * c.total) ang -= c.total;
-    if (c.total > 2 * M_PI) ang *= 2 * M_PI / c.total;
+    const double half = 0.5 * c.total;
+    if (ang > half) ang -= c.total;
+    // Past π the unfolding would overlap itself: beyond a right angle from
+    // the ray the angles are compressed so that ±Θ/2 lands at ±π, keeping the
+    // chart isometric near the ray and the sides right everywhere.
+    if (half > M_PI && std::abs(ang) > 0.5 * M_PI)
+      ang = std::copysign(0.5 * M_PI + (std::abs(ang) - 0.5 * M_PI) * (0.5 * M_PI) / (half - 0.5 * M_PI), ang);
     out = P2{r * std::cos(ang), r * std::sin(ang)};
     return true;
   }

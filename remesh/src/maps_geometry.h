@@ -72,7 +72,8 @@ class BaseCharts {
   // Ray chart of v towards neighbour w: v's star unfolded isometrically
   // from the edge (v, w) on the +x axis, counter-clockwise up to half the
   // total angle Θ at v and clockwise for the other half; where Θ > 2π the
-  // angles are scaled by 2π/Θ (the radii are not). Unlike the z^a chart it
+  // angles beyond ±π/2 from the ray are compressed into (π/2, π] (the radii
+  // are kept). Unlike the z^a chart it
   // places the two faces beside (v, w) as the isometric edge chart does and
   // the faces of a run around v as the flip check does (maps_orient.h), so
   // curves traced through it agree with those charts. False if p is not in
