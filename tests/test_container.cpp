@@ -448,8 +448,9 @@ TEST_CASE("spec/01 §7: hostile files, each with its expected status", "[contain
       {"wrong magic byte 0", raw([](RawFile& f) { f.magic[0] = 0x89; }), StatusCode::kCorrupt, "magic", def},
       {"magic with CRLF converted to LF", raw([](RawFile& f) { f.magic.erase(f.magic.begin() + 4); }),
        StatusCode::kCorrupt, "magic", def},
-      {"future major version", raw([](RawFile& f) { f.major = 1; }), StatusCode::kUnsupportedVersion, "1.1", def},
-      {"other minor version", raw([](RawFile& f) { f.minor = 2; }), StatusCode::kUnsupportedVersion, "0.2", def},
+      {"future major version", raw([](RawFile& f) { f.major = 1; }), StatusCode::kUnsupportedVersion, "version 1.", def},
+      // A file of the previous minor version (0.1: the coefficient coding differs).
+      {"other minor version", raw([](RawFile& f) { f.minor = 1; }), StatusCode::kUnsupportedVersion, "0.1", def},
       {"header checksum mismatch", raw([](RawFile& f) { f.corrupt_header_checksum = true; }),
        StatusCode::kCorrupt, "header: checksum", def},
       {"header size varint overflows", raw([](RawFile& f) { f.header_size_override = true; f.header_size = 1ull << 40; }),
@@ -558,12 +559,12 @@ TEST_CASE("spec/README: the specified format version is the one the library writ
   CHECK(file[9] == kFormatMinor);
 }
 
-TEST_CASE("spec/01, spec/02 golden v0.1: a tetrahedron file, byte for byte", "[container][golden]") {
+TEST_CASE("spec/01, spec/02 golden v0.2: a tetrahedron file, byte for byte", "[container][golden]") {
   // Annotated per spec/01 §3–§5 and spec/02 §3. A deliberate format change
   // must update this blob (and the spec's change log).
   const Bytes golden = {
       0x8b, 0x4e, 0x4d, 0x43, 0x0d, 0x0a, 0x1a, 0x0a,  // Magic
-      0x00, 0x01, 0x00,                                // Format 0.1, File_Flags
+      0x00, 0x02, 0x00,                                // Format 0.2, File_Flags
       0x3c,                                            // Header_Size = 60
       0x04, 0x04,                                      // Input_Vertex_Count, Input_Face_Count
       0, 0, 0, 0, 0, 0, 0, 0,  0, 0, 0, 0, 0, 0, 0, 0,  0, 0, 0, 0, 0, 0, 0, 0,  // Box_Min = 0, 0, 0
@@ -571,7 +572,7 @@ TEST_CASE("spec/01, spec/02 golden v0.1: a tetrahedron file, byte for byte", "[c
       0x00, 0x04, 0x00, 0x00,                          // Levels 0, Position_Bits 4, Predictor_Id, Normal_Id
       0x01, 0xab,                                      // Coder_Params_Size 1, Coder_Params
       0x01, 0x0d, 0xe1, 0x21,                          // Rd_Count 1: delta 13 bytes, 43.21 dB
-      0x9f, 0x4a, 0x61, 0x7d,                          // Header_Checksum
+      0x98, 0xff, 0x30, 0xa6,                          // Header_Checksum
       0x0f,                                            // Toc_Size = 15
       0x02,                                            // Chunk_Count
       0x01, 0x00, 0x0c, 0x3c, 0x14, 0xd0, 0x93,        // Base_Mesh, flags 0, 12 bytes, checksum

@@ -135,3 +135,48 @@ TEST_CASE("range coder: garbage never crashes and code >= range is reported", "[
   CHECK(corrupt);
   (void)flagged;
 }
+
+// The 16-bit path of the coefficient contexts (spec/04 §5.1, decode16): fixed skewed
+// probabilities the caller supplies, down to the clamp 32/65536 and up to 65504/65536;
+// every prefix decodes the symbols it determines, the complete chunk all of them,
+// and the size stays near the source entropy.
+TEST_CASE("range coder: 16-bit probabilities round trip, prefixes, near entropy (spec 4.5)", "[range_coder]") {
+  std::mt19937_64 rng(4);
+  const uint32_t p0[6] = {32, 1000, 16384, 32768, 60000, 65504};
+  std::vector<int> ctx, bit;
+  double entropy_bits = 0;
+  for (int i = 0; i < 20000; ++i) {
+    const int c = static_cast<int>(rng() % 6);
+    const double p = p0[c] / 65536.0;  // P(0)
+    const int b = (double(rng() >> 11) * 0x1p-53) < p ? 0 : 1;
+    ctx.push_back(c);
+    bit.push_back(b);
+    entropy_bits += -(p * std::log2(p) + (1 - p) * std::log2(1 - p));
+  }
+  RangeEncoder enc;
+  for (size_t i = 0; i < bit.size(); ++i) enc.encode_with(p0[ctx[i]], 16, bit[i]);
+  const std::vector<uint8_t> bytes = enc.finish();
+  auto run = [&](size_t size, bool complete, bool* corrupt) {
+    RangeDecoder dec;
+    dec.reset();
+    size_t i = 0;
+    for (; i < bit.size() && dec.ready(bytes.data(), size, complete, corrupt); ++i)
+      if (dec.decode_with(p0[ctx[i]], 16) != bit[i]) {
+        FAIL_CHECK("symbol " << i);
+        break;
+      }
+    return i;
+  };
+  bool corrupt = false;
+  CHECK(run(bytes.size(), true, &corrupt) == bit.size());
+  CHECK_FALSE(corrupt);
+  size_t last = 0;
+  for (size_t n = 0; n <= bytes.size(); n += 97) {
+    const size_t got = run(n, false, &corrupt);
+    CHECK(got >= last);
+    last = got;
+  }
+  CHECK_FALSE(corrupt);
+  INFO("bytes " << bytes.size() << ", entropy " << entropy_bits / 8);
+  CHECK(bytes.size() * 8.0 < entropy_bits * 1.01 + 64);
+}

@@ -10,12 +10,15 @@
 #include <cstdlib>
 #include <cstring>
 #include <random>
+#include <string>
 #include <vector>
 
 #include "../codec/src/zerotree_encoder_internal.h"
+#include "nmc/codec/base_mesh.h"
 #include "nmc/codec/hierarchy.h"
 #include "nmc/codec/transform.h"
 #include "nmc/codec/zerotree.h"
+#include "nmc/format/container.h"
 #include "shapes.h"
 
 namespace {
@@ -73,6 +76,15 @@ double weighted_error(const Details& a, const Details& b) {
   for (size_t j = 0; j < a.size(); ++j)
     for (size_t e = 0; e < a[j].size(); ++e) s += std::ldexp(nmc::squared_norm(a[j][e] - b[j][e]), -2 * int(j));
   return s;
+}
+
+// The context model of format 0.1 (spec/04 part version 0.2): 12-bit probabilities
+// with shift 5, no cross-component context.
+nmc::zt::ContextConfig format_01_model() {
+  nmc::zt::ContextConfig c;
+  c.estimator = 0;
+  c.cross = false;
+  return c;
 }
 
 EncodedCoefficients encode_ok(uint32_t e0, int levels, const Details& d, const nmc::ZerotreeOptions& o = {}) {
@@ -537,10 +549,12 @@ TEST_CASE("zerotree bench: rate per plane, context features, decode speed", "[.b
   add("all contexts off", [](nmc::zt::ContextConfig& c) {
     c.component = false;
     c.level_cap = 0;
-    c.parent = c.siblings = c.self_sig = c.child_count = c.forced_last_child = false;
+    c.parent = c.siblings = c.self_sig = c.child_count = c.forced_last_child = c.cross = false;
     c.sign_parent = c.sign_siblings = false;
   });
   add("- component", [](nmc::zt::ContextConfig& c) { c.component = false; });
+  add("- cross", [](nmc::zt::ContextConfig& c) { c.cross = false; });
+  add("0.1 estimator", [](nmc::zt::ContextConfig& c) { c.estimator = 0; });
   add("- siblings", [](nmc::zt::ContextConfig& c) { c.siblings = false; });
   add("- self-sig (set A)", [](nmc::zt::ContextConfig& c) { c.self_sig = false; });
   add("- child count (set B)", [](nmc::zt::ContextConfig& c) { c.child_count = false; });
@@ -646,13 +660,16 @@ TEST_CASE("zerotree: min_plane drops the finest planes", "[zerotree]") {
 }
 
 // Format freeze: a hand-made pyramid that exercises every symbol kind, the implied 4th
-// child, tangential components and carries; its chunks are fixed for format 0.1.
-// Regenerate on purpose with NMC_UPDATE_GOLDEN=1 (prints the new bytes).
-TEST_CASE("zerotree: golden chunks of format 0.1 (spec/04)", "[zerotree][golden]") {
-  const uint32_t e0 = 2;
-  const int levels = 3;
-  QuantizedPyramid q(levels);
-  for (int j = 0; j < levels; ++j) q[j].assign(size_t(e0) << (2 * j), {0, 0, 0});
+// child, tangential components (both tangential components of a node, for the cross
+// contexts) and carries; its chunks are fixed for format 0.2. The same pyramid without
+// the tangential pairs keeps the chunks of format 0.1 under the 0.1 model, which the
+// measurements ([.realbench]) and transcoding read. Regenerate on purpose with
+// NMC_UPDATE_GOLDEN=1 (prints the new bytes).
+namespace {
+
+QuantizedPyramid golden_pyramid(bool tangential_pairs) {
+  QuantizedPyramid q(3);
+  for (int j = 0; j < 3; ++j) q[j].assign(size_t(2) << (2 * j), {0, 0, 0});
   q[0][0] = {-37, 5, 0};
   q[0][1] = {12, 0, 0};
   q[1][0] = {9, 0, -3};
@@ -662,14 +679,17 @@ TEST_CASE("zerotree: golden chunks of format 0.1 (spec/04)", "[zerotree][golden]
   q[2][12] = {-6, 1, 0};
   q[2][13] = {2, 0, 0};
   q[2][31] = {-1, 0, 0};
-  CoderParams p;
-  p.step = 0.125;
-  p.gamma_eighths = 4;
-  p.flags = nmc::kCoderFlagTangential;
-  auto enc = nmc::encode_quantized(e0, levels, q, p);
-  REQUIRE(enc.is_ok());
+  if (tangential_pairs) {
+    q[0][1] = {12, -3, 1};
+    q[1][6] = {1, 2, -2};
+    q[2][25] = {0, 1, 1};  // D(1, 6) significant in t1 and t2
+  }
+  return q;
+}
+
+std::string planes_hex(const EncodedCoefficients& enc) {
   std::string hex;
-  for (const auto& plane : enc->planes) {
+  for (const auto& plane : enc.planes) {
     for (uint8_t b : plane) {
       char t[3];
       std::snprintf(t, sizeof t, "%02x", b);
@@ -677,14 +697,40 @@ TEST_CASE("zerotree: golden chunks of format 0.1 (spec/04)", "[zerotree][golden]
     }
     hex += '|';
   }
+  return hex;
+}
+
+}  // namespace
+
+TEST_CASE("zerotree: golden chunks of format 0.2 (spec/04)", "[zerotree][golden]") {
+  const uint32_t e0 = 2;
+  const int levels = 3;
+  const QuantizedPyramid q = golden_pyramid(true);
+  CoderParams p;
+  p.step = 0.125;
+  p.gamma_eighths = 4;
+  p.flags = nmc::kCoderFlagTangential;
+  auto enc = nmc::encode_quantized(e0, levels, q, p);
+  REQUIRE(enc.is_ok());
+  const std::string hex = planes_hex(*enc);
   if (std::getenv("NMC_UPDATE_GOLDEN")) std::printf("golden: %s\n", hex.c_str());
   CHECK(enc->params.top_plane == 5);
   CHECK(enc->params.plane_count == 6);
-  CHECK(hex == "c0|0830|88c4|a884adb0|01c0fc80|002d4348d41f80|");
+  CHECK(hex == "c0|6c40|c020|fb9ad0b2|f900f5a72758|d7d5944f7229a19140|");
   Details got = decode_all(e0, levels, *enc);
   for (int j = 0; j < levels; ++j)
     for (size_t e = 0; e < q[j].size(); ++e)
       for (int c = 0; c < 3; ++c) REQUIRE(got[j][e][c] == nmc::dequantize_value(enc->params, j, q[j][e][c]));
+
+  // The format 0.1 model (measurement and transcoding only) still writes the 0.1 chunks
+  // and reads them back.
+  const QuantizedPyramid q01 = golden_pyramid(false);
+  auto old = nmc::zt::encode_quantized_with(e0, levels, q01, p, 0, format_01_model());
+  REQUIRE(old.is_ok());
+  CHECK(planes_hex(*old) == "c0|0830|88c4|a884adb0|01c0fc80|002d4348d41f80|");
+  auto back = nmc::zt::decode_planes_with(e0, levels, old->params, old->planes, format_01_model());
+  REQUIRE(back.is_ok());
+  CHECK(*back == q01);
 }
 
 // Reconstruction point inside the known interval: midpoint (normative) against points
@@ -723,4 +769,318 @@ TEST_CASE("zerotree bench: reconstruction offset", "[.bench]") {
     }
     std::printf("\n");
   }
+}
+
+// ---------------------------------------------------------------------------
+// Real streams (hidden): the quantized pyramids of .nmc files written by
+// `nmc encode`, re-coded with context-model variants. Run:
+//   NMC_BENCH_FILES=a.nmc,b.nmc test_zerotree "[.realbench]"
+// Every plane-end reconstruction depends only on the quantized values, so a
+// change of the entropy coding changes the rate at each plane end and nothing else.
+
+namespace {
+
+struct RealStream {
+  std::string name;
+  uint32_t e0 = 0;
+  int levels = 0;
+  uint64_t input_vertices = 0;
+  uint64_t fixed_bytes = 0;  // container bytes before the first Bit_Plane payload
+  CoderParams params;
+  int min_plane = 0;
+  QuantizedPyramid q;
+  std::vector<size_t> plane_bytes;  // as stored
+};
+
+std::vector<uint8_t> read_bytes(const std::string& path) {
+  std::vector<uint8_t> file;
+  std::FILE* f = std::fopen(path.c_str(), "rb");
+  if (!f) return file;
+  uint8_t buf[65536];
+  for (size_t n; (n = std::fread(buf, 1, sizeof buf, f)) > 0;) file.insert(file.end(), buf, buf + n);
+  std::fclose(f);
+  return file;
+}
+
+// A file of container version 0.1 relabelled as the current version (the container
+// layout did not change, only the coefficient coding): version bytes and header checksum.
+void relabel_container(std::vector<uint8_t>& file) {
+  if (file.size() < 16 || (file[8] == nmc::kFormatMajor && file[9] == nmc::kFormatMinor)) return;
+  file[8] = nmc::kFormatMajor;
+  file[9] = nmc::kFormatMinor;
+  size_t at = 11, shift = 0;
+  uint64_t size = 0;
+  while (at < file.size() && (file[at] & 0x80)) size |= uint64_t(file[at++] & 0x7f) << shift, shift += 7;
+  if (at >= file.size()) return;
+  size |= uint64_t(file[at++]) << shift;
+  const size_t end = at + static_cast<size_t>(size);
+  if (end + 4 > file.size()) return;
+  const uint32_t c = nmc::checksum32(file.data(), end);
+  for (int k = 0; k < 4; ++k) file[end + k] = static_cast<uint8_t>(c >> (8 * k));
+}
+
+// Loads a .nmc file whose coefficient planes were coded with `model`.
+bool load_real_stream(const std::string& path, RealStream& s, const nmc::zt::ContextConfig& model,
+                      nmc::ParsedContainer* parsed = nullptr, std::vector<uint8_t>* bytes = nullptr) {
+  std::vector<uint8_t> file = read_bytes(path);
+  relabel_container(file);
+  nmc::ParsedContainer pc;
+  if (!nmc::parse_container(file.data(), file.size(), nmc::DecodeLimits(), &pc).is_ok()) return false;
+  auto params = nmc::read_coder_params(pc.header.coder_params.data(), pc.header.coder_params.size());
+  if (!params.is_ok()) return false;
+  auto base = nmc::decode_base_mesh(pc.chunks[0].data, pc.chunks[0].size, nmc::position_grid(pc.header),
+                                    nmc::DecodeLimits());
+  if (!base.is_ok()) return false;
+  s.name = path.substr(path.find_last_of('/') + 1);
+  s.e0 = static_cast<uint32_t>(base->faces.size() * 3 / 2);
+  s.levels = pc.header.levels;
+  s.input_vertices = pc.header.input_vertex_count;
+  s.params = *params;
+  s.fixed_bytes = pc.toc.size() > 1 ? pc.toc[1].offset : file.size();
+  std::vector<std::vector<uint8_t>> planes;
+  for (size_t k = 1; k < pc.chunks.size(); ++k) {
+    planes.emplace_back(pc.chunks[k].data, pc.chunks[k].data + pc.chunks[k].size);
+    s.plane_bytes.push_back(pc.chunks[k].size);
+  }
+  auto q = nmc::zt::decode_planes_with(s.e0, s.levels, s.params, planes, model);
+  if (!q.is_ok()) return false;
+  s.q = std::move(q).value();
+  s.min_plane = s.params.top_plane + 1 - s.params.plane_count;
+  if (parsed) *parsed = pc;
+  if (bytes) *bytes = std::move(file);
+  return true;
+}
+
+std::vector<std::string> split_list(const char* s) {
+  std::vector<std::string> out;
+  std::string cur;
+  for (; s && *s; ++s) {
+    if (*s == ',') {
+      if (!cur.empty()) out.push_back(cur);
+      cur.clear();
+    } else {
+      cur += *s;
+    }
+  }
+  if (!cur.empty()) out.push_back(cur);
+  return out;
+}
+
+// Bits actually spent (−log2 p) per kind, component class, level and plane.
+struct BitAccount : nmc::zt::SymbolObserver {
+  uint32_t e0 = 0;
+  int levels = 0;
+  uint64_t per_comp = 0;
+  std::vector<uint64_t> offsets;
+  // [kind][cls][level][plane]
+  double bits[6][2][16][32] = {};
+  uint64_t count[6][2][16][32] = {};
+  uint64_t ones[6][2][16][32] = {};
+  void setup(uint32_t e, int l) {
+    e0 = e;
+    levels = l;
+    offsets.assign(1, 0);
+    uint64_t c = e;
+    for (int j = 0; j < l; ++j) offsets.push_back(offsets.back() + c), c *= 4;
+    per_comp = offsets.back();
+  }
+  void symbol(nmc::zt::Kind kind, uint32_t gid, uint32_t prob0, int bit, int plane) override {
+    const int comp = static_cast<int>(gid / per_comp);
+    const uint64_t id = gid - comp * per_comp;
+    int j = 0;
+    while (j + 1 < levels && id >= offsets[j + 1]) ++j;
+    const double p = bit ? 1.0 - prob0 / 65536.0 : prob0 / 65536.0;
+    const int cls = comp > 0 ? 1 : 0;
+    bits[kind][cls][j][plane] += -std::log2(p);
+    count[kind][cls][j][plane] += 1;
+    ones[kind][cls][j][plane] += bit;
+  }
+};
+
+uint64_t cumulative_bytes(const EncodedCoefficients& e, int k) {
+  uint64_t s = 0;
+  for (int i = 0; i < k && i < int(e.planes.size()); ++i) s += e.planes[i].size();
+  return s;
+}
+
+}  // namespace
+
+TEST_CASE("zerotree bench: real streams, bits per symbol kind and context variants", "[.realbench]") {
+  const std::vector<std::string> files = split_list(std::getenv("NMC_BENCH_FILES"));
+  if (files.empty()) {
+    std::printf("set NMC_BENCH_FILES=a.nmc,b.nmc,...\n");
+    return;
+  }
+  const char* kind_names[6] = {"Sig_Lip", "Sig_Child", "Sign", "Refine", "Set_A", "Set_B"};
+  struct Variant {
+    std::string name;
+    nmc::zt::ContextConfig cfg;
+  };
+  std::vector<Variant> variants;
+  // Variants of the normative model; every figure is relative to the stored stream
+  // (format 0.1 model, re-coded and checked byte-exact).
+  const nmc::zt::ContextConfig base_cfg;
+  auto add = [&](const std::string& name, auto mutate) {
+    nmc::zt::ContextConfig c = base_cfg;
+    mutate(c);
+    variants.push_back({name, c});
+  };
+  add("normative model", [](nmc::zt::ContextConfig&) {});
+  add("- cross (0.1 contexts)", [](nmc::zt::ContextConfig& c) { c.cross = false; });
+  add("0.1 estimator", [](nmc::zt::ContextConfig& c) { c.estimator = 0; });
+  add("one rate, shift 5", [](nmc::zt::ContextConfig& c) { c.estimator = 1, c.shift_a = 5; });
+  add("one rate, shift 6", [](nmc::zt::ContextConfig& c) { c.estimator = 1, c.shift_a = 6; });
+  add("no warm-up", [](nmc::zt::ContextConfig& c) { c.warmup = false; });
+  add("shifts 4/8", [](nmc::zt::ContextConfig& c) { c.shift_b = 8; });
+  add("shifts 5/7", [](nmc::zt::ContextConfig& c) { c.shift_a = 5; });
+  add("shifts 4/6", [](nmc::zt::ContextConfig& c) { c.shift_b = 6; });
+  add("+ level (cap 1)", [](nmc::zt::ContextConfig& c) { c.level_cap = 1; });
+  add("+ level (cap 3)", [](nmc::zt::ContextConfig& c) { c.level_cap = 3; });
+  add("+ parent significant", [](nmc::zt::ContextConfig& c) { c.parent = true; });
+  add("+ refine first", [](nmc::zt::ContextConfig& c) { c.refine_first = true; });
+  add("+ refine level (cap 3)", [](nmc::zt::ContextConfig& c) { c.refine_level_cap = 3; });
+  add("+ sign-siblings", [](nmc::zt::ContextConfig& c) { c.sign_siblings = true; });
+  add("+ cross set B", [](nmc::zt::ContextConfig& c) { c.cross_set_b = true; });
+  add("+ cross sign", [](nmc::zt::ContextConfig& c) { c.cross_sign = true; });
+  add("- component", [](nmc::zt::ContextConfig& c) { c.component = false; });
+  add("- siblings", [](nmc::zt::ContextConfig& c) { c.siblings = false; });
+  add("- sign-parent", [](nmc::zt::ContextConfig& c) { c.sign_parent = false; });
+  const bool detail = std::getenv("NMC_BENCH_DETAIL") != nullptr;
+  std::vector<double> avg(variants.size(), 0.0), worst(variants.size(), -1e9);
+  for (const std::string& path : files) {
+    RealStream s;
+    REQUIRE(load_real_stream(path, s, format_01_model()));
+    BitAccount acc;
+    acc.setup(s.e0, s.levels);
+    auto ref = nmc::zt::encode_quantized_with(s.e0, s.levels, s.q, s.params, s.min_plane, format_01_model());
+    REQUIRE(ref.is_ok());
+    // The account is taken with the normative model (NMC_BENCH_ACCOUNT_01: the 0.1 model).
+    const nmc::zt::ContextConfig account_cfg = std::getenv("NMC_BENCH_ACCOUNT_01") ? format_01_model() : base_cfg;
+    REQUIRE(nmc::zt::encode_quantized_with(s.e0, s.levels, s.q, s.params, s.min_plane, account_cfg, &acc).is_ok());
+    REQUIRE(ref->planes.size() == s.plane_bytes.size());
+    for (size_t k = 0; k < s.plane_bytes.size(); ++k) REQUIRE(ref->planes[k].size() == s.plane_bytes[k]);
+    const int P = ref->params.plane_count, top = ref->params.top_plane;
+    const double v = double(s.input_vertices);
+    std::printf("\n== %s: E0 %u, L %d, %d planes (top %d), base+header %llu B, planes %llu B, %.2f bpv\n",
+                s.name.c_str(), s.e0, s.levels, P, top, (unsigned long long)s.fixed_bytes,
+                (unsigned long long)cumulative_bytes(*ref, P), 8.0 * (s.fixed_bytes + cumulative_bytes(*ref, P)) / v);
+    // Per kind and class: share of all coefficient bits, bits/symbol, P(1).
+    double total = 0;
+    for (auto& a : acc.bits)
+      for (auto& b : a)
+        for (auto& c : b)
+          for (double x : c) total += x;
+    std::printf("%-10s %-4s %9s %6s %9s %7s |", "kind", "cls", "kbit", "%", "symbols", "P(1)");
+    for (int j = 0; j < s.levels; ++j) std::printf(" L%d kbit(bit/sym)", j);
+    std::printf("\n");
+    for (int k = 0; k < 6; ++k)
+      for (int cls = 0; cls < 2; ++cls) {
+        double b = 0;
+        uint64_t n = 0, o = 0;
+        double bl[16] = {};
+        uint64_t nl[16] = {};
+        for (int j = 0; j < 16; ++j)
+          for (int pl = 0; pl < 32; ++pl) {
+            b += acc.bits[k][cls][j][pl], n += acc.count[k][cls][j][pl], o += acc.ones[k][cls][j][pl];
+            bl[j] += acc.bits[k][cls][j][pl], nl[j] += acc.count[k][cls][j][pl];
+          }
+        if (n == 0) continue;
+        std::printf("%-10s %-4s %9.1f %6.2f %9llu %7.4f |", kind_names[k], cls ? "tan" : "nor", b / 1e3,
+                    100 * b / total, (unsigned long long)n, double(o) / n);
+        for (int j = 0; j < s.levels; ++j) std::printf(" %7.1f(%.3f)", bl[j] / 1e3, nl[j] ? bl[j] / nl[j] : 0.0);
+        std::printf("\n");
+      }
+    if (detail) {  // per plane and kind
+      std::printf("plane  bytes(cum) bpv  |");
+      for (int k = 0; k < 6; ++k) std::printf(" %9s", kind_names[k]);
+      std::printf("   (kbit, normal+tangential)\n");
+      for (int i = 0; i < P; ++i) {
+        const int pl = top - i;
+        std::printf("%5d %10llu %5.2f |", pl, (unsigned long long)cumulative_bytes(*ref, i + 1),
+                    8.0 * (s.fixed_bytes + cumulative_bytes(*ref, i + 1)) / v);
+        for (int k = 0; k < 6; ++k) {
+          double b = 0;
+          for (int cls = 0; cls < 2; ++cls)
+            for (int j = 0; j < 16; ++j) b += acc.bits[k][cls][j][pl];
+          std::printf(" %9.2f", b / 1e3);
+        }
+        std::printf("\n");
+      }
+    }
+    // Variants: file bytes at every plane end; score = mean log ratio over plane
+    // ends between 0.25 and 16 bpv (the benchmark's prefix range).
+    std::printf("%-28s", "plane-end file bpv (ref)");
+    for (int k = 1; k <= P; ++k) std::printf(" %6.2f", 8.0 * (s.fixed_bytes + cumulative_bytes(*ref, k)) / v);
+    std::printf("\n");
+    for (size_t vi = 0; vi < variants.size(); ++vi) {
+      auto e = nmc::zt::encode_quantized_with(s.e0, s.levels, s.q, s.params, s.min_plane, variants[vi].cfg);
+      REQUIRE(e.is_ok());
+      std::printf("%-28s", variants[vi].name.c_str());
+      double lr = 0;
+      int n = 0;
+      for (int k = 1; k <= P; ++k) {
+        const double a = double(s.fixed_bytes + cumulative_bytes(*ref, k)), b = double(s.fixed_bytes + cumulative_bytes(*e, k));
+        std::printf(" %+6.2f", 100 * (b / a - 1));
+        const double bpv = 8 * a / v;
+        if (bpv >= 0.25 && bpv <= 16) lr += std::log(b / a), ++n;
+      }
+      const double score = 100 * (std::exp(n ? lr / n : 0) - 1);
+      std::printf("  | %+6.2f%%\n", score);
+      avg[vi] += score / files.size();
+      worst[vi] = std::max(worst[vi], score);
+    }
+  }
+  std::printf("\n%-28s %8s %8s\n", "variant (file bytes)", "mean", "worst");
+  for (size_t vi = 0; vi < variants.size(); ++vi)
+    std::printf("%-28s %+7.2f%% %+7.2f%%\n", variants[vi].name.c_str(), avg[vi], worst[vi]);
+}
+
+// Transcoding (hidden): a file of format 0.1 rewritten in the current format with the
+// same header, base mesh and quantized coefficients, so that it decodes to the same
+// mesh. Run: NMC_TRANSCODE_IN=old.nmc NMC_TRANSCODE_OUT=new.nmc test_zerotree "[.transcode]"
+TEST_CASE("zerotree: transcode a format 0.1 file", "[.transcode]") {
+  const char* in = std::getenv("NMC_TRANSCODE_IN");
+  const char* out = std::getenv("NMC_TRANSCODE_OUT");
+  if (!in || !out) return;
+  RealStream s;
+  nmc::ParsedContainer pc;
+  REQUIRE(load_real_stream(in, s, format_01_model(), &pc));
+  REQUIRE(pc.toc.size() == 1 + s.plane_bytes.size());
+  for (size_t k = 1; k < pc.toc.size(); ++k) REQUIRE(pc.toc[k].flags == 0);  // complete planes only
+  auto enc = nmc::encode_quantized(s.e0, s.levels, s.q, s.params, s.min_plane);
+  REQUIRE(enc.is_ok());
+  REQUIRE(enc->params.top_plane == s.params.top_plane);
+  REQUIRE(enc->params.plane_count == s.params.plane_count);
+  std::vector<nmc::ChunkPayload> chunks;
+  chunks.push_back({nmc::ChunkType::kBaseMesh, std::vector<uint8_t>(pc.chunks[0].data, pc.chunks[0].data + pc.chunks[0].size)});
+  // Rate–distortion points sit at plane ends: move each to the same plane end.
+  std::vector<uint64_t> old_end{pc.chunks[0].size}, new_end{pc.chunks[0].size};
+  for (size_t k = 0; k < enc->planes.size(); ++k) {
+    chunks.push_back({nmc::ChunkType::kBitPlane, enc->planes[k]});
+    old_end.push_back(old_end.back() + s.plane_bytes[k]);
+    new_end.push_back(new_end.back() + enc->planes[k].size());
+  }
+  nmc::FileHeader h = pc.header;
+  h.format_major = nmc::kFormatMajor;
+  h.format_minor = nmc::kFormatMinor;
+  std::vector<nmc::RdPoint> rd;
+  for (const nmc::RdPoint& p : h.rd_table) {
+    size_t k = 0;
+    while (k < old_end.size() && old_end[k] != p.chunk_bytes) ++k;
+    REQUIRE(k < old_end.size());
+    rd.push_back({new_end[k], p.psnr_centi_db});
+  }
+  h.rd_table = rd;
+  auto file = nmc::write_container(h, chunks);
+  REQUIRE(file.is_ok());
+  std::FILE* f = std::fopen(out, "wb");
+  REQUIRE(f != nullptr);
+  REQUIRE(std::fwrite(file->data(), 1, file->size(), f) == file->size());
+  std::fclose(f);
+  // The new file's coefficients decode to the same values.
+  RealStream t;
+  REQUIRE(load_real_stream(out, t, nmc::zt::ContextConfig()));
+  CHECK(t.q == s.q);
+  std::printf("transcoded %s (%zu bytes of planes) -> %s (%llu bytes of planes), %zu rd points\n", in,
+              size_t(old_end.back() - old_end[0]), out, (unsigned long long)(new_end.back() - new_end[0]), rd.size());
 }

@@ -1,6 +1,9 @@
 // Adaptive binary range coder (internal), normative in spec/04-coefficient-coding.md §5.
 // A 32-bit range coder with carry propagation in the style of LZMA's rc (Igor Pavlov,
-// public domain), with 12-bit probabilities and shift-5 adaptation. Differences from
+// public domain). encode/decode: 12-bit probabilities with shift-5 adaptation (the
+// simple contexts of the base mesh coder, spec/02); encode_with/decode_with: a
+// probability of up to 16 bits that the caller adapts (the coefficient contexts,
+// spec/04 §5.1, adapted in zerotree_scan.h). Differences from
 // LZMA, all normative: the always-zero first byte is not stored; the flush writes the
 // value with the most trailing zero bits in the final interval and trailing zero bytes
 // are dropped (the decoder reads bytes past the end of a complete chunk as 0); a
@@ -29,14 +32,19 @@ inline void adapt(uint16_t& p, int bit) {
 class RangeEncoder {
  public:
   void encode(uint16_t& p, int bit) {
-    const uint32_t bound = (range_ >> kProbBits) * p;
+    encode_with(p, kProbBits, bit);
+    adapt(p, bit);
+  }
+  // Codes `bit` with P(0) = p0 / 2^prob_bits (1 ≤ p0 < 2^prob_bits, prob_bits ≤ 16);
+  // the caller adapts its own probability state.
+  void encode_with(uint32_t p0, int prob_bits, int bit) {
+    const uint32_t bound = (range_ >> prob_bits) * p0;
     if (bit) {
       low_ += bound;
       range_ -= bound;
     } else {
       range_ = bound;
     }
-    adapt(p, bit);
     while (range_ < kTop) {
       range_ <<= 8;
       shift_low();
@@ -96,6 +104,19 @@ class RangeDecoder {
     const uint32_t up = (kProbOne - p) >> kAdaptShift, down = p >> kAdaptShift;
     p = static_cast<uint16_t>(p + (up & ~mask) - (down & mask));
     while (range_ < kTop) {  // the register shifts once the owed bytes are loaded
+      range_ <<= 8;
+      ++need_;
+    }
+    return bit;
+  }
+  // Precondition: ready() returned true. P(0) = p0 / 2^prob_bits, no adaptation.
+  int decode_with(uint32_t p0, int prob_bits) {
+    const uint32_t bound = (range_ >> prob_bits) * p0;
+    const int bit = code_ >= bound ? 1 : 0;
+    const uint32_t mask = 0u - static_cast<uint32_t>(bit);
+    code_ -= bound & mask;
+    range_ = (bound & ~mask) | ((range_ - bound) & mask);
+    while (range_ < kTop) {
       range_ <<= 8;
       ++need_;
     }

@@ -5,6 +5,7 @@
 
 #include "nmc/codec/zerotree.h"
 #include "range_coder.h"
+#include "zerotree_encoder_internal.h"
 #include "zerotree_scan.h"
 
 namespace nmc {
@@ -24,9 +25,9 @@ struct CoefficientDecoder::Impl {
   int planes_done = 0;
   uint64_t symbols = 0;
 
-  bool code(zt::Kind, uint32_t, uint16_t& prob, int& bit) {
+  bool code(zt::Kind, uint32_t, uint32_t prob, int prob_bits, int& bit) {
     if (!rd.ready(buf.data(), buf.size(), complete, &corrupt)) return false;
-    bit = rd.decode(prob);
+    bit = rd.decode_with(prob, prob_bits);
     ++symbols;
     return true;
   }
@@ -182,4 +183,49 @@ StatusOr<std::vector<std::vector<Vec3>>> decode_coefficients_prefix(uint32_t bas
   return details;
 }
 
+namespace zt {
+
+namespace {
+struct PlaneCoder {
+  const std::vector<uint8_t>* plane = nullptr;
+  rc::RangeDecoder rd;
+  bool corrupt = false;
+  bool code(Kind, uint32_t, uint32_t prob, int prob_bits, int& bit) {
+    if (!rd.ready(plane->data(), plane->size(), true, &corrupt)) return false;
+    bit = rd.decode_with(prob, prob_bits);
+    return true;
+  }
+};
+}  // namespace
+
+StatusOr<QuantizedPyramid> decode_planes_with(uint32_t base_edges, int levels, const CoderParams& params,
+                                              const std::vector<std::vector<uint8_t>>& planes,
+                                              const ContextConfig& cfg) {
+  NMC_RETURN_IF_ERROR(validate_coder_params(params));
+  if (levels < 0 || levels > 12 || planes.size() != params.plane_count)
+    return NMC_FAILURE(kInvalidArgument, "decode_planes_with: bad levels or plane count");
+  uint64_t per = 0;
+  for (int j = 0; j < levels; ++j) per += uint64_t(base_edges) << (2 * j);
+  if (per * uint64_t(params.components()) > CoefficientDecoderLimits().max_coefficients)
+    return NMC_FAILURE(kLimitExceeded, "decode_planes_with: too many coefficients");
+  Scan scan;
+  scan.init(base_edges, levels, params.components(), params.top_plane, cfg);
+  PlaneCoder pc;
+  for (size_t k = 0; k < planes.size(); ++k) {
+    pc.plane = &planes[k];
+    pc.rd.reset();
+    if (!scan.run_plane(pc) || pc.corrupt) return NMC_FAILURE(kCorrupt, "decode_planes_with: plane %zu", k);
+    if (k + 1 < planes.size()) scan.next_plane();
+  }
+  QuantizedPyramid q(levels);
+  for (int j = 0; j < levels; ++j) q[j].assign(size_t(base_edges) << (2 * j), {0, 0, 0});
+  for (const SigEntry& s : scan.lsp()) {
+    const uint64_t id = s.gid - uint64_t(s.comp) * scan.per_comp();
+    const int32_t m = static_cast<int32_t>(s.mag);
+    q[s.level][id - scan.level_offset()[s.level]][s.comp] = (scan.flag(s.gid) & kFlagNeg) ? -m : m;
+  }
+  return q;
+}
+
+}  // namespace zt
 }  // namespace nmc

@@ -20,8 +20,9 @@ struct EncoderCoder {
   int n = 0;
   rc::RangeEncoder enc;
   uint64_t symbols = 0;
+  zt::SymbolObserver* observer = nullptr;
 
-  bool code(zt::Kind kind, uint32_t gid, uint16_t& prob, int& bit) {
+  bool code(zt::Kind kind, uint32_t gid, uint32_t prob, int prob_bits, int& bit) {
     switch (kind) {
       case zt::kSigLip:
       case zt::kSigChild: bit = (absq[gid] >> n) != 0; break;
@@ -30,7 +31,8 @@ struct EncoderCoder {
       case zt::kSetA: bit = (dmax[gid] >> n) != 0; break;
       case zt::kSetB: bit = (lmax[gid] >> n) != 0; break;
     }
-    enc.encode(prob, bit);
+    if (observer) observer->symbol(kind, gid, prob << (16 - prob_bits), bit, n);
+    enc.encode_with(prob, prob_bits, bit);
     ++symbols;
     return true;
   }
@@ -41,7 +43,8 @@ struct EncoderCoder {
 namespace zt {
 
 StatusOr<EncodedCoefficients> encode_quantized_with(uint32_t base_edges, int levels, const QuantizedPyramid& q,
-                                                    CoderParams params, int min_plane, const ContextConfig& cfg) {
+                                                    CoderParams params, int min_plane, const ContextConfig& cfg,
+                                                    SymbolObserver* observer) {
   if (levels < 0 || levels > 15 || int(q.size()) != levels)
     return NMC_FAILURE(kInvalidArgument, "zerotree: %zu quantized levels for %d levels", q.size(), levels);
   uint64_t per = 0;
@@ -112,7 +115,7 @@ StatusOr<EncodedCoefficients> encode_quantized_with(uint32_t base_edges, int lev
 
   Scan scan;
   scan.init(base_edges, levels, comps, params.top_plane, cfg);
-  EncoderCoder coder{absq, neg, dmax, lmax, 0, rc::RangeEncoder(), 0};
+  EncoderCoder coder{absq, neg, dmax, lmax, 0, rc::RangeEncoder(), 0, observer};
   for (int k = 0; k < params.plane_count; ++k) {
     coder.n = params.top_plane - k;
     (void)scan.run_plane(coder);  // the encoder always has its symbols

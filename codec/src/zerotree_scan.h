@@ -20,20 +20,53 @@ namespace zt {
 
 enum Kind : uint8_t { kSigLip = 0, kSigChild = 1, kSign = 2, kRefine = 3, kSetA = 4, kSetB = 5 };
 
-// Context-model switches. The defaults are the normative model; the others exist only
-// to measure what each context feature is worth (tests/test_zerotree.cpp [.bench]).
+// Context-model switches. The defaults are the normative model (spec/04 §5); the others
+// exist only to measure what each feature is worth (tests/test_zerotree.cpp [.bench],
+// [.realbench]).
 struct ContextConfig {
   bool component = true;          // normal vs tangential
   int level_cap = 0;              // levels ≥ cap share contexts (0..7; 0: no level context)
   bool parent = false;            // significance bits: parent significant
   bool siblings = true;           // significance bits: significant siblings (0..3)
+  bool cross = true;              // tangential significance bits and set A: the other tangential
+                                  // component of the same node significant (for set A: its D(n))
   bool self_sig = true;           // set A: the node itself significant
   bool child_count = true;        // set B: significant children (0, 1, ≥2)
+  bool cross_set_b = false;       // tangential set B: the other tangential component's L(n) significant
   bool sign_parent = true;        // sign: parent's sign (none / + / −)
   bool sign_siblings = false;     // sign: signs of significant siblings (none / more + / more −)
+  bool cross_sign = false;        // tangential sign: the other tangential component's sign
+  bool refine_first = false;      // refinement: first refinement of the entry
+  int refine_level_cap = 0;       // refinement: level context (as level_cap)
   bool forced_last_child = true;  // 4th leaf child implied significant (no symbol)
   bool reset_per_plane = false;   // reset all probabilities at every chunk
+  // Probability estimator (spec/04 §5.1): 2 = mean of two 16-bit estimates adapting
+  // with shifts shift_a and shift_b, each shift lowered to ⌊log2(n + 2)⌋ for the first
+  // symbols of a context (warmup); 1 = one 16-bit estimate (shift_a); 0 = format 0.1:
+  // 12 bits, shift 5, no warm-up.
+  int estimator = 2;
+  int shift_a = 4, shift_b = 7;
+  bool warmup = true;
 };
+
+// Adaptive probability state of one context.
+struct Ctx {
+  uint16_t a = 0, b = 0;  // P(0) in units of 2^-16 (estimator 0: a in units of 2^-12)
+  uint8_t n = 0;          // symbols coded, saturating at 255
+};
+
+// ⌊log2(n + 2)⌋ for n = 0..255: the warm-up shift of a context after n symbols.
+struct WarmupTable {
+  uint8_t shift[256];
+  constexpr WarmupTable() : shift() {
+    for (int n = 0; n < 256; ++n) {
+      int v = n + 2, k = 0;
+      while (v >>= 1) ++k;
+      shift[n] = static_cast<uint8_t>(k);
+    }
+  }
+};
+inline constexpr WarmupTable kWarmup{};
 
 struct Node {
   uint32_t gid;    // comp·per_comp + id; id = level offset + e
@@ -52,14 +85,16 @@ struct SigEntry {
 
 constexpr uint8_t kFlagSig = 1;
 constexpr uint8_t kFlagNeg = 2;
+constexpr uint8_t kFlagDSig = 4;   // D(n) found significant (a set A symbol 1)
+constexpr uint8_t kFlagLSig = 8;   // L(n) found significant (a set B symbol 1)
 
 // Context table layout (indices into probs).
-constexpr int kCtxSig = 0;                  // 2 kinds × 2 comp × 8 level × 2 parent × 4 siblings
-constexpr int kCtxSign = kCtxSig + 256;     // 2 comp × 3 parent state × 3 sibling state
-constexpr int kCtxRefine = kCtxSign + 18;   // 2 comp
-constexpr int kCtxSetA = kCtxRefine + 4;    // 2 comp × 8 level × 2 self
-constexpr int kCtxSetB = kCtxSetA + 32;     // 2 comp × 8 level × 3 children
-constexpr int kNumContexts = kCtxSetB + 48;
+constexpr int kCtxSig = 0;                  // 2 kinds × 2 comp × 8 level × 2 parent × 4 siblings × 2 cross
+constexpr int kCtxSign = kCtxSig + 512;     // 2 comp × 3 parent state × 3 sibling state
+constexpr int kCtxRefine = kCtxSign + 18;   // 2 comp × 8 level × 2 first
+constexpr int kCtxSetA = kCtxRefine + 32;   // 2 comp × 8 level × 2 self × 2 cross
+constexpr int kCtxSetB = kCtxSetA + 64;     // 2 comp × 8 level × 3 children × 2 cross
+constexpr int kNumContexts = kCtxSetB + 96;
 
 class Scan {
  public:
@@ -106,7 +141,11 @@ class Scan {
     reset_contexts();
   }
 
-  void reset_contexts() { probs_.assign(kNumContexts, 2048); }
+  void reset_contexts() {
+    Ctx init;
+    init.a = init.b = cfg_.estimator == 0 ? 2048 : 32768;
+    probs_.assign(kNumContexts, init);
+  }
 
   // Moves to the next (lower) plane; precondition: phase() == kPlaneDone.
   void next_plane() {
@@ -118,8 +157,34 @@ class Scan {
     if (cfg_.reset_per_plane) reset_contexts();
   }
 
+  // Codes one symbol with context `ctx`, then adapts it. Coder::code(Kind, gid,
+  // uint32_t p0, int prob_bits, int& bit) -> bool (false: no symbol yet).
+  template <class Coder>
+  bool code(Coder& c, Kind kind, uint32_t gid, int ctx, int& bit) {
+    Ctx& x = probs_[ctx];
+    if (cfg_.estimator == 0) {
+      if (!c.code(kind, gid, x.a, 12, bit)) return false;
+      if (bit) x.a = static_cast<uint16_t>(x.a - (x.a >> 5));
+      else x.a = static_cast<uint16_t>(x.a + ((4096 - x.a) >> 5));
+      return true;
+    }
+    uint32_t p = cfg_.estimator == 1 ? x.a : (uint32_t(x.a) + x.b + 1) >> 1;
+    p = std::min<uint32_t>(std::max<uint32_t>(p, kPMin), 65536 - kPMin);
+    if (!c.code(kind, gid, p, 16, bit)) return false;
+    const int warm = cfg_.warmup ? kWarmup.shift[x.n] : 16;
+    adapt16(x.a, bit, std::min(warm, cfg_.shift_a));
+    if (cfg_.estimator == 2) adapt16(x.b, bit, std::min(warm, cfg_.shift_b));
+    if (x.n < 255) ++x.n;
+    return true;
+  }
+  static constexpr uint32_t kPMin = 32;
+  static void adapt16(uint16_t& p, int bit, int shift) {
+    if (bit) p = static_cast<uint16_t>(p - (p >> shift));
+    else p = static_cast<uint16_t>(p + ((65535 - p) >> shift));
+  }
+
   // Runs the current plane until it is complete (true) or the coder has no symbol
-  // (false). Coder::code(Kind, gid, uint16_t& prob, int& bit) -> bool.
+  // (false).
   template <class Coder>
   bool run_plane(Coder& c) {
     for (;;) {
@@ -135,7 +200,7 @@ class Scan {
           const Node nd = lip_[i_];
           if (sub_ == 0) {
             int bit;
-            if (!c.code(kSigLip, nd.gid, probs_[ctx_sig(kSigLip, nd)], bit)) return false;
+            if (!code(c, kSigLip, nd.gid, ctx_sig(kSigLip, nd), bit)) return false;
             if (!bit) {
               lip_[w_++] = nd;
               ++i_;
@@ -144,7 +209,7 @@ class Scan {
             sub_ = 1;
           }
           int neg;
-          if (!c.code(kSign, nd.gid, probs_[ctx_sign(nd)], neg)) return false;
+          if (!code(c, kSign, nd.gid, ctx_sign(nd), neg)) return false;
           make_significant(nd, neg);
           sub_ = 0;
           ++i_;
@@ -161,12 +226,13 @@ class Scan {
           if (!nd.type_b) {
             if (sub_ == 0) {
               int bit;
-              if (!c.code(kSetA, nd.gid, probs_[ctx_set_a(nd)], bit)) return false;
+              if (!code(c, kSetA, nd.gid, ctx_set_a(nd), bit)) return false;
               if (!bit) {
                 lis_[w_++] = nd;
                 ++i_;
                 break;
               }
+              flags_[nd.gid] |= kFlagDSig;
               sub_ = 1;
             }
             const bool leaves = nd.level + 2 >= levels_;  // L(e) empty
@@ -177,7 +243,7 @@ class Scan {
                 int bit;
                 if (k == 3 && leaves && cfg_.forced_last_child && !any_sig(ch.gid - 3, 3)) {
                   bit = 1;  // D(e) = O(e) is significant and the other three are not
-                } else if (!c.code(kSigChild, ch.gid, probs_[ctx_sig(kSigChild, ch)], bit)) {
+                } else if (!code(c, kSigChild, ch.gid, ctx_sig(kSigChild, ch), bit)) {
                   return false;
                 }
                 if (!bit) {
@@ -188,7 +254,7 @@ class Scan {
                 }
               } else {
                 int neg;
-                if (!c.code(kSign, ch.gid, probs_[ctx_sign(ch)], neg)) return false;
+                if (!code(c, kSign, ch.gid, ctx_sign(ch), neg)) return false;
                 make_significant(ch, neg);
                 sub_ += 1;
               }
@@ -202,12 +268,13 @@ class Scan {
             break;
           }
           int bit;
-          if (!c.code(kSetB, nd.gid, probs_[ctx_set_b(nd)], bit)) return false;
+          if (!code(c, kSetB, nd.gid, ctx_set_b(nd), bit)) return false;
           if (!bit) {
             lis_[w_++] = nd;
             ++i_;
             break;
           }
+          flags_[nd.gid] |= kFlagLSig;
           for (int k = 0; k < 4; ++k) lis_.push_back(child(nd, k));
           ++i_;
           break;
@@ -215,11 +282,10 @@ class Scan {
         case kRefinePhase: {
           // Tight loop: the most frequent symbols at high rates.
           const uint32_t bitmask = 1u << n_;
-          uint16_t* const probs = probs_.data() + kCtxRefine;
           for (; i_ < lsp_old_; ++i_) {
             SigEntry& s = lsp_[i_];
             int bit;
-            if (!c.code(kRefine, s.gid, probs[comp_class(s.comp)], bit)) return false;
+            if (!code(c, kRefine, s.gid, ctx_refine(s), bit)) return false;
             if (bit) s.mag |= bitmask;
           }
           phase_ = kPlaneDone;
@@ -264,7 +330,7 @@ class Scan {
     return false;
   }
   void make_significant(const Node& nd, int neg) {
-    flags_[nd.gid] = static_cast<uint8_t>(kFlagSig | (neg ? kFlagNeg : 0));
+    flags_[nd.gid] |= static_cast<uint8_t>(kFlagSig | (neg ? kFlagNeg : 0));
     lsp_.push_back(SigEntry{nd.gid, 1u << n_, nd.level, nd.comp});
     max_level_ = std::max(max_level_, nd.level + 1);
   }
@@ -274,6 +340,11 @@ class Scan {
   uint32_t parent(const Node& nd) const {
     const uint64_t base = uint64_t(nd.comp) * per_comp_;
     return static_cast<uint32_t>(base + (nd.gid - base - e0_) / 4);
+  }
+  // Flags of the other tangential component of the same node (0 for the normal one).
+  uint8_t cross_flags(const Node& nd) const {
+    if (nd.comp == 0) return 0;
+    return nd.comp == 1 ? flags_[nd.gid + per_comp_] : flags_[nd.gid - per_comp_];
   }
   int ctx_sig(Kind kind, const Node& nd) const {
     int par = 0, sib = 0;
@@ -287,7 +358,9 @@ class Scan {
       }
     }
     const int k = kind == kSigChild ? 1 : 0;
-    return kCtxSig + ((((k * 2 + comp_class(nd.comp)) * 8 + level_class(nd.level)) * 2 + par) * 4 + sib);
+    const int cross = cfg_.cross ? cross_flags(nd) & kFlagSig : 0;
+    return kCtxSig +
+           (((((k * 2 + comp_class(nd.comp)) * 8 + level_class(nd.level)) * 2 + par) * 4 + sib) * 2 + cross);
   }
   int ctx_sign(const Node& nd) const {
     int ps = 0;
@@ -307,12 +380,21 @@ class Scan {
       }
       ss = balance > 0 ? 1 : (balance < 0 ? 2 : 0);
     }
+    if (cfg_.cross_sign && nd.comp > 0) {
+      const uint8_t f = cross_flags(nd);
+      ss = (f & kFlagSig) ? ((f & kFlagNeg) ? 2 : 1) : 0;
+    }
     return kCtxSign + (comp_class(nd.comp) * 3 + ps) * 3 + ss;
   }
 
+  int ctx_refine(const SigEntry& s) const {
+    const int first = cfg_.refine_first && (s.mag >> (n_ + 1)) == 1 ? 1 : 0;
+    return kCtxRefine + (comp_class(s.comp) * 8 + std::min<int>(s.level, cfg_.refine_level_cap)) * 2 + first;
+  }
   int ctx_set_a(const Node& nd) const {
     const int self = cfg_.self_sig ? (flags_[nd.gid] & kFlagSig) : 0;
-    return kCtxSetA + (comp_class(nd.comp) * 8 + level_class(nd.level)) * 2 + self;
+    const int cross = cfg_.cross && (cross_flags(nd) & kFlagDSig) ? 1 : 0;
+    return kCtxSetA + ((comp_class(nd.comp) * 8 + level_class(nd.level)) * 2 + self) * 2 + cross;
   }
   int ctx_set_b(const Node& nd) const {
     int cnt = 0;
@@ -321,7 +403,8 @@ class Scan {
       for (int s = 0; s < 4; ++s) cnt += flags_[c0.gid + s] & kFlagSig;
       cnt = std::min(cnt, 2);
     }
-    return kCtxSetB + (comp_class(nd.comp) * 8 + level_class(nd.level)) * 3 + cnt;
+    const int cross = cfg_.cross_set_b && (cross_flags(nd) & kFlagLSig) ? 1 : 0;
+    return kCtxSetB + ((comp_class(nd.comp) * 8 + level_class(nd.level)) * 3 + cnt) * 2 + cross;
   }
 
   ContextConfig cfg_;
@@ -332,7 +415,7 @@ class Scan {
   std::vector<uint8_t> flags_;
   std::vector<Node> lip_, lis_;
   std::vector<SigEntry> lsp_;
-  std::vector<uint16_t> probs_;
+  std::vector<Ctx> probs_;
   int n_ = 0;
   Phase phase_ = kLip;
   size_t i_ = 0, w_ = 0, lsp_old_ = 0;

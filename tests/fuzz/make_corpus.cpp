@@ -58,7 +58,8 @@ int main(int argc, char** argv) {
   streams.push_back({"ico_l2", encode(test::icosahedron(), 2, 16, 8, 0)});
   const Bytes torus = encode(test::torus(6, 4), 1, 14, 6, 0);
   streams.push_back({"torus_l1", torus});
-  streams.push_back({"torus_l1_cut", encode(test::torus(6, 4), 1, 14, 6, torus.size() * 3 / 4)});
+  // Cut inside the planes (format 0.2 planes are smaller: 3/4 no longer holds the base).
+  streams.push_back({"torus_l1_cut", encode(test::torus(6, 4), 1, 14, 6, torus.size() * 7 / 8)});
   const Bytes ico = streams[2].second;
   for (size_t cut : {size_t(7), size_t(20), ico.size() / 3, ico.size() / 2, ico.size() - 1})
     streams.push_back({"ico_l2_prefix" + std::to_string(cut), Bytes(ico.begin(), ico.begin() + cut)});
