@@ -773,7 +773,8 @@ TEST_CASE("zerotree bench: reconstruction offset", "[.bench]") {
 
 // ---------------------------------------------------------------------------
 // Real streams (hidden): the quantized pyramids of .nmc files written by
-// `nmc encode`, re-coded with context-model variants. Run:
+// `nmc encode` (format 0.1 or the current one), re-coded with context-model
+// variants; figures are relative to the format 0.1 model. Run:
 //   NMC_BENCH_FILES=a.nmc,b.nmc test_zerotree "[.realbench]"
 // Every plane-end reconstruction depends only on the quantized values, so a
 // change of the entropy coding changes the rate at each plane end and nothing else.
@@ -948,8 +949,13 @@ TEST_CASE("zerotree bench: real streams, bits per symbol kind and context varian
   const bool detail = std::getenv("NMC_BENCH_DETAIL") != nullptr;
   std::vector<double> avg(variants.size(), 0.0), worst(variants.size(), -1e9);
   for (const std::string& path : files) {
+    // Files of format 0.1 (version byte 1) were coded with the 0.1 model, newer ones
+    // with the normative model; either way the reference is the 0.1 model.
+    const std::vector<uint8_t> head = read_bytes(path);
+    REQUIRE(head.size() > 9);
+    const bool v01 = head[8] == 0 && head[9] == 1;
     RealStream s;
-    REQUIRE(load_real_stream(path, s, format_01_model()));
+    REQUIRE(load_real_stream(path, s, v01 ? format_01_model() : base_cfg));
     BitAccount acc;
     acc.setup(s.e0, s.levels);
     auto ref = nmc::zt::encode_quantized_with(s.e0, s.levels, s.q, s.params, s.min_plane, format_01_model());
@@ -957,8 +963,13 @@ TEST_CASE("zerotree bench: real streams, bits per symbol kind and context varian
     // The account is taken with the normative model (NMC_BENCH_ACCOUNT_01: the 0.1 model).
     const nmc::zt::ContextConfig account_cfg = std::getenv("NMC_BENCH_ACCOUNT_01") ? format_01_model() : base_cfg;
     REQUIRE(nmc::zt::encode_quantized_with(s.e0, s.levels, s.q, s.params, s.min_plane, account_cfg, &acc).is_ok());
-    REQUIRE(ref->planes.size() == s.plane_bytes.size());
-    for (size_t k = 0; k < s.plane_bytes.size(); ++k) REQUIRE(ref->planes[k].size() == s.plane_bytes[k]);
+    {  // the stored stream is reproduced byte for byte
+      auto same = nmc::zt::encode_quantized_with(s.e0, s.levels, s.q, s.params, s.min_plane,
+                                                 v01 ? format_01_model() : base_cfg);
+      REQUIRE(same.is_ok());
+      REQUIRE(same->planes.size() == s.plane_bytes.size());
+      for (size_t k = 0; k < s.plane_bytes.size(); ++k) REQUIRE(same->planes[k].size() == s.plane_bytes[k]);
+    }
     const int P = ref->params.plane_count, top = ref->params.top_plane;
     const double v = double(s.input_vertices);
     std::printf("\n== %s: E0 %u, L %d, %d planes (top %d), base+header %llu B, planes %llu B, %.2f bpv\n",
