@@ -165,6 +165,7 @@ class ModMapsT : public OpenMesh::Decimater::ModBaseT<MeshT> {
     int face = 0;
     Assignment a;
     P2 z;  // image in the flat chart of star(v0)
+    bool moved = false;  // by relocate_checked's mending (no longer an affine image)
   };
   struct PendingFace {
     int face;
@@ -297,7 +298,7 @@ class ModMapsT : public OpenMesh::Decimater::ModBaseT<MeshT> {
               P2 zw;
               if (w != q.vertex && chart_position(w, zw)) sum = sum + zw, ++n;
             }
-          if (n) place(q, (1.0 / n) * sum);
+          if (n) place(q, (1.0 / n) * sum), q.moved = true;
         }
       if (flips_ok(ci)) return true;
     }
@@ -448,7 +449,8 @@ class ModMapsT : public OpenMesh::Decimater::ModBaseT<MeshT> {
         if (pmark_[T[0]] == stamp_ && pmark_[T[1]] == stamp_ && pmark_[T[2]] == stamp_) {
           const Pending &a = pending_[pindex_[T[0]]], &b = pending_[pindex_[T[1]]], &c = pending_[pindex_[T[2]]];
           const Assignment *oa = &st.assign[T[0]], *ob = &st.assign[T[1]], *oc = &st.assign[T[2]];
-          if (oa->face >= 0 && oa->face == ob->face && ob->face == oc->face && a.face == b.face && b.face == c.face)
+          if (oa->face >= 0 && oa->face == ob->face && ob->face == oc->face && a.face == b.face && b.face == c.face &&
+              !a.moved && !b.moved && !c.moved)
             continue;
         }
         TriplePoint P[3];

@@ -88,17 +88,22 @@ struct BaseDomainOptions {
   // rounds move the relocated vertices of the flipped triangles to the mean
   // chart position of their input neighbours (4 Gauss–Seidel sweeps a round)
   // and check again. 0 = refuse at once. Off: measured (session 5,
-  // bench_base_domain, request 40) femur 117 -> 109 / 91 / 87 base vertices
-  // at 1 / 3 / 8 rounds and camel 72 -> 67 / 64 / 64, but parameterization
-  // flips femur 3 -> 13 / 11 / 7, camel 8 -> 7 / 27 / 29 and curve crossings
-  // 0 -> up to 11: a mended collapse passes its own check, yet flips appear
-  // later (stale legality answers of the decimater, see the issue-3 notes).
+  // bench_base_domain, request 40, with the ring-start and ray-chart fixes)
+  // 3 rounds: femur 110 -> 86 base vertices, camel 71 -> 59, elephant 48;
+  // parameterization flips femur 0 -> 1, camel 0, elephant 0 -> 1; but curve
+  // crossings femur 0 -> 14, camel 0 -> 10 (with recheck: femur 98, camel
+  // 61, flips 1 / 0, crossings 31 / 0). The request is still not reached:
+  // the last pass is refused mostly by param_flip and outer_dot.
   int flip_repair_rounds = 0;
   // Ask legality again for each vertex taken from the decimater's heap
   // before collapsing it: OpenMesh's DecimaterT re-asks only the ring of a
   // collapsed vertex, but the legality tests reach two rings further, so a
-  // collapse can run on a stale answer (the parameterization flips left at
-  // the end). Session 3 (12efe3d): 0 flips but curve crossings, 1.5x CPU.
+  // collapse can run on a stale answer. Session 3 (12efe3d) had 0 flips but
+  // curve crossings and 1.5x CPU; session 5 (with the ring-start fix): dev
+  // set flips 3 -> 0 (armadillo 1 -> 0, elephant 2 -> 0), but crossings
+  // femur 0 -> 18, camel 0 -> 6, armadillo 0 -> 3, base femur 110 -> 114,
+  // camel 71 -> 79, armadillo CPU 6.8 -> 11 s. Off until those crossings
+  // are understood.
   bool recheck = false;
   // Keep Snapshots of intermediate levels (later stages need them): after
   // the first level whose vertex count is at most snapshot_shrink times that
