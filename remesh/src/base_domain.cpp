@@ -166,6 +166,7 @@ ComponentResult simplify_component(const TriMesh& input, const Component& comp, 
   st.min_dot = opt.min_normal_dot;
   st.fan_epsilon = opt.fan_area_epsilon;
   st.repair_rounds = opt.flip_repair_rounds;
+  st.id_ties = opt.id_ties;
   // The component's triangles, for the per-collapse flip check.
   if (opt.refuse_flips) {
     st.tri_begin.assign(comp.verts.size() + 1, 0);

@@ -52,6 +52,7 @@ struct MapsState {
   std::vector<std::vector<uint32_t>> carried;  // per face: removed vertices inside it
   double min_quality = 0.2, min_dot = 0.2, fan_epsilon = 1e-10;
   int repair_rounds = 0;  // BaseDomainOptions::flip_repair_rounds
+  bool id_ties = false;   // BaseDomainOptions::id_ties
   size_t inconsistent = 0;  // bookkeeping mismatches (should stay 0)
   size_t collapses = 0;
   size_t refused[16] = {};  // per legality test (BaseDomain::kRefusalNames), counted per evaluation
@@ -456,7 +457,7 @@ class ModMapsT : public OpenMesh::Decimater::ModBaseT<MeshT> {
         TriplePoint P[3];
         for (int i = 0; i < 3; ++i) P[i] = level_point(st.tris[t][i]);
         // 0: spread wider than one star, where no chart checks it; refused too.
-        if (orientation_in_level(P, pos, ring) <= 0) {
+        if (orientation_in_level(P, pos, ring, state_->id_ties) <= 0) {
           flipped_.push_back(t);
           // Refusing needs one; mending, a few to know what to move.
           if (state_->repair_rounds <= 0 || flipped_.size() >= 16) return false;

@@ -72,9 +72,12 @@ struct LevelRing {
 
 // +1 counter-clockwise, −1 flipped or degenerate, 0 no chart. pos(v): 3D
 // position of level vertex v. ring(c): the LevelRing of level vertex c, or
-// nullptr if c is unknown.
+// nullptr if c is unknown. id_ties: equally short runs are told apart by
+// the least vertex id at their start (the same for every ring start);
+// false: the first in ring order (what the simplification used up to
+// session 5, BaseDomainOptions::id_ties).
 template <class Pos, class Ring>
-int orientation_in_level(const TriplePoint P[3], Pos&& pos, Ring&& ring) {
+int orientation_in_level(const TriplePoint P[3], Pos&& pos, Ring&& ring, bool id_ties = true) {
   auto sign = [](double area) { return area > 0 ? 1 : -1; };
   // 1. One face.
   for (int f = 0; f < 3; ++f) {
@@ -167,7 +170,7 @@ int orientation_in_level(const TriplePoint P[3], Pos&& pos, Ring&& ring) {
       // Ties go to the run starting at the least vertex id, not the first
       // in ring order: the level (OpenMesh) and the base (param_check) start
       // their rings at different neighbours, and ids keep their order there.
-      if (len < best_len || (len == best_len && nb[s] < nb[best_s])) best_len = len, best_s = s;
+      if (len < best_len || (id_ties && len == best_len && nb[s] < nb[best_s])) best_len = len, best_s = s;
     }
     best_len = std::max<size_t>(best_len, 1);
     // Unfold faces best_s .. best_s+len-1 around c: c at the origin, the

@@ -83,6 +83,21 @@ struct BaseDomainOptions {
   // Flat-fan validity: fan triangles must have area > fan_area_epsilon in
   // the z^a chart, whose radii are normalised to at most 1.
   double fan_area_epsilon = 1e-10;
+  // The flip check's charts (maps_orient.h) unfold the shortest run of faces
+  // around a level vertex; on a tie, true takes the run starting at the least
+  // vertex id, as check_parameterization always does, false the first in the
+  // level's ring order (OpenMesh's, which starts elsewhere than the base's).
+  // So with false some accepted collapses are counted as flips at the end.
+  // Measured (session 5, bench_base_domain, request 40): true takes dev-set
+  // parameterization flips 17 -> 3 (camel 8 -> 0, femur 3 -> 0, armadillo
+  // 3 -> 1, homer 1 -> 0, elephant 2), base_flipped 5 -> 12, femur base
+  // 117 -> 110, camel 72 -> 71, and changes the base of 6 meshes (not
+  // bunny00, knot1). Off by default because downstream it came out worse
+  // there: nmc remesh --levels 4 rms_rel femur 1.14e-3 -> 1.21e-3, camel
+  // 8.17e-4 -> 8.47e-4, fandisk 1.04e-3 -> 1.46e-3 (self-intersections 0 ->
+  // 50), homer +2 %, better on elephant (-5 %) and armadillo (-10 %); nmc
+  // bench BD-rate vs Draco cl7 femur -38.2 -> -37.3 %, camel -46.5 -> -40.4 %.
+  bool id_ties = false;
   // Mending flips instead of refusing (refuse_flips): when relocating a
   // collapse's carried vertices flips an input triangle, up to this many
   // rounds move the relocated vertices of the flipped triangles to the mean
