@@ -17,7 +17,7 @@
 // input surface and of the output faces (undersampled patches), and the worst
 // 1 % of samples.
 //
-//   bench_remesh_error [--levels L] [--kappa k0,k1,..] [--patches f0,f1,..] mesh.off ...
+//   bench_remesh_error [--levels L] [--kappa k0,k1,..] [--closest-midpoint] [--patches f0,f1,..] mesh.off ...
 // --patches also lists the 8 worst patches and describes the named ones
 // (flipped, self-intersecting, non-normal and wild faces, edge lengths).
 // WILD: a corner more than 0.75 |a - c| from the midpoint of the edge it was made on.
@@ -205,6 +205,8 @@ int main(int argc, char** argv) {
     std::string a = argv[i];
     if (a == "--levels" && i + 1 < argc) {
       opt.levels = std::atoi(argv[++i]);
+    } else if (a == "--closest-midpoint") {
+      opt.closest_midpoint = true;
     } else if (a == "--patches" && i + 1 < argc) {
       g_patches = argv[++i];
     } else if (a == "--kappa" && i + 1 < argc) {

@@ -385,3 +385,73 @@ TEST_CASE("over a folded parameterization every remesh vertex stays on the input
     if (!resolve) CHECK(r->non_normal_count > 0);  // the folds reached piercing
   }
 }
+
+TEST_CASE("closest_midpoint keeps fallback vertices near their edges over a stretched parameterization",
+          "[normal_remesh]") {
+  // A sphere over an icosahedron whose input is warped tangentially around
+  // one base vertex (as in the stage-3 test, stronger), stages 3-5 off and
+  // κ = 0 so every vertex is a fallback: the parametric midpoint of an edge
+  // there names a surface point off the edge's middle. With closest_midpoint
+  // the fallback takes the point of the edge's region nearest the 3D midpoint
+  // instead, so the non-normal vertices stand nearer their edges' middles on
+  // average; every vertex stays on the input, the remesh stays closed and it
+  // does not depend on the thread count.
+  const TriMesh base = test::icosahedron();
+  const Vec3 pole = base.points[0] / norm(base.points[0]);
+  const Vec3 dir = cross(pole, Vec3(0.3, 0.5, 0.8));
+  auto warp = [&](const Vec3& x) {
+    Vec3 u = x / norm(x);
+    Vec3 t = dir - u * dot(u, dir);
+    Vec3 y = u + t * (0.9 * std::exp(-4 * squared_norm(u - pole)));
+    return y / norm(y);
+  };
+  Synthetic s = make_synthetic(base, 4, warp);
+  NormalRemeshOptions opt;
+  opt.levels = 3;
+  opt.base_bits = 0;
+  opt.net.reposition = opt.net.smooth_curves = opt.floater = false;
+  opt.kappa = {0.0};
+  // Σ |x - (a + c)/2| / |a - c| over the non-normal vertices x made on edges {a, c}.
+  auto total_offset = [&](const NormalRemeshResult& r) {
+    auto h = build_hierarchy(r.mesh.base.faces, static_cast<uint32_t>(r.mesh.base.points.size()), opt.levels);
+    REQUIRE(h.is_ok());
+    double sum = 0;
+    for (int j = 0; j < opt.levels; ++j) {
+      const Level& lev = h->levels[j];
+      for (uint32_t e = 0; e < lev.edge_count(); ++e) {
+        const uint32_t v = lev.vertex_count + e;
+        if (!r.non_normal[v]) continue;
+        const Vec3 a = r.finest_points[lev.edges[e].a], c = r.finest_points[lev.edges[e].c];
+        sum += norm(r.finest_points[v] - (a + c) * 0.5) / norm(a - c);
+      }
+    }
+    return sum;
+  };
+  opt.closest_midpoint = false;
+  auto off = remesh_normal(s.input, s.domain, opt);
+  REQUIRE(off.is_ok());
+  opt.closest_midpoint = true;
+  opt.threads = 1;
+  auto on = remesh_normal(s.input, s.domain, opt);
+  REQUIRE(on.is_ok());
+  const double w_off = total_offset(*off) / double(off->non_normal_count);
+  const double w_on = total_offset(*on) / double(on->non_normal_count);
+  WARN("mean non-normal offset / edge: parametric midpoint " << w_off << " (" << off->non_normal_count
+                                                             << " vertices), closest_midpoint " << w_on << " ("
+                                                             << on->non_normal_count << "); flipped "
+                                                             << off->flipped_faces << " -> " << on->flipped_faces);
+  CHECK(on->non_normal_count == off->non_normal_count);  // all of them (κ = 0)
+  CHECK(w_on < w_off);
+  CHECK(on->flipped_faces <= off->flipped_faces);
+  const double diag = bounding_box(s.input.points).diagonal();
+  double far = 0;
+  for (const Vec3& p : on->finest_points) far = std::max(far, distance_to_mesh(p, s.input));
+  CHECK(far < 1e-9 * diag);
+  SurfaceTopology to;
+  CHECK(validate_closed_manifold(on->finest_mesh(), &to).is_ok());
+  opt.threads = 2;
+  auto two = remesh_normal(s.input, s.domain, opt);
+  REQUIRE(two.is_ok());
+  CHECK(two->finest_points == on->finest_points);
+  CHECK(two->non_normal == on->non_normal);
+}

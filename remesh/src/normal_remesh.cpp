@@ -53,6 +53,23 @@ constexpr double kMinChildAreaFraction = 0.1;
 
 Vec3 detail_in_frame(const Frame& fr, const Vec3& d) { return {dot(d, fr.n), dot(d, fr.t1), dot(d, fr.t2)}; }
 
+// NormalRemeshOptions::closest_midpoint: a non-normal vertex takes the point
+// of R nearest the 3D edge midpoint m only where the parametric midpoint's
+// surface point stands off m by more than kOffMidpoint·|a − c| and the near
+// point is at most kNearGain times as far from m. Measured on the 8 dev meshes
+// at 4 levels (`nmc remesh --report`): taking it for every non-normal vertex
+// lowered flips but raised RMS on armadillo and homer by 7 %; with these
+// limits RMS moves by < 2 % except knot1 -11 % and homer +6 %, flipped faces
+// 530 -> 487 and self-intersecting pairs 2080 -> 1723 over the 8 meshes.
+constexpr double kOffMidpoint = 0.3;
+constexpr double kNearGain = 0.5;
+
+bool prefer_near(const detail::PierceResult& r, const Vec3& a, const Vec3& c) {
+  const Vec3 m = (a + c) * 0.5;
+  const double off = norm(r.mid - m);
+  return off > kOffMidpoint * norm(a - c) && norm(r.near - m) < kNearGain * off;
+}
+
 // Non-normal vertices are free in space (their details are 3-vectors): where
 // a child face still faces against the input — typically all three corners
 // are parametric midpoints over a folded stretch of the parameterization —
@@ -275,13 +292,20 @@ StatusOr<NormalRemeshResult> remesh_normal(const TriMesh& input, const BaseDomai
         const double kappa = aperture_for_level(options, j);
         detail::PierceContext ctx{&charts, &ov, &lev, j, &points, &params};
         std::vector<detail::PierceResult> pr(E);
-        detail::parallel_for(E, options.threads, [&](size_t e) { pr[e] = detail::pierce_edge(ctx, uint32_t(e), kappa); });
+        const bool closest_midpoint = options.closest_midpoint;
+        detail::parallel_for(E, options.threads,
+                             [&](size_t e) { pr[e] = detail::pierce_edge(ctx, uint32_t(e), kappa, closest_midpoint); });
 
         params.resize(Vj + E);
-        std::vector<uint8_t> normal(E);
+        // near[e]: a non-normal vertex at the point of R nearest the 3D edge
+        // midpoint (NormalRemeshOptions::closest_midpoint), not at the
+        // parametric midpoint.
+        std::vector<uint8_t> normal(E), near(E, 0);
         for (uint32_t e = 0; e < E; ++e) {
           normal[e] = pr[e].accepted;
-          params[Vj + e] = pr[e].accepted ? pr[e].q_param : pr[e].mid_param;
+          near[e] = !normal[e] && pr[e].near_found &&
+                    prefer_near(pr[e], points[lev.edges[e].a], points[lev.edges[e].c]);
+          params[Vj + e] = pr[e].accepted ? pr[e].q_param : near[e] ? pr[e].near_param : pr[e].mid_param;
           if (!pr[e].hit) ++res.no_hit;
           else if (!pr[e].accepted) ++res.rejected_aperture;
         }
@@ -291,7 +315,7 @@ StatusOr<NormalRemeshResult> remesh_normal(const TriMesh& input, const BaseDomai
         // Where each new vertex goes: the hit if normal, else `place` (the
         // parametric midpoint's surface point unless repaired below).
         std::vector<Vec3> place(E);
-        for (uint32_t e = 0; e < E; ++e) place[e] = pr[e].mid;
+        for (uint32_t e = 0; e < E; ++e) place[e] = near[e] ? pr[e].near : pr[e].mid;
         auto position = [&](uint32_t v) -> const Vec3& {
           if (v < Vj) return points[v];
           return normal[v - Vj] ? pr[v - Vj].q : place[v - Vj];
@@ -313,11 +337,12 @@ StatusOr<NormalRemeshResult> remesh_normal(const TriMesh& input, const BaseDomai
           facing_value[cf] = against;
           return against;
         };
-        // A face needs checking only if it has a normal new corner.
+        // A face needs checking only if it has a new corner off its parametric
+        // midpoint (normal or near).
         auto is_bad = [&](uint32_t cf) -> bool {
           const Face& C = next.faces[cf];
           bool any_normal = false;
-          for (int k = 0; k < 3; ++k) any_normal |= C[k] >= Vj && normal[C[k] - Vj];
+          for (int k = 0; k < 3; ++k) any_normal |= C[k] >= Vj && (normal[C[k] - Vj] || near[C[k] - Vj]);
           if (!any_normal) return false;
           const uint32_t F = cf >> (2 * (j + 1));
           const Face& Pf = lev.faces[cf >> 2];
@@ -347,18 +372,29 @@ StatusOr<NormalRemeshResult> remesh_normal(const TriMesh& input, const BaseDomai
             int worst = -1;
             double worst_ratio = -1;
             for (int k = 0; k < 3; ++k) {
-              if (C[k] < Vj || !normal[C[k] - Vj]) continue;
-              if (pr[C[k] - Vj].aperture_ratio > worst_ratio) {
-                worst_ratio = pr[C[k] - Vj].aperture_ratio;
+              if (C[k] < Vj) continue;
+              const uint32_t ek = C[k] - Vj;
+              if (!normal[ek] && !near[ek]) continue;
+              const double ratio = normal[ek] ? pr[ek].aperture_ratio : pr[ek].near_ratio;
+              if (ratio > worst_ratio) {
+                worst_ratio = ratio;
                 worst = k;
               }
             }
             if (worst < 0) continue;
+            // One step down: normal -> near (if found) -> parametric midpoint,
+            // which always leaves a valid quadrisection.
             const uint32_t e = C[worst] - Vj;
-            normal[e] = 0;
+            if (normal[e]) {
+              normal[e] = 0;
+              near[e] = pr[e].near_found && prefer_near(pr[e], points[lev.edges[e].a], points[lev.edges[e].c]);
+              ++res.rejected_fold;
+            } else {
+              near[e] = 0;
+            }
+            place[e] = near[e] ? pr[e].near : pr[e].mid;
+            params[Vj + e] = near[e] ? pr[e].near_param : pr[e].mid_param;
             dirty[e] = 1;
-            params[Vj + e] = pr[e].mid_param;
-            ++res.rejected_fold;
             changed = true;
           }
           if (!changed) break;

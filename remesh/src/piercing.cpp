@@ -73,6 +73,43 @@ bool line_triangle(const Vec3& s, const Vec3& d, const Vec3& v0, const Vec3& v1,
   return true;
 }
 
+// Closest point of triangle (a, b, c) to p as barycentrics (Ericson, Real-Time
+// Collision Detection, §5.1.5); returns the squared distance.
+double closest_on_triangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c, double bary[3]) {
+  const Vec3 ab = b - a, ac = c - a, ap = p - a;
+  auto set = [&](double u, double v, double w) {
+    bary[0] = u, bary[1] = v, bary[2] = w;
+    return squared_norm(a * u + b * v + c * w - p);
+  };
+  const double d1 = dot(ab, ap), d2 = dot(ac, ap);
+  if (d1 <= 0 && d2 <= 0) return set(1, 0, 0);
+  const Vec3 bp = p - b;
+  const double d3 = dot(ab, bp), d4 = dot(ac, bp);
+  if (d3 >= 0 && d4 <= d3) return set(0, 1, 0);
+  const double vc = d1 * d4 - d3 * d2;
+  if (vc <= 0 && d1 >= 0 && d3 <= 0) {
+    const double v = d1 / (d1 - d3);
+    return set(1 - v, v, 0);
+  }
+  const Vec3 cp = p - c;
+  const double d5 = dot(ab, cp), d6 = dot(ac, cp);
+  if (d6 >= 0 && d5 <= d6) return set(0, 0, 1);
+  const double vb = d5 * d2 - d1 * d6;
+  if (vb <= 0 && d2 >= 0 && d6 <= 0) {
+    const double w = d2 / (d2 - d6);
+    return set(1 - w, 0, w);
+  }
+  const double va = d3 * d6 - d5 * d4;
+  if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) {
+    const double w = (d4 - d3) / ((d4 - d3) + (d5 - d6));
+    return set(0, 1 - w, w);
+  }
+  const double den = va + vb + vc;
+  if (!(den > 0)) return set(1, 0, 0);
+  const double v = vb / den, w = vc / den;
+  return set(1 - v - w, v, w);
+}
+
 bool inside(const Vec2& x, const Vec2 t[3]) {
   double area = signed_area2(t[0], t[1], t[2]);
   if (!(area > 0)) return false;
@@ -99,7 +136,7 @@ Vec2 chart_point(const BaseCharts& ch, uint32_t f, const BaryPoint& p) {
   return *uv;
 }
 
-PierceResult pierce_edge(const PierceContext& ctx, uint32_t e, double kappa) {
+PierceResult pierce_edge(const PierceContext& ctx, uint32_t e, double kappa, bool closest_midpoint) {
   const Level& L = *ctx.level;
   const BaseCharts& ch = *ctx.charts;
   const auto& P = *ctx.params;
@@ -120,6 +157,8 @@ PierceResult pierce_edge(const PierceContext& ctx, uint32_t e, double kappa) {
   r.mid = surface_point(*ctx.overlay, r.mid_param).point;
   const double radius = norm2(ua - uv);
 
+  const Vec3 m3 = ((*ctx.points)[a] + (*ctx.points)[c]) * 0.5;
+  double near_d = INFINITY;
   // Of equally near hits the first in (side, chart, piece) order wins.
   double best = INFINITY;
   std::array<uint32_t, 3> best_at = {0, 0, 0};
@@ -146,6 +185,24 @@ PierceResult pierce_edge(const PierceContext& ctx, uint32_t e, double kappa) {
       for_pieces_in_box(pa, lo, hi, [&](uint32_t t) {
         const auto& T = pa.tris[t];
         double b[3], tt;
+        if (closest_midpoint) {
+          double nb[3];
+          const double d2 = closest_on_triangle(m3, pa.pos[T[0]], pa.pos[T[1]], pa.pos[T[2]], nb);
+          if (d2 < near_d) {
+            const Vec2 local = pa.uv[T[0]] * nb[0] + pa.uv[T[1]] * nb[1] + pa.uv[T[2]] * nb[2];
+            if (inside(m.from_local(local), tri)) {
+              const BaryPoint bp = local_to_bary(g, local);
+              auto ql = ch.to_chart(Fl, bp);
+              if (ql && ch.to_chart(base_face[1], bp)) {
+                near_d = d2;
+                r.near_found = true;
+                r.near = pa.pos[T[0]] * nb[0] + pa.pos[T[1]] * nb[1] + pa.pos[T[2]] * nb[2];
+                r.near_param = bp;
+                r.near_ratio = radius > 0 ? norm2(*ql - uv) / radius : INFINITY;
+              }
+            }
+          }
+        }
         if (!line_triangle(r.s, r.n, pa.pos[T[0]], pa.pos[T[1]], pa.pos[T[2]], b, &tt)) return;
         Vec2 local = pa.uv[T[0]] * b[0] + pa.uv[T[1]] * b[1] + pa.uv[T[2]] * b[2];
         if (!inside(m.from_local(local), tri)) return;

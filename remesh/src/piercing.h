@@ -32,10 +32,18 @@ struct PierceResult {
   Vec3 mid;                  // surface point at the parametric midpoint
   BaryPoint mid_param;       // the parametric midpoint v, u(v) = (u(a) + u(c)) / 2
   double aperture_ratio = 0;  // |u(q) - u(v)| / |u(a) - u(v)|
+  // With `closest_midpoint`: the point of the two faces' region R closest to
+  // the edge's 3D midpoint (a + c)/2 and its parameter, a fallback that stays
+  // consistent with the parameterization but follows the surface's lengths
+  // where the parameterization stretches them.
+  bool near_found = false;
+  Vec3 near;
+  BaryPoint near_param;
+  double near_ratio = 0;  // |u(near) - u(v)| / |u(a) - u(v)|
 };
 
 // κ >= 1 accepts every hit.
-PierceResult pierce_edge(const PierceContext& ctx, uint32_t edge, double kappa);
+PierceResult pierce_edge(const PierceContext& ctx, uint32_t edge, double kappa, bool closest_midpoint = false);
 
 // Position in base face f's chart of a parameter point (throws if it is not representable there).
 Vec2 chart_point(const BaseCharts& charts, uint32_t f, const BaryPoint& p);

@@ -36,6 +36,13 @@ struct NormalRemeshOptions {
   std::vector<double> kappa;
   bool naive = false;   // subdivide the base and shoot each line at the whole mesh (no parameterization)
   int base_bits = 14;   // base positions quantized on this grid over the input's box (0 = keep exact)
+  // Stage 6 fallback: a vertex failing the piercing whose parametric
+  // midpoint's surface point stands far off the edge's 3D midpoint (where
+  // the parameterization stretches) goes to the point of the two faces'
+  // region nearest that 3D midpoint, its parameter with it. Off by default:
+  // at 4 levels on the dev set flipped faces -8 %, self-intersections -17 %,
+  // RMS unchanged on average (knot1 -11 %, homer +6 %), piercing up to 2x slower.
+  bool closest_midpoint = false;
   bool floater = true;  // stage 5: re-solve each patch's interior with Floater weights (boundary fixed)
   double adaptive_tolerance = 0;  // reserved: 0 = uniform (adaptive refinement is not implemented)
   int threads = 2;      // OpenMP threads (the output does not depend on it)
