@@ -133,7 +133,11 @@ class ModMapsT : public OpenMesh::Decimater::ModBaseT<MeshT> {
     // Surviving fan faces: f_k for k = 1..K-2 become (v1, r_k, r_{k+1}).
     for (size_t k = 1; k + 1 < K; ++k)
       pending_faces_.push_back({faces_[k], {v1, uint32_t(ring_[k]), uint32_t(ring_[k + 1])}});
-    relocate_checked(ci);  // false only for a stale answer; keep going
+    // The relocation legal() accepted (mending repeats its checks; without
+    // it the plain relocation is the one checked, and checking it again here
+    // would double the cost of the simplification).
+    if (state_->repair_rounds > 0) relocate_checked(ci);  // false only for a stale answer; keep going
+    else relocate_all(ci);
     for (size_t k = 0; k < K; ++k) state_->carried[faces_[k]].clear(), state_->face_mass[faces_[k]] = 0;
   }
 
