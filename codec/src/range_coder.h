@@ -94,22 +94,13 @@ class RangeDecoder {
   }
   // Precondition: ready() returned true.
   int decode(uint16_t& p) {
-    // Branch-free: sign and refinement bits are close to random, so a branch on the
-    // decision would mispredict about half the time.
-    const uint32_t bound = (range_ >> kProbBits) * p;
-    const int bit = code_ >= bound ? 1 : 0;
-    const uint32_t mask = 0u - static_cast<uint32_t>(bit);
-    code_ -= bound & mask;
-    range_ = (bound & ~mask) | ((range_ - bound) & mask);
-    const uint32_t up = (kProbOne - p) >> kAdaptShift, down = p >> kAdaptShift;
-    p = static_cast<uint16_t>(p + (up & ~mask) - (down & mask));
-    while (range_ < kTop) {  // the register shifts once the owed bytes are loaded
-      range_ <<= 8;
-      ++need_;
-    }
+    const int bit = decode_with(p, kProbBits);
+    adapt(p, bit);
     return bit;
   }
   // Precondition: ready() returned true. P(0) = p0 / 2^prob_bits, no adaptation.
+  // Branch-free: sign and refinement bits are close to random, so a branch on the
+  // decision would mispredict about half the time.
   int decode_with(uint32_t p0, int prob_bits) {
     const uint32_t bound = (range_ >> prob_bits) * p0;
     const int bit = code_ >= bound ? 1 : 0;
