@@ -455,3 +455,40 @@ TEST_CASE("closest_midpoint keeps fallback vertices near their edges over a stre
   CHECK(two->finest_points == on->finest_points);
   CHECK(two->non_normal == on->non_normal);
 }
+
+TEST_CASE("adaptive refinement stops where the surface is within the tolerance", "[normal_remesh]") {
+  // Bumps on one half of the sphere only: the smooth half is within the
+  // tolerance after a level or two, the bumpy half is not.
+  Synthetic s = make_synthetic(test::icosahedron(), 4, [](const Vec3& x) {
+    return x.z > 0 ? bumpy(x, 0.15) : x / norm(x);
+  });
+  NormalRemeshOptions opt;
+  opt.levels = 4;
+  auto uniform = remesh_normal(s.input, s.domain, opt);
+  REQUIRE(uniform.is_ok());
+  CHECK(uniform->stopped_vertices == 0);
+  const double tol = 1e-3;
+  opt.adaptive_tolerance = tol;
+  auto adaptive = remesh_normal(s.input, s.domain, opt);
+  REQUIRE(adaptive.is_ok());
+  const Measured mu = check_result(s, *uniform, 4), ma = check_result(s, *adaptive, 4);
+  const size_t new_vertices = adaptive->finest_points.size() - s.domain.base.points.size();
+  WARN("stopped " << adaptive->stopped_vertices << " of " << new_vertices << "; rms " << mu.rms_rel << " -> "
+                  << ma.rms_rel << ", hausdorff " << mu.hausdorff_rel << " -> " << ma.hausdorff_rel);
+  CHECK(adaptive->stopped_vertices > new_vertices / 10);  // it stops somewhere ...
+  CHECK(adaptive->stopped_vertices < new_vertices / 2);   // ... but not on the bumpy half
+  // A stopped vertex is its Butterfly point: a zero detail.
+  size_t zero = 0;
+  for (const auto& lev : adaptive->mesh.details)
+    for (const Vec3& d : lev) zero += (d == Vec3());
+  CHECK(zero >= adaptive->stopped_vertices);
+  // Stopping costs at most about the tolerance.
+  CHECK(ma.rms_rel <= mu.rms_rel + tol);
+  CHECK(ma.hausdorff_rel <= mu.hausdorff_rel + 4 * tol);
+  CHECK(adaptive->flipped_faces == 0);
+  // Deterministic on any thread count.
+  opt.threads = 1;
+  auto one = remesh_normal(s.input, s.domain, opt);
+  REQUIRE(one.is_ok());
+  CHECK(one->finest_points == adaptive->finest_points);
+}

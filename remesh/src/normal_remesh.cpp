@@ -18,6 +18,11 @@
 //    always leaves a valid quadrisection. A child face that still faces
 //    against the input gets other surface points for its non-normal corners
 //    (repair_flips).
+//  * Adaptive refinement (NormalRemeshOptions::adaptive_tolerance): a face
+//    whose three new edge vertices all fall within the tolerance of their
+//    Butterfly points stops refining; its descendants are not pierced and get
+//    zero details. The paper's Table 1 meshes are adaptive in this sense
+//    (§4: "refined adaptively ... until a given error is reached").
 #include "nmc/remesh/normal_remesh.h"
 
 #include <algorithm>
@@ -286,6 +291,11 @@ StatusOr<NormalRemeshResult> remesh_normal(const TriMesh& input, const BaseDomai
         params[v] = BaryPoint{f, {0, 0, 0}};
         params[v].b[charts.corner(f, v)] = 1;
       }
+      // Adaptive refinement: stopped[f] for the faces of the current level.
+      const double stop_distance = options.adaptive_tolerance > 0
+                                       ? options.adaptive_tolerance * bounding_box(input.points).diagonal()
+                                       : 0;
+      std::vector<uint8_t> stopped(h.levels[0].face_count(), 0);
       for (int j = 0; j < L; ++j) {
         const Level& lev = h.levels[j];
         const uint32_t E = lev.edge_count(), Vj = lev.vertex_count;
@@ -293,8 +303,24 @@ StatusOr<NormalRemeshResult> remesh_normal(const TriMesh& input, const BaseDomai
         detail::PierceContext ctx{&charts, &ov, &lev, j, &points, &params};
         std::vector<detail::PierceResult> pr(E);
         const bool closest_midpoint = options.closest_midpoint;
-        detail::parallel_for(E, options.threads,
-                             [&](size_t e) { pr[e] = detail::pierce_edge(ctx, uint32_t(e), kappa, closest_midpoint); });
+        // An edge inside a stopped region (both faces stopped) is not
+        // pierced: its vertex is the Butterfly point, a normal vertex with
+        // offset 0. Its parameter point is never read again (every face
+        // around it is stopped), so it borrows the endpoint's.
+        std::vector<uint8_t> edge_stopped(E, 0);
+        for (uint32_t e = 0; e < E; ++e)
+          edge_stopped[e] = stopped[lev.edge_faces[e][0]] && stopped[lev.edge_faces[e][1]];
+        detail::parallel_for(E, options.threads, [&](size_t e) {
+          if (!edge_stopped[e]) {
+            pr[e] = detail::pierce_edge(ctx, uint32_t(e), kappa, closest_midpoint);
+            return;
+          }
+          detail::PierceResult& r = pr[e];
+          r.s = r.q = r.mid = butterfly_predict(lev, points, uint32_t(e));
+          r.n = edge_normal(lev, points, uint32_t(e));
+          r.hit = r.accepted = true;
+          r.q_param = r.mid_param = params[lev.edges[e].a];
+        });
 
         params.resize(Vj + E);
         // near[e]: a non-normal vertex at the point of R nearest the 3D edge
@@ -339,7 +365,10 @@ StatusOr<NormalRemeshResult> remesh_normal(const TriMesh& input, const BaseDomai
         };
         // A face needs checking only if it has a new corner off its parametric
         // midpoint (normal or near).
+        std::vector<uint8_t> next_stopped(next.face_count(), 0);
+        for (uint32_t cf = 0; cf < next.face_count(); ++cf) next_stopped[cf] = stopped[cf >> 2];
         auto is_bad = [&](uint32_t cf) -> bool {
+          if (next_stopped[cf]) return false;  // every corner at its Butterfly point or older
           const Face& C = next.faces[cf];
           bool any_normal = false;
           for (int k = 0; k < 3; ++k) any_normal |= C[k] >= Vj && (normal[C[k] - Vj] || near[C[k] - Vj]);
@@ -421,6 +450,20 @@ StatusOr<NormalRemeshResult> remesh_normal(const TriMesh& input, const BaseDomai
             ++res.non_normal_per_level.back();
           }
         }
+        for (uint8_t x : edge_stopped) res.stopped_vertices += x;
+        // Faces whose new edge vertices all stayed within the tolerance stop
+        // here (their children and everything below). Not on level 0: base
+        // edges' midpoints alone say little about a whole base face.
+        if (stop_distance > 0 && j >= 1)
+          for (uint32_t f = 0; f < lev.face_count(); ++f) {
+            if (stopped[f]) continue;
+            bool near_enough = true;
+            for (uint32_t e : lev.face_edges[f])
+              near_enough &= normal[e] && std::fabs(det[e].x) <= stop_distance;
+            stopped[f] = near_enough;
+          }
+        for (uint32_t cf = 0; cf < next.face_count(); ++cf) next_stopped[cf] = stopped[cf >> 2];
+        stopped = std::move(next_stopped);
         synthesize_level(h, j, det, points);
       }
       res.stage_seconds.emplace_back("piercing", seconds_since(t0));

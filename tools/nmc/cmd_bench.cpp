@@ -210,6 +210,7 @@ std::string command_line(const BenchArgs& a) {
   if (a.nmc.base_search_steps != nmc_defaults.base_search_steps) s << " --base-search-steps " << a.nmc.base_search_steps;
   if (a.nmc.gamma_eighths != nmc_defaults.gamma_eighths) s << " --gamma " << a.nmc.gamma_eighths / 8.0;
   if (!a.nmc.tangential) s << " --no-tangential";
+  if (a.nmc.tolerance != nmc_defaults.tolerance) s << " --tolerance " << a.nmc.tolerance;
   if (!a.doc.empty()) s << " --doc " << a.doc;
   return s.str();
 }
@@ -493,6 +494,10 @@ void add_bench_command(CLI::App& root, Commands& commands) {
   app->add_flag("--no-meshopt", args->no_meshopt, "skip the meshoptimizer peers");
   app->add_flag("--no-nmc", args->no_nmc, "skip the nmc curve");
   app->add_option("--levels", args->nmc.levels, "nmc: quadrisection levels")->capture_default_str();
+  app->add_option("--tolerance", args->nmc.tolerance,
+                  "nmc: adaptive refinement tolerance relative to the diagonal (0: uniform)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 1.0));
   app->add_option("--base-search-steps", args->nmc.base_search_steps,
                   "nmc: with an automatic base, at most N larger bases tried (0: the remesher's automatic base only)")
       ->capture_default_str();

@@ -27,6 +27,11 @@ void add_encode_command(CLI::App& root, Commands& commands) {
                   "with an automatic base: also try bases 2x, 4x, ... larger while the measured rate-distortion score improves, at most N more remeshes (0: the remesher's automatic base only)")
       ->capture_default_str()->check(CLI::Range(0, 8));
   app->add_option("--kappa", a->kappa, "aperture per level, comma separated (>= 1: accept every hit)")->delimiter(',');
+  app->add_option("--tolerance", a->o.remesh.adaptive_tolerance,
+                  "adaptive refinement: stop refining where the surface is within this distance, relative to the "
+                  "bounding-box diagonal (0: uniform)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 1.0));
   app->add_option("--base-bits", a->base_bits, "base position quantization bits")->capture_default_str()->check(CLI::Range(8, 24));
   app->add_option("--planes", a->planes, "coefficient bit-planes")->capture_default_str()->check(CLI::Range(1, 30));
   app->add_option("--gamma", a->gamma, "level weight exponent: level j is weighted 2^(-gamma*j)")->capture_default_str()->check(CLI::Range(0.0, 4.0));

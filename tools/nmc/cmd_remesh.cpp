@@ -129,6 +129,8 @@ int run_remesh(RemeshArgs& args) {
                         {"non_normal_vertices", r.non_normal_count},
                         {"non_normal_percent", pct},
                         {"non_normal_per_level", r.non_normal_per_level},
+                        {"adaptive_tolerance", args.options.adaptive_tolerance},
+                        {"stopped_vertices", r.stopped_vertices},
                         {"no_hit", r.no_hit},
                         {"rejected_aperture", r.rejected_aperture},
                         {"rejected_fold", r.rejected_fold},
@@ -160,6 +162,11 @@ void add_remesh_command(CLI::App& root, Commands& commands) {
   app->add_option("--kappa", args->kappa,
                   "aperture per level, comma-separated (last value repeats; >= 1 accepts every hit); "
                   "default 0.3,0.5,0.7 on levels 0-2, then (and on the finest) accept-all");
+  app->add_option("--tolerance", args->options.adaptive_tolerance,
+                  "adaptive refinement: stop refining where the surface is within this distance, relative to the "
+                  "bounding-box diagonal (0: uniform)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 1.0));
   app->add_option("--base-bits", args->options.base_bits, "quantize base positions to this grid (0: exact)")
       ->capture_default_str()
       ->check(CLI::Range(0, 30));

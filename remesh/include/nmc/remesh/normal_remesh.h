@@ -44,7 +44,15 @@ struct NormalRemeshOptions {
   // RMS unchanged on average (knot1 -11 %, homer +6 %), piercing up to 2x slower.
   bool closest_midpoint = false;
   bool floater = true;  // stage 5: re-solve each patch's interior with Floater weights (boundary fixed)
-  double adaptive_tolerance = 0;  // reserved: 0 = uniform (adaptive refinement is not implemented)
+  // Error-driven adaptive refinement (0 = uniform). Where the three vertices
+  // made on a level-j face's edges (j >= 1) all land within this distance of
+  // their Butterfly points — relative to the input's bounding-box diagonal —
+  // the surface over that face is taken as within tolerance: refinement
+  // stops there, and every finer vertex inside it is the Butterfly point with
+  // a zero detail (no piercing). The connectivity stays uniform to `levels`,
+  // so the codec needs nothing new: a stopped region costs it only the
+  // zerotree's insignificance symbols.
+  double adaptive_tolerance = 0;
   int threads = 2;      // OpenMP threads (the output does not depend on it)
   // Stages 3 and 4 before the patches are cut (remesh/src/net_smoothing.h).
   struct Net {
@@ -69,6 +77,7 @@ struct NormalRemeshResult {
   size_t no_hit = 0, rejected_aperture = 0, rejected_fold = 0;  // why vertices are non-normal
   size_t net_moved_vertices = 0, net_reverted = 0;  // stage 3 moves; stage 3/4 regions put back
   std::vector<size_t> non_normal_per_level;  // [j]: non-normal vertices made on level-j edges
+  size_t stopped_vertices = 0;  // adaptive refinement: vertices left at their Butterfly point, not pierced
   std::vector<std::pair<std::string, double>> stage_seconds;
 
   TriMesh finest_mesh() const { return TriMesh{finest_points, finest_faces}; }
