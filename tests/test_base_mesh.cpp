@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <random>
 #include <string>
 #include <vector>
@@ -305,18 +306,19 @@ TEST_CASE("spec/02: every prefix and every single-bit flip of a chunk is safe", 
 }
 
 TEST_CASE("spec/02 §2: no NaN or infinity by construction at the largest allowed box", "[base_mesh][hostile]") {
-  // The container admits |coordinate| ≤ 2^1000 (spec/01 §4); at that box every
-  // grid point is finite for every B.
+  // The container admits every finite binary32 coordinate (spec/01 §4); at the
+  // largest such box every grid point is finite for every B.
+  const double big = std::numeric_limits<float>::max();
   BoundingBox box;
-  box.min = {-std::ldexp(1.0, 1000), -std::ldexp(1.0, 1000), -std::ldexp(1.0, 1000)};
-  box.max = {std::ldexp(1.0, 1000), std::ldexp(1.0, 1000), std::ldexp(1.0, 1000)};
+  box.min = {-big, -big, -big};
+  box.max = {big, big, big};
   for (int bits = 1; bits <= 31; ++bits) {
     const PositionGrid g = make_position_grid(box, bits);
     REQUIRE(std::isfinite(g.step));
     for (uint32_t v : {0u, 1u, g.max_q() / 2, g.max_q()}) {
       const Vec3 p = dequantize_position(g, {v, v, v});
       CHECK(std::isfinite(p.x));
-      CHECK(std::fabs(p.x) <= std::ldexp(1.0, 1001));
+      CHECK(std::fabs(p.x) <= std::ldexp(1.0, 129));
     }
   }
 }

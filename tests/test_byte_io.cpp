@@ -78,6 +78,29 @@ TEST_CASE("spec/01 §2: little-endian integers, f64 and varints round-trip", "[b
   CHECK(v.h.data[4] == 5);
 }
 
+TEST_CASE("spec/01 §2: f32 is the little-endian binary32 bit pattern", "[byte_io]") {
+  ByteWriter w;
+  w.write_f32(1.0f);
+  w.write_f32(-2.5f);
+  w.write_f32(std::numeric_limits<float>::max());
+  const std::vector<uint8_t> b = w.take();
+  REQUIRE(b.size() == 12);
+  CHECK(std::vector<uint8_t>(b.begin(), b.begin() + 4) == std::vector<uint8_t>{0x00, 0x00, 0x80, 0x3F});
+  CHECK(std::vector<uint8_t>(b.begin() + 4, b.begin() + 8) == std::vector<uint8_t>{0x00, 0x00, 0x20, 0xC0});
+  ByteReader r(b.data(), b.size());
+  float x = 0, y = 0, z = 0, t = 0;
+  REQUIRE(r.read_f32(&x).is_ok());
+  REQUIRE(r.read_f32(&y).is_ok());
+  REQUIRE(r.read_f32(&z).is_ok());
+  CHECK(x == 1.0f);
+  CHECK(y == -2.5f);
+  CHECK(z == std::numeric_limits<float>::max());
+  // A short read fails and leaves the cursor.
+  ByteReader s(b.data(), 3);
+  CHECK(s.read_f32(&t).code() == StatusCode::kTruncated);
+  CHECK(s.position() == 0);
+}
+
 TEST_CASE("ByteReader never reads past the end of any prefix", "[byte_io][hostile]") {
   const std::vector<uint8_t> full = sample_buffer();
   Values want;

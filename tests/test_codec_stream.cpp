@@ -97,7 +97,9 @@ TEST_CASE("decoder output at each bit-plane equals the encoder's own reconstruct
   REQUIRE(ends.size() == s->coefficients.planes.size());
   REQUIRE(ends.size() > 3);
   for (size_t k = 0; k < ends.size(); ++k) {
-    const size_t prefix = static_cast<size_t>(parsed.chunk_area_offset + ends[k]);
+    // The file through chunk k + 1 (ends[k] counts payload bytes; the TOC has the offsets).
+    REQUIRE(ends[k] == parsed.toc[k + 1].offset + parsed.toc[k + 1].size - parsed.chunk_area_offset - 4 * (k + 2));
+    const size_t prefix = static_cast<size_t>(parsed.toc[k + 1].offset + parsed.toc[k + 1].size);
     std::vector<uint8_t> cut(file.begin(), file.begin() + prefix);
     StatusOr<DecodeResult> d = decode_buffer(cut.data(), cut.size());
     REQUIRE(d.is_ok());

@@ -74,65 +74,71 @@ struct RawChunk {
 
 struct RawFile {
   Bytes preamble;                   // magic, major, minor, file flags (11 bytes)
-  FileHeader header;                // serialized by header_body() unless body is set
-  std::optional<Bytes> body;        // a hand-made Header_Body
-  std::optional<Bytes> size_field;  // a hand-made Header_Size varint
-  bool bad_header_checksum = false;
-  std::vector<RawChunk> chunks;
-  std::optional<Bytes> toc_body;    // a hand-made Toc_Body
-  bool bad_toc_checksum = false;
+  FileHeader header;                // serialized by head_body() unless body is set
+  std::optional<Bytes> body;        // a hand-made Head_Body
+  std::optional<Bytes> size_field;  // a hand-made Head_Size varint
+  std::optional<Bytes> toc_fields;  // hand-made TOC fields at the end of the head body
+  bool bad_head_checksum = false;
+  std::vector<RawChunk> chunks;     // in file order, the rd table chunk included
   Bytes trailing;
 };
 
-// spec/01 §4 Header_Body.
-Bytes header_body(const FileHeader& h) {
+uint64_t zigzag(int64_t v) { return (static_cast<uint64_t>(v) << 1) ^ static_cast<uint64_t>(v >> 63); }
+
+// spec/01 §5: chunk 0's size (its type is implicit), the run of bit-plane
+// chunks after it (Partial from the last one's flag), then every other chunk
+// with its type — whatever that type is, so the reader's checks are reached.
+Bytes toc_fields(const std::vector<RawChunk>& chunks) {
   ByteWriter w;
-  w.write_varint(h.input_vertex_count);
-  w.write_varint(h.input_face_count);
-  for (double v : h.box_min) w.write_f64(v);
-  for (double v : h.box_max) w.write_f64(v);
-  w.write_u8(h.levels);
-  w.write_u8(h.position_bits);
-  w.write_u8(h.predictor_id);
-  w.write_u8(h.normal_id);
-  w.write_varint(h.coder_params.size());
-  w.write_bytes(h.coder_params);
-  w.write_varint(h.rd_table.size());
-  uint64_t prev = 0;
-  for (const RdPoint& p : h.rd_table) {
-    w.write_varint(p.chunk_bytes - prev);
-    w.write_varint(p.psnr_centi_db);
-    prev = p.chunk_bytes;
+  size_t planes = 0;
+  while (1 + planes < chunks.size() && chunks[1 + planes].type == 2) ++planes;
+  w.write_varint(chunks.empty() ? 0 : chunks[0].payload.size());
+  w.write_varint(2 * planes + (planes > 0 && (chunks[planes].flags & kChunkFlagPartial) ? 1 : 0));
+  for (size_t k = 1; k <= planes; ++k) w.write_varint(chunks[k].payload.size());
+  w.write_varint(chunks.size() - std::min(chunks.size(), 1 + planes));
+  for (size_t i = 1 + planes; i < chunks.size(); ++i) {
+    w.write_u8(chunks[i].type);
+    w.write_varint(chunks[i].payload.size());
   }
   return w.take();
+}
+
+// spec/01 §4: the header fields of the head body (the rd table is a chunk).
+Bytes header_fields(const FileHeader& h) {
+  ByteWriter w;
+  w.write_varint(h.input_vertex_count);
+  w.write_varint(zigzag(int64_t(h.input_face_count) - int64_t(2 * h.input_vertex_count)));
+  for (double v : h.box_min) w.write_f32(static_cast<float>(v));
+  for (double v : h.box_max) w.write_f32(static_cast<float>(v));
+  w.write_u8(static_cast<uint8_t>(h.levels | h.predictor_id << 5));
+  w.write_u8(static_cast<uint8_t>(h.position_bits | h.normal_id << 5));
+  w.write_varint(h.coder_params.size());
+  w.write_bytes(h.coder_params);
+  return w.take();
+}
+
+Bytes head_body(const RawFile& f) {
+  Bytes b = header_fields(f.header);
+  const Bytes t = f.toc_fields ? *f.toc_fields : toc_fields(f.chunks);
+  b.insert(b.end(), t.begin(), t.end());
+  return b;
 }
 
 Bytes serialize(const RawFile& f) {
   ByteWriter w;
   w.write_bytes(f.preamble);
-  const Bytes body = f.body ? *f.body : header_body(f.header);
+  const Bytes body = f.body ? *f.body : head_body(f);
   if (f.size_field) {
     w.write_bytes(*f.size_field);
   } else {
     w.write_varint(body.size());
   }
   w.write_bytes(body);
-  w.write_u32(checksum32(w.bytes().data(), w.size()) ^ (f.bad_header_checksum ? 1u : 0u));
-  ByteWriter toc;
-  toc.write_varint(f.chunks.size());
+  w.write_u32(checksum32(w.bytes().data(), w.size()) ^ (f.bad_head_checksum ? 1u : 0u));
   for (const RawChunk& c : f.chunks) {
-    toc.write_u8(c.type);
-    toc.write_u8(c.flags);
-    toc.write_varint(c.payload.size());
-    toc.write_u32(checksum32(c.payload.data(), c.payload.size()) ^ (c.bad_checksum ? 1u : 0u));
+    w.write_u32(checksum32(c.payload.data(), c.payload.size()) ^ (c.bad_checksum ? 1u : 0u));
+    w.write_bytes(c.payload);
   }
-  const Bytes toc_body = f.toc_body ? *f.toc_body : toc.take();
-  ByteWriter block;
-  block.write_varint(toc_body.size());
-  block.write_bytes(toc_body);
-  w.write_bytes(block.bytes());
-  w.write_u32(checksum32(block.bytes().data(), block.size()) ^ (f.bad_toc_checksum ? 1u : 0u));
-  for (const RawChunk& c : f.chunks) w.write_bytes(c.payload);
   w.write_bytes(f.trailing);
   return w.take();
 }
@@ -230,6 +236,12 @@ TEST_CASE("hostile .nmc input: each kind gives its expected status and message",
     for (const Vec3& p : b->points) q.push_back(quantize_position(grid, p));
   }
   const std::vector<Face> ico_faces = test::icosahedron().faces;
+  std::vector<ChunkInfo> valid_toc;
+  {
+    ParsedContainer pv;
+    REQUIRE(parse_container(valid.data(), valid.size(), DecodeLimits(), &pv).is_ok());
+    valid_toc = pv.toc;
+  }
   const double nan = std::numeric_limits<double>::quiet_NaN();
   const double inf = std::numeric_limits<double>::infinity();
 
@@ -241,59 +253,68 @@ TEST_CASE("hostile .nmc input: each kind gives its expected status and message",
        StatusCode::kCorrupt, {"magic"}},
       {"future major version", edit([](RawFile& r) { r.preamble[8] = 1; }), StatusCode::kUnsupportedVersion,
        {"format version 1."}},
-      // The previous minor version (0.1: other coefficient coding).
-      {"other minor version", edit([](RawFile& r) { r.preamble[9] = 1; }), StatusCode::kUnsupportedVersion,
-       {"format version 0.1"}},
-      {"header checksum mismatch", edit([](RawFile& r) { r.bad_header_checksum = true; }), StatusCode::kCorrupt,
-       {"header", "checksum mismatch"}},
-      {"toc checksum mismatch", edit([](RawFile& r) { r.bad_toc_checksum = true; }), StatusCode::kCorrupt,
-       {"toc", "checksum mismatch"}},
-      {"header size varint overflows 32 bits", edit([](RawFile& r) { r.size_field = Bytes{0xFF, 0xFF, 0xFF, 0xFF, 0x7F}; }),
-       StatusCode::kCorrupt, {"header size", "varint"}},
-      {"header size varint never ends",
+      // The previous minor version (0.2: the container of spec/01 part 0.1).
+      {"other minor version", edit([](RawFile& r) { r.preamble[9] = 2; }), StatusCode::kUnsupportedVersion,
+       {"format version 0.2"}},
+      {"head checksum mismatch", edit([](RawFile& r) { r.bad_head_checksum = true; }), StatusCode::kCorrupt,
+       {"head", "checksum mismatch"}},
+      {"head size varint overflows 32 bits", edit([](RawFile& r) { r.size_field = Bytes{0xFF, 0xFF, 0xFF, 0xFF, 0x7F}; }),
+       StatusCode::kCorrupt, {"head size", "varint"}},
+      {"head size varint never ends",
        edit([](RawFile& r) { r.size_field = Bytes{0x80, 0x80, 0x80, 0x80, 0x80, 0x80}; }), StatusCode::kCorrupt,
-       {"header size", "varint"}},
-      {"header size below the minimum", edit([](RawFile& r) { r.body = Bytes(20, 0); }), StatusCode::kCorrupt,
-       {"header is 20 bytes"}},
-      {"chunk count of 2^32-1", edit([](RawFile& r) { r.toc_body = Bytes{0xFF, 0xFF, 0xFF, 0xFF, 0x0F}; }),
-       StatusCode::kLimitExceeded, {"toc"}},
-      {"chunk count varint overflows", edit([](RawFile& r) { r.toc_body = Bytes{0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0x01}; }),
-       StatusCode::kCorrupt, {"toc"}},
-      {"chunk size varint overflows 64 bits",
+       {"head size", "varint"}},
+      {"head size below the minimum", edit([](RawFile& r) { r.body = Bytes(20, 0); }), StatusCode::kCorrupt,
+       {"head is 20 bytes"}},
+      {"plane count of 2^31-1", edit([](RawFile& r) { r.toc_fields = Bytes{0x05, 0xFE, 0xFF, 0xFF, 0xFF, 0x0F}; }),
+       StatusCode::kCorrupt, {"toc", "bit-plane sizes need"}},
+      {"plane field varint overflows", edit([](RawFile& r) { r.toc_fields = Bytes{0x05, 0xFF, 0xFF, 0xFF, 0xFF, 0x1F, 0}; }),
+       StatusCode::kCorrupt, {"Plane_Field"}},
+      {"extra count of 2^32-1", edit([](RawFile& r) { r.toc_fields = Bytes{0x05, 0x00, 0xFF, 0xFF, 0xFF, 0xFF, 0x0F}; }),
+       StatusCode::kCorrupt, {"toc", "extra chunks need"}},
+      {"base size varint overflows 64 bits",
        edit([](RawFile& r) {
-         Bytes t = {1, 1, 0};  // one chunk: base mesh, flags 0, then an 11-byte varint
+         Bytes t;
          for (int i = 0; i < 10; ++i) t.push_back(0xFF);
          t.push_back(0x01);
-         for (int i = 0; i < 4; ++i) t.push_back(0);
-         r.toc_body = t;
+         t.push_back(0);
+         t.push_back(0);
+         r.toc_fields = t;
        }),
-       StatusCode::kCorrupt, {"toc: entry 0"}},
+       StatusCode::kCorrupt, {"Base_Size"}},
       {"chunk sizes that overflow 64 bits together",
        edit([](RawFile& r) {
          ByteWriter t;
-         t.write_varint(2);
-         for (int i = 0; i < 2; ++i) {
-           t.write_u8(i == 0 ? 1 : 2);
-           t.write_u8(0);
-           t.write_varint(uint64_t(1) << 63);
-           t.write_u32(0);
-         }
-         r.toc_body = t.take();
+         t.write_varint(uint64_t(1) << 63);
+         t.write_varint(2);  // one bit-plane
+         t.write_varint(uint64_t(1) << 63);
+         t.write_varint(0);
+         r.toc_fields = t.take();
        }),
        StatusCode::kLimitExceeded, {"toc"}},
+      {"a chunk cut inside its checksum",
+       [&, valid_toc] { return Bytes(valid.begin(), valid.begin() + static_cast<std::ptrdiff_t>(valid_toc[2].offset - 2)); },
+       StatusCode::kTruncated, {"checksum of chunk 2 (bit-plane 1)"}},
       {"NaN in the box", edit([nan](RawFile& r) { r.header.box_min[1] = nan; }), StatusCode::kCorrupt, {"header"}},
       {"infinite box", edit([inf](RawFile& r) { r.header.box_max[2] = inf; }), StatusCode::kCorrupt, {"header"}},
       {"box min > max", edit([](RawFile& r) { std::swap(r.header.box_min[0], r.header.box_max[0]); }),
        StatusCode::kCorrupt, {"header"}},
-      {"levels beyond the format (32)", edit([](RawFile& r) { r.header.levels = 32; }), StatusCode::kCorrupt,
-       {"header"}},
+      {"Input_Face_Delta below -2V", edit([](RawFile& r) {
+         r.header.input_vertex_count = 12;
+         r.header.input_face_count = 20;
+         Bytes h = header_fields(r.header);  // 12 vertices: one byte; delta zigzag(-4) = 7: one byte
+         h[1] = 0x7F;                        // zigzag 127 = -64: 24 - 64 faces
+         const Bytes t = toc_fields(r.chunks);
+         h.insert(h.end(), t.begin(), t.end());
+         r.body = h;
+       }),
+       StatusCode::kCorrupt, {"Input_Face_Delta"}},
       {"huge level count (31 > limit 10)", edit([](RawFile& r) { r.header.levels = 31; }), StatusCode::kLimitExceeded,
        {"31 levels"}},
       {"position bits 0", edit([](RawFile& r) { r.header.position_bits = 0; }), StatusCode::kCorrupt, {"header"}},
-      {"unknown predictor id", edit([](RawFile& r) { r.header.predictor_id = 200; }),
-       StatusCode::kUnsupportedFeature, {"predictor id 200"}},
-      {"unknown normal id", edit([](RawFile& r) { r.header.normal_id = 200; }), StatusCode::kUnsupportedFeature,
-       {"normal id 200"}},
+      {"unknown predictor id", edit([](RawFile& r) { r.header.predictor_id = 7; }),
+       StatusCode::kUnsupportedFeature, {"predictor id 7"}},
+      {"unknown normal id", edit([](RawFile& r) { r.header.normal_id = 5; }), StatusCode::kUnsupportedFeature,
+       {"normal id 5"}},
       {"coder step NaN",
        edit([nan](RawFile& r) {
          uint64_t bits;
@@ -303,26 +324,29 @@ TEST_CASE("hostile .nmc input: each kind gives its expected status and message",
        StatusCode::kCorrupt, {}},
       {"coder params of the wrong size", edit([](RawFile& r) { r.header.coder_params.push_back(0); }),
        StatusCode::kCorrupt, {}},
-      {"header with extra bytes",
+      {"head with extra bytes",
        edit([](RawFile& r) {
-         Bytes b = header_body(r.header);
+         Bytes b = head_body(r);
          b.push_back(0);
          r.body = b;
        }),
-       StatusCode::kCorrupt, {"header"}},
+       StatusCode::kCorrupt, {"head"}},
       {"more bit-planes than the coder parameters announce", edit([](RawFile& r) { r.chunks.push_back(r.chunks.back()); }),
        StatusCode::kCorrupt, {"bit-plane chunks but the coder parameters announce"}},
-      {"reserved chunk type 0", edit([](RawFile& r) { r.chunks.insert(r.chunks.begin() + 1, RawChunk{0, 0, {1, 2}}); }),
-       StatusCode::kCorrupt, {}},
-      {"partial flag on the base mesh", edit([](RawFile& r) { r.chunks[0].flags = kChunkFlagPartial; }),
-       StatusCode::kCorrupt, {}},
-      {"partial flag on a bit-plane that is not the last",
-       edit([](RawFile& r) { r.chunks[2].flags = kChunkFlagPartial; }), StatusCode::kCorrupt, {}},
-      {"no base mesh chunk", edit([](RawFile& r) { r.chunks.erase(r.chunks.begin()); }), StatusCode::kCorrupt, {}},
-      {"two base mesh chunks", edit([](RawFile& r) { r.chunks.insert(r.chunks.begin() + 1, r.chunks[0]); }),
+      {"reserved chunk type 0", edit([](RawFile& r) { r.chunks.push_back(RawChunk{0, 0, {1, 2}}); }),
+       StatusCode::kCorrupt, {"type 0"}},
+      {"a second base mesh after the bit-planes", edit([](RawFile& r) { r.chunks.push_back(r.chunks[0]); }),
+       StatusCode::kCorrupt, {"implicit"}},
+      {"a bit-plane after another chunk type",
+       edit([](RawFile& r) { r.chunks.push_back(RawChunk{3, 0, {1}}); r.chunks.push_back(r.chunks[1]); }),
+       StatusCode::kCorrupt, {"implicit"}},
+      {"a bit-plane in place of the base mesh", edit([](RawFile& r) { r.chunks[0] = r.chunks[1]; }),
        StatusCode::kCorrupt, {"base mesh"}},
-      {"bit-plane before the base mesh", edit([](RawFile& r) { std::swap(r.chunks[0], r.chunks[1]); }),
-       StatusCode::kCorrupt, {"precedes the base mesh"}},
+      {"partial last bit-plane whose bytes are a prefix", edit([](RawFile& r) {
+         r.chunks.back().flags = kChunkFlagPartial;
+         r.chunks.back().payload.resize(r.chunks.back().payload.size() / 2);
+       }),
+       StatusCode::kOk, {}},
       {"base mesh checksum mismatch", edit([](RawFile& r) { r.chunks[0].bad_checksum = true; }), StatusCode::kCorrupt,
        {"chunk 0 (base mesh", "checksum mismatch"}},
       {"bit-plane checksum mismatch names the chunk", edit([](RawFile& r) { r.chunks[3].bad_checksum = true; }),
@@ -333,8 +357,12 @@ TEST_CASE("hostile .nmc input: each kind gives its expected status and message",
        {"1 trailing bytes"}},
       {"a second file appended", [&] { Bytes b = valid; b.insert(b.end(), valid.begin(), valid.end()); return b; },
        StatusCode::kCorrupt, {"trailing bytes"}},
-      {"unknown chunk type is skipped", edit([](RawFile& r) { r.chunks.insert(r.chunks.begin() + 2, RawChunk{200, 0, {9, 9, 9}}); }),
+      {"unknown chunk type is skipped", edit([](RawFile& r) { r.chunks.push_back(RawChunk{200, 0, {9, 9, 9}}); }),
        StatusCode::kOk, {}},
+      {"rate-distortion table chunk is ignored", edit([](RawFile& r) { r.chunks.push_back(RawChunk{4, 0, {1, 1, 2}}); }),
+       StatusCode::kOk, {}},
+      {"malformed rate-distortion table", edit([](RawFile& r) { r.chunks.push_back(RawChunk{4, 0, {1, 0, 2}}); }),
+       StatusCode::kCorrupt, {"Rd_Chunk_Step"}},
       {"metadata chunk is ignored", edit([](RawFile& r) { r.chunks.push_back(RawChunk{3, 0, {'k', '=', 'v'}}); }),
        StatusCode::kOk, {}},
       {"base mesh with an out-of-range index",
@@ -361,21 +389,18 @@ TEST_CASE("hostile .nmc input: each kind gives its expected status and message",
        [](DecoderOptions& o) { o.limits.max_file_bytes = 100; }},
       {"chunk larger than the limit", [&] { return valid; }, StatusCode::kLimitExceeded, {"limit"},
        [](DecoderOptions& o) { o.limits.max_chunk_bytes = 8; }},
-      {"header larger than the limit", [&] { return valid; }, StatusCode::kLimitExceeded, {"header is"},
-       [](DecoderOptions& o) { o.limits.max_header_bytes = 60; }},
+      {"head larger than the limit", [&] { return valid; }, StatusCode::kLimitExceeded, {"head is"},
+       [](DecoderOptions& o) { o.limits.max_header_bytes = 40; }},
       {"more chunks than the limit", [&] { return valid; }, StatusCode::kLimitExceeded, {"chunks, limit 3"},
        [](DecoderOptions& o) { o.limits.max_chunk_count = 3; }},
   };
-  // Every reserved bit on its own: 8 file flag bits, 7 chunk flag bits on the
-  // base mesh and on a bit-plane, 7 coder-parameter flag bits.
+  // Every reserved bit on its own: 8 file flag bits, 7 coder-parameter flag
+  // bits (chunk flags have no reserved bits on disk any more: Partial is the
+  // low bit of Plane_Field).
   for (int bit = 0; bit < 8; ++bit) {
     cases.push_back({"reserved file flag bit", edit([bit](RawFile& r) { r.preamble[10] = uint8_t(1u << bit); }),
                      StatusCode::kCorrupt, {"reserved file flag"}});
     if (bit == 0) continue;
-    cases.push_back({"reserved chunk flag bit on the base mesh",
-                     edit([bit](RawFile& r) { r.chunks[0].flags = uint8_t(1u << bit); }), StatusCode::kCorrupt, {}});
-    cases.push_back({"reserved chunk flag bit on a bit-plane",
-                     edit([bit](RawFile& r) { r.chunks[2].flags = uint8_t(1u << bit); }), StatusCode::kCorrupt, {}});
     cases.push_back({"reserved coder flag bit",
                      edit([bit](RawFile& r) { r.header.coder_params[11] |= uint8_t(1u << bit); }), StatusCode::kCorrupt,
                      {}});

@@ -127,12 +127,15 @@ Status validate_connectivity(const std::vector<Face>& faces, uint32_t vertex_cou
 }  // namespace
 
 PositionGrid make_position_grid(const BoundingBox& input_box, int bits) {
+  // The grid of the box the header can store (binary32, rounded outward:
+  // spec/01 §4), so the encoder's grid is the decoder's.
+  const BoundingBox box = storable_box(input_box);
   PositionGrid g;
-  g.origin = input_box.min;
+  g.origin = box.min;
   g.bits = bits;
-  const double dx = input_box.max.x - input_box.min.x;
-  const double dy = input_box.max.y - input_box.min.y;
-  const double dz = input_box.max.z - input_box.min.z;
+  const double dx = box.max.x - box.min.x;
+  const double dy = box.max.y - box.min.y;
+  const double dz = box.max.z - box.min.z;
   double extent = dx;
   if (dy > extent) extent = dy;
   if (dz > extent) extent = dz;
@@ -148,10 +151,20 @@ PositionGrid position_grid(const FileHeader& header) {
   return make_position_grid(box, header.position_bits);
 }
 
-void set_header_grid(FileHeader* header, const BoundingBox& input_box, int bits) {
+BoundingBox storable_box(const BoundingBox& box) {
+  BoundingBox out;
   for (int i = 0; i < 3; ++i) {
-    header->box_min[i] = input_box.min[i];
-    header->box_max[i] = input_box.max[i];
+    out.min[i] = round_down_f32(box.min[i]);
+    out.max[i] = round_up_f32(box.max[i]);
+  }
+  return out;
+}
+
+void set_header_grid(FileHeader* header, const BoundingBox& input_box, int bits) {
+  const BoundingBox box = storable_box(input_box);
+  for (int i = 0; i < 3; ++i) {
+    header->box_min[i] = box.min[i];
+    header->box_max[i] = box.max[i];
   }
   header->position_bits = static_cast<uint8_t>(bits);
 }

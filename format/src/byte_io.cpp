@@ -54,6 +54,13 @@ Status ByteReader::read_f64(double* out) {
   return Status::ok();
 }
 
+Status ByteReader::read_f32(float* out) {
+  uint32_t bits = 0;
+  NMC_RETURN_IF_ERROR(read_u32(&bits));
+  std::memcpy(out, &bits, sizeof bits);
+  return Status::ok();
+}
+
 VarintParse parse_varint(const uint8_t* data, size_t size, int max_bytes, uint64_t* value, size_t* length) {
   uint64_t v = 0;
   const int value_bits = max_bytes == 5 ? 32 : 64;
@@ -133,6 +140,11 @@ void ByteWriter::write_f64(double v) {
   uint64_t bits = 0;
   std::memcpy(&bits, &v, sizeof bits);
   write_u64(bits);
+}
+void ByteWriter::write_f32(float v) {
+  uint32_t bits = 0;
+  std::memcpy(&bits, &v, sizeof bits);
+  write_u32(bits);
 }
 void ByteWriter::write_varint(uint64_t v) {
   while (v >= 0x80) {

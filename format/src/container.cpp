@@ -6,21 +6,18 @@
 
 #include <cmath>
 #include <cstring>
+#include <limits>
 
 namespace nmc {
 
 namespace {
 
 constexpr size_t kPreambleSize = 11;  // magic (8) + major + minor + flags
-// Smallest header body: two 1-byte varints, 6 × f64, four u8, two 1-byte varints.
-constexpr uint32_t kMinHeaderBody = 1 + 1 + 48 + 4 + 1 + 1;
-// TOC entry: type u8 + flags u8 + size varint64 (1..10) + checksum u32:
-// at least 7 bytes, at most 16. These ratios bound the entry count by the TOC
-// size before the entry vector is allocated.
-constexpr uint64_t kMinTocEntry = 7;
-constexpr uint64_t kMaxTocEntry = 16;
-constexpr int kMaxLevelsOnDisk = 31;
-const double kMaxBoxMagnitude = std::ldexp(1.0, 1000);
+// Smallest head body: two 1-byte varints, 6 × f32, two u8, the params size,
+// the base size, the plane field and the extra count (1 byte each).
+constexpr uint32_t kMinHeadBody = 1 + 1 + 24 + 2 + 1 + 1 + 1 + 1;
+constexpr uint64_t kMaxInputVertices = uint64_t(1) << 62;  // so 2V and F fit in 63 bits
+constexpr uint64_t kMaxInputFaces = uint64_t(1) << 63;
 
 // NMC_FAILURE with the code chosen at run time.
 #define NMC_FAILURE_WITH(code, ...) ::nmc::make_failure(code, __FILE__, __LINE__, __VA_ARGS__)
@@ -29,30 +26,40 @@ uint32_t load_u32(const uint8_t* p) {
   return uint32_t(p[0]) | uint32_t(p[1]) << 8 | uint32_t(p[2]) << 16 | uint32_t(p[3]) << 24;
 }
 
-// Format-range rules of the header (spec/01 §4), reported with `code`
-// (kCorrupt when reading, kInvalidArgument when writing).
+uint64_t zigzag(int64_t v) { return (static_cast<uint64_t>(v) << 1) ^ static_cast<uint64_t>(v >> 63); }
+int64_t unzigzag(uint64_t z) { return static_cast<int64_t>(z >> 1) ^ -static_cast<int64_t>(z & 1); }
+
+constexpr double kMaxF32 = std::numeric_limits<float>::max();
+// Only values within the binary32 range are converted (others would be UB).
+bool is_f32(double v) { return std::fabs(v) <= kMaxF32 && static_cast<double>(static_cast<float>(v)) == v; }
+
+// Format-range rules of the header fields (spec/01 §4), reported with `code`
+// (kCorrupt when reading, kInvalidArgument when writing). Binary32 values
+// that are finite keep every dequantized base position finite (spec/02 §2):
+// no NaN or infinity by construction.
 Status check_header_ranges(const FileHeader& h, StatusCode code) {
+  if (h.input_vertex_count >= kMaxInputVertices)
+    return NMC_FAILURE_WITH(code, "header: Input_Vertex_Count %llu is not below 2^62",
+                            static_cast<unsigned long long>(h.input_vertex_count));
+  if (h.input_face_count >= kMaxInputFaces)
+    return NMC_FAILURE_WITH(code, "header: input face count %llu is not below 2^63",
+                            static_cast<unsigned long long>(h.input_face_count));
   double extent = 0;
   for (int i = 0; i < 3; ++i) {
-    // |coordinate| ≤ 2^1000 keeps every dequantized base position (and its
-    // sums in the predictor) finite: no NaN or infinity by construction.
-    if (!(std::fabs(h.box_min[i]) <= kMaxBoxMagnitude) || !(std::fabs(h.box_max[i]) <= kMaxBoxMagnitude))
-      return NMC_FAILURE_WITH(code, "header: input bounding box is not finite or exceeds 2^1000");
+    if (!std::isfinite(h.box_min[i]) || !std::isfinite(h.box_max[i]) || !is_f32(h.box_min[i]) ||
+        !is_f32(h.box_max[i]))
+      return NMC_FAILURE_WITH(code, "header: bounding box coordinate on axis %d is not a finite binary32", i);
     if (h.box_min[i] > h.box_max[i]) return NMC_FAILURE_WITH(code, "header: bounding box min > max on axis %d", i);
-    const double side = h.box_max[i] - h.box_min[i];
-    if (!std::isfinite(side)) return NMC_FAILURE_WITH(code, "header: bounding box side overflows");
+    const double side = h.box_max[i] - h.box_min[i];  // exact bounds ≤ 2^129: finite
     if (side > extent) extent = side;
   }
   if (!(extent > 0)) return NMC_FAILURE_WITH(code, "header: bounding box has no extent");
-  if (h.levels > kMaxLevelsOnDisk) return NMC_FAILURE_WITH(code, "header: Levels %u > 31", unsigned(h.levels));
+  if (h.levels > 31) return NMC_FAILURE_WITH(code, "header: Levels %u > 31", unsigned(h.levels));
   if (h.position_bits < 1 || h.position_bits > 31)
     return NMC_FAILURE_WITH(code, "header: Position_Bits %u outside 1..31", unsigned(h.position_bits));
-  uint64_t prev = 0;
-  for (size_t i = 0; i < h.rd_table.size(); ++i) {
-    if (h.rd_table[i].chunk_bytes <= prev)
-      return NMC_FAILURE_WITH(code, "header: rd table entry %zu is not strictly increasing", i);
-    prev = h.rd_table[i].chunk_bytes;
-  }
+  if (h.predictor_id > 7 || h.normal_id > 7)
+    return NMC_FAILURE_WITH(code, "header: Predictor_Id %u or Normal_Id %u above 7", unsigned(h.predictor_id),
+                            unsigned(h.normal_id));
   return Status::ok();
 }
 
@@ -62,129 +69,241 @@ Status check_header_limits(const FileHeader& h, const DecodeLimits& limits) {
   return Status::ok();
 }
 
-void write_header_body(const FileHeader& h, ByteWriter* w) {
-  w->write_varint(h.input_vertex_count);
-  w->write_varint(h.input_face_count);
-  for (int i = 0; i < 3; ++i) w->write_f64(h.box_min[i]);
-  for (int i = 0; i < 3; ++i) w->write_f64(h.box_max[i]);
-  w->write_u8(h.levels);
-  w->write_u8(h.position_bits);
-  w->write_u8(h.predictor_id);
-  w->write_u8(h.normal_id);
-  w->write_varint(h.coder_params.size());
-  w->write_bytes(h.coder_params);
-  w->write_varint(h.rd_table.size());
-  uint64_t prev = 0;
-  for (const RdPoint& p : h.rd_table) {
-    w->write_varint(p.chunk_bytes - prev);  // delta ≥ 1
-    w->write_varint(p.psnr_centi_db);
-    prev = p.chunk_bytes;
+// The TOC fields of the head (spec/01 §5), from the chunk list in file order.
+void write_toc(const std::vector<ChunkInfo>& toc, ByteWriter* w) {
+  size_t planes = 0;
+  while (1 + planes < toc.size() && toc[1 + planes].type == ChunkType::kBitPlane) ++planes;
+  const bool partial = planes > 0 && (toc[planes].flags & kChunkFlagPartial) != 0;
+  w->write_varint(toc[0].size);
+  w->write_varint(2 * uint64_t(planes) + (partial ? 1 : 0));
+  for (size_t k = 1; k <= planes; ++k) w->write_varint(toc[k].size);
+  w->write_varint(toc.size() - 1 - planes);
+  for (size_t i = 1 + planes; i < toc.size(); ++i) {
+    w->write_u8(static_cast<uint8_t>(toc[i].type));
+    w->write_varint(toc[i].size);
   }
 }
 
-Status parse_header_body(const uint8_t* data, size_t size, FileHeader* h) {
-  ByteReader r(data, size);
-  // Inside a length-delimited, checksummed block a short read is corruption.
-  auto corrupt = [](const Status& s, const char* field) {
-    return s.is_ok() ? s : NMC_FAILURE(kCorrupt, "header: %s: %s", field, s.message().c_str());
-  };
+void write_head_body(const FileHeader& h, const std::vector<ChunkInfo>& toc, ByteWriter* w) {
+  w->write_varint(h.input_vertex_count);
+  w->write_varint(zigzag(static_cast<int64_t>(h.input_face_count) - static_cast<int64_t>(2 * h.input_vertex_count)));
+  for (int i = 0; i < 3; ++i) w->write_f32(static_cast<float>(h.box_min[i]));
+  for (int i = 0; i < 3; ++i) w->write_f32(static_cast<float>(h.box_max[i]));
+  w->write_u8(static_cast<uint8_t>(h.levels | h.predictor_id << 5));
+  w->write_u8(static_cast<uint8_t>(h.position_bits | h.normal_id << 5));
+  w->write_varint(h.coder_params.size());
+  w->write_bytes(h.coder_params);
+  write_toc(toc, w);
+}
+
+// Inside the length-delimited, checksummed head a short read is corruption.
+Status head_field(const Status& s, const char* field) {
+  return s.is_ok() ? s : NMC_FAILURE(kCorrupt, "header: %s: %s", field, s.message().c_str());
+}
+
+Status parse_header_fields(ByteReader& r, FileHeader* h) {
   Status s;
-  if (!(s = corrupt(r.read_varint64(&h->input_vertex_count), "Input_Vertex_Count"))) return s;
-  if (!(s = corrupt(r.read_varint64(&h->input_face_count), "Input_Face_Count"))) return s;
-  for (int i = 0; i < 3; ++i)
-    if (!(s = corrupt(r.read_f64(&h->box_min[i]), "Box_Min"))) return s;
-  for (int i = 0; i < 3; ++i)
-    if (!(s = corrupt(r.read_f64(&h->box_max[i]), "Box_Max"))) return s;
-  if (!(s = corrupt(r.read_u8(&h->levels), "Levels"))) return s;
-  if (!(s = corrupt(r.read_u8(&h->position_bits), "Position_Bits"))) return s;
-  if (!(s = corrupt(r.read_u8(&h->predictor_id), "Predictor_Id"))) return s;
-  if (!(s = corrupt(r.read_u8(&h->normal_id), "Normal_Id"))) return s;
+  if (!(s = head_field(r.read_varint64(&h->input_vertex_count), "Input_Vertex_Count"))) return s;
+  if (h->input_vertex_count >= kMaxInputVertices)
+    return NMC_FAILURE(kCorrupt, "header: Input_Vertex_Count %llu is not below 2^62",
+                       static_cast<unsigned long long>(h->input_vertex_count));
+  uint64_t face_delta = 0;
+  if (!(s = head_field(r.read_varint64(&face_delta), "Input_Face_Delta"))) return s;
+  // F = 2V + d must lie in [0, 2^63); 2V < 2^63, so compare without overflow.
+  const int64_t d = unzigzag(face_delta);
+  const uint64_t twice_v = 2 * h->input_vertex_count;
+  if (d < 0 ? uint64_t(-(d + 1)) + 1 > twice_v : uint64_t(d) >= kMaxInputFaces - twice_v)
+    return NMC_FAILURE(kCorrupt, "header: Input_Face_Delta %lld gives a face count outside [0, 2^63)",
+                       static_cast<long long>(d));
+  h->input_face_count = d < 0 ? twice_v - (uint64_t(-(d + 1)) + 1) : twice_v + uint64_t(d);
+  for (int i = 0; i < 6; ++i) {
+    float v = 0;
+    if (!(s = head_field(r.read_f32(&v), i < 3 ? "Box_Min" : "Box_Max"))) return s;
+    (i < 3 ? h->box_min[i] : h->box_max[i - 3]) = v;
+  }
+  uint8_t a = 0, b = 0;
+  if (!(s = head_field(r.read_u8(&a), "Levels_Predictor"))) return s;
+  if (!(s = head_field(r.read_u8(&b), "Bits_Normal"))) return s;
+  h->levels = a & 31;
+  h->predictor_id = a >> 5;
+  h->position_bits = b & 31;
+  h->normal_id = b >> 5;
   uint32_t params_size = 0;
-  if (!(s = corrupt(r.read_varint32(&params_size), "Coder_Params_Size"))) return s;
+  if (!(s = head_field(r.read_varint32(&params_size), "Coder_Params_Size"))) return s;
   ByteSpan params;
   // read_bytes checks params_size against the bytes remaining before the copy.
-  if (!(s = corrupt(r.read_bytes(params_size, &params), "Coder_Params"))) return s;
+  if (!(s = head_field(r.read_bytes(params_size, &params), "Coder_Params"))) return s;
   h->coder_params.assign(params.data, params.data + params.size);
-  uint32_t rd_count = 0;
-  if (!(s = corrupt(r.read_varint32(&rd_count), "Rd_Count"))) return s;
-  // Each entry is two varints of at least one byte each.
-  if (uint64_t(rd_count) * 2 > r.remaining())
-    return NMC_FAILURE(kCorrupt, "header: Rd_Count %u needs %llu bytes, %zu remain", rd_count,
-                       static_cast<unsigned long long>(uint64_t(rd_count) * 2), r.remaining());
   h->rd_table.clear();
-  h->rd_table.reserve(rd_count);
-  uint64_t total = 0;
-  for (uint32_t i = 0; i < rd_count; ++i) {
-    uint64_t delta = 0;
-    uint32_t psnr = 0;
-    if (!(s = corrupt(r.read_varint64(&delta), "Rd_Bytes_Delta"))) return s;
-    if (!(s = corrupt(r.read_varint32(&psnr), "Rd_Psnr"))) return s;
-    if (delta == 0) return NMC_FAILURE(kCorrupt, "header: rd table entry %u has a zero byte delta", i);
-    if (delta > UINT64_MAX - total) return NMC_FAILURE(kCorrupt, "header: rd table entry %u overflows", i);
-    total += delta;
-    h->rd_table.push_back({total, psnr});
-  }
-  if (!(s = r.expect_end("header"))) return s;
   return check_header_ranges(*h, StatusCode::kCorrupt);
 }
 
-// Chunk-order rules (spec/01 §5): exactly one base mesh chunk, before every
-// bit-plane chunk; type 0 is invalid; flags are reserved. Fills ordinals.
-Status check_chunk_list(std::vector<ChunkInfo>* toc, StatusCode code) {
-  uint32_t counts[256] = {};
-  bool partial_seen = false;
-  for (size_t i = 0; i < toc->size(); ++i) {
-    ChunkInfo& c = (*toc)[i];
-    const uint8_t t = static_cast<uint8_t>(c.type);
-    if (c.type == ChunkType::kReserved) return NMC_FAILURE_WITH(code, "toc: chunk %zu has reserved type 0", i);
-    const uint8_t allowed = c.type == ChunkType::kBitPlane ? kChunkFlagPartial : 0;
-    if ((c.flags & ~allowed) != 0)
-      return NMC_FAILURE_WITH(code, "toc: chunk %zu has reserved flag bits set (0x%02x)", i, unsigned(c.flags));
-    if (c.type == ChunkType::kBitPlane && partial_seen)
-      return NMC_FAILURE_WITH(code, "toc: bit-plane chunk %zu follows a partial bit-plane", i);
-    if (c.type == ChunkType::kBitPlane && (c.flags & kChunkFlagPartial)) partial_seen = true;
-    if (c.type == ChunkType::kBitPlane && counts[uint8_t(ChunkType::kBaseMesh)] == 0)
-      return NMC_FAILURE_WITH(code, "toc: bit-plane chunk %zu precedes the base mesh chunk", i);
-    if (c.type == ChunkType::kBaseMesh && counts[t] == 1)
-      return NMC_FAILURE_WITH(code, "toc: second base mesh chunk at %zu", i);
-    c.ordinal = counts[t]++;
+// The TOC fields (spec/01 §5): every count is bounded by the bytes it needs,
+// then by the limits, before the entry vector is allocated.
+Status parse_toc_fields(ByteReader& r, const DecodeLimits& limits, std::vector<ChunkInfo>* toc) {
+  Status s;
+  ChunkInfo base;
+  base.type = ChunkType::kBaseMesh;
+  if (!(s = head_field(r.read_varint64(&base.size), "Base_Size"))) return s;
+  uint32_t plane_field = 0;
+  if (!(s = head_field(r.read_varint32(&plane_field), "Plane_Field"))) return s;
+  const uint32_t planes = plane_field >> 1;
+  const bool partial = (plane_field & 1) != 0;
+  if (partial && planes == 0) return NMC_FAILURE(kCorrupt, "toc: Partial is set but there is no bit-plane");
+  if (planes > r.remaining())  // each Plane_Size takes at least one byte
+    return NMC_FAILURE(kCorrupt, "toc: %u bit-plane sizes need at least %u bytes, %zu remain", planes, planes,
+                       r.remaining());
+  if (uint64_t(planes) + 1 > limits.max_chunk_count)
+    return NMC_FAILURE(kLimitExceeded, "toc: %llu chunks, limit %u", static_cast<unsigned long long>(planes + 1ull),
+                       limits.max_chunk_count);
+  toc->clear();
+  toc->reserve(size_t(planes) + 2);
+  toc->push_back(base);
+  for (uint32_t k = 0; k < planes; ++k) {
+    ChunkInfo c;
+    c.type = ChunkType::kBitPlane;
+    c.ordinal = k;
+    if (!(s = head_field(r.read_varint64(&c.size), "Plane_Size"))) return s;
+    if (partial && k + 1 == planes) c.flags = kChunkFlagPartial;
+    toc->push_back(c);
   }
-  if (counts[uint8_t(ChunkType::kBaseMesh)] == 0) return NMC_FAILURE_WITH(code, "toc: no base mesh chunk");
+  uint32_t extras = 0;
+  if (!(s = head_field(r.read_varint32(&extras), "Extra_Count"))) return s;
+  if (uint64_t(extras) * 2 > r.remaining())  // type byte + size varint
+    return NMC_FAILURE(kCorrupt, "toc: %u extra chunks need at least %llu bytes, %zu remain", extras,
+                       static_cast<unsigned long long>(uint64_t(extras) * 2), r.remaining());
+  if (uint64_t(planes) + 1 + extras > limits.max_chunk_count)
+    return NMC_FAILURE(kLimitExceeded, "toc: %llu chunks, limit %u",
+                       static_cast<unsigned long long>(uint64_t(planes) + 1 + extras), limits.max_chunk_count);
+  uint32_t counts[256] = {};
+  for (uint32_t x = 0; x < extras; ++x) {
+    ChunkInfo c;
+    uint8_t type = 0;
+    if (!(s = head_field(r.read_u8(&type), "Extra_Type")) || !(s = head_field(r.read_varint64(&c.size), "Extra_Size")))
+      return s;
+    const size_t index = toc->size();
+    if (type == uint8_t(ChunkType::kReserved)) return NMC_FAILURE(kCorrupt, "toc: chunk %zu has reserved type 0", index);
+    if (type == uint8_t(ChunkType::kBaseMesh) || type == uint8_t(ChunkType::kBitPlane))
+      return NMC_FAILURE(kCorrupt, "toc: extra chunk %zu has type %u (base mesh and bit-planes are implicit)", index,
+                         unsigned(type));
+    if (type == uint8_t(ChunkType::kRdTable) && counts[type] > 0)
+      return NMC_FAILURE(kCorrupt, "toc: second rate-distortion table chunk at %zu", index);
+    c.type = static_cast<ChunkType>(type);
+    c.ordinal = counts[type]++;
+    toc->push_back(c);
+  }
+  for (size_t i = 0; i < toc->size(); ++i)
+    if ((*toc)[i].size > limits.max_chunk_bytes)
+      return NMC_FAILURE(kLimitExceeded, "toc: %s is %llu bytes, limit %llu", describe_chunk(*toc, i).c_str(),
+                         static_cast<unsigned long long>((*toc)[i].size),
+                         static_cast<unsigned long long>(limits.max_chunk_bytes));
   return Status::ok();
 }
 
-Status parse_toc_body(const uint8_t* data, size_t size, const DecodeLimits& limits, std::vector<ChunkInfo>* toc) {
-  ByteReader r(data, size);
-  uint32_t count = 0;
-  Status s = r.read_varint32(&count);
-  if (!s) return NMC_FAILURE(kCorrupt, "toc: Chunk_Count: %s", s.message().c_str());
-  if (count > limits.max_chunk_count)
-    return NMC_FAILURE(kLimitExceeded, "toc: %u chunks, limit %u", count, limits.max_chunk_count);
-  if (uint64_t(count) * kMinTocEntry > r.remaining())
-    return NMC_FAILURE(kCorrupt, "toc: %u entries need at least %llu bytes, %zu remain", count,
-                       static_cast<unsigned long long>(uint64_t(count) * kMinTocEntry), r.remaining());
-  toc->clear();
-  toc->reserve(count);
-  for (uint32_t i = 0; i < count; ++i) {
-    ChunkInfo c;
-    uint8_t type = 0;
-    // Cannot fail short: count × 7 ≤ remaining was checked, but the varint
-    // may be longer than one byte, so each read is still checked.
-    if (!(s = r.read_u8(&type)) || !(s = r.read_u8(&c.flags)) || !(s = r.read_varint64(&c.size)) ||
-        !(s = r.read_u32(&c.checksum)))
-      return NMC_FAILURE(kCorrupt, "toc: entry %u: %s", i, s.message().c_str());
-    c.type = static_cast<ChunkType>(type);
-    if (c.size > limits.max_chunk_bytes)
-      return NMC_FAILURE(kLimitExceeded, "toc: chunk %u is %llu bytes, limit %llu", i,
-                         static_cast<unsigned long long>(c.size),
-                         static_cast<unsigned long long>(limits.max_chunk_bytes));
-    toc->push_back(c);
+// Offsets, and the whole file against the limit: chunk i's payload starts
+// after its checksum. *total is the chunk area's size.
+Status assign_offsets(std::vector<ChunkInfo>* toc, uint64_t chunk_area_offset, uint64_t max_file_bytes,
+                      uint64_t* total) {
+  uint64_t at = chunk_area_offset;
+  for (size_t i = 0; i < toc->size(); ++i) {
+    ChunkInfo& c = (*toc)[i];
+    if (at > max_file_bytes || max_file_bytes - at < kChunkChecksumSize ||
+        c.size > max_file_bytes - at - kChunkChecksumSize)
+      return NMC_FAILURE(kLimitExceeded, "toc: file would exceed %llu bytes at %s",
+                         static_cast<unsigned long long>(max_file_bytes), describe_chunk(*toc, i).c_str());
+    c.offset = at + kChunkChecksumSize;
+    at = c.offset + c.size;
   }
-  NMC_RETURN_IF_ERROR(r.expect_end("toc"));
-  return check_chunk_list(toc, StatusCode::kCorrupt);
+  *total = at - chunk_area_offset;
+  return Status::ok();
+}
+
+// Index of the last base mesh or bit-plane chunk (they come first).
+size_t last_coded_chunk(const std::vector<ChunkInfo>& toc) {
+  size_t k = 0;
+  while (k + 1 < toc.size() && toc[k + 1].type == ChunkType::kBitPlane) ++k;
+  return k;
+}
+
+// The rate–distortion chunk (spec/01 §5.4): Rd_Count, then per point the step
+// to the chunk it ends with and the PSNR change, both from the previous point.
+void write_rd_table(const std::vector<RdPoint>& points, const std::vector<uint32_t>& chunk_of, ByteWriter* w) {
+  w->write_varint(points.size());
+  int64_t prev_chunk = -1;
+  int64_t prev_psnr = 0;
+  for (size_t i = 0; i < points.size(); ++i) {
+    w->write_varint(static_cast<uint64_t>(int64_t(chunk_of[i]) - prev_chunk));
+    w->write_varint(zigzag(int64_t(points[i].psnr_centi_db) - prev_psnr));
+    prev_chunk = chunk_of[i];
+    prev_psnr = points[i].psnr_centi_db;
+  }
+}
+
+// Payload bytes of chunks 0..k (checksums not counted), k ≤ last_coded_chunk.
+uint64_t payload_bytes_through(const std::vector<ChunkInfo>& toc, size_t k) {
+  uint64_t n = 0;
+  for (size_t i = 0; i <= k; ++i) n += toc[i].size;  // bounded by the file limit: no overflow
+  return n;
+}
+
+Status parse_rd_table(ByteSpan payload, const std::vector<ChunkInfo>& toc, std::vector<RdPoint>* out) {
+  ByteReader r(payload);
+  auto field = [](const Status& s, const char* name) {
+    return s.is_ok() ? s : NMC_FAILURE(kCorrupt, "rate-distortion table: %s: %s", name, s.message().c_str());
+  };
+  Status s;
+  uint32_t count = 0;
+  if (!(s = field(r.read_varint32(&count), "Rd_Count"))) return s;
+  const size_t last = last_coded_chunk(toc);
+  // Points end with distinct base mesh or bit-plane chunks.
+  if (count == 0 || count > last + 1)
+    return NMC_FAILURE(kCorrupt, "rate-distortion table: Rd_Count %u outside 1..%zu", count, last + 1);
+  out->clear();
+  out->reserve(count);
+  int64_t chunk = -1;
+  int64_t psnr = 0;
+  for (uint32_t i = 0; i < count; ++i) {
+    uint32_t step = 0;
+    uint64_t delta = 0;
+    if (!(s = field(r.read_varint32(&step), "Rd_Chunk_Step")) || !(s = field(r.read_varint64(&delta), "Rd_Psnr_Delta")))
+      return s;
+    if (step == 0 || int64_t(step) > int64_t(last) - chunk)
+      return NMC_FAILURE(kCorrupt, "rate-distortion table: point %u: Rd_Chunk_Step %u does not reach a chunk in 0..%zu",
+                         i, step, last);
+    chunk += step;
+    const int64_t d = unzigzag(delta);
+    // psnr is in [0, 2^32): the sum must stay there (and cannot overflow).
+    if (d < -psnr || d > int64_t(UINT32_MAX) - psnr)
+      return NMC_FAILURE(kCorrupt, "rate-distortion table: point %u: PSNR outside 0..2^32-1", i);
+    psnr += d;
+    RdPoint p;
+    p.chunk = static_cast<uint32_t>(chunk);
+    p.chunk_bytes = payload_bytes_through(toc, static_cast<size_t>(chunk));
+    p.psnr_centi_db = static_cast<uint32_t>(psnr);
+    out->push_back(p);
+  }
+  return r.expect_end("rate-distortion table");
 }
 
 }  // namespace
+
+double round_down_f32(double v) {
+  if (std::isnan(v)) return v;
+  if (v > kMaxF32) return kMaxF32;
+  if (v < -kMaxF32) return -std::numeric_limits<double>::infinity();
+  float f = static_cast<float>(v);  // round to nearest
+  if (static_cast<double>(f) > v) f = std::nextafter(f, -std::numeric_limits<float>::infinity());
+  return f;
+}
+
+double round_up_f32(double v) {
+  if (std::isnan(v)) return v;
+  if (v > kMaxF32) return std::numeric_limits<double>::infinity();
+  if (v < -kMaxF32) return -kMaxF32;
+  float f = static_cast<float>(v);
+  if (static_cast<double>(f) < v) f = std::nextafter(f, std::numeric_limits<float>::infinity());
+  return f;
+}
 
 const char* chunk_type_name(ChunkType type) {
   switch (type) {
@@ -192,6 +311,7 @@ const char* chunk_type_name(ChunkType type) {
     case ChunkType::kBaseMesh: return "base mesh";
     case ChunkType::kBitPlane: return "bit-plane";
     case ChunkType::kMetadata: return "metadata";
+    case ChunkType::kRdTable: return "rd table";
   }
   return "unknown";
 }
@@ -204,6 +324,7 @@ std::string describe_chunk(const std::vector<ChunkInfo>& toc, size_t index) {
     case ChunkType::kBaseMesh: return s + " (base mesh)";
     case ChunkType::kBitPlane: return s + " (bit-plane " + std::to_string(c.ordinal) + ")";
     case ChunkType::kMetadata: return s + " (metadata)";
+    case ChunkType::kRdTable: return s + " (rd table)";
     default: return s + " (unknown type " + std::to_string(unsigned(c.type)) + ")";
   }
 }
@@ -226,31 +347,75 @@ const char* container_event_name(ContainerEvent e) {
 namespace {
 
 struct Serialized {
-  std::vector<uint8_t> head;  // preamble .. TOC checksum
-  std::vector<ChunkInfo> toc;
+  std::vector<uint8_t> head;      // preamble .. head checksum
+  std::vector<ChunkInfo> toc;     // with checksums and offsets
+  std::vector<uint8_t> rd_chunk;  // payload of the kRdTable chunk (empty: none)
 };
+
+// Chunk order (spec/01 §5): the base mesh, the bit-planes, then other types;
+// Partial only on the last bit-plane.
+Status check_chunk_order(const std::vector<ChunkPayload>& chunks) {
+  if (chunks.empty() || chunks[0].type != ChunkType::kBaseMesh)
+    return NMC_FAILURE(kInvalidArgument, "toc: chunk 0 must be the base mesh");
+  size_t planes = 0;
+  while (1 + planes < chunks.size() && chunks[1 + planes].type == ChunkType::kBitPlane) ++planes;
+  for (size_t i = 0; i < chunks.size(); ++i) {
+    const ChunkPayload& c = chunks[i];
+    const bool last_plane = planes > 0 && i == planes;
+    if (i > planes && (c.type == ChunkType::kReserved || c.type == ChunkType::kBaseMesh ||
+                       c.type == ChunkType::kBitPlane || c.type == ChunkType::kRdTable))
+      return NMC_FAILURE(kInvalidArgument, "toc: chunk %zu has type %u after the bit-planes", i, unsigned(c.type));
+    if (c.flags != 0 && !(last_plane && c.flags == kChunkFlagPartial))
+      return NMC_FAILURE(kInvalidArgument, "toc: chunk %zu has flags 0x%02x (only the last bit-plane may be partial)",
+                         i, unsigned(c.flags));
+  }
+  return Status::ok();
+}
 
 Status serialize_head(const FileHeader& header, const std::vector<ChunkPayload>& chunks, Serialized* out) {
   NMC_RETURN_IF_ERROR(check_header_ranges(header, StatusCode::kInvalidArgument));
-  uint64_t total_chunk_bytes = 0;
+  NMC_RETURN_IF_ERROR(check_chunk_order(chunks));
   out->toc.clear();
+  uint32_t counts[256] = {};
   for (const ChunkPayload& p : chunks) {
     ChunkInfo c;
     c.type = p.type;
     c.flags = p.flags;
     c.size = p.bytes.size();
     c.checksum = checksum32(p.bytes.data(), p.bytes.size());
-    total_chunk_bytes += c.size;
+    c.ordinal = counts[uint8_t(p.type)]++;
     out->toc.push_back(c);
   }
-  NMC_RETURN_IF_ERROR(check_chunk_list(&out->toc, StatusCode::kInvalidArgument));
-  if (!header.rd_table.empty() && header.rd_table.back().chunk_bytes > total_chunk_bytes)
-    return NMC_FAILURE(kInvalidArgument, "rd table reaches byte %llu of %llu chunk bytes",
-                       static_cast<unsigned long long>(header.rd_table.back().chunk_bytes),
-                       static_cast<unsigned long long>(total_chunk_bytes));
+  // Every rd point must end with a base mesh or bit-plane chunk: its
+  // chunk_bytes is a sum of their payload sizes (the first chunk reaching it).
+  out->rd_chunk.clear();
+  if (!header.rd_table.empty()) {
+    const size_t last = last_coded_chunk(out->toc);
+    std::vector<uint32_t> chunk_of;
+    size_t k = 0;
+    uint64_t sum = out->toc[0].size;
+    for (size_t i = 0; i < header.rd_table.size(); ++i) {
+      const uint64_t want = header.rd_table[i].chunk_bytes;
+      if (i > 0 && want <= header.rd_table[i - 1].chunk_bytes)
+        return NMC_FAILURE(kInvalidArgument, "rd table point %zu is not above the previous one", i);
+      while (k < last && sum < want) sum += out->toc[++k].size;
+      if (sum != want || (i > 0 && k == chunk_of.back()))
+        return NMC_FAILURE(kInvalidArgument, "rd table point %zu: chunk byte %llu is not the end of a coded chunk", i,
+                           static_cast<unsigned long long>(want));
+      chunk_of.push_back(static_cast<uint32_t>(k));  // strictly increasing, as chunk_bytes is
+    }
+    ByteWriter rd;
+    write_rd_table(header.rd_table, chunk_of, &rd);
+    out->rd_chunk = rd.take();
+    ChunkInfo c;
+    c.type = ChunkType::kRdTable;
+    c.size = out->rd_chunk.size();
+    c.checksum = checksum32(out->rd_chunk.data(), out->rd_chunk.size());
+    out->toc.push_back(c);
+  }
   ByteWriter body;
-  write_header_body(header, &body);
-  if (body.size() > UINT32_MAX) return NMC_FAILURE(kInvalidArgument, "header too large");
+  write_head_body(header, out->toc, &body);
+  if (body.size() > UINT32_MAX) return NMC_FAILURE(kInvalidArgument, "head too large");
   ByteWriter w;
   w.write_bytes(kMagic.data(), kMagic.size());
   w.write_u8(kFormatMajor);
@@ -259,20 +424,14 @@ Status serialize_head(const FileHeader& header, const std::vector<ChunkPayload>&
   w.write_varint(body.size());
   w.write_bytes(body.bytes());
   w.write_u32(checksum32(w.bytes().data(), w.size()));
-  ByteWriter toc;
-  toc.write_varint(out->toc.size());
-  for (const ChunkInfo& c : out->toc) {
-    toc.write_u8(static_cast<uint8_t>(c.type));
-    toc.write_u8(c.flags);
-    toc.write_varint(c.size);
-    toc.write_u32(c.checksum);
-  }
-  const size_t toc_start = w.size();
-  w.write_varint(toc.size());
-  w.write_bytes(toc.bytes());
-  w.write_u32(checksum32(w.bytes().data() + toc_start, w.size() - toc_start));
   out->head = w.take();
-  return Status::ok();
+  uint64_t total = 0;
+  return assign_offsets(&out->toc, out->head.size(), UINT64_MAX, &total);
+}
+
+void append_chunk(const ChunkInfo& c, const std::vector<uint8_t>& bytes, std::vector<uint8_t>* file) {
+  for (int i = 0; i < 4; ++i) file->push_back(static_cast<uint8_t>(c.checksum >> (8 * i)));
+  file->insert(file->end(), bytes.begin(), bytes.end());
 }
 
 }  // namespace
@@ -281,16 +440,15 @@ StatusOr<std::vector<uint8_t>> write_container(const FileHeader& header, const s
   Serialized s;
   NMC_RETURN_IF_ERROR(serialize_head(header, chunks, &s));
   std::vector<uint8_t> file = std::move(s.head);
-  for (const ChunkPayload& p : chunks) file.insert(file.end(), p.bytes.begin(), p.bytes.end());
+  for (size_t i = 0; i < chunks.size(); ++i) append_chunk(s.toc[i], chunks[i].bytes, &file);
+  if (!s.rd_chunk.empty()) append_chunk(s.toc.back(), s.rd_chunk, &file);
   return file;
 }
 
 uint64_t container_size(const FileHeader& header, const std::vector<ChunkPayload>& chunks) {
   Serialized s;
   if (!serialize_head(header, chunks, &s)) return 0;
-  uint64_t n = s.head.size();
-  for (const ChunkPayload& p : chunks) n += p.bytes.size();
-  return n;
+  return s.toc.back().offset + s.toc.back().size;
 }
 
 // ---------------------------------------------------------------- reader
@@ -343,14 +501,13 @@ Status ContainerReader::next(ContainerEvent* event) {
   // Closed and blocked: say where the input ended.
   switch (stage_) {
     case Stage::kPreamble:
-    case Stage::kHeaderSize:
-    case Stage::kHeaderBody:
-      return fail(NMC_FAILURE(kTruncated, "input ends in the file header (%llu bytes)",
+    case Stage::kHeadSize:
+    case Stage::kHeadBody:
+      return fail(NMC_FAILURE(kTruncated, "input ends in the file head (header and table of contents, %llu bytes)",
                               static_cast<unsigned long long>(fed_)));
-    case Stage::kTocSize:
-    case Stage::kTocBody:
-      return fail(NMC_FAILURE(kTruncated, "input ends in the table of contents (%llu bytes)",
-                              static_cast<unsigned long long>(fed_)));
+    case Stage::kChunkChecksum:
+      return fail(NMC_FAILURE(kTruncated, "input ends in the checksum of %s (%zu of %zu chunks complete)",
+                              describe_chunk(toc_, chunk_).c_str(), complete_, toc_.size()));
     case Stage::kChunkBody:
       return fail(NMC_FAILURE(kTruncated, "input ends in %s: %zu of %llu bytes (%zu of %zu chunks complete)",
                               describe_chunk(toc_, chunk_).c_str(), chunk_buf_.size(),
@@ -381,47 +538,31 @@ Status ContainerReader::step(ContainerEvent* event) {
         header_.format_minor = p[9];
         prefix_.assign(p, p + kPreambleSize);
         consume(kPreambleSize);
-        stage_ = Stage::kHeaderSize;
+        stage_ = Stage::kHeadSize;
         break;
       }
-      case Stage::kHeaderSize:
-      case Stage::kTocSize: {
-        const bool is_header = stage_ == Stage::kHeaderSize;
+      case Stage::kHeadSize: {
         uint64_t v = 0;
         size_t len = 0;
         switch (parse_varint(avail_data(), available(), 5, &v, &len)) {
           case VarintParse::kNeedMore: return need;
-          case VarintParse::kInvalid:
-            return NMC_FAILURE(kCorrupt, "%s size: invalid varint", is_header ? "header" : "toc");
+          case VarintParse::kInvalid: return NMC_FAILURE(kCorrupt, "head size: invalid varint");
           case VarintParse::kOk: break;
         }
-        if (is_header) {
-          if (v > limits_.max_header_bytes)
-            return NMC_FAILURE(kLimitExceeded, "header is %llu bytes, limit %u", static_cast<unsigned long long>(v),
-                               limits_.max_header_bytes);
-          if (v < kMinHeaderBody)
-            return NMC_FAILURE(kCorrupt, "header is %llu bytes, at least %u needed",
-                               static_cast<unsigned long long>(v), kMinHeaderBody);
-        } else {
-          // A TOC of max_chunk_count entries of the largest size, plus its count.
-          const uint64_t max_toc = 5 + kMaxTocEntry * uint64_t(limits_.max_chunk_count);
-          if (v > max_toc)
-            return NMC_FAILURE(kLimitExceeded, "toc is %llu bytes, limit %llu for %u chunks",
-                               static_cast<unsigned long long>(v), static_cast<unsigned long long>(max_toc),
-                               limits_.max_chunk_count);
-          if (v < 1) return NMC_FAILURE(kCorrupt, "toc is empty");
-          prefix_.clear();
-        }
+        if (v < kMinHeadBody)
+          return NMC_FAILURE(kCorrupt, "head is %llu bytes, at least %u needed", static_cast<unsigned long long>(v),
+                             kMinHeadBody);
+        if (v > limits_.max_header_bytes)
+          return NMC_FAILURE(kLimitExceeded, "head is %llu bytes, limit %u", static_cast<unsigned long long>(v),
+                             limits_.max_header_bytes);
         prefix_.insert(prefix_.end(), avail_data(), avail_data() + len);
         consume(len);
         block_size_ = v;
-        stage_ = is_header ? Stage::kHeaderBody : Stage::kTocBody;
+        stage_ = Stage::kHeadBody;
         break;
       }
-      case Stage::kHeaderBody:
-      case Stage::kTocBody: {
-        const bool is_header = stage_ == Stage::kHeaderBody;
-        // block_size_ ≤ max_header_bytes or the TOC bound: both far below SIZE_MAX.
+      case Stage::kHeadBody: {
+        // block_size_ ≤ max_header_bytes: far below SIZE_MAX.
         const size_t body = static_cast<size_t>(block_size_);
         if (available() < 4 || available() - 4 < body) return need;
         const size_t start = prefix_.size();
@@ -429,43 +570,27 @@ Status ContainerReader::step(ContainerEvent* event) {
         const uint32_t stored = load_u32(avail_data() + body);
         const uint32_t computed = checksum32(prefix_.data(), prefix_.size());
         if (stored != computed)
-          return NMC_FAILURE(kCorrupt, "%s: checksum mismatch (stored %08x, computed %08x)",
-                             is_header ? "header" : "toc", stored, computed);
-        if (is_header) {
-          NMC_RETURN_IF_ERROR(parse_header_body(prefix_.data() + start, body, &header_));
-          NMC_RETURN_IF_ERROR(check_header_limits(header_, limits_));
-        } else {
-          NMC_RETURN_IF_ERROR(parse_toc_body(prefix_.data() + start, body, limits_, &toc_));
-        }
+          return NMC_FAILURE(kCorrupt, "head: checksum mismatch (stored %08x, computed %08x)", stored, computed);
+        ByteReader r(prefix_.data() + start, body);
+        NMC_RETURN_IF_ERROR(parse_header_fields(r, &header_));
+        NMC_RETURN_IF_ERROR(check_header_limits(header_, limits_));
+        NMC_RETURN_IF_ERROR(parse_toc_fields(r, limits_, &toc_));
+        NMC_RETURN_IF_ERROR(r.expect_end("head"));
         consume(body + 4);
         prefix_.clear();
         prefix_.shrink_to_fit();
-        if (is_header) {
-          stage_ = Stage::kTocSize;
-          *event = ContainerEvent::kHeader;
-          return Status::ok();
-        }
-        // Offsets, and the whole file size against the limit.
         chunk_area_offset_ = consumed_;
-        uint64_t offset = consumed_;
-        for (size_t i = 0; i < toc_.size(); ++i) {
-          toc_[i].offset = offset;
-          if (toc_[i].size > limits_.max_file_bytes || offset > limits_.max_file_bytes - toc_[i].size)
-            return NMC_FAILURE(kLimitExceeded, "toc: file would exceed %llu bytes at %s",
-                               static_cast<unsigned long long>(limits_.max_file_bytes),
-                               describe_chunk(toc_, i).c_str());
-          offset += toc_[i].size;
-        }
-        const uint64_t chunk_total = offset - chunk_area_offset_;
-        if (!header_.rd_table.empty() && header_.rd_table.back().chunk_bytes > chunk_total)
-          return NMC_FAILURE(kCorrupt, "header: rd table reaches byte %llu of %llu chunk bytes",
-                             static_cast<unsigned long long>(header_.rd_table.back().chunk_bytes),
-                             static_cast<unsigned long long>(chunk_total));
+        uint64_t total = 0;
+        NMC_RETURN_IF_ERROR(assign_offsets(&toc_, chunk_area_offset_, limits_.max_file_bytes, &total));
+        stage_ = Stage::kTocEvent;
+        *event = ContainerEvent::kHeader;
+        return Status::ok();
+      }
+      case Stage::kTocEvent:
         stage_ = Stage::kChunkBegin;
         next_chunk_ = 0;
         *event = ContainerEvent::kToc;
         return Status::ok();
-      }
       case Stage::kChunkBegin: {
         chunk_ = next_chunk_;
         chunk_buf_.clear();
@@ -476,9 +601,16 @@ Status ContainerReader::step(ContainerEvent* event) {
           *event = ContainerEvent::kEnd;
           return Status::ok();
         }
-        stage_ = Stage::kChunkBody;
+        stage_ = Stage::kChunkChecksum;
         *event = ContainerEvent::kChunkBegin;
         return Status::ok();
+      }
+      case Stage::kChunkChecksum: {
+        if (available() < kChunkChecksumSize) return need;
+        toc_[chunk_].checksum = load_u32(avail_data());
+        consume(kChunkChecksumSize);
+        stage_ = Stage::kChunkBody;
+        break;
       }
       case Stage::kChunkBody: {
         const ChunkInfo& c = toc_[chunk_];
@@ -499,6 +631,8 @@ Status ContainerReader::step(ContainerEvent* event) {
             return NMC_FAILURE(kCorrupt, "%s: checksum mismatch (stored %08x, computed %08x)",
                                describe_chunk(toc_, chunk_).c_str(), c.checksum, computed);
         }
+        if (c.type == ChunkType::kRdTable)
+          NMC_RETURN_IF_ERROR(parse_rd_table({chunk_buf_.data(), chunk_buf_.size()}, toc_, &header_.rd_table));
         ++complete_;
         next_chunk_ = chunk_ + 1;
         stage_ = Stage::kChunkBegin;
@@ -550,14 +684,16 @@ Status parse_container(const uint8_t* data, size_t size, const DecodeLimits& lim
         out->have_header = true;
         break;
       case ContainerEvent::kToc:
-        out->toc = reader.toc();
+        out->toc = reader.toc();  // checksums are copied as each chunk completes
         out->have_toc = true;
         out->chunk_area_offset = reader.chunk_area_offset();
         break;
       case ContainerEvent::kChunkEnd: {
         // The reader verified the chunk; hand out a view of the caller's bytes.
-        const ChunkInfo& c = out->toc[reader.chunk_index()];
+        const ChunkInfo& c = reader.toc()[reader.chunk_index()];
         out->chunks.push_back({data + c.offset, static_cast<size_t>(c.size)});
+        out->toc[reader.chunk_index()].checksum = c.checksum;
+        if (c.type == ChunkType::kRdTable) out->header.rd_table = reader.header().rd_table;
         break;
       }
       case ContainerEvent::kEnd:

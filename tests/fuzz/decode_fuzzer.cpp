@@ -36,8 +36,9 @@ void check_decode(const uint8_t* data, size_t size) {
     // (kChunkFlagPartial) is fed but never ended.
     ParsedContainer p;
     FUZZ_CHECK(parse_container(data, size, options.limits, &p).is_ok());
-    const bool cut = !p.toc.empty() && p.toc.back().type == ChunkType::kBitPlane &&
-                     (p.toc.back().flags & kChunkFlagPartial) != 0;
+    bool cut = false;  // the last bit-plane (other chunk types follow the bit-planes)
+    for (const ChunkInfo& c : p.toc)
+      if (c.type == ChunkType::kBitPlane) cut = (c.flags & kChunkFlagPartial) != 0;
     FUZZ_CHECK(d.planes_done == d.plane_count - (cut ? 1 : 0));
   }
 

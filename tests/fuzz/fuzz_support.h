@@ -63,10 +63,10 @@ inline bool is_closed_oriented_finite(const TriMesh& m) {
 }
 
 // Rewrites every checksum of a (possibly mutated) .nmc file so it matches the
-// bytes (header, TOC, and each chunk payload that is present), so mutations
+// bytes (the head, and each chunk payload that is present), so mutations
 // reach the parsers behind the checksums instead of dying at them — as PNG
-// fuzzers fix CRCs. Walks the layout of spec/01 with bounds checks by
-// subtraction and stops at the first thing that does not parse.
+// fuzzers fix CRCs. Walks the layout of spec/01 (format 0.3) with bounds
+// checks by subtraction and stops at the first thing that does not parse.
 inline void fix_checksums(std::vector<uint8_t>& f) {
   const size_t n = f.size();
   size_t pos = 11;  // magic, version, file flags
@@ -80,35 +80,35 @@ inline void fix_checksums(std::vector<uint8_t>& f) {
     }
     return false;
   };
+  auto skip = [&](uint64_t k) {
+    if (pos > n || n - pos < k) return false;
+    pos += static_cast<size_t>(k);
+    return true;
+  };
   auto put32 = [&](size_t at, uint32_t v) {
     for (int i = 0; i < 4; ++i) f[at + i] = static_cast<uint8_t>(v >> (8 * i));
   };
   uint64_t hsize;
   if (pos > n || !varint(&hsize) || n - pos < hsize || n - pos - hsize < 4) return;
-  pos += hsize;
-  put32(pos, checksum32(f.data(), pos));
-  pos += 4;
-  const size_t toc_start = pos;
-  uint64_t tsize;
-  if (!varint(&tsize) || n - pos < tsize || n - pos - tsize < 4) return;
-  const size_t toc_end = pos + tsize;  // the TOC checksum sits here
-  uint64_t count;
-  if (!varint(&count)) return;
-  size_t payload = toc_end + 4;
-  for (uint64_t i = 0; i < count && pos < toc_end; ++i) {
-    if (toc_end - pos < 2) break;
-    pos += 2;  // type, flags
-    uint64_t size;
-    if (!varint(&size) || pos > toc_end || toc_end - pos < 4) break;
-    if (payload <= n && n - payload >= size) {
-      put32(pos, checksum32(f.data() + payload, static_cast<size_t>(size)));
-      payload += size;
-    } else {
-      payload = n + 1;  // later payloads are absent
+  const size_t head_end = pos + static_cast<size_t>(hsize);  // the head checksum sits here
+  put32(head_end, checksum32(f.data(), head_end));
+  // The chunk sizes, from the TOC fields at the end of the head body.
+  std::vector<uint64_t> sizes;
+  uint64_t v, params, plane_field, extras;
+  if (varint(&v) && varint(&v) && skip(26) && varint(&params) && skip(params) && varint(&v)) {
+    sizes.push_back(v);
+    if (varint(&plane_field)) {
+      for (uint64_t k = 0; k < (plane_field >> 1) && pos < head_end && varint(&v); ++k) sizes.push_back(v);
+      if (pos < head_end && varint(&extras))
+        for (uint64_t k = 0; k < extras && pos < head_end && skip(1) && varint(&v); ++k) sizes.push_back(v);
     }
-    pos += 4;
   }
-  put32(toc_end, checksum32(f.data() + toc_start, toc_end - toc_start));
+  size_t at = head_end + 4;
+  for (uint64_t size : sizes) {
+    if (at > n || n - at < 4 || n - at - 4 < size) return;  // later payloads are absent
+    put32(at, checksum32(f.data() + at + 4, static_cast<size_t>(size)));
+    at += 4 + static_cast<size_t>(size);
+  }
 }
 
 }  // namespace nmc::fuzz

@@ -61,6 +61,25 @@ int main(int argc, char** argv) {
   // Cut inside the planes (format 0.2 planes are smaller: 3/4 no longer holds the base).
   streams.push_back({"torus_l1_cut", encode(test::torus(6, 4), 1, 14, 6, torus.size() * 7 / 8)});
   const Bytes ico = streams[2].second;
+  {
+    // The same stream with a rate–distortion table and a metadata chunk
+    // (spec/01 §5–§6: extra chunks after the bit-planes, the table last).
+    ParsedContainer p;
+    if (!parse_container(ico.data(), ico.size(), DecodeLimits(), &p).is_ok()) throw std::runtime_error("ico");
+    FileHeader h = p.header;
+    std::vector<ChunkPayload> chunks;
+    uint64_t sum = 0;
+    for (size_t i = 0; i < p.chunks.size(); ++i) {
+      chunks.push_back({p.toc[i].type, Bytes(p.chunks[i].data, p.chunks[i].data + p.chunks[i].size), p.toc[i].flags});
+      sum += p.chunks[i].size;
+      if (h.rd_table.empty() || h.rd_table.back().chunk_bytes < sum)
+        h.rd_table.push_back({sum, static_cast<uint32_t>(2000 + 700 * i)});
+    }
+    chunks.push_back({ChunkType::kMetadata, {'k', '=', 'v'}});
+    StatusOr<Bytes> f = write_container(h, chunks);
+    if (!f.is_ok()) throw std::runtime_error(f.status().to_string());
+    streams.push_back({"ico_l2_rd_meta", *f});
+  }
   for (size_t cut : {size_t(7), size_t(20), ico.size() / 3, ico.size() / 2, ico.size() - 1})
     streams.push_back({"ico_l2_prefix" + std::to_string(cut), Bytes(ico.begin(), ico.begin() + cut)});
   Bytes flipped = ico;

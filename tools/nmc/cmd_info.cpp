@@ -62,8 +62,13 @@ void add_info_command(CLI::App& root, Commands& commands) {
     out["plane_count"] = params->plane_count;
     out["tangential"] = params->code_tangential();
     out["status"] = s.is_ok() ? "complete" : s.to_string();
+    out["head_bytes"] = parsed.chunk_area_offset;  // preamble + head block: the bytes before chunk 0
     nlohmann::json rd = nlohmann::json::array();
-    for (const RdPoint& p : h.rd_table) rd.push_back({{"chunk_bytes", p.chunk_bytes}, {"psnr", p.psnr_centi_db / 100.0}});
+    for (const RdPoint& p : h.rd_table) {
+      const ChunkInfo& c = parsed.toc[p.chunk];
+      rd.push_back({{"chunk", p.chunk}, {"chunk_bytes", p.chunk_bytes}, {"file_bytes", c.offset + c.size},
+                    {"psnr", p.psnr_centi_db / 100.0}});
+    }
     out["rd_table"] = rd;
     out["chunks"] = chunks;
     // Bytes of file needed before each level first appears.
@@ -78,6 +83,8 @@ void add_info_command(CLI::App& root, Commands& commands) {
     }
     std::printf("%s: %zu bytes, format %s, %s\n", a->in.c_str(), bytes.size(), out["format_version"].get<std::string>().c_str(),
                 out["status"].get<std::string>().c_str());
+    std::printf("head: %llu bytes before the first chunk (each chunk adds a 4-byte checksum)\n",
+                static_cast<unsigned long long>(parsed.chunk_area_offset));
     std::printf("input: %llu vertices, %llu faces, box [%g %g %g] - [%g %g %g]\n",
                 static_cast<unsigned long long>(h.input_vertex_count), static_cast<unsigned long long>(h.input_face_count),
                 h.box_min[0], h.box_min[1], h.box_min[2], h.box_max[0], h.box_max[1], h.box_max[2]);
@@ -91,9 +98,10 @@ void add_info_command(CLI::App& root, Commands& commands) {
                   static_cast<unsigned long long>(c["file_bytes_after"].get<uint64_t>()), c["level_after"].get<int>(),
                   c["partial"].get<bool>() ? "  (partial)" : "");
     if (!h.rd_table.empty()) {
-      std::printf("rate-distortion table (bytes from the first chunk → PSNR):");
+      std::printf("rate-distortion table (file bytes through a chunk → PSNR):");
       for (const RdPoint& p : h.rd_table)
-        std::printf(" %llu→%.2f", static_cast<unsigned long long>(p.chunk_bytes), p.psnr_centi_db / 100.0);
+        std::printf(" %llu→%.2f", static_cast<unsigned long long>(parsed.toc[p.chunk].offset + parsed.toc[p.chunk].size),
+                    p.psnr_centi_db / 100.0);
       std::printf("\n");
     }
     return kExitOk;

@@ -38,8 +38,12 @@ PositionGrid make_position_grid(const BoundingBox& input_box, int bits);
 // The grid a decoder uses: from the header's box and position_bits (which the
 // container reader has validated).
 PositionGrid position_grid(const FileHeader& header);
-// Also fills the header's box_min/box_max and position_bits from a box.
+// Also fills the header's box_min/box_max (storable_box of it) and position_bits.
 void set_header_grid(FileHeader* header, const BoundingBox& input_box, int bits);
+// The box rounded outward to binary32 (round_down_f32/round_up_f32), which
+// the header stores; make_position_grid uses it, so an encoder's grid is the
+// grid of the stored box. Idempotent.
+BoundingBox storable_box(const BoundingBox& box);
 
 // Encoder side (not normative): q = floor((p - origin)/step + 0.5), clamped to
 // [0, 2^bits - 1]; NaN maps to 0. Error ≤ step/2 per coordinate inside the box.

@@ -41,6 +41,7 @@ class ByteReader {
   Status read_u32(uint32_t* out);  // little-endian
   Status read_u64(uint64_t* out);  // little-endian
   Status read_f64(double* out);    // IEEE-754 binary64, little-endian bit pattern
+  Status read_f32(float* out);     // IEEE-754 binary32, little-endian bit pattern
   // Unsigned LEB128: 7 bits per byte, low group first, high bit = "more".
   // At most 5 bytes (32-bit) / 10 bytes (64-bit). Rejects with kCorrupt: a
   // value that does not fit, and an over-long encoding (a last byte of 0x00
@@ -76,6 +77,7 @@ class ByteWriter {
   void write_u32(uint32_t v);
   void write_u64(uint64_t v);
   void write_f64(double v);
+  void write_f32(float v);
   void write_varint(uint64_t v);  // minimal-length LEB128
   void write_bytes(const uint8_t* data, size_t size);
   void write_bytes(const std::vector<uint8_t>& v) { write_bytes(v.data(), v.size()); }

@@ -1,6 +1,6 @@
-// The .nmc container (spec/01-container.md): magic, format version, flags, a
-// checksummed header, a checksummed table of contents, then the chunks in TOC
-// order, each with an XXH32 checksum. An incremental reader (explicit state
+// The .nmc container (spec/01-container.md): magic, format version, flags,
+// one checksummed head block (the header fields, then the table of contents),
+// then the chunks in TOC order, each preceded by the XXH32 of its payload. An incremental reader (explicit state
 // machine, after zstd's ZSTD_dStage and libjxl's event API), a one-shot parser
 // and a writer.
 //
@@ -26,7 +26,7 @@ inline constexpr std::array<uint8_t, 8> kMagic = {0x8B, 'N', 'M', 'C', 0x0D, 0x0
 // The container format version (independent of the library version). While
 // the major is 0 the format is unstable: a decoder accepts exactly this pair.
 inline constexpr uint8_t kFormatMajor = 0;
-inline constexpr uint8_t kFormatMinor = 2;  // 0.2: coefficient coding of spec/04 0.3
+inline constexpr uint8_t kFormatMinor = 3;  // 0.3: the lean container of spec/01 part 0.2
 
 // Chunk types. On-disk values: never renumber, never reuse.
 enum class ChunkType : uint8_t {
@@ -34,7 +34,8 @@ enum class ChunkType : uint8_t {
   kBaseMesh = 1,   // codec/base_mesh.h; exactly one, before every bit-plane chunk
   kBitPlane = 2,   // one coefficient bit-plane (spec/04); k-th such chunk = plane k
   kMetadata = 3,   // informative key/value bytes; decoders may ignore
-  // 4..255: unknown to this version; a decoder skips them by size.
+  kRdTable = 4,    // the rate–distortion table (FileHeader::rd_table), written last
+  // 5..255: unknown to this version; a decoder skips them by size.
 };
 const char* chunk_type_name(ChunkType type);  // "base mesh", "bit-plane", ..., "unknown"
 
@@ -44,11 +45,22 @@ const char* chunk_type_name(ChunkType type);  // "base mesh", "bit-plane", ..., 
 // feeds it but never ends the plane, and it must be the last bit-plane chunk.
 inline constexpr uint8_t kChunkFlagPartial = 0x01;
 
+// Every chunk starts with the XXH32 of its payload (u32), then the payload:
+// the checksum of chunk k is paid by a prefix only once chunk k is in it.
+inline constexpr uint64_t kChunkChecksumSize = 4;
+
+// The header stores the bounding box in binary32 (spec/01 §4): the encoder
+// rounds each coordinate outward with these and derives its grid from the
+// result, so encoder and decoder use the same box. Finite doubles beyond the
+// binary32 range become ±infinity (which the writer rejects).
+double round_down_f32(double v);
+double round_up_f32(double v);
+
 // Resource limits a decoder enforces before allocating. Defaults are well
 // above the minimums spec/01 §7 requires every decoder to support.
 struct DecodeLimits {
   uint64_t max_file_bytes = uint64_t(1) << 32;      // 4 GiB: header + TOC + all chunks
-  uint32_t max_header_bytes = 1u << 16;             // 64 KiB header body
+  uint32_t max_header_bytes = 1u << 16;             // 64 KiB head body (header fields + TOC)
   uint32_t max_chunk_count = 1u << 12;              // 4096 TOC entries
   uint64_t max_chunk_bytes = uint64_t(1) << 30;     // 1 GiB per chunk
   uint32_t max_base_vertices = 1u << 20;            // V0 (base mesh chunk)
@@ -57,13 +69,18 @@ struct DecodeLimits {
   uint32_t max_valence = 32;                        // base-mesh vertex valence (≤ kMaxValence)
 };
 
-// One point of the rate–distortion table: decoding the first
-// `chunk_bytes` bytes of the chunk area (counted from the first chunk's first
-// byte, so the table does not depend on the header's own size) gives
-// `psnr_centi_db` hundredths of a dB as measured by the encoder (informative).
+// One point of the rate–distortion table (informative): the file prefix that
+// ends with chunk `chunk` (toc[chunk].offset + toc[chunk].size) decodes to
+// `psnr_centi_db` hundredths of a dB as measured by the encoder. On disk a
+// point names its chunk (spec/01 §5.4); in memory the writer takes
+// `chunk_bytes`, the payload bytes of chunks 0..chunk (checksums not counted:
+// the sum of the encoder's base and plane sizes), which must be reached
+// exactly by a base mesh or bit-plane chunk (the first one, after a chunk of
+// 0 bytes); the reader fills both.
 struct RdPoint {
   uint64_t chunk_bytes = 0;
   uint32_t psnr_centi_db = 0;
+  uint32_t chunk = 0;  // derived when read: the index of the chunk it ends with (the writer ignores it)
   bool operator==(const RdPoint& o) const { return chunk_bytes == o.chunk_bytes && psnr_centi_db == o.psnr_centi_db; }
 };
 
@@ -74,23 +91,26 @@ struct FileHeader {
   uint8_t format_minor = kFormatMinor;
   uint64_t input_vertex_count = 0;      // vertices of the encoder's input (for bits per input vertex)
   uint64_t input_face_count = 0;
-  std::array<double, 3> box_min{};      // input bounding box; finite, min ≤ max, largest side > 0
+  std::array<double, 3> box_min{};      // input bounding box, binary32 values; finite, min ≤ max, largest side > 0
   std::array<double, 3> box_max{};
   uint8_t levels = 0;                   // L, 0..31 on disk, ≤ DecodeLimits::max_levels
   uint8_t position_bits = 12;           // B, 1..31: base-mesh grid bits (codec/base_mesh.h)
-  uint8_t predictor_id = 0;             // spec/03 enum
-  uint8_t normal_id = 0;                // spec/03 enum
+  uint8_t predictor_id = 0;             // spec/03 enum, 0..7 on disk
+  uint8_t normal_id = 0;                // spec/03 enum, 0..7 on disk
   std::vector<uint8_t> coder_params;    // opaque, defined by spec/04 (≤ max_header_bytes)
-  std::vector<RdPoint> rd_table;        // may be empty; chunk_bytes strictly increasing, ≥ 1
+  std::vector<RdPoint> rd_table;        // may be empty; chunk_bytes strictly increasing, each a chunk end.
+                                        // Stored in the last chunk (kRdTable): the reader fills it when
+                                        // that chunk is verified, not at kHeader.
 };
 
 // A TOC entry, plus values derived while parsing (offset, ordinal).
 struct ChunkInfo {
   ChunkType type = ChunkType::kReserved;  // may hold an unknown on-disk value
-  uint8_t flags = 0;                      // reserved, zero in 0.1
+  uint8_t flags = 0;                      // kChunkFlagPartial on the last bit-plane only
   uint64_t size = 0;                      // payload bytes
-  uint32_t checksum = 0;                  // XXH32 (seed 0) of the payload
-  uint64_t offset = 0;                    // derived: absolute file offset of the payload
+  uint32_t checksum = 0;                  // XXH32 (seed 0) of the payload; the reader knows it once
+                                          // the chunk's first 4 bytes arrived
+  uint64_t offset = 0;                    // derived: absolute file offset of the payload (after its checksum)
   uint32_t ordinal = 0;                   // derived: index among chunks of the same type
 };
 // "chunk 3 (bit-plane 2)" — used in every error that names a chunk.
@@ -107,9 +127,12 @@ struct ChunkPayload {
   uint8_t flags = 0;  // TOC flags (kChunkFlagPartial on a cut bit-plane)
 };
 
-// Builds a complete file. Deterministic. Fails with kInvalidArgument when the
-// header or chunk list breaks a format rule of spec/01 (field ranges, chunk
-// order, rd table order); DecodeLimits are a decoder's choice and not applied.
+// Builds a complete file. Deterministic. `chunks` must be the base mesh, then
+// the bit-planes, then any other chunks (not kRdTable: a non-empty
+// header.rd_table is written as the last chunk). Fails with kInvalidArgument
+// when the header or chunk list breaks a format rule of spec/01 (field
+// ranges, box not in binary32, chunk order, an rd point not at a chunk end);
+// DecodeLimits are a decoder's choice and not applied.
 StatusOr<std::vector<uint8_t>> write_container(const FileHeader& header, const std::vector<ChunkPayload>& chunks);
 // Exact size write_container produces for these chunk sizes (the encode bound).
 uint64_t container_size(const FileHeader& header, const std::vector<ChunkPayload>& chunks);
@@ -118,18 +141,19 @@ uint64_t container_size(const FileHeader& header, const std::vector<ChunkPayload
 
 enum class ContainerEvent : int {
   kNone = 0,
-  kHeader = 1,      // header() is valid (checksum verified)
-  kToc = 2,         // toc() is valid (checksum verified, counts and limits checked)
+  kHeader = 1,      // header() is valid (head checksum verified); rd_table comes with its chunk
+  kToc = 2,         // toc() is valid (right after kHeader: the same block; counts and limits checked)
   kChunkBegin = 3,  // chunk_index() names the chunk now starting
   kChunkData = 4,   // new bytes of the current chunk: new_bytes(); unverified until kChunkEnd
   kChunkEnd = 5,    // chunk complete, checksum verified: chunk_bytes() holds all of it
+                    // (after a kRdTable chunk: header().rd_table is filled)
   kEnd = 6,         // every chunk in the TOC is complete; call finish() to reject trailing bytes
 };
 const char* container_event_name(ContainerEvent e);
 
 struct ContainerReaderOptions {
   bool verify_checksums = true;  // false: chunk checksum mismatches are ignored (salvage tools only;
-                                 // the header and TOC checksums are always verified)
+                                 // the head checksum is always verified)
 };
 
 // Usage:
@@ -183,7 +207,7 @@ class ContainerReader {
   uint64_t bytes_fed() const { return fed_; }
 
  private:
-  enum class Stage { kPreamble, kHeaderSize, kHeaderBody, kTocSize, kTocBody, kChunkBegin, kChunkBody, kEnd, kFailed };
+  enum class Stage { kPreamble, kHeadSize, kHeadBody, kTocEvent, kChunkBegin, kChunkChecksum, kChunkBody, kEnd, kFailed };
   Status fail(Status s);
   Status step(ContainerEvent* event);  // one transition; kNeedMoreInput if blocked
   size_t available() const { return in_.size() - in_pos_; }
@@ -199,8 +223,8 @@ class ContainerReader {
   uint64_t consumed_ = 0;                  // absolute file offset of in_[in_pos_]
   std::vector<uint8_t> in_;                // unconsumed input (compacted lazily)
   size_t in_pos_ = 0;
-  std::vector<uint8_t> prefix_;            // preamble + header-size varint + header, for its checksum
-  uint64_t block_size_ = 0;                // header or TOC body size being awaited
+  std::vector<uint8_t> prefix_;            // preamble + head-size varint + head body, for its checksum
+  uint64_t block_size_ = 0;                // head body size being awaited
   FileHeader header_;
   std::vector<ChunkInfo> toc_;
   uint64_t chunk_area_offset_ = 0;
@@ -215,7 +239,7 @@ class ContainerReader {
 // ---------------------------------------------------------------- one-shot parser
 
 struct ParsedContainer {
-  FileHeader header;                 // valid if have_header
+  FileHeader header;                 // valid if have_header (rd_table: if its chunk is complete)
   bool have_header = false;
   std::vector<ChunkInfo> toc;        // valid if have_toc
   bool have_toc = false;
