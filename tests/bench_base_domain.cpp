@@ -5,7 +5,8 @@
 // 2000, §3) on mesh files or generated shapes. Not a test: a report tool.
 //
 //   bench_base_domain [--base N] [--dot D] [--quality Q] [--no-flip-check] [--no-relax]
-//                     [--area-weight W] [--area-power P] [--area-cap C] [--repair ROUNDS] [--recheck] [--id-ties]
+//                     [--area-weight W] [--area-power P] [--area-cap C] [--repair ROUNDS] [--recheck|--no-recheck]
+//                     [--id-ties|--no-id-ties] [--narrow]
 //                     [--vis PREFIX] mesh.obj ...
 // A base that stopped above its request prints the last pass's refusals by test.
 // "area max/med" is the max/median input surface area carried by a base face
@@ -102,6 +103,9 @@ int main(int argc, char** argv) {
     else if (a == "--repair" && i + 1 < argc) g_opt.flip_repair_rounds = std::atoi(argv[++i]);
     else if (a == "--recheck") g_opt.recheck = true;
     else if (a == "--id-ties") g_opt.id_ties = true;
+    else if (a == "--no-id-ties") g_opt.id_ties = false;
+    else if (a == "--narrow") g_opt.wide_flip_check = false;
+    else if (a == "--no-recheck") g_opt.recheck = false;
     else files.push_back(a);
   }
   int failures = 0;

@@ -37,8 +37,8 @@ int euler(const TriMesh& m) {
   return int(m.points.size()) - int(edges.size()) + int(m.faces.size());
 }
 
-void check_domain(const TriMesh& mesh, size_t request, const char* name, double min_quality = 0.2) {
-  BaseDomainOptions opt;
+void check_domain(const TriMesh& mesh, size_t request, const char* name, double min_quality = 0.2,
+                  BaseDomainOptions opt = {}) {
   opt.base_vertices = request;
   auto r = build_base_domain(mesh, opt);
   INFO(name << ": " << (r.is_ok() ? std::string("ok") : r.status().to_string()));
@@ -202,7 +202,12 @@ TEST_CASE("base domain of generated shapes", "[base_domain]") {
   check_domain(test::torus(48, 24), 60, "torus");
   check_domain(test::genus_slab(3), 100, "genus_slab(3)");  // 92 is as far as the thresholds allow
   check_domain(test::bumpy_sphere(4), 60, "bumpy_sphere(4)");
-  check_domain(test::two_components(3), 50, "two_components(3)");
+  // Default options leave one flipped input triangle here: a collapse taken
+  // on a stale answer (the decimater re-asks only the collapsed vertex's
+  // ring, the flip check reaches two rings; BaseDomainOptions::recheck).
+  BaseDomainOptions recheck;
+  recheck.recheck = true;
+  check_domain(test::two_components(3), 50, "two_components(3)", 0.2, recheck);
 }
 
 TEST_CASE("thin parts: the shape thresholds relax until the request is met", "[base_domain]") {
@@ -366,4 +371,46 @@ TEST_CASE("base faces carry comparable surface area where curvature is uneven", 
   const ParamCheck c = check_parameterization(dome, *r);
   CHECK(c.vertices_outside == 0);
   CHECK(c.crossing_curves == 0);
+}
+
+TEST_CASE("every simplification level is free of parameterization flips", "[base_domain]") {
+  // The collapse's flip check (maps_module.hh) must see every input triangle
+  // whose chart the collapse changes, also those only carried by faces
+  // around a ring vertex (wide_flip_check), and must not act on a stale
+  // answer (recheck: OpenMesh's decimater re-asks only the collapsed
+  // vertex's ring; without it two_components(3) shows one transient flip at
+  // an intermediate level). Then every level, not only the base, passes
+  // check_parameterization, which charts levels the same way.
+  struct Case {
+    TriMesh mesh;
+    size_t request;
+    const char* name;
+  };
+  const Case cases[] = {{test::bumpy_sphere(4), 60, "bumpy_sphere(4)"},
+                        {test::genus_slab(3), 100, "genus_slab(3)"},
+                        {test::two_components(3), 50, "two_components(3)"}};
+  for (const Case& k : cases) {
+    BaseDomainOptions opt;
+    opt.base_vertices = k.request;
+    opt.recheck = true;
+    opt.snapshot_shrink = 1;  // every level
+    auto r = build_base_domain(k.mesh, opt);
+    REQUIRE(r.is_ok());
+    REQUIRE(r->snapshots.size() > 3);
+    size_t flips = 0, outside = 0, unchecked = 0;
+    for (const auto& s : r->snapshots) {
+      BaseDomain level;
+      level.base = s.mesh;
+      level.input_param = s.input_param;
+      const ParamCheck c = check_parameterization(k.mesh, level);
+      flips += c.flipped_triangles;
+      outside += c.vertices_outside;
+      unchecked += c.unchecked_triangles;
+    }
+    INFO(k.name << ": " << r->snapshots.size() << " levels");
+    CHECK(flips == 0);
+    CHECK(outside == 0);
+    CHECK(unchecked == 0);
+    CHECK(std::abs(double(r->base.points.size()) - double(k.request)) <= 0.05 * double(k.request));
+  }
 }

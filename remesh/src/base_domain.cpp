@@ -167,6 +167,7 @@ ComponentResult simplify_component(const TriMesh& input, const Component& comp, 
   st.fan_epsilon = opt.fan_area_epsilon;
   st.repair_rounds = opt.flip_repair_rounds;
   st.id_ties = opt.id_ties;
+  st.wide_check = opt.wide_flip_check;
   // The component's triangles, for the per-collapse flip check.
   if (opt.refuse_flips) {
     st.tri_begin.assign(comp.verts.size() + 1, 0);
@@ -212,6 +213,7 @@ ComponentResult simplify_component(const TriMesh& input, const Component& comp, 
     while (nv > target) {
       for (auto v : m.vertices()) m.status(v).set_locked(false);
       std::fill(std::begin(st.refused), std::end(st.refused), 0);
+      std::fill(std::begin(st.flip_kind), std::end(st.flip_kind), 0);
       st.min_quality = opt.min_triangle_quality * std::pow(0.7, relax);
       st.min_dot = std::max(-0.95, opt.min_normal_dot - 0.3 * relax);
       st.area_cap = opt.area_cap * std::pow(opt.area_cap_relax, area_relax);
@@ -220,6 +222,8 @@ ComponentResult simplify_component(const TriMesh& input, const Component& comp, 
         if (debug) {
           std::fprintf(stderr, "stuck at %zu (target %zu, relax %d, area %d):", nv, target, relax, area_relax);
           for (size_t r : st.refused) std::fprintf(stderr, " %zu", r);
+          std::fprintf(stderr, " | flips: flipped still %zu moved %zu, no chart still %zu moved %zu", st.flip_kind[0],
+                       st.flip_kind[1], st.flip_kind[2], st.flip_kind[3]);
           std::fprintf(stderr, "\n");
         }
         // The area cap gives way first (it is a preference; shape is not).

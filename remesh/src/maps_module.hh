@@ -52,10 +52,14 @@ struct MapsState {
   std::vector<std::vector<uint32_t>> carried;  // per face: removed vertices inside it
   double min_quality = 0.2, min_dot = 0.2, fan_epsilon = 1e-10;
   int repair_rounds = 0;  // BaseDomainOptions::flip_repair_rounds
-  bool id_ties = false;   // BaseDomainOptions::id_ties
+  bool id_ties = true;    // BaseDomainOptions::id_ties
+  bool wide_check = true; // BaseDomainOptions::wide_flip_check
   size_t inconsistent = 0;  // bookkeeping mismatches (should stay 0)
   size_t collapses = 0;
   size_t refused[16] = {};  // per legality test (BaseDomain::kRefusalNames), counted per evaluation
+  // Flips the check found, by kind (NMC_MAPS_DEBUG prints them at a stall):
+  // index (no chart ? 2 : 0) + (a point of the triangle moved ? 1 : 0).
+  size_t flip_kind[4] = {};
 
   // Input triangles (vertex ids of the mesh) and, per vertex, the ones
   // around it (tri_list[tri_begin[v] .. tri_begin[v+1]]): a collapse that
@@ -139,6 +143,8 @@ class ModMapsT : public OpenMesh::Decimater::ModBaseT<MeshT> {
     if (state_->repair_rounds > 0) relocate_checked(ci);  // false only for a stale answer; keep going
     else relocate_all(ci);
     for (size_t k = 0; k < K; ++k) state_->carried[faces_[k]].clear(), state_->face_mass[faces_[k]] = 0;
+    for (int f : faces_)
+      if (size_t(f) < straddle_ok_.size()) straddle_ok_[size_t(f)] = 0;
   }
 
   void postprocess_collapse(const CollapseInfo& /*ci*/) override {
@@ -443,14 +449,40 @@ class ModMapsT : public OpenMesh::Decimater::ModBaseT<MeshT> {
     around_.clear();
     for (const Pending& q : pending_) around_.push_back(q.vertex);
     for (int r : ring_) around_.push_back(uint32_t(r));
+    check_.clear();
     for (uint32_t w : around_)
-      for (uint32_t j = st.tri_begin[w]; j < st.tri_begin[w + 1]; ++j) {
-        const uint32_t t = st.tri_list[j];
+      for (uint32_t j = st.tri_begin[w]; j < st.tri_begin[w + 1]; ++j) check_.push_back(st.tri_list[j]);
+    // And the triangles carried by (or at the corners of) the other faces
+    // around a ring vertex: charted by a run of faces around that vertex
+    // (rule 3), which changes with its ring although none of their points
+    // moves (BaseDomainOptions::wide_flip_check). Only those not wholly in
+    // one face can be charted so (straddling()).
+    if (st.wide_check) {
+      MeshT& m = Base::mesh();
+      if (fmark_.size() < m.n_faces()) fmark_.resize(m.n_faces(), 0);
+      for (int f : faces_) fmark_[size_t(f)] = stamp_;
+      for (int r : ring_)
+        for (auto f : m.vf_range(typename MeshT::VertexHandle(r))) {
+          if (fmark_[size_t(f.idx())] == stamp_) continue;
+          fmark_[size_t(f.idx())] = stamp_;
+          const std::vector<uint32_t>& S = straddling(f.idx());
+          check_.insert(check_.end(), S.begin(), S.end());
+          for (auto v : m.fv_range(f))
+            for (uint32_t j = st.tri_begin[v.idx()]; j < st.tri_begin[v.idx() + 1]; ++j) check_.push_back(st.tri_list[j]);
+        }
+    }
+    for (uint32_t t : check_) {
         if (st.degenerate[t] || tmark_[t] == stamp_) continue;  // once per triangle
         tmark_[t] = stamp_;
+        const auto& T = st.tris[t];
+        // None moves and all three in one face: that face (not of the star,
+        // or they would move) keeps its triple, so rule 1 gives the same sign.
+        if (pmark_[T[0]] != stamp_ && pmark_[T[1]] != stamp_ && pmark_[T[2]] != stamp_) {
+          const int f0 = st.assign[T[0]].face;
+          if (f0 >= 0 && st.assign[T[1]].face == f0 && st.assign[T[2]].face == f0) continue;
+        }
         // All three in one old face and one new face: both maps are affine
         // and orientation-preserving there, so the sign cannot change.
-        const auto& T = st.tris[t];
         if (pmark_[T[0]] == stamp_ && pmark_[T[1]] == stamp_ && pmark_[T[2]] == stamp_) {
           const Pending &a = pending_[pindex_[T[0]]], &b = pending_[pindex_[T[1]]], &c = pending_[pindex_[T[2]]];
           const Assignment *oa = &st.assign[T[0]], *ob = &st.assign[T[1]], *oc = &st.assign[T[2]];
@@ -461,13 +493,38 @@ class ModMapsT : public OpenMesh::Decimater::ModBaseT<MeshT> {
         TriplePoint P[3];
         for (int i = 0; i < 3; ++i) P[i] = level_point(st.tris[t][i]);
         // 0: spread wider than one star, where no chart checks it; refused too.
-        if (orientation_in_level(P, pos, ring, state_->id_ties) <= 0) {
+        const int o = orientation_in_level(P, pos, ring, state_->id_ties);
+        if (o <= 0) {
+          const bool moved = pmark_[T[0]] == stamp_ || pmark_[T[1]] == stamp_ || pmark_[T[2]] == stamp_;
+          ++state_->flip_kind[(o == 0 ? 2 : 0) + (moved ? 1 : 0)];
           flipped_.push_back(t);
           // Refusing needs one; mending, a few to know what to move.
           if (state_->repair_rounds <= 0 || flipped_.size() >= 16) return false;
         }
       }
     return flipped_.empty();
+  }
+
+  // The input triangles with a vertex carried by face f but not all three
+  // in f, cached per face: a triangle's vertices change faces only in a
+  // collapse whose star holds their old and new faces (preprocess_collapse
+  // drops those faces' lists), so a triangle wholly in another face f stays
+  // so, and one straddling f keeps a vertex in f.
+  const std::vector<uint32_t>& straddling(int f) {
+    const MapsState& st = *state_;
+    if (straddle_ok_.size() <= size_t(f)) straddle_ok_.resize(st.carried.size(), 0), straddle_.resize(st.carried.size());
+    std::vector<uint32_t>& S = straddle_[size_t(f)];
+    if (!straddle_ok_[size_t(f)]) {
+      S.clear();
+      for (uint32_t w : st.carried[size_t(f)])
+        for (uint32_t j = st.tri_begin[w]; j < st.tri_begin[w + 1]; ++j) {
+          const auto& T = st.tris[st.tri_list[j]];
+          if (st.assign[T[0]].face != f || st.assign[T[1]].face != f || st.assign[T[2]].face != f)
+            S.push_back(st.tri_list[j]);
+        }
+      straddle_ok_[size_t(f)] = 1;
+    }
+    return S;
   }
 
   // Ring r_0 = v1, r_1 = vl, ..., r_{K-1} = vr of v0, counter-clockwise,
@@ -617,8 +674,10 @@ class ModMapsT : public OpenMesh::Decimater::ModBaseT<MeshT> {
   std::vector<Vec3> pos_, old_n_, outer_n_;
   std::vector<double> new_mass_;
   std::vector<P2> z_;
-  std::vector<unsigned> mark_, pmark_, tmark_;
-  std::vector<uint32_t> pindex_, around_, flipped_, movable_;
+  std::vector<unsigned> mark_, pmark_, tmark_, fmark_;
+  std::vector<uint32_t> pindex_, around_, flipped_, movable_, check_;
+  std::vector<std::vector<uint32_t>> straddle_;  // straddling(): per face
+  std::vector<char> straddle_ok_;
   std::vector<unsigned> cmark_;  // relocate_checked: ring vertex marks and slots
   std::vector<uint32_t> cslot_;
   unsigned cstamp_ = 0;

@@ -97,7 +97,22 @@ struct BaseDomainOptions {
   // 8.17e-4 -> 8.47e-4, fandisk 1.04e-3 -> 1.46e-3 (self-intersections 0 ->
   // 50), homer +2 %, better on elephant (-5 %) and armadillo (-10 %); nmc
   // bench BD-rate vs Draco cl7 femur -38.2 -> -37.3 %, camel -46.5 -> -40.4 %.
-  bool id_ties = false;
+  // On since session 6: issue 3 asks for 0 parameterization flips, which
+  // needs the simplification and the final check to use the same charts
+  // (with wide_flip_check: dev set 21 -> 0 flips, crossings 0).
+  bool id_ties = true;
+  // The flip check (refuse_flips) looks at the input triangles with a
+  // relocated vertex or a vertex at the collapse's ring, and, with
+  // wide_flip_check, also at those carried by any other face around a ring
+  // vertex: rule 3 of the level charts (maps_orient.h) unfolds the run of
+  // faces around a level vertex, and the collapse changes the ring of every
+  // ring vertex, so such a triangle can flip although none of its points
+  // moves (session 5's "hole": mended collapses later showed flips there).
+  // Measured (session 6, bench_base_domain --base 40, with id_ties): dev set
+  // param flips 0 and crossings 0 (without it: homer 10 crossings); simplify
+  // CPU about 1.8x (bunny00 10 -> 17 s, camel 2.1 -> 3.7 s). A collapse taken
+  // on a stale answer can still flip one (recheck; two_components(3) at 50).
+  bool wide_flip_check = true;
   // Mending flips instead of refusing (refuse_flips): when relocating a
   // collapse's carried vertices flips an input triangle, up to this many
   // rounds move the relocated vertices of the flipped triangles to the mean
