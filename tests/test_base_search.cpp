@@ -52,11 +52,17 @@ TEST_CASE("the base search keeps the best-scoring base and reports every try", "
   CHECK(r->base_candidates[0].requested == 0);
   double best = -1;
   size_t best_base = 0;
+  int best_levels = 0;
   for (const BaseCandidate& c : r->base_candidates) {
     if (c.requested > 0) CHECK(static_cast<double>(c.requested) <= input.points.size() / options.base_search.min_input_per_base);
-    if (c.ok && c.score > best) best = c.score, best_base = c.base_vertices;
+    if (c.ok && c.score > best) best = c.score, best_base = c.base_vertices, best_levels = c.levels;
   }
   CHECK(r->base_vertices == best_base);
+  CHECK(r->levels == best_levels);
+  // The last try is one level finer, at half the best base of the others.
+  const BaseCandidate& finer = r->base_candidates.back();
+  CHECK(finer.levels == options.levels + 1);
+  for (size_t k = 0; k + 1 < r->base_candidates.size(); ++k) CHECK(r->base_candidates[k].levels == options.levels);
   // The kept stream is the one that was scored.
   CHECK(rd_window_score(r->plane_psnr, input.points.size(), options.base_search.score_min_bpv,
                         options.base_search.score_max_bpv) == Approx(best).margin(0.5));

@@ -69,6 +69,10 @@ double rd_window_score(const std::vector<std::pair<uint64_t, double>>& plane_psn
 
 namespace {
 
+// The level search stops here: 6 levels over a base of a few dozen vertices
+// is already ~10^5 output vertices per 10^4 input ones.
+constexpr int kMaxSearchLevels = 5;
+
 // One remesh (or recognised normal mesh) → coded stream → PSNR per plane.
 struct Attempt {
   EncodeInput in;
@@ -82,33 +86,33 @@ struct Attempt {
 };
 
 StatusOr<Attempt> attempt_encode(const TriMesh& input, const EncodeMeshOptions& o, const EncodeInput& proto,
-                                 size_t base_vertices, const MeshReference* ref) {
+                                 size_t base_vertices, int levels, const MeshReference* ref) {
   const auto t0 = std::chrono::steady_clock::now();
   Attempt a;
   a.in = proto;
   EncodeInput& in = a.in;
   const PositionGrid grid = make_position_grid(in.input_box, in.position_bits);
   if (o.semi_regular) {
-    int levels = o.levels;
+    int found_levels = o.levels;
     StatusOr<RemeshedInput> r = recognize_semi_regular(input, o.levels);
-    if (!r.is_ok()) r = recognize_semi_regular_any(input, &levels);
+    if (!r.is_ok()) r = recognize_semi_regular_any(input, &found_levels);
     if (!r.is_ok()) return r.status();
     // Already a normal mesh: snap its base to the grid; finer levels stay.
     in.base = r->base;
     quantize_mesh_positions(in.base, grid);
     in.finest_points = r->finest_points;
     std::copy(in.base.points.begin(), in.base.points.end(), in.finest_points.begin());
-    in.levels = levels;
+    in.levels = found_levels;
   } else {
     BaseDomainOptions domain = o.domain;
     domain.base_vertices = base_vertices;
     NormalRemeshOptions ro = o.remesh;
-    ro.levels = o.levels;
+    ro.levels = levels;
     ro.base_bits = in.position_bits;
     NMC_ASSIGN_OR_RETURN(NormalRemeshResult r, remesh_to_normal_mesh(input, domain, ro));
     in.base = r.mesh.base;
     in.finest_points = std::move(r.finest_points);
-    in.levels = o.levels;
+    in.levels = levels;
     a.non_normal_vertices = r.non_normal_count;
     a.flipped_faces = r.flipped_faces;
     a.stage_seconds = r.stage_seconds;
@@ -161,7 +165,7 @@ StatusOr<EncodeMeshResult> encode_mesh(const TriMesh& input, const EncodeMeshOpt
     ref = std::make_unique<MeshReference>(input, o.rd_metro);
 
   const auto ta = std::chrono::steady_clock::now();
-  NMC_ASSIGN_OR_RETURN(Attempt best, attempt_encode(input, o, proto, o.domain.base_vertices, ref.get()));
+  NMC_ASSIGN_OR_RETURN(Attempt best, attempt_encode(input, o, proto, o.domain.base_vertices, o.levels, ref.get()));
   if (search) {
     // Every larger base up to `steps`, the best score kept: the floor is not
     // monotone in the base size (homer, session 3: 57.1 dB at 40 base
@@ -170,14 +174,15 @@ StatusOr<EncodeMeshResult> encode_mesh(const TriMesh& input, const EncodeMeshOpt
     const double v = static_cast<double>(proto.input_vertices);
     auto score = [&](const Attempt& a) { return rd_window_score(a.plane_psnr, proto.input_vertices, bs.score_min_bpv, bs.score_max_bpv); };
     double best_score = score(best);
-    res.base_candidates.push_back({0, best.in.base.points.size(), true, full_psnr(best), best_score, seconds_since(ta)});
+    res.base_candidates.push_back(
+        {0, o.levels, best.in.base.points.size(), true, full_psnr(best), best_score, seconds_since(ta)});
     size_t size = best.in.base.points.size();
     for (int step = 0; step < bs.steps && full_psnr(best) < bs.enough_psnr; ++step) {
       size = static_cast<size_t>(std::lround(static_cast<double>(size) * bs.factor));
       if (static_cast<double>(size) > v / bs.min_input_per_base) break;
       const auto tc = std::chrono::steady_clock::now();
-      StatusOr<Attempt> next = attempt_encode(input, o, proto, size, ref.get());
-      BaseCandidate c{size, next.is_ok() ? next->in.base.points.size() : 0, next.is_ok(), 0, 0, 0};
+      StatusOr<Attempt> next = attempt_encode(input, o, proto, size, o.levels, ref.get());
+      BaseCandidate c{size, o.levels, next.is_ok() ? next->in.base.points.size() : 0, next.is_ok(), 0, 0, 0};
       if (next.is_ok()) c.full_psnr = full_psnr(*next), c.score = score(*next);
       c.seconds = seconds_since(tc);
       res.base_candidates.push_back(c);
@@ -186,6 +191,16 @@ StatusOr<EncodeMeshResult> encode_mesh(const TriMesh& input, const EncodeMeshOpt
         best_score = c.score;
         best = std::move(*next);
       }
+    }
+    const size_t half = best.in.base.points.size() / 2;
+    if (bs.try_finer_level && full_psnr(best) < bs.enough_psnr && o.levels < kMaxSearchLevels && half >= 12) {
+      const auto tc = std::chrono::steady_clock::now();
+      StatusOr<Attempt> next = attempt_encode(input, o, proto, half, o.levels + 1, ref.get());
+      BaseCandidate c{half, o.levels + 1, next.is_ok() ? next->in.base.points.size() : 0, next.is_ok(), 0, 0, 0};
+      if (next.is_ok()) c.full_psnr = full_psnr(*next), c.score = score(*next);
+      c.seconds = seconds_since(tc);
+      res.base_candidates.push_back(c);
+      if (c.ok && c.score > best_score) best = std::move(*next);
     }
   }
 

@@ -60,7 +60,7 @@ void add_encode_command(CLI::App& root, Commands& commands) {
     write_file_atomic(a->out, r->file);
     info.update(encode_report(*r, input.points.size()));
     for (const BaseCandidate& c : r->base_candidates)
-      info["base_search"].push_back({{"requested", c.requested}, {"base_vertices", c.base_vertices}, {"ok", c.ok},
+      info["base_search"].push_back({{"requested", c.requested}, {"levels", c.levels}, {"base_vertices", c.base_vertices}, {"ok", c.ok},
                                      {"full_psnr", c.full_psnr}, {"score", c.score}, {"seconds", c.seconds}});
     if (!a->report.empty()) write_json_atomic(a->report, info);
     if (a->out != "-")

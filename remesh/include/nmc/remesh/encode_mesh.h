@@ -68,11 +68,18 @@ struct BaseSearchOptions {
   // No base above input vertices / min_input_per_base (the simplification needs room).
   double min_input_per_base = 8.0;
   double score_min_bpv = 2.0, score_max_bpv = 16.0;  // rd_window_score's window
+  // Then one level more at half the best base (about twice its output
+  // vertices), kept if it scores better. Measured (session 6, fandisk): 5
+  // levels over 80 base vertices beat 4 over 160 at every PSNR from 50 to
+  // 75 dB (floor 72.6 -> 75.8 dB); on elephant it loses at every PSNR, and the
+  // score keeps 4 levels. Costs about two more 4-level remeshes.
+  bool try_finer_level = true;
 };
 
 // One base size the encoder tried.
 struct BaseCandidate {
   size_t requested = 0;      // BaseDomainOptions::base_vertices (0: automatic)
+  int levels = 0;            // quadrisection levels of the attempt
   size_t base_vertices = 0;  // what the remesher made
   bool ok = false;           // remeshed and coded
   double full_psnr = 0;      // PSNR of the full stream (the rd metric), when ok
