@@ -9,6 +9,7 @@ add_library(nmc_decoder STATIC
   src/butterfly.cpp
   src/transform.cpp
   src/base_mesh.cpp
+  src/base_refinement.cpp
   src/base_connectivity.cpp
   src/base_connectivity_coding.cpp
   src/base_connectivity_reorder.cpp

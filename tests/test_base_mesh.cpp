@@ -43,6 +43,7 @@ Bytes raw_chunk(const std::vector<std::array<uint32_t, 3>>& q, const std::vector
   w.write_varint(q.size());
   w.write_varint(faces.size());
   w.write_u8(0);
+  w.write_u8(0);  // Refine_Bits (format 0.3)
   int b = 0;
   while ((uint64_t(1) << b) < q.size()) ++b;
   if (index_bits_override >= 0) b = index_bits_override;
@@ -221,11 +222,12 @@ TEST_CASE("spec/02 §4: hostile base mesh chunks are rejected with the right cod
     w.write_varint(V);
     w.write_varint(nF);
     w.write_u8(1);
+    w.write_u8(0);  // Refine_Bits
     w.write_bytes(packed);
     return w.take();
   };
   const Bytes valid = raw_chunk(q, F, 12);
-  const Bytes valid_body(valid.begin() + 3, valid.end());
+  const Bytes valid_body(valid.begin() + 4, valid.end());
 
   DecodeLimits few_vertices;
   few_vertices.max_base_vertices = 11;
@@ -267,7 +269,7 @@ TEST_CASE("spec/02 §4: hostile base mesh chunks are rejected with the right cod
       {"valence above the limit", valid, StatusCode::kLimitExceeded, "valence", low_valence, g},
       {"face count above valence·V/3", [] { ByteWriter w; w.write_varint(4); w.write_varint(1u << 30); w.write_u8(0); return w.take(); }(),
        StatusCode::kLimitExceeded, "valence", def, g},
-      {"huge counts, no body", [] { ByteWriter w; w.write_varint(1u << 20); w.write_varint(1u << 21); w.write_u8(0); return w.take(); }(),
+      {"huge counts, no body", [] { ByteWriter w; w.write_varint(1u << 20); w.write_varint(1u << 21); w.write_u8(0); w.write_u8(0); return w.take(); }(),
        StatusCode::kCorrupt, "need", def, g},
       {"body one byte short", Bytes(valid.begin(), valid.end() - 1), StatusCode::kCorrupt, "need", def, g},
       {"body one byte long", [&] { Bytes b = valid; b.push_back(0); return b; }(), StatusCode::kCorrupt, "need", def, g},
@@ -281,7 +283,7 @@ TEST_CASE("spec/02 §4: hostile base mesh chunks are rejected with the right cod
       {"zstd frame of the wrong size", zstd_chunk(Bytes(valid_body.begin(), valid_body.end() - 1), 12, 20),
        StatusCode::kCorrupt, "zstd", def, g},
       {"two zstd frames", [&] { Bytes b = zstd_chunk(valid_body, 12, 20); Bytes again = zstd_chunk(valid_body, 12, 20);
-         b.insert(b.end(), again.begin() + 3, again.end()); return b; }(), StatusCode::kCorrupt, "one zstd frame", def, g},
+         b.insert(b.end(), again.begin() + 4, again.end()); return b; }(), StatusCode::kCorrupt, "one zstd frame", def, g},
       {"valid zstd", zstd_chunk(valid_body, 12, 20), StatusCode::kOk, "", def, g},
       {"varint overflow in the vertex count", Bytes{0xFF, 0xFF, 0xFF, 0xFF, 0x7F, 4, 0}, StatusCode::kCorrupt, "varint", def, g},
   };
@@ -325,7 +327,8 @@ TEST_CASE("spec/02 §2: no NaN or infinity by construction at the largest allowe
 
 TEST_CASE("spec/02 golden v0.1: a raw tetrahedron chunk", "[base_mesh][golden]") {
   // The base chunk of the golden file in test_container.cpp.
-  const Bytes chunk = {0x04, 0x04, 0x00, 0x00, 0xf0, 0x00, 0xf0, 0x00, 0xf0, 0x18, 0xcd, 0xe6};
+  // Format 0.3: the fourth byte is Refine_Bits = 0 (spec/02 §3).
+  const Bytes chunk = {0x04, 0x04, 0x00, 0x00, 0x00, 0xf0, 0x00, 0xf0, 0x00, 0xf0, 0x18, 0xcd, 0xe6};
   BoundingBox box;
   box.min = {0, 0, 0};
   box.max = {1, 1, 1};
@@ -562,6 +565,7 @@ TEST_CASE("spec/02 §7: method 2 counts are checked before anything is allocated
     w.write_varint(v);
     w.write_varint(f);
     w.write_u8(2);
+    w.write_u8(0);  // Refine_Bits
     w.write_bytes(rest);
     return w.take();
   };
@@ -597,7 +601,8 @@ TEST_CASE("spec/02 §7 golden v0.1 method 2: an icosahedron at B = 6", "[base_me
   // The icosahedron in traversal order: the fan of vertex 0 (C C C C, then R
   // closing it), the belt and the fan of vertex 11. A deliberate change to
   // method 2 must update these bytes and spec/02's change log.
-  const Bytes chunk = {0x0c, 0x14, 0x02, 0x1e, 0x33, 0xf8, 0x1e, 0x5f, 0xd4, 0xfc, 0xbc, 0xa5,
+  // Format 0.3: the 0x00 after the method is Refine_Bits (spec/02 §3).
+  const Bytes chunk = {0x0c, 0x14, 0x02, 0x00, 0x1e, 0x33, 0xf8, 0x1e, 0x5f, 0xd4, 0xfc, 0xbc, 0xa5,
                        0x3f, 0xf3, 0x46, 0xe2, 0x9d, 0x4c, 0xc0, 0x87, 0x7e, 0x43, 0xb3, 0x2a,
                        0x64, 0xd3, 0xa7, 0x3c, 0x3a, 0xb1, 0xba, 0xb5, 0x85, 0xc0};
   const std::vector<Face> faces = {{0, 1, 2},  {0, 2, 3},  {0, 3, 4},  {0, 4, 5},   {0, 5, 1},  {1, 5, 6},  {1, 6, 7},
@@ -613,5 +618,142 @@ TEST_CASE("spec/02 §7 golden v0.1 method 2: an icosahedron at B = 6", "[base_me
   CHECK(quantized(*m, g) == q);
   CHECK(encode_base_mesh(*m, g) == chunk);
   // The same mesh as a raw chunk (spec/02 §3) takes 60 bytes.
-  CHECK(raw_chunk(q, faces, 6).size() == 3 + 57);
+  CHECK(raw_chunk(q, faces, 6).size() == 4 + 57);
+}
+
+TEST_CASE("spec/02 §8: progressive precision: coarse chunk, refinement bits, midpoints, exact at the end",
+          "[base_mesh][progressive]") {
+  const PositionGrid g = grid_for(test::icosphere(2), 12);
+  const TriMesh base = traversal_ordered(test::icosphere(2), g);
+  const std::vector<GridPoint> full = quantized(base, g);
+  BaseRefinement r;
+  r.bits = 5;
+  r.plane = {1, 1, 2, 3, 7};  // bit 4, 3 in chunk 1, bit 2 in 2, bit 1 in 3, bit 0 in 7 (→ the last chunk)
+  for (bool traversal : {true, false}) {
+    BaseMeshEncodeOptions o;
+    o.allow_traversal = traversal;
+    o.refinement = r;
+    const Bytes chunk = encode_base_mesh(base, g, o);
+    BaseMeshEncodeOptions flat = o;
+    flat.refinement = BaseRefinement();
+    INFO("traversal " << traversal << ": " << chunk.size() << " bytes, " << encode_base_mesh(base, g, flat).size()
+                      << " with every bit");
+    if (traversal) CHECK(chunk.size() + 3 * full.size() * 5 / 8 / 2 < encode_base_mesh(base, g, flat).size());
+    StatusOr<DecodedBase> d = decode_base_chunk(chunk.data(), chunk.size(), g, DecodeLimits());
+    REQUIRE(d.is_ok());
+    CHECK(d->refinement.bits == 5);
+    CHECK(d->refinement.plane == r.plane);
+    CHECK(d->mesh.faces == base.faces);
+    for (size_t v = 0; v < full.size(); ++v)
+      for (int c = 0; c < 3; ++c) REQUIRE(d->q[v][c] == (full[v][c] >> 5 << 5));
+    for (int P : {5, 2}) {
+      BaseRefiner ref(g, *d, P);
+      // Before any bit: within half the coarse cell of the true position.
+      for (int k = 0; k < P; ++k) {
+        const Bytes bytes = pack_refinement(full, r, k, P);
+        REQUIRE(bytes.size() == ref.plane_bytes(k));
+        for (size_t i = 0; i < bytes.size(); ++i) {  // a byte at a time
+          size_t taken = 0;
+          REQUIRE(ref.feed(k, &bytes[i], 1, &taken).is_ok());
+          CHECK(taken == 1);
+        }
+        size_t taken = 1;
+        REQUIRE(ref.feed(k, nullptr, 0, &taken).is_ok());  // nothing more to take
+        CHECK(taken == 0);
+        const int known = refinement_bits_known(r, k + 1, P);
+        const std::vector<Vec3> expect = refined_base_points(g, full, r, known);
+        CHECK(same_points(ref.points(), expect));
+        // The midpoint: at most (2^u − 1)/2 steps from the true coordinate.
+        const double bound = 0.5 * double((1u << (r.bits - known)) - 1) * g.step * (1 + 1e-12);
+        const std::vector<Vec3> exact = refined_base_points(g, full, r, r.bits);
+        for (size_t v = 0; v < full.size(); ++v)
+          for (int c = 0; c < 3; ++c) REQUIRE(std::abs(expect[v][c] - exact[v][c]) <= bound);
+      }
+      // Every bit is in some chunk: the full stream has the exact positions.
+      CHECK(same_points(ref.points(), base.points));
+    }
+  }
+  // Chunk k of P: the bits whose plane, capped at P − 1, is k.
+  int first = 0, end = 0;
+  refinement_bits_in_plane(r, 3, 4, &first, &end);
+  CHECK((first == 3 && end == 5));
+  refinement_bits_in_plane(r, 0, 4, &first, &end);
+  CHECK(first == end);
+  CHECK(refinement_bytes_in_plane(r, 162, 1, 4) == (3 * 162 * 2 + 7) / 8);
+  CHECK(refinement_bytes_in_plane(r, 162, 0, 0) == 0);
+}
+
+TEST_CASE("spec/02 §8: the encoder defers the bits the first planes cannot use", "[base_mesh][progressive]") {
+  const PositionGrid g = make_position_grid(BoundingBox{Vec3(0, 0, 0), Vec3(1, 1, 1)}, 14);
+  // Plane n's level-0 threshold 2^n·Δ; Δ = 2^-20, top plane 12: plane 12's
+  // threshold is 2^-8 ≈ 64 grid steps.
+  const double delta = std::ldexp(1.0, -20);
+  const BaseRefinement r = choose_base_refinement(g, delta, 12, 13, 0);
+  // Bit b waits for the first plane n with 2^(n−20) ≤ 2^b·step (step ≈ 2^-14).
+  REQUIRE(r.bits >= 5);
+  CHECK(r.bits <= 7);
+  for (int i = 0; i < r.bits; ++i) {
+    const int b = r.bits - 1 - i;
+    const int k = r.plane[i], n = 12 - k;
+    CHECK(std::ldexp(delta, n) <= std::ldexp(g.step, b));
+    if (k > 0) CHECK(std::ldexp(delta, n + 1) > std::ldexp(g.step, b));
+    if (i > 0) CHECK(r.plane[i] >= r.plane[i - 1]);
+  }
+  CHECK(choose_base_refinement(g, delta, 12, 0, 0).bits == 0);  // no planes: every bit in the chunk
+  // A larger shift sends bits earlier, so fewer are deferred.
+  CHECK(choose_base_refinement(g, delta, 12, 13, 2).bits < r.bits);
+  // Never all bits: at most B − 1.
+  CHECK(choose_base_refinement(g, 1.0, 30, 31, -40).bits == 13);
+}
+
+TEST_CASE("spec/02 §3, §8: hostile refinement fields and bytes", "[base_mesh][progressive][hostile]") {
+  const PositionGrid g = grid_for(test::icosahedron(), 10);
+  const TriMesh base = traversal_ordered(test::icosahedron(), g);
+  const std::vector<GridPoint> full = quantized(base, g);
+  BaseMeshEncodeOptions o;
+  o.refinement.bits = 3;
+  o.refinement.plane = {0, 1, 1};
+  const Bytes good = encode_base_mesh(base, g, o);
+  REQUIRE(good[3] == 3);
+  struct Case {
+    const char* name;
+    Bytes bytes;
+    const char* message_part;
+  };
+  const auto with = [&](size_t at, uint8_t value) {
+    Bytes b = good;
+    b[at] = value;
+    return b;
+  };
+  const std::vector<Case> cases = {
+      {"Refine_Bits = B", with(3, 10), "10 refinement bits on a 10-bit grid"},
+      {"Refine_Bits = 255", with(3, 255), "refinement bits"},
+      {"decreasing Refine_Plane", with(6, 0), "Refine_Plane 2 is 0, below the previous 1"},
+      {"cut in the plane list", Bytes(good.begin(), good.begin() + 5), "Refine_Plane 1 of 3 is missing"},
+      {"no Refine_Bits", Bytes(good.begin(), good.begin() + 3), "no Refine_Bits"},
+  };
+  for (const Case& c : cases) {
+    StatusOr<DecodedBase> r = decode_base_chunk(c.bytes.data(), c.bytes.size(), g, DecodeLimits());
+    const Status s = r.is_ok() ? Status::ok() : r.status();
+    INFO(c.name << " -> " << s.to_string());
+    CHECK(s.code() == StatusCode::kCorrupt);
+    CHECK(s.message().find(c.message_part) != std::string::npos);
+  }
+  // Padding: 12 vertices · 3 coordinates = 36 bits in chunk 0; bits 36..39 of
+  // its last byte must be 0.
+  StatusOr<DecodedBase> d = decode_base_chunk(good.data(), good.size(), g, DecodeLimits());
+  REQUIRE(d.is_ok());
+  Bytes bytes = pack_refinement(full, o.refinement, 0, 2);
+  REQUIRE(bytes.size() == 5);
+  bytes.back() |= 0x10;
+  BaseRefiner ref(g, *d, 2);
+  size_t taken = 0;
+  const Status s = ref.feed(0, bytes.data(), bytes.size(), &taken);
+  CHECK(s.code() == StatusCode::kCorrupt);
+  CHECK(s.message().find("padding bit 4 of bit-plane chunk 0") != std::string::npos);
+  // A later chunk while this one's refinement is incomplete.
+  BaseRefiner cut(g, *d, 2);
+  REQUIRE(cut.feed(0, bytes.data(), 2, &taken).is_ok());
+  CHECK(cut.feed(1, bytes.data(), 1, &taken).code() == StatusCode::kCorrupt);
+  CHECK(cut.feed(0, bytes.data(), 1, &taken).is_ok());  // the same chunk goes on
 }

@@ -48,6 +48,12 @@ bool same_mesh(const TriMesh& a, const TriMesh& b) {
          (a.points.empty() || std::memcmp(a.points.data(), b.points.data(), a.points.size() * sizeof(Vec3)) == 0);
 }
 
+// The first a.size() points of b... the base vertices lead every level's points.
+bool same_points_prefix(const std::vector<Vec3>& level_points, const std::vector<Vec3>& base) {
+  if (level_points.size() < base.size()) return false;
+  return std::memcmp(level_points.data(), base.data(), base.size() * sizeof(Vec3)) == 0;
+}
+
 std::vector<uint8_t> encode_file(const Fixture& f, const EncodeOptions& o = {}, uint64_t max_bytes = 0) {
   StatusOr<EncodedStream> s = encode_stream(f.input, o);
   REQUIRE(s.is_ok());
@@ -210,4 +216,65 @@ TEST_CASE("an already remeshed mesh is recognised with its base and levels", "[c
   TriMesh shuffled = fine;
   std::swap(shuffled.faces[5], shuffled.faces[77]);
   CHECK_FALSE(recognize_semi_regular_any(shuffled, &levels).is_ok());
+}
+
+TEST_CASE("format 0.3: progressive base precision: the whole stream is exact, prefixes inside the refinement "
+          "bits decode, a short chunk is corrupt", "[codec][progressive]") {
+  Fixture f = make_fixture(test::icosahedron(), 3);
+  EncodeOptions off;
+  off.progressive_base = false;
+  StatusOr<EncodedStream> on_s = encode_stream(f.input), off_s = encode_stream(f.input, off);
+  REQUIRE(on_s.is_ok());
+  REQUIRE(off_s.is_ok());
+  const BaseRefinement& r = on_s->base_refinement;
+  REQUIRE(r.bits > 0);
+  CHECK(off_s->base_refinement.bits == 0);
+  // (The chunk need not shrink here: zstd packs the icosahedron's symmetric
+  // coordinates, low bits included; test_base_mesh checks method 2.)
+  INFO("base chunk " << on_s->base_chunk.size() << " bytes with " << r.bits << " refinement bits, "
+                     << off_s->base_chunk.size() << " without");
+  const std::vector<uint8_t> file = *write_stream(*on_s), flat = *write_stream(*off_s);
+  StatusOr<DecodeResult> a = decode_buffer(file.data(), file.size()), b = decode_buffer(flat.data(), flat.size());
+  REQUIRE(a.is_ok());
+  REQUIRE(b.is_ok());
+  CHECK(same_mesh(a->mesh, b->mesh));  // every bit arrives: the format 0.2 reconstruction bit for bit
+
+  // Prefixes ending inside the first chunk with refinement bytes.
+  ParsedContainer parsed;
+  REQUIRE(parse_container(file.data(), file.size(), DecodeLimits(), &parsed).is_ok());
+  const int P = on_s->coefficients.params.plane_count;
+  const size_t V0 = f.input.base.points.size();
+  int k = 0;
+  while (k < P && refinement_bytes_in_plane(r, V0, k, P) == 0) ++k;
+  REQUIRE(k < P);
+  const ChunkInfo& chunk = parsed.toc[size_t(k) + 1];  // chunk 0 is the base mesh
+  const uint64_t R = refinement_bytes_in_plane(r, V0, k, P);
+  const PositionGrid grid = position_grid(parsed.header);
+  const int before = refinement_bits_known(r, k, P);
+  const std::vector<Vec3> start = refined_base_points(grid, on_s->base_q, r, before);
+  const std::vector<Vec3> end = refined_base_points(grid, on_s->base_q, r, refinement_bits_known(r, k + 1, P));
+  for (uint64_t n = 0; n <= R; ++n) {
+    std::vector<uint8_t> cut(file.begin(), file.begin() + static_cast<std::ptrdiff_t>(chunk.offset + n));
+    StatusOr<DecodeResult> d = decode_buffer(cut.data(), cut.size());
+    REQUIRE(d.is_ok());
+    CHECK(d->stream_status.code() == StatusCode::kTruncated);
+    // A pass (one bit of every coordinate) counts once its last bit is there.
+    const int known = std::min<int>(refinement_bits_known(r, k + 1, P), before + int(8 * n / (3 * V0)));
+    CHECK(same_points_prefix(d->mesh.points, refined_base_points(grid, on_s->base_q, r, known)));
+    if (n == R) CHECK(same_points_prefix(d->mesh.points, end));
+    if (n == 0) CHECK(same_points_prefix(d->mesh.points, start));
+  }
+  // The same chunk complete (no Partial flag) but shorter than its refinement.
+  std::vector<ChunkPayload> chunks;
+  for (size_t i = 0; i < parsed.toc.size(); ++i) {
+    ChunkPayload c{parsed.toc[i].type, std::vector<uint8_t>(parsed.chunks[i].data, parsed.chunks[i].data + parsed.chunks[i].size)};
+    if (i == size_t(k) + 1) c.bytes.resize(static_cast<size_t>(R - 1));
+    chunks.push_back(std::move(c));
+  }
+  StatusOr<std::vector<uint8_t>> bad = write_container(parsed.header, chunks);
+  REQUIRE(bad.is_ok());
+  StatusOr<DecodeResult> d = decode_buffer(bad->data(), bad->size());
+  REQUIRE_FALSE(d.is_ok());
+  CHECK(d.status().code() == StatusCode::kCorrupt);
+  CHECK(d.status().message().find("base refinement needs") != std::string::npos);
 }

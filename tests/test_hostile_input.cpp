@@ -166,6 +166,7 @@ Bytes raw_base_chunk(const std::vector<std::array<uint32_t, 3>>& q, const std::v
   w.write_varint(q.size());
   w.write_varint(faces.size());
   w.write_u8(0);
+  w.write_u8(0);  // Refine_Bits (format 0.3)
   int b = 0;
   while ((uint64_t(1) << b) < q.size()) ++b;
   BitWriter bw;

@@ -94,7 +94,10 @@ TEST_CASE("PSNR is monotone over 200+ prefixes decoded at the full level", "[pro
 // is re-encoded here with the current encoder. No remeshing, so it is quick.
 namespace {
 
-void check_fixed_normal_mesh(int full_level) {
+// refinement_bytes: also 24 sizes inside the base refinement bytes at the
+// start of every chunk that has them (spec/02 §8), each pass's last byte and
+// the one before it.
+void check_fixed_normal_mesh(int full_level, bool refinement_bytes = false) {
   std::ifstream in(NMC_TEST_DATA_DIR "/bumpy_sphere_remesh_f964511.nmc", std::ios::binary);
   REQUIRE(in.good());
   const std::vector<uint8_t> fixture((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
@@ -133,6 +136,22 @@ void check_fixed_normal_mesh(int full_level) {
   for (uint64_t e : ends) sizes.insert({size_t(chunk_start + e - 1), size_t(chunk_start + e)});
   const double head = double(chunk_start + st->base_chunk.size());
   for (int k = 0; k < 40; ++k) sizes.insert(static_cast<size_t>(head * std::pow(double(file->size()) / head, k / 39.0)));
+  if (refinement_bytes) {
+    REQUIRE(st->base_refinement.bits > 0);
+    ParsedContainer parsed;
+    REQUIRE(parse_container(file->data(), file->size(), DecodeLimits(), &parsed).is_ok());
+    const int P = static_cast<int>(ends.size());
+    const uint64_t coords = 3 * st->base_q.size();
+    size_t inside = 0;
+    for (int k = 0; k < P; ++k) {
+      const uint64_t R = refinement_bytes_in_plane(st->base_refinement, st->base_q.size(), k, P);
+      const uint64_t at = parsed.toc[size_t(k) + 1].offset;  // chunk 0 is the base mesh
+      for (uint64_t n = 0; n <= R; n += std::max<uint64_t>(1, R / 24)) sizes.insert(size_t(at + n)), ++inside;
+      for (uint64_t pass = 1; pass * coords <= 8 * R; ++pass)
+        sizes.insert({size_t(at + (pass * coords + 7) / 8 - 1), size_t(at + (pass * coords + 7) / 8)});
+    }
+    CHECK(inside >= 24);
+  }
   const auto [worst_drop, best] = check_prefix_psnr(*file, sizes, ref, full_level);
   WARN("fixed normal mesh, level " << full_level << ": largest PSNR drop " << worst_drop << " dB; final " << best << " dB");
   CHECK(best > 70.0);
@@ -146,4 +165,46 @@ TEST_CASE("PSNR is monotone over the plane ends of a fixed hard normal mesh, aut
 
 TEST_CASE("PSNR is monotone over the plane ends of a fixed hard normal mesh, full level", "[progressive]") {
   check_fixed_normal_mesh(4);
+}
+
+TEST_CASE("PSNR is monotone inside the base refinement bytes of the chunks (format 0.3), fixed normal mesh",
+          "[progressive]") {
+  check_fixed_normal_mesh(-1, true);
+}
+
+// Regenerates the fixture above after a format change: the normal mesh, as
+// decoded at level 4 by a build of the previous format (`nmc decode OLD.nmc
+// MESH.obj --level 4`, 17 significant digits), coded again by the unguarded
+// encoder (plain rounding: the same quantized values, so the same hard plane
+// end) with the fixture's header: box [-1, 1]^3, 14 bits, the bumpy sphere's
+// 2562 vertices and 5120 faces, 16 planes, γ = 1/2.
+// Run: NMC_REGEN_IN=MESH.obj NMC_REGEN_OUT=new.nmc test_progressive_quality "[.regen_fixture]"
+TEST_CASE("regenerate the fixed hard normal mesh fixture", "[.regen_fixture]") {
+  const char* in = std::getenv("NMC_REGEN_IN");
+  const char* out = std::getenv("NMC_REGEN_OUT");
+  if (!in || !out) return;
+  StatusOr<TriMesh> mesh = read_mesh(in);
+  REQUIRE(mesh.is_ok());
+  StatusOr<RemeshedInput> nm = recognize_semi_regular(*mesh, 4);
+  REQUIRE(nm.is_ok());
+  EncodeInput ei;
+  ei.base = nm->base;
+  ei.finest_points = nm->finest_points;
+  ei.levels = 4;
+  ei.input_vertices = 2562;
+  ei.input_faces = 5120;
+  ei.input_box.min = Vec3(-1, -1, -1);
+  ei.input_box.max = Vec3(1, 1, 1);
+  ei.position_bits = 14;
+  EncodeOptions eo;
+  eo.guard_plane_ends = false;
+  StatusOr<EncodedStream> st = encode_stream(ei, eo);
+  REQUIRE(st.is_ok());
+  StatusOr<std::vector<uint8_t>> file = write_stream(*st);
+  REQUIRE(file.is_ok());
+  std::ofstream o(out, std::ios::binary);
+  o.write(reinterpret_cast<const char*>(file->data()), static_cast<std::streamsize>(file->size()));
+  REQUIRE(o.good());
+  std::printf("wrote %s: %zu bytes, %zu planes, %d base refinement bits\n", out, file->size(),
+              st->coefficients.planes.size(), st->base_refinement.bits);
 }

@@ -81,12 +81,16 @@ bool traverse(const std::vector<Face>& faces, uint32_t vertex_count, std::vector
 // Method 2 body (spec/02 §7): the range-coded traversal with the positions of
 // new vertices interleaved. False if `base` is not in its traversal order
 // (traverse() would renumber it) or V0 > kMaxTraversalVertices.
-bool encode_body(const TriMesh& base, const PositionGrid& grid, std::vector<uint8_t>* out);
+// Positions are the integers q (one per vertex, each < 2^bits): the coarse grid
+// of spec/02 §3 when base bits are refined in the bit-plane chunks.
+bool encode_body(const TriMesh& base, const std::vector<std::array<uint32_t, 3>>& q, int bits,
+                 std::vector<uint8_t>* out);
 // Decodes a method 2 body for counts already checked by the caller
 // (V0 ≤ kMaxTraversalVertices, F0 even, 3·F0 ≤ 32·V0): faces and points, not
 // yet validated as a manifold. kCorrupt on any inconsistency.
-Status decode_body(const uint8_t* data, size_t size, uint32_t vertex_count, uint32_t face_count,
-                   const PositionGrid& grid, TriMesh* out);
+// out->faces and *q (the integer positions on the `bits`-bit grid).
+Status decode_body(const uint8_t* data, size_t size, uint32_t vertex_count, uint32_t face_count, int bits,
+                   TriMesh* out, std::vector<std::array<uint32_t, 3>>* q);
 
 }  // namespace base_traversal
 }  // namespace nmc

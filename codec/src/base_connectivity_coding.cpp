@@ -39,7 +39,7 @@ Q parallelogram(const std::vector<Q>& q, const Loop& cur, uint32_t max_q) {
 
 }  // namespace
 
-bool encode_body(const TriMesh& base, const PositionGrid& grid, std::vector<uint8_t>* coded) {
+bool encode_body(const TriMesh& base, const std::vector<Q>& q, int bits, std::vector<uint8_t>* coded) {
   const uint32_t V = static_cast<uint32_t>(base.points.size());
   if (V > kMaxTraversalVertices) return false;
   std::vector<Step> steps;
@@ -48,22 +48,22 @@ bool encode_body(const TriMesh& base, const PositionGrid& grid, std::vector<uint
   if (!traverse(base.faces, V, &steps, &new_to_old, &faces) || faces != base.faces) return false;
   for (uint32_t i = 0; i < V; ++i)
     if (new_to_old[i] != i) return false;
-  std::vector<Q> q(V);
-  for (uint32_t i = 0; i < V; ++i) q[i] = quantize_position(grid, base.points[i]);
+  if (q.size() != V || bits < 1 || bits > 31) return false;
+  const uint32_t max_q = (uint32_t(1) << bits) - 1;
 
   base_coding::Sink out;
   OpContexts ops;
   ResidualContexts res;
   const auto delta = [&](uint32_t v, uint32_t from) {
     for (int i = 0; i < 3; ++i)
-      out.residual(res, base_coding::kDelta, int64_t(q[v][i]) - int64_t(q[from][i]), grid.bits);
+      out.residual(res, base_coding::kDelta, int64_t(q[v][i]) - int64_t(q[from][i]), bits);
   };
   State st(V);
   int prev = kAfterStart;
   for (const Step& s : steps) {
     if (s.start) {
       const uint32_t v = st.vertices();
-      for (int i = 0; i < 3; ++i) out.raw(q[v][i], grid.bits);
+      for (int i = 0; i < 3; ++i) out.raw(q[v][i], bits);
       delta(v + 1, v);
       delta(v + 2, v + 1);
       (void)st.start_component();
@@ -88,10 +88,10 @@ bool encode_body(const TriMesh& base, const PositionGrid& grid, std::vector<uint
       out.uniform(s.j, uint32_t(st.below(s.s).size()));
     }
     if (s.op == kC) {
-      const Q p = parallelogram(q, st.current(), grid.max_q());
+      const Q p = parallelogram(q, st.current(), max_q);
       const uint32_t x = st.vertices();
       for (int i = 0; i < 3; ++i)
-        out.residual(res, base_coding::kParallelogram, int64_t(q[x][i]) - int64_t(p[i]), grid.bits);
+        out.residual(res, base_coding::kParallelogram, int64_t(q[x][i]) - int64_t(p[i]), bits);
     }
     (void)st.apply(s.op, s.s, s.j);  // traverse() applied the same steps
     prev = s.op;
@@ -100,17 +100,17 @@ bool encode_body(const TriMesh& base, const PositionGrid& grid, std::vector<uint
   return true;
 }
 
-Status decode_body(const uint8_t* data, size_t size, uint32_t vertex_count, uint32_t face_count,
-                   const PositionGrid& grid, TriMesh* out) {
+Status decode_body(const uint8_t* data, size_t size, uint32_t vertex_count, uint32_t face_count, int bits,
+                   TriMesh* out, std::vector<Q>* q_out) {
   base_coding::Source in(data, size);
   OpContexts ops;
   ResidualContexts res;
   std::vector<Q> q(vertex_count);
-  const uint32_t max_q = grid.max_q();
+  const uint32_t max_q = bits >= 32 ? 0xFFFFFFFFu : (uint32_t(1) << bits) - 1;
   const auto set = [&](uint32_t v, const Q& pred, int kind) -> Status {
     for (int i = 0; i < 3; ++i) {
       int64_t r = 0;
-      NMC_RETURN_IF_ERROR(in.residual(res, kind, grid.bits, &r));
+      NMC_RETURN_IF_ERROR(in.residual(res, kind, bits, &r));
       const int64_t value = int64_t(pred[i]) + r;
       if (value < 0 || value > int64_t(max_q))
         return NMC_FAILURE(kCorrupt, "base mesh: vertex %u: coordinate %lld is off the grid", v,
@@ -125,7 +125,7 @@ Status decode_body(const uint8_t* data, size_t size, uint32_t vertex_count, uint
     if (st.idle()) {
       NMC_RETURN_IF_ERROR(st.start_component());
       const uint32_t v = st.vertices() - 3;
-      for (int i = 0; i < 3; ++i) NMC_RETURN_IF_ERROR(in.raw(grid.bits, &q[v][i]));
+      for (int i = 0; i < 3; ++i) NMC_RETURN_IF_ERROR(in.raw(bits, &q[v][i]));
       if (q[v][0] > max_q || q[v][1] > max_q || q[v][2] > max_q)
         return NMC_FAILURE(kCorrupt, "base mesh: vertex %u is off the grid", v);
       NMC_RETURN_IF_ERROR(set(v + 1, q[v], base_coding::kDelta));
@@ -176,8 +176,7 @@ Status decode_body(const uint8_t* data, size_t size, uint32_t vertex_count, uint
     return NMC_FAILURE(kCorrupt, "base mesh: the traversal makes %u of %u vertices", st.vertices(), vertex_count);
   NMC_RETURN_IF_ERROR(in.finish());
   out->faces = st.faces();
-  out->points.resize(vertex_count);
-  for (uint32_t v = 0; v < vertex_count; ++v) out->points[v] = dequantize_position(grid, q[v]);
+  *q_out = std::move(q);
   return Status::ok();
 }
 

@@ -30,12 +30,10 @@ uint64_t body_bits(uint64_t vertices, uint64_t faces, int position_bits) {
   return 3 * vertices * uint64_t(position_bits) + 3 * faces * uint64_t(index_bits(vertices));
 }
 
-std::vector<uint8_t> pack_body(const TriMesh& base, const PositionGrid& grid) {
+std::vector<uint8_t> pack_body(const TriMesh& base, const std::vector<GridPoint>& q, int bits) {
   BitWriter w;
-  for (const Vec3& p : base.points) {
-    const std::array<uint32_t, 3> q = quantize_position(grid, p);
-    for (int i = 0; i < 3; ++i) w.write_bits(q[i], grid.bits);
-  }
+  for (const GridPoint& p : q)
+    for (int i = 0; i < 3; ++i) w.write_bits(p[i], bits);
   const int b = index_bits(base.points.size());
   for (const Face& f : base.faces)
     for (int k = 0; k < 3; ++k) w.write_bits(f[k], b);
@@ -126,6 +124,14 @@ Status validate_connectivity(const std::vector<Face>& faces, uint32_t vertex_cou
 
 }  // namespace
 
+// Shifts the coarse integers into place and reconstructs the points with no
+// refinement bit known.
+static void finish_coarse(const PositionGrid& grid, DecodedBase* b) {
+  for (GridPoint& p : b->q)
+    for (uint32_t& c : p) c <<= b->refinement.bits;
+  b->mesh.points = refined_base_points(grid, b->q, b->refinement, 0);
+}
+
 PositionGrid make_position_grid(const BoundingBox& input_box, int bits) {
   // The grid of the box the header can store (binary32, rounded outward:
   // spec/01 §4), so the encoder's grid is the decoder's.
@@ -195,12 +201,21 @@ void quantize_mesh_positions(TriMesh& mesh, const PositionGrid& grid) {
 }
 
 size_t encode_base_mesh_bound(size_t vertices, size_t faces, int bits) {
-  return 5 + 5 + 1 + static_cast<size_t>((body_bits(vertices, faces, bits) + 7) / 8);
+  // Counts, method, Refine_Bits and at most 30 Refine_Plane bytes, the raw body.
+  return 5 + 5 + 1 + 1 + 30 + static_cast<size_t>((body_bits(vertices, faces, bits) + 7) / 8);
 }
 
 std::vector<uint8_t> encode_base_mesh(const TriMesh& base, const PositionGrid& grid,
                                       const BaseMeshEncodeOptions& options) {
-  const std::vector<uint8_t> raw = pack_body(base, grid);
+  // The chunk's grid: the top B − r bits of every coordinate.
+  const BaseRefinement& refine = options.refinement;
+  const int coarse_bits = grid.bits - refine.bits;
+  std::vector<GridPoint> q(base.points.size());
+  for (size_t v = 0; v < q.size(); ++v) {
+    q[v] = quantize_position(grid, base.points[v]);
+    for (uint32_t& c : q[v]) c >>= refine.bits;
+  }
+  const std::vector<uint8_t> raw = pack_body(base, q, coarse_bits);
   ByteWriter w;
   w.write_varint(base.points.size());
   w.write_varint(base.faces.size());
@@ -218,7 +233,7 @@ std::vector<uint8_t> encode_base_mesh(const TriMesh& base, const PositionGrid& g
   if (options.allow_traversal) {
     std::vector<uint8_t> coded;
     ByteWriter t;
-    const bool ok = base_traversal::encode_body(base, grid, &coded);
+    const bool ok = base_traversal::encode_body(base, q, coarse_bits, &coded);
     t.write_varint(coded.size());
     t.write_bytes(coded);
     if (ok && t.size() < body.size()) {
@@ -227,12 +242,20 @@ std::vector<uint8_t> encode_base_mesh(const TriMesh& base, const PositionGrid& g
     }
   }
   w.write_u8(static_cast<uint8_t>(method));
+  w.write_u8(static_cast<uint8_t>(refine.bits));
+  for (int i = 0; i < refine.bits; ++i) w.write_u8(refine.plane[i]);
   w.write_bytes(body);
   return w.take();
 }
 
 StatusOr<TriMesh> decode_base_mesh(const uint8_t* data, size_t size, const PositionGrid& grid,
                                    const DecodeLimits& limits) {
+  NMC_ASSIGN_OR_RETURN(DecodedBase b, decode_base_chunk(data, size, grid, limits));
+  return std::move(b.mesh);
+}
+
+StatusOr<DecodedBase> decode_base_chunk(const uint8_t* data, size_t size, const PositionGrid& grid,
+                                        const DecodeLimits& limits) {
   if (grid.bits < 1 || grid.bits > 31 || !(grid.step > 0) || !std::isfinite(grid.step))
     return NMC_FAILURE(kInvalidArgument, "base mesh: invalid position grid");
   ByteReader r(data, size);
@@ -254,21 +277,39 @@ StatusOr<TriMesh> decode_base_mesh(const uint8_t* data, size_t size, const Posit
   if (3 * uint64_t(F) > valence * V)
     return NMC_FAILURE(kLimitExceeded, "base mesh: %u faces on %u vertices needs a valence above %llu", F, V,
                        static_cast<unsigned long long>(valence));
+  if (method == static_cast<uint8_t>(BaseMeshMethod::kTraversal) && V > base_traversal::kMaxTraversalVertices)
+    return NMC_FAILURE(kCorrupt, "base mesh: method 2 with %u vertices, at most %u", V,
+                       base_traversal::kMaxTraversalVertices);
+  // Progressive precision (spec/02 §3): r low bits come in the bit-plane chunks.
+  DecodedBase out;
+  uint8_t refine_bits = 0;
+  if (!r.read_u8(&refine_bits).is_ok()) return NMC_FAILURE(kCorrupt, "base mesh: no Refine_Bits byte");
+  if (refine_bits >= grid.bits)
+    return NMC_FAILURE(kCorrupt, "base mesh: %u refinement bits on a %d-bit grid (at most %d)", unsigned(refine_bits),
+                       grid.bits, grid.bits - 1);
+  out.refinement.bits = refine_bits;
+  out.refinement.plane.resize(refine_bits);
+  for (int i = 0; i < refine_bits; ++i) {
+    if (!r.read_u8(&out.refinement.plane[i]).is_ok())
+      return NMC_FAILURE(kCorrupt, "base mesh: Refine_Plane %d of %u is missing", i, unsigned(refine_bits));
+    if (i > 0 && out.refinement.plane[i] < out.refinement.plane[i - 1])
+      return NMC_FAILURE(kCorrupt, "base mesh: Refine_Plane %d is %u, below the previous %u", i,
+                         unsigned(out.refinement.plane[i]), unsigned(out.refinement.plane[i - 1]));
+  }
+  const int coarse_bits = grid.bits - refine_bits;
   if (method == static_cast<uint8_t>(BaseMeshMethod::kTraversal)) {
     // spec/02 §7: the stored size must be what is left, so a cut chunk fails here.
     uint64_t coded = 0;
-    if (V > base_traversal::kMaxTraversalVertices)
-      return NMC_FAILURE(kCorrupt, "base mesh: method 2 with %u vertices, at most %u", V,
-                         base_traversal::kMaxTraversalVertices);
     if (!r.read_varint64(&coded).is_ok() || coded != r.remaining())
       return NMC_FAILURE(kCorrupt, "base mesh: the traversal body size does not match the %zu bytes left",
                          r.remaining());
-    TriMesh mesh;
-    NMC_RETURN_IF_ERROR(base_traversal::decode_body(r.cursor(), r.remaining(), V, F, grid, &mesh));
-    NMC_RETURN_IF_ERROR(validate_connectivity(mesh.faces, V, static_cast<uint32_t>(valence)));
-    return mesh;
+    NMC_RETURN_IF_ERROR(
+        base_traversal::decode_body(r.cursor(), r.remaining(), V, F, coarse_bits, &out.mesh, &out.q));
+    NMC_RETURN_IF_ERROR(validate_connectivity(out.mesh.faces, V, static_cast<uint32_t>(valence)));
+    finish_coarse(grid, &out);
+    return out;
   }
-  const uint64_t bits = body_bits(V, F, grid.bits);
+  const uint64_t bits = body_bits(V, F, coarse_bits);
   const uint64_t body_bytes = (bits + 7) / 8;  // V < 2^32, F ≤ 32V/3: under 2^44
   std::vector<uint8_t> unpacked;
   ByteSpan body{r.cursor(), r.remaining()};
@@ -297,15 +338,12 @@ StatusOr<TriMesh> decode_base_mesh(const uint8_t* data, size_t size, const Posit
     return NMC_FAILURE(kUnsupportedFeature, "base mesh: unknown method %u", method);
   }
 
-  TriMesh mesh;
-  mesh.points.resize(V);
+  TriMesh& mesh = out.mesh;
+  out.q.resize(V);
   mesh.faces.resize(F);
   BitReader bits_in(body.data, body.size);
-  for (uint32_t v = 0; v < V; ++v) {
-    std::array<uint32_t, 3> q{};
-    for (int i = 0; i < 3; ++i) NMC_RETURN_IF_ERROR(bits_in.read_bits(grid.bits, &q[i]));
-    mesh.points[v] = dequantize_position(grid, q);
-  }
+  for (uint32_t v = 0; v < V; ++v)
+    for (int i = 0; i < 3; ++i) NMC_RETURN_IF_ERROR(bits_in.read_bits(coarse_bits, &out.q[v][i]));
   const int b = index_bits(V);
   for (uint32_t f = 0; f < F; ++f) {
     for (int k = 0; k < 3; ++k) {
@@ -317,7 +355,8 @@ StatusOr<TriMesh> decode_base_mesh(const uint8_t* data, size_t size, const Posit
   }
   NMC_RETURN_IF_ERROR(bits_in.expect_zero_padding_and_end("base mesh"));
   NMC_RETURN_IF_ERROR(validate_connectivity(mesh.faces, V, static_cast<uint32_t>(valence)));
-  return mesh;
+  finish_coarse(grid, &out);
+  return out;
 }
 
 MeshTopology mesh_topology(const TriMesh& mesh) {

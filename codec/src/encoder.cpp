@@ -113,7 +113,22 @@ StatusOr<EncodedStream> encode_stream(const EncodeInput& in, const EncodeOptions
   hd.predictor_id = 0;
   hd.normal_id = 0;
   hd.rd_table = options.rd_table;
-  out.base_chunk = encode_base_mesh(in.base, grid, options.base);
+  out.base_q.resize(in.base.points.size());
+  for (size_t v = 0; v < out.base_q.size(); ++v) out.base_q[v] = quantize_position(grid, in.base.points[v]);
+  BaseMeshEncodeOptions base_options = options.base;
+  const CoderParams& cp = out.coefficients.params;
+  base_options.refinement = options.progressive_base ? choose_base_refinement(grid, cp.step, cp.top_plane,
+                                                                              cp.plane_count, options.base_refine_shift)
+                                                     : BaseRefinement();
+  out.base_refinement = base_options.refinement;
+  out.base_chunk = encode_base_mesh(in.base, grid, base_options);
+  return out;
+}
+
+std::vector<uint8_t> plane_chunk_payload(const EncodedStream& stream, int k, int plane_count) {
+  std::vector<uint8_t> out = pack_refinement(stream.base_q, stream.base_refinement, k, plane_count);
+  const std::vector<uint8_t>& plane = stream.coefficients.planes[size_t(k)];
+  out.insert(out.end(), plane.begin(), plane.end());
   return out;
 }
 
@@ -124,9 +139,8 @@ StatusOr<std::vector<uint8_t>> write_stream(const EncodedStream& stream, uint64_
     chunks->clear();
     chunks->push_back({ChunkType::kBaseMesh, stream.base_chunk});
     for (size_t k = 0; k < planes; ++k) {
-      const std::vector<uint8_t>& plane = stream.coefficients.planes[k];
-      ChunkPayload c{ChunkType::kBitPlane, plane};
-      if (k + 1 == planes && last_bytes < plane.size()) {
+      ChunkPayload c{ChunkType::kBitPlane, plane_chunk_payload(stream, int(k), int(planes))};
+      if (k + 1 == planes && last_bytes < c.bytes.size()) {
         c.bytes.resize(last_bytes);
         c.flags = kChunkFlagPartial;
       }
@@ -154,14 +168,15 @@ StatusOr<std::vector<uint8_t>> write_stream(const EncodedStream& stream, uint64_
       const uint64_t fixed = container_size(header, chunks);  // with plane k empty
       if (fixed > max_bytes) break;
       planes = k;
-      last = static_cast<size_t>(std::min<uint64_t>(max_bytes - fixed, stream.coefficients.planes[k - 1].size()));
+      const size_t full = plane_chunk_payload(stream, int(k - 1), int(k)).size();
+      last = static_cast<size_t>(std::min<uint64_t>(max_bytes - fixed, full));
       // The size varint may grow with `last`; shrink until it fits.
       for (;;) {
         layout(k, last, &chunks);
         if (container_size(header, chunks) <= max_bytes || last == 0) break;
         --last;
       }
-      if (last < stream.coefficients.planes[k - 1].size()) break;
+      if (last < full) break;
     }
     layout(planes, last, &chunks);
     if (planes == 0 && container_size(header, chunks) > max_bytes)
@@ -177,7 +192,10 @@ StatusOr<std::vector<uint8_t>> write_stream(const EncodedStream& stream, uint64_
 std::vector<uint64_t> plane_end_offsets(const EncodedStream& stream) {
   std::vector<uint64_t> ends;
   uint64_t at = stream.base_chunk.size();
-  for (const auto& p : stream.coefficients.planes) ends.push_back(at += p.size());
+  const int P = int(stream.coefficients.planes.size());
+  for (int k = 0; k < P; ++k)
+    ends.push_back(at += stream.coefficients.planes[size_t(k)].size() +
+                         refinement_bytes_in_plane(stream.base_refinement, stream.base_q.size(), k, P));
   return ends;
 }
 
@@ -186,10 +204,11 @@ TriMesh reconstruct_at_planes(const EncodedStream& stream, const Hierarchy& h, i
   reconstruct_quantized(stream.coefficients.params, stream.quantized, planes, details);
   TriMesh out;
   const PositionGrid grid = position_grid(stream.header);
-  StatusOr<TriMesh> b = decode_base_mesh(stream.base_chunk.data(), stream.base_chunk.size(), grid, DecodeLimits());
-  if (!b.is_ok()) return out;
+  const int P = int(stream.coefficients.planes.size());
+  const std::vector<Vec3> base = refined_base_points(grid, stream.base_q, stream.base_refinement,
+                                                     refinement_bits_known(stream.base_refinement, planes, P));
   level = std::max(0, std::min(level, h.depth()));
-  out.points = synthesize(b->points, details, h, level);
+  out.points = synthesize(base, details, h, level);
   out.faces = h.levels[level].faces;
   return out;
 }

@@ -42,7 +42,10 @@ struct StreamDecoder::Impl {
   bool have_header = false;
   CoderParams params;
   bool have_base = false;
-  TriMesh base;
+  TriMesh base;  // faces; its points are refiner's
+  std::optional<BaseRefiner> refiner;  // base positions as refinement bits arrive (spec/02 §8)
+  int plane_index = -1;                // bit-plane chunk being read
+  std::vector<Vec3> verified_base;     // salvage: base points at the last verified plane
   uint32_t base_edges = 0;
   std::optional<CoefficientDecoder> coefficients;
   bool in_plane = false;        // current chunk is a bit-plane being fed
@@ -85,7 +88,12 @@ struct StreamDecoder::Impl {
 
   Status on_base(ByteSpan bytes) {
     const FileHeader& h = reader.header();
-    NMC_ASSIGN_OR_RETURN(base, decode_base_mesh(bytes.data, bytes.size, position_grid(h), options.limits));
+    NMC_ASSIGN_OR_RETURN(DecodedBase decoded,
+                         decode_base_chunk(bytes.data, bytes.size, position_grid(h), options.limits));
+    base.faces = decoded.mesh.faces;
+    base.points = decoded.mesh.points;
+    verified_base = base.points;
+    refiner.emplace(position_grid(h), std::move(decoded), params.plane_count);
     base_edges = static_cast<uint32_t>(base.faces.size() * 3 / 2);
     const uint64_t vl = vertices_at_level(base.points.size(), base_edges, h.levels);
     if (vl > options.limits.max_output_vertices)
@@ -114,6 +122,7 @@ struct StreamDecoder::Impl {
             return NMC_FAILURE(kCorrupt, "%s comes before the base mesh",
                                describe_chunk(reader.toc(), reader.chunk_index()).c_str());
           in_plane = true;
+          ++plane_index;
           partial_plane = (c.flags & kChunkFlagPartial) != 0;
         } else if (c.type == ChunkType::kBaseMesh && have_base) {
           return NMC_FAILURE(kCorrupt, "%s: a second base mesh", describe_chunk(reader.toc(), reader.chunk_index()).c_str());
@@ -122,8 +131,11 @@ struct StreamDecoder::Impl {
       }
       case ContainerEvent::kChunkData:
         if (in_plane && plane_error.is_ok()) {
+          // The chunk's base refinement bytes first (spec/02 §8), then coefficients.
           const ByteSpan b = reader.new_bytes();
-          plane_error = coefficients->feed(b.data, b.size);
+          size_t taken = 0;
+          plane_error = refiner->feed(plane_index, b.data, b.size, &taken);
+          if (plane_error.is_ok() && taken < b.size) plane_error = coefficients->feed(b.data + taken, b.size - taken);
         }
         return Status::ok();
       case ContainerEvent::kChunkEnd: {
@@ -133,8 +145,14 @@ struct StreamDecoder::Impl {
           in_plane = false;
           if (!plane_error.is_ok()) return plane_error;  // the chunk is verified: the error is real
           if (!partial_plane) {
+            if (refiner->fed(plane_index) < refiner->plane_bytes(plane_index))
+              return NMC_FAILURE(kCorrupt, "%s: %llu bytes, its base refinement needs %llu",
+                                 describe_chunk(reader.toc(), reader.chunk_index()).c_str(),
+                                 static_cast<unsigned long long>(c.size),
+                                 static_cast<unsigned long long>(refiner->plane_bytes(plane_index)));
             NMC_RETURN_IF_ERROR(coefficients->end_plane());
             if (options.salvage) {
+              verified_base = refiner->points();
               coefficients->reconstruct(verified);
               verified_planes = coefficients->planes_done();
             }
@@ -212,13 +230,14 @@ struct StreamDecoder::Impl {
     // itself needs only its faces.
     const Hierarchy& h = hierarchy_to(std::max(0, level - 1));
     if (stopped) {
-      synthesize_into(base.points, verified, h, level, out.points);
+      synthesize_into(verified_base, verified, h, level, out.points);
     } else {
       // Dequantize straight into the output array and synthesize in place:
       // no separate detail pyramid.
       const uint32_t v0 = static_cast<uint32_t>(base.points.size());
       coefficients->reconstruct_into_points(v0, level, out.points);
-      std::copy(base.points.begin(), base.points.end(), out.points.begin());
+      const std::vector<Vec3>& base_points = refiner->points();
+      std::copy(base_points.begin(), base_points.end(), out.points.begin());
       synthesize_in_place(h, level, out.points);
     }
     if (level == 0) {

@@ -57,10 +57,50 @@ void quantize_mesh_positions(TriMesh& mesh, const PositionGrid& grid);
 // Body method byte (on-disk values: never renumber).
 enum class BaseMeshMethod : uint8_t { kRaw = 0, kZstd = 1, kTraversal = 2 };
 
+// Progressive base precision (spec/02 §3 and §8, format 0.3). The chunk
+// stores every coordinate q as its top B − r bits, q >> r; the r low bits are
+// refinement bits carried at the start of the bit-plane chunks: refinement
+// bit i (i = 0..r−1, bit r−1−i of q) in chunk min(plane[i], P − 1) of the P
+// bit-plane chunks present, bit-major (bit i of every coordinate before bit
+// i+1). Reconstruction with u low bits still unknown (a pass counts once
+// complete): the midpoint of the 2^u grid values left, so a full stream gives
+// the format 0.2 positions exactly.
+struct BaseRefinement {
+  int bits = 0;                // r, 0 ≤ r < B
+  std::vector<uint8_t> plane;  // r entries, non-decreasing
+};
+using GridPoint = std::array<uint32_t, 3>;
+
+// Refinement bits carried by chunk k of `plane_count` (a range [first, end) of i).
+void refinement_bits_in_plane(const BaseRefinement& r, int k, int plane_count, int* first, int* end);
+// Bytes at the start of chunk k: ceil(3·V0·(end − first) / 8).
+uint64_t refinement_bytes_in_plane(const BaseRefinement& r, uint64_t vertices, int k, int plane_count);
+// Encoder: the refinement bytes of chunk k for full-precision q (LSB-first
+// packing, zero padding).
+std::vector<uint8_t> pack_refinement(const std::vector<GridPoint>& q, const BaseRefinement& r, int k,
+                                     int plane_count);
+// A coordinate whose top bits are `known` (low u bits zero): its position
+// origin + (known + (2^u − 1)/2)·step, evaluated as spec/02 §8 says.
+double refined_coordinate(const PositionGrid& grid, int axis, uint32_t known, int unknown_bits);
+// Positions when the first `known_bits` refinement bits of every coordinate
+// are known (known_bits ≥ r: full precision, dequantize_position exactly).
+std::vector<Vec3> refined_base_points(const PositionGrid& grid, const std::vector<GridPoint>& q,
+                                      const BaseRefinement& r, int known_bits);
+// Refinement bits known after `planes` complete chunks of `plane_count`.
+int refinement_bits_known(const BaseRefinement& r, int planes, int plane_count);
+
+// The encoder's schedule (informative, spec/02 §8): refinement bit b goes to
+// the first plane n whose level-0 threshold 2^n·Δ is at or below
+// 2^(b + shift)·step; the bits that plane 0 would carry stay in the chunk.
+// At most B − 1 bits are refined; none if plane_count is 0.
+BaseRefinement choose_base_refinement(const PositionGrid& grid, double delta, int top_plane, int plane_count,
+                                      int shift);
+
 struct BaseMeshEncodeOptions {
   bool allow_zstd = true;   // try zstd and keep it only if strictly smaller
   int zstd_level = 19;      // deterministic for a given libzstd version
   bool allow_traversal = true;  // method 2 when the base is in traversal order and it is strictly smaller
+  BaseRefinement refinement;    // r = 0: every bit in the chunk
 };
 
 // Encodes the base mesh chunk payload. Vertex and face order are kept as
@@ -94,8 +134,47 @@ size_t encode_base_mesh_bound(size_t vertices, size_t faces, int bits);
 // stored body size must match, V0 ≤ 4096). Errors: kCorrupt
 // (invalid data; the message names the face, edge or vertex), kLimitExceeded,
 // kUnsupportedFeature (unknown method byte), kInvalidArgument (bad grid).
+// The points are the reconstruction before any refinement bit.
 StatusOr<TriMesh> decode_base_mesh(const uint8_t* data, size_t size, const PositionGrid& grid,
                                    const DecodeLimits& limits);
+
+// The same with what a progressive decoder needs: the coarse integers (top
+// B − r bits, already shifted into place: q with its r low bits 0) and the
+// refinement schedule (validated: r < B, entries non-decreasing).
+struct DecodedBase {
+  TriMesh mesh;
+  std::vector<GridPoint> q;
+  BaseRefinement refinement;
+};
+StatusOr<DecodedBase> decode_base_chunk(const uint8_t* data, size_t size, const PositionGrid& grid,
+                                        const DecodeLimits& limits);
+
+// Decoder side: takes refinement bytes as they arrive, one chunk after the
+// other; the positions change once a pass (one bit of every coordinate) is
+// complete (O(V0) per pass).
+class BaseRefiner {
+ public:
+  BaseRefiner() = default;
+  BaseRefiner(const PositionGrid& grid, DecodedBase base, int plane_count);
+  // Bytes of refinement at the start of chunk k.
+  uint64_t plane_bytes(int k) const;
+  // Feeds up to `size` bytes of chunk k's refinement (k must not decrease;
+  // bytes beyond plane_bytes(k) are not taken). Returns the bytes taken in
+  // *taken. kCorrupt if a padding bit of the last byte is 1.
+  Status feed(int k, const uint8_t* data, size_t size, size_t* taken);
+  uint64_t fed(int k) const { return k == plane_ ? fed_ : (k < plane_ ? plane_bytes(k) : 0); }
+  const std::vector<Vec3>& points() const { return mesh_.points; }
+  const TriMesh& mesh() const { return mesh_; }
+
+ private:
+  PositionGrid grid_;
+  TriMesh mesh_;
+  std::vector<GridPoint> q_;
+  BaseRefinement r_;
+  int plane_count_ = 0;
+  int plane_ = -1;    // chunk being fed
+  uint64_t fed_ = 0;  // its bytes fed
+};
 
 // Derived, not stored: connected components and Euler characteristic
 // (genus of a component = (2 - chi)/2).

@@ -45,6 +45,12 @@ struct EncodeOptions {
   // plane end would lose quality (codec/src/prefix_nudge.cpp). false: plain
   // rounding (the stream of earlier versions).
   bool guard_plane_ends = true;
+  // Progressive base precision (spec/02 §8): the base's low coordinate bits
+  // go into the bit-plane chunks, bit b into the first plane whose level-0
+  // threshold is ≤ 2^(b + base_refine_shift) grid steps. false: all in the
+  // base chunk (Refine_Bits 0).
+  bool progressive_base = true;
+  int base_refine_shift = 2;  // measured on the dev set (spec/04 §9): 1 and 2 tie, 0 and 3 lose
 };
 
 // An encoded stream before it is laid out as a file: lets callers cut it at a
@@ -54,7 +60,13 @@ struct EncodedStream {
   std::vector<uint8_t> base_chunk;
   EncodedCoefficients coefficients;
   QuantizedPyramid quantized;  // what the planes code (for the encoder's own reconstructions)
+  std::vector<GridPoint> base_q;  // full-precision base coordinates
+  BaseRefinement base_refinement; // which chunk carries which of their low bits
 };
+
+// The payload of bit-plane chunk k when `plane_count` chunks are written: the
+// base refinement bytes (spec/02 §8) then the coefficient plane.
+std::vector<uint8_t> plane_chunk_payload(const EncodedStream& stream, int k, int plane_count);
 
 // Validates the input (hierarchy of the base, counts, finite points, base on
 // the grid) and encodes. Deterministic: same input and options, same bytes.
