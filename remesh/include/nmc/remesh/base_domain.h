@@ -116,11 +116,8 @@ struct BaseDomainOptions {
   // rms_rel femur 1.14e-3 -> 7.10e-4, elephant 1.89e-3 -> 9.72e-4, camel
   // 8.17e-4 -> 7.10e-4, homer 1.03e-3 -> 9.11e-4, knot1 4.56e-4 -> 7.41e-4,
   // others within 2 %; self-intersections armadillo 95 -> 478, camel 368 ->
-  // 691, femur 1286 -> 794. nmc bench (cl7): femur BD-rate -40.2 -> -50.3 %
-  // (floor 58.8 -> 61.6 dB), elephant -23.5 -> -23.7 % (67.5 -> 75.2 dB),
-  // camel -48.3 -> -40.4 % (67.3 -> 73.7 dB; bpv at 50/55/60/65 dB 1.21/
-  // 1.74/2.67/4.99 -> 1.05/1.74/2.69/4.18: the wider PSNR overlap, not a
-  // worse curve); encode CPU about 1.3-2x (base search).
+  // 691, femur 1286 -> 794. (The nmc bench side is still to measure: the
+  // session-6 run mixed in the encoder's new base search.)
   bool wide_flip_check = true;
   // Mending flips instead of refusing (refuse_flips): when relocating a
   // collapse's carried vertices flips an input triangle, up to this many
