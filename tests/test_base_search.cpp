@@ -74,3 +74,28 @@ TEST_CASE("the base search keeps the best-scoring base and reports every try", "
   CHECK(fixed->base_candidates.empty());
   CHECK(fixed->base_vertices == r->base_candidates[0].base_vertices);
 }
+
+TEST_CASE("encode_mesh --psnr: the cut file reaches the target, and is shorter than the whole stream", "[base_search]") {
+  const TriMesh input = test::bumpy_sphere(3, 0.08, 4.0);
+  EncodeMeshOptions options;
+  options.levels = 3;
+  options.base_search.steps = 0;
+  StatusOr<EncodeMeshResult> whole = encode_mesh(input, options);
+  REQUIRE(whole.is_ok());
+  REQUIRE(whole->plane_psnr.size() >= 4);
+  // A target between two middle plane ends: the cut lands inside a chunk.
+  const size_t k = whole->plane_psnr.size() / 2;
+  const double target = 0.5 * (whole->plane_psnr[k - 1].second + whole->plane_psnr[k].second);
+  options.target_psnr = target;
+  StatusOr<EncodeMeshResult> cut = encode_mesh(input, options);
+  INFO(cut.status().to_string());
+  REQUIRE(cut.is_ok());
+  CHECK(cut->file.size() < whole->file.size());
+  StatusOr<DecodeResult> d = decode_buffer(cut->file.data(), cut->file.size());
+  REQUIRE(d.is_ok());
+  const MeshReference ref(input, options.rd_metro);
+  CHECK(ref.measure(d->mesh).psnr >= target);
+  // No longer than plane k's chunk end (plus the search's 16-byte slack):
+  // the cut is found inside plane k, from the file's own chunk offsets.
+  CHECK(cut->file.size() <= whole->file.size() - (whole->plane_psnr.back().first - whole->plane_psnr[k].first) + 16);
+}

@@ -147,12 +147,16 @@ StatusOr<std::vector<uint8_t>> write_stream(const EncodedStream& stream, uint64_
       chunks->push_back(std::move(c));
     }
     params.plane_count = static_cast<uint8_t>(planes);
-    // The rate–distortion table can only describe bytes that are there.
+    // The rate–distortion table can only describe prefixes that are there:
+    // a point is kept where it is still a chunk end. With fewer planes a
+    // plane's payload can differ from the whole stream's (base refinement
+    // bits scheduled after the last plane travel in it), and so can its end.
+    std::vector<uint64_t> ends;
     uint64_t chunk_bytes = 0;
-    for (const ChunkPayload& c : *chunks) chunk_bytes += c.bytes.size();
+    for (const ChunkPayload& c : *chunks) ends.push_back(chunk_bytes += c.bytes.size());
     header.rd_table.clear();
     for (const RdPoint& p : stream.header.rd_table)
-      if (p.chunk_bytes <= chunk_bytes) header.rd_table.push_back(p);
+      if (std::binary_search(ends.begin(), ends.end(), p.chunk_bytes)) header.rd_table.push_back(p);
     header.coder_params.resize(kCoderParamsSize);
     write_coder_params(params, header.coder_params.data());
   };

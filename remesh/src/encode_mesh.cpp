@@ -8,6 +8,7 @@
 #include <cmath>
 
 #include "nmc/codec/decoder.h"
+#include "nmc/format/container.h"
 
 namespace nmc {
 
@@ -251,8 +252,13 @@ StatusOr<EncodeMeshResult> encode_mesh(const TriMesh& input, const EncodeMeshOpt
     size_t k = 0;
     while (k < res.plane_psnr.size() && res.plane_psnr[k].second < o.target_psnr) ++k;
     if (k < res.plane_psnr.size()) {
-      const uint64_t head = full.size() - (res.plane_psnr.empty() ? 0 : res.plane_psnr.back().first);
-      uint64_t lo = head + (k == 0 ? stream.base_chunk.size() : ends[k - 1]), hi = head + ends[k] + 16;
+      // Where plane k's chunk is in the file, from its own TOC (chunk 0 is
+      // the base mesh; every chunk has its checksum in front of it).
+      ParsedContainer pc;
+      NMC_RETURN_IF_ERROR(parse_container(full.data(), full.size(), DecodeLimits(), &pc));
+      if (pc.toc.size() < k + 2) return NMC_FAILURE(kInvalidArgument, "encoder: the file has no chunk for bit-plane %zu", k);
+      const ChunkInfo &before = pc.toc[k], &plane = pc.toc[k + 1];
+      uint64_t lo = before.offset + before.size, hi = plane.offset + plane.size + 16;
       for (int it = 0; it < 8 && hi - lo > 16; ++it) {
         const uint64_t mid = lo + (hi - lo) / 2;
         StatusOr<std::vector<uint8_t>> cut = write_stream(stream, mid);
