@@ -495,7 +495,7 @@ void add_bench_command(CLI::App& root, Commands& commands) {
   app->add_flag("--no-nmc", args->no_nmc, "skip the nmc curve");
   app->add_option("--levels", args->nmc.levels, "nmc: quadrisection levels")->capture_default_str();
   app->add_option("--tolerance", args->nmc.tolerance,
-                  "nmc: adaptive refinement tolerance relative to the diagonal (0: uniform)")
+                  "nmc: adaptive refinement tolerance relative to the diagonal (0: uniform; default: the encoder's)")
       ->capture_default_str()
       ->check(CLI::Range(0.0, 1.0));
   app->add_option("--base-search-steps", args->nmc.base_search_steps,

@@ -32,7 +32,7 @@ struct NmcCurveOptions {
   int base_search_steps = BaseSearchOptions().steps;  // 0: the remesher's automatic base only
   int gamma_eighths = ZerotreeOptions().gamma_eighths;  // level weight exponent ×8
   bool tangential = true;  // code the tangential components of non-normal vertices
-  double tolerance = 0;    // adaptive refinement tolerance, relative to the diagonal (0: uniform)
+  double tolerance = EncodeMeshOptions().remesh.adaptive_tolerance;  // adaptive refinement (0: uniform)
   int prefixes = 14;          // decoded prefixes (at least 12 whenever the file allows)
   double min_bpv = 0.25, max_bpv = 16;  // their range, in bits per input vertex
 };

@@ -91,7 +91,18 @@ struct EncodeMeshOptions {
   int levels = 4;                  // quadrisection levels (ignored for a recognised semi-regular input)
   BaseDomainOptions domain;        // base size etc. (base_vertices > 0: that size, no search)
   BaseSearchOptions base_search;   // when domain.base_vertices == 0 and the input is remeshed
-  NormalRemeshOptions remesh;      // κ schedule, base_bits (also the header's position grid)
+  // κ schedule, base_bits (also the header's position grid). The encoder
+  // refines adaptively with a tolerance of 1e-4 of the diagonal (about 80 dB;
+  // `nmc remesh` stays uniform): details the codec would spend late bit-planes
+  // on are not made. Measured (session 6, nmc bench): fandisk at 5 levels
+  // BD-rate vs Draco -43.2 -> -44.7 %, bpv at 70 dB 6.23 -> 6.04; at 4 levels
+  // knot1, camel, homer, femur, elephant unchanged to 0.02 %, armadillo at
+  // 75 dB +0.6 % bpv.
+  NormalRemeshOptions remesh = [] {
+    NormalRemeshOptions r;
+    r.adaptive_tolerance = 1e-4;
+    return r;
+  }();
   ZerotreeOptions coder;           // planes, γ, tangential
   bool semi_regular = false;       // the input is already a normal mesh in canonical order
   bool rd_table = true;            // measure each bit-plane, store the table in the header
