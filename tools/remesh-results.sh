@@ -141,7 +141,10 @@ EOF
   in the parameter plane (area below 1/10 of its share of the parent) or faces against the input
   at its closest point, its most off-centre normal midpoint reverts to the parametric midpoint
   (counted as `rejected_fold`), which always leaves a valid quadrisection.
-- Uniform refinement only (`adaptive_tolerance` is reserved); the paper's Table 1 is adaptive.
+- These tables use uniform refinement. Adaptive refinement exists (`nmc remesh --tolerance T`,
+  `NormalRemeshOptions::adaptive_tolerance`; the encoder uses 1e-4): a face whose three new edge
+  vertices land within T of their Butterfly points stops refining, and its descendants keep zero
+  details. The paper's Table 1 is adaptive.
 - Default aperture schedule 0.3, 0.5, 0.7 then accept-all, not the paper's 0.2-then-accept-all:
   with a fixed parameterization the coarse hits stray further from the parametric midpoints;
   Table 2 above shows what each schedule costs.
