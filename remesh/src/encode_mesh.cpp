@@ -175,34 +175,31 @@ StatusOr<EncodeMeshResult> encode_mesh(const TriMesh& input, const EncodeMeshOpt
     const double v = static_cast<double>(proto.input_vertices);
     auto score = [&](const Attempt& a) { return rd_window_score(a.plane_psnr, proto.input_vertices, bs.score_min_bpv, bs.score_max_bpv); };
     double best_score = score(best);
+    // Remeshes and codes one candidate, records it, keeps it if it scores best.
+    auto try_candidate = [&](size_t base_size, int levels) {
+      const auto tc = std::chrono::steady_clock::now();
+      StatusOr<Attempt> next = attempt_encode(input, o, proto, base_size, levels, ref.get());
+      BaseCandidate c{base_size, levels, next.is_ok() ? next->in.base.points.size() : 0, next.is_ok(), 0, 0, 0};
+      if (next.is_ok()) c.full_psnr = full_psnr(*next), c.score = score(*next);
+      c.seconds = seconds_since(tc);
+      res.base_candidates.push_back(c);
+      if (c.ok && c.score > best_score) {
+        best_score = c.score;
+        best = std::move(*next);
+      }
+      return c.ok;
+    };
     res.base_candidates.push_back(
         {0, o.levels, best.in.base.points.size(), true, full_psnr(best), best_score, seconds_since(ta)});
     size_t size = best.in.base.points.size();
     for (int step = 0; step < bs.steps && full_psnr(best) < bs.enough_psnr; ++step) {
       size = static_cast<size_t>(std::lround(static_cast<double>(size) * bs.factor));
       if (static_cast<double>(size) > v / bs.min_input_per_base) break;
-      const auto tc = std::chrono::steady_clock::now();
-      StatusOr<Attempt> next = attempt_encode(input, o, proto, size, o.levels, ref.get());
-      BaseCandidate c{size, o.levels, next.is_ok() ? next->in.base.points.size() : 0, next.is_ok(), 0, 0, 0};
-      if (next.is_ok()) c.full_psnr = full_psnr(*next), c.score = score(*next);
-      c.seconds = seconds_since(tc);
-      res.base_candidates.push_back(c);
-      if (!c.ok) break;
-      if (c.score > best_score) {
-        best_score = c.score;
-        best = std::move(*next);
-      }
+      if (!try_candidate(size, o.levels)) break;
     }
     const size_t half = best.in.base.points.size() / 2;
-    if (bs.try_finer_level && full_psnr(best) < bs.enough_psnr && o.levels < kMaxSearchLevels && half >= 12) {
-      const auto tc = std::chrono::steady_clock::now();
-      StatusOr<Attempt> next = attempt_encode(input, o, proto, half, o.levels + 1, ref.get());
-      BaseCandidate c{half, o.levels + 1, next.is_ok() ? next->in.base.points.size() : 0, next.is_ok(), 0, 0, 0};
-      if (next.is_ok()) c.full_psnr = full_psnr(*next), c.score = score(*next);
-      c.seconds = seconds_since(tc);
-      res.base_candidates.push_back(c);
-      if (c.ok && c.score > best_score) best = std::move(*next);
-    }
+    if (bs.try_finer_level && full_psnr(best) < bs.enough_psnr && o.levels < kMaxSearchLevels && half >= 12)
+      try_candidate(half, o.levels + 1);
   }
 
   EncodeInput& in = best.in;

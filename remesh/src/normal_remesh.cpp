@@ -21,8 +21,9 @@
 //  * Adaptive refinement (NormalRemeshOptions::adaptive_tolerance): a face
 //    whose three new edge vertices all fall within the tolerance of their
 //    Butterfly points stops refining; its descendants are not pierced and get
-//    zero details. The paper's Table 1 meshes are adaptive in this sense
-//    (§4: "refined adaptively ... until a given error is reached").
+//    zero details. The paper builds its hierarchy "adaptively with the error
+//    driven procedure from MAPS" (§3, stage 7), and its Table 1 meshes are
+//    "computed adaptively".
 #include "nmc/remesh/normal_remesh.h"
 
 #include <algorithm>
