@@ -30,6 +30,7 @@ nmc_add_test(test_hierarchy test_hierarchy.cpp LIBS nmc_decoder)
 nmc_add_test(test_transform test_transform.cpp LIBS nmc_codec)
 nmc_add_test(test_metro test_metro.cpp LIBS nmc_remesh)
 nmc_add_test(test_self_intersections test_self_intersections.cpp LIBS nmc_remesh)
+nmc_add_test(test_surface_locator test_surface_locator.cpp LIBS nmc_remesh)
 if(TARGET nmc_bench)  # benchmark code lives with the tool
   nmc_add_test(test_bdrate test_bdrate.cpp LIBS nmc_bench)
 endif()

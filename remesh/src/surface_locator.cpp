@@ -77,7 +77,17 @@ SurfaceHit locate(const Overlay& ov, uint32_t f, const Vec2& uv) {
   const Patch& pa = ov.patches[f];
   SurfaceHit hit;
   hit.face = f;
-  if (pa.tris.empty()) return hit;
+  if (pa.tris.empty()) {
+    // No input piece inside the face (a base face of no input area): the
+    // point of the base triangle itself, not the origin.
+    const TriMesh& base = ov.charts->base();
+    const Face& B = base.faces[f];
+    double b[3];
+    const auto& R = reference_corners();
+    barycentric2(uv, R[0], R[1], R[2], b);
+    hit.point = base.points[B[0]] * b[0] + base.points[B[1]] * b[1] + base.points[B[2]] * b[2];
+    return hit;
+  }
   int ci = std::clamp(int(std::floor(uv.x / pa.cell)), 0, pa.gw - 1);
   int cj = std::clamp(int(std::floor(uv.y / pa.cell)), 0, pa.gh - 1);
   double best = INFINITY;
