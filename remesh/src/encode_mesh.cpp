@@ -179,8 +179,8 @@ StatusOr<EncodeMeshResult> encode_mesh(const TriMesh& input, const EncodeMeshOpt
     auto try_candidate = [&](size_t base_size, int levels) {
       const auto tc = std::chrono::steady_clock::now();
       StatusOr<Attempt> next = attempt_encode(input, o, proto, base_size, levels, ref.get());
-      BaseCandidate c{base_size, levels, next.is_ok() ? next->in.base.points.size() : 0, next.is_ok(), 0, 0, 0};
-      if (next.is_ok()) c.full_psnr = full_psnr(*next), c.score = score(*next);
+      BaseCandidate c{base_size, levels, next.is_ok() ? next->in.base.points.size() : 0, next.is_ok(), 0, 0, 0, {}};
+      if (next.is_ok()) c.full_psnr = full_psnr(*next), c.score = score(*next), c.plane_psnr = next->plane_psnr;
       c.seconds = seconds_since(tc);
       res.base_candidates.push_back(c);
       if (c.ok && c.score > best_score) {
@@ -190,7 +190,7 @@ StatusOr<EncodeMeshResult> encode_mesh(const TriMesh& input, const EncodeMeshOpt
       return c.ok;
     };
     res.base_candidates.push_back(
-        {0, o.levels, best.in.base.points.size(), true, full_psnr(best), best_score, seconds_since(ta)});
+        {0, o.levels, best.in.base.points.size(), true, full_psnr(best), best_score, seconds_since(ta), best.plane_psnr});
     size_t size = best.in.base.points.size();
     for (int step = 0; step < bs.steps && full_psnr(best) < bs.enough_psnr; ++step) {
       size = static_cast<size_t>(std::lround(static_cast<double>(size) * bs.factor));

@@ -69,6 +69,7 @@ struct MeshResult {
   size_t nmc_base_vertices = 0;  // the nmc encode's base and levels
   int nmc_levels = 0;
   double nmc_encode_cpu_s = 0;   // process CPU seconds of the one nmc encode
+  std::vector<BaseCandidate> nmc_candidates;  // the encoder's base search
 };
 
 // Progress on stderr: a redrawn bar on a terminal, otherwise one line per step.
@@ -169,6 +170,27 @@ Json codec_summary(const std::vector<Row>& rows, const std::string& codec) {
     j["bd_rate_50_75"] = opt_json(bench::bd_rate(ref, cur, window));
   }
   return j;
+}
+
+// The encoder's base search as the benchmark sees it: each candidate's BD-rate
+// against the reference over its own per-plane curve (the encoder's coarser
+// rd-table metro, so close to but not the benchmark's distortion), to judge
+// the search's score (BaseSearchOptions) against the benchmark's measure.
+Json base_search_json(const MeshResult& m) {
+  Json list = Json::array();
+  const std::vector<RdPoint> ref = curve_of(m.rows, kReference);
+  for (const BaseCandidate& c : m.nmc_candidates) {
+    std::vector<RdPoint> cur;
+    for (const auto& [bytes, psnr] : c.plane_psnr)
+      cur.push_back({8.0 * static_cast<double>(bytes) / static_cast<double>(std::max<size_t>(1, m.vertices)), psnr});
+    Json at = Json::object();
+    for (double p : kPsnrTargets) at[fmt(p, "%g")] = opt_json(bench::rate_at_psnr(cur, p));
+    list.push_back({{"requested", c.requested}, {"levels", c.levels}, {"base_vertices", c.base_vertices},
+                    {"ok", c.ok}, {"full_psnr", c.full_psnr}, {"score", c.score}, {"seconds", c.seconds},
+                    {"kept", c.ok && c.base_vertices == m.nmc_base_vertices && c.levels == m.nmc_levels},
+                    {"bd_rate", opt_json(bench::bd_rate(ref, cur))}, {"bpv_at_psnr", at}});
+  }
+  return list;
 }
 
 void write_text_atomic(const std::string& path, const std::string& text) {
@@ -343,6 +365,7 @@ int run_bench(BenchArgs args) {
         m.nmc_encode_cpu_s = curve.encode_cpu_s;
         m.nmc_base_vertices = curve.base_vertices;
         m.nmc_levels = curve.levels;
+        m.nmc_candidates = curve.candidates;
         progress.step(name + " nmc: " + std::to_string(curve.points.size()) + " prefixes");
         progress.add(curve.points.size() + (curve.remesh_floor ? 1 : 0));
         if (curve.remesh_floor) {
@@ -420,6 +443,7 @@ int run_bench(BenchArgs args) {
         if (v.is_number()) sums[codec]["bpv@" + fmt(p, "%g")].push_back(v.get<double>());
       }
     }
+    mj["nmc_base_search"] = base_search_json(m);
     summary["meshes"][m.name] = mj;
   }
   auto mean = [](const std::vector<double>& v) {

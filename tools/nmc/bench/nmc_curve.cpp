@@ -76,6 +76,7 @@ NmcCurve nmc_curve(const TriMesh& original, const NmcCurveOptions& curve_options
   curve.base_vertices = enc->base_vertices;
   curve.levels = enc->levels;
   curve.encode_cpu_s = encode_cpu_s;
+  curve.candidates = enc->base_candidates;
   return curve;
 }
 

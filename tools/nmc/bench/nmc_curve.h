@@ -24,6 +24,9 @@ struct NmcCurve {
   size_t base_vertices = 0;  // of the one encode
   int levels = 0;
   double encode_cpu_s = 0;   // process CPU seconds (all threads) of the one encode
+  // What the encoder's base search tried (EncodeMeshResult::base_candidates),
+  // each with its per-plane curve measured by the encoder's own (coarser) metro.
+  std::vector<BaseCandidate> candidates;
 };
 
 struct NmcCurveOptions {

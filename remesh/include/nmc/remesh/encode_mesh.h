@@ -85,6 +85,7 @@ struct BaseCandidate {
   double full_psnr = 0;      // PSNR of the full stream (the rd metric), when ok
   double score = 0;          // rd_window_score, when ok
   double seconds = 0;
+  std::vector<std::pair<uint64_t, double>> plane_psnr;  // (stream bytes, PSNR) per plane, when ok
 };
 
 struct EncodeMeshOptions {
