@@ -111,6 +111,21 @@ Vec3 on_torus(const Vec3& x) {
   return c + d / norm(d) * r;
 }
 
+// A sphere over an icosahedron whose input is warped tangentially around one
+// base vertex: the exact parameterization stretches there.
+Synthetic warped_sphere(int k) {
+  const TriMesh base = test::icosahedron();
+  const Vec3 pole = base.points[0] / norm(base.points[0]);
+  const Vec3 dir = cross(pole, Vec3(0.3, 0.5, 0.8));
+  auto warp = [&](const Vec3& x) {
+    Vec3 u = x / norm(x);
+    Vec3 t = dir - u * dot(u, dir);
+    Vec3 y = u + t * (0.9 * std::exp(-4 * squared_norm(u - pole)));
+    return y / norm(y);
+  };
+  return make_synthetic(base, k, warp);
+}
+
 uint64_t expected_vertices(const TriMesh& base, int L) {
   uint64_t E0 = base.faces.size() * 3 / 2;
   uint64_t p = 1;
@@ -396,16 +411,7 @@ TEST_CASE("closest_midpoint keeps fallback vertices near their edges over a stre
   // instead, so the non-normal vertices stand nearer their edges' middles on
   // average; every vertex stays on the input, the remesh stays closed and it
   // does not depend on the thread count.
-  const TriMesh base = test::icosahedron();
-  const Vec3 pole = base.points[0] / norm(base.points[0]);
-  const Vec3 dir = cross(pole, Vec3(0.3, 0.5, 0.8));
-  auto warp = [&](const Vec3& x) {
-    Vec3 u = x / norm(x);
-    Vec3 t = dir - u * dot(u, dir);
-    Vec3 y = u + t * (0.9 * std::exp(-4 * squared_norm(u - pole)));
-    return y / norm(y);
-  };
-  Synthetic s = make_synthetic(base, 4, warp);
+  Synthetic s = warped_sphere(4);
   NormalRemeshOptions opt;
   opt.levels = 3;
   opt.base_bits = 0;
@@ -491,4 +497,46 @@ TEST_CASE("adaptive refinement stops where the surface is within the tolerance",
   auto one = remesh_normal(s.input, s.domain, opt);
   REQUIRE(one.is_ok());
   CHECK(one->finest_points == adaptive->finest_points);
+}
+
+TEST_CASE("on the finest level a miss is pierced naively and the plane fold check is off", "[normal_remesh]") {
+  // Over a stretched parameterization (stages 3-5 off) the level faces are
+  // thin on the surface, so many lines miss both patches by a little. On the
+  // finest level, whose parameters nothing reads, such a vertex takes the
+  // line's hit nearest its Butterfly point ([NM] §3: naive piercing on the
+  // very fine levels), and a child folding in the plane no longer reverts a
+  // vertex. Coarser levels are untouched; the finest has fewer non-normal
+  // vertices, every vertex stays on the input, the error and the flips do not
+  // grow, and the result does not depend on the thread count.
+  Synthetic s = warped_sphere(5);
+  NormalRemeshOptions opt;
+  opt.levels = 4;
+  opt.base_bits = 0;
+  opt.net.reposition = opt.net.smooth_curves = opt.floater = false;
+  NormalRemeshOptions old = opt;
+  old.naive_finest_levels = 0;
+  old.finest_fold_check = true;
+  auto before = remesh_normal(s.input, s.domain, old);
+  auto after = remesh_normal(s.input, s.domain, opt);
+  REQUIRE(before.is_ok());
+  REQUIRE(after.is_ok());
+  const auto& nb = before->non_normal_per_level;
+  const auto& na = after->non_normal_per_level;
+  WARN("non-normal on the finest level " << nb.back() << " -> " << na.back() << "; naive hits " << after->naive_hits << "; flipped "
+                               << before->flipped_faces << " -> " << after->flipped_faces);
+  for (int j = 0; j + 1 < opt.levels; ++j) CHECK(na[j] == nb[j]);
+  CHECK(after->naive_hits > 0);
+  CHECK(na.back() < nb.back());
+  CHECK(after->flipped_faces <= before->flipped_faces);
+  const Measured mb = check_result(s, *before, opt.levels), ma = check_result(s, *after, opt.levels);
+  WARN("rms " << mb.rms_rel << " -> " << ma.rms_rel);
+  CHECK(ma.rms_rel <= mb.rms_rel * 1.02);
+  const double diag = bounding_box(s.input.points).diagonal();
+  double far = 0;
+  for (const Vec3& p : after->finest_points) far = std::max(far, distance_to_mesh(p, s.input));
+  CHECK(far < 1e-9 * diag);
+  opt.threads = 1;
+  auto one = remesh_normal(s.input, s.domain, opt);
+  REQUIRE(one.is_ok());
+  CHECK(one->finest_points == after->finest_points);
 }

@@ -7,7 +7,9 @@
 //    each patch's interior is re-solved with Floater weights, boundary fixed.
 //  * Stage 6: level by level, every edge is pierced (piercing.cpp); a hit
 //    passing the aperture becomes a normal vertex stored exactly as s + c·n,
-//    otherwise the parametric midpoint is used (a non-normal vertex).
+//    otherwise the parametric midpoint is used (a non-normal vertex). On the
+//    finest level a line missing both patches takes its nearest hit on the
+//    whole input ([NM]: naive piercing on the very fine levels).
 //  * Stage 7: a new vertex's parameter is that of the surface point it takes,
 //    so the shared curve runs u(a) → u(q) → u(c), and level j+1 is the
 //    quadrisection through those points in the parameter plane. Simplification
@@ -323,6 +325,28 @@ StatusOr<NormalRemeshResult> remesh_normal(const TriMesh& input, const BaseDomai
           r.q_param = r.mid_param = params[lev.edges[e].a];
         });
 
+        // Naive piercing of the misses on the finest levels
+        // (NormalRemeshOptions::naive_finest_levels): the hit nearest s.
+        std::vector<uint8_t> naive(E, 0);  // pierced naively: parameter at the midpoint
+        if (j >= L - options.naive_finest_levels) {
+          detail::parallel_for(E, options.threads, [&](size_t e) {
+            detail::PierceResult& r = pr[e];
+            if (edge_stopped[e] || r.hit) return;
+            const double reach = options.naive_reach * norm(points[lev.edges[e].a] - points[lev.edges[e].c]);
+            double best = INFINITY;
+            for (double t : tree.line_hits(r.s, r.n))
+              if (std::fabs(t) <= reach && (std::fabs(t) < std::fabs(best) || (std::fabs(t) == std::fabs(best) && t < best)))
+                best = t;
+            if (!std::isfinite(best)) return;
+            r.hit = r.accepted = true;
+            r.q = r.s + r.n * best;
+            r.q_offset = dot(r.q - r.s, r.n);
+            r.q_param = r.mid_param;
+            r.aperture_ratio = INFINITY;  // the first to go back if a child folds or flips
+            naive[e] = 1;
+          });
+          for (uint8_t x : naive) res.naive_hits += x;
+        }
         params.resize(Vj + E);
         // near[e]: a non-normal vertex at the point of R nearest the 3D edge
         // midpoint (NormalRemeshOptions::closest_midpoint), not at the
@@ -368,12 +392,17 @@ StatusOr<NormalRemeshResult> remesh_normal(const TriMesh& input, const BaseDomai
         // midpoint (normal or near).
         std::vector<uint8_t> next_stopped(next.face_count(), 0);
         for (uint32_t cf = 0; cf < next.face_count(); ++cf) next_stopped[cf] = stopped[cf >> 2];
-        auto is_bad = [&](uint32_t cf) -> bool {
-          if (next_stopped[cf]) return false;  // every corner at its Butterfly point or older
+        // 0: valid; 1: folds in the parameter plane; 2: faces against the input.
+        // The parameters of the finest level's vertices are never read again,
+        // so there a fold in the plane matters only through the 3D check
+        // (NormalRemeshOptions::finest_fold_check).
+        const bool check_area = j < L - 1 || options.finest_fold_check;
+        auto is_bad = [&](uint32_t cf) -> uint8_t {
+          if (next_stopped[cf]) return 0;  // every corner at its Butterfly point or older
           const Face& C = next.faces[cf];
           bool any_normal = false;
           for (int k = 0; k < 3; ++k) any_normal |= C[k] >= Vj && (normal[C[k] - Vj] || near[C[k] - Vj]);
-          if (!any_normal) return false;
+          if (!any_normal) return 0;
           const uint32_t F = cf >> (2 * (j + 1));
           const Face& Pf = lev.faces[cf >> 2];
           detail::Vec2 c[3], p[3];
@@ -382,15 +411,15 @@ StatusOr<NormalRemeshResult> remesh_normal(const TriMesh& input, const BaseDomai
             p[k] = detail::chart_point(charts, F, params[Pf[k]]);
           }
           double parent = detail::signed_area2(p[0], p[1], p[2]);
-          bool bad = !(detail::signed_area2(c[0], c[1], c[2]) > kMinChildAreaFraction * parent / 4);
+          if (check_area && !(detail::signed_area2(c[0], c[1], c[2]) > kMinChildAreaFraction * parent / 4)) return 1;
           // Facing against the input at the closest point (the measure
           // count_flipped_faces reports).
-          return bad || facing_against(cf);
+          return facing_against(cf) ? 2 : 0;
         };
         std::vector<uint8_t> check(next.face_count(), 1), bad(next.face_count()), dirty(E);
         for (;;) {
           detail::parallel_for(next.face_count(), options.threads,
-                       [&](size_t cf) { bad[cf] = check[cf] && is_bad(static_cast<uint32_t>(cf)); });
+                       [&](size_t cf) { bad[cf] = check[cf] ? is_bad(static_cast<uint32_t>(cf)) : 0; });
           std::fill(dirty.begin(), dirty.end(), 0);
           bool changed = false;
           for (uint32_t cf = 0; cf < next.face_count(); ++cf) {
@@ -405,6 +434,7 @@ StatusOr<NormalRemeshResult> remesh_normal(const TriMesh& input, const BaseDomai
               if (C[k] < Vj) continue;
               const uint32_t ek = C[k] - Vj;
               if (!normal[ek] && !near[ek]) continue;
+              if (bad[cf] == 1 && naive[ek]) continue;  // its parameter is the midpoint: not the cause
               const double ratio = normal[ek] ? pr[ek].aperture_ratio : pr[ek].near_ratio;
               if (ratio > worst_ratio) {
                 worst_ratio = ratio;

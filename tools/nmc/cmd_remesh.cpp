@@ -134,6 +134,9 @@ int run_remesh(RemeshArgs& args) {
                         {"no_hit", r.no_hit},
                         {"rejected_aperture", r.rejected_aperture},
                         {"rejected_fold", r.rejected_fold},
+                        {"naive_hits", r.naive_hits},
+                        {"naive_finest_levels", args.options.naive_finest_levels},
+                        {"finest_fold_check", args.options.finest_fold_check},
                         {"flipped_faces", r.flipped_faces},
                         {"self_intersections", output_intersections},  // pairs of output faces
                         {"input_self_intersections", input_intersections},
@@ -170,6 +173,14 @@ void add_remesh_command(CLI::App& root, Commands& commands) {
   app->add_option("--base-bits", args->options.base_bits, "quantize base positions to this grid (0: exact)")
       ->capture_default_str()
       ->check(CLI::Range(0, 30));
+  app->add_option("--naive-finest-levels", args->options.naive_finest_levels,
+                  "on this many finest levels a miss takes the line's nearest hit on the whole input")
+      ->capture_default_str();
+  app->add_option("--naive-reach", args->options.naive_reach,
+                  "that hit at most this many edge lengths from the Butterfly point")
+      ->capture_default_str();
+  app->add_flag("--finest-fold-check", args->options.finest_fold_check,
+                "on the finest level also revert vertices whose child faces fold in the parameter plane");
   app->add_flag("--naive", args->options.naive, "naive piercing against the whole mesh (no parameterization)");
   app->add_flag("--no-floater", args->no_floater, "keep the base-domain parameterization inside the patches");
   app->add_flag("--no-reposition", args->no_reposition, "skip stage 3 (base vertices stay where simplification left them)");

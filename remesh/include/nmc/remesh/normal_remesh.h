@@ -43,6 +43,22 @@ struct NormalRemeshOptions {
   // at 4 levels on the dev set flipped faces -8 %, self-intersections -17 %,
   // RMS unchanged on average (knot1 -11 %, homer +6 %), piercing up to 2x slower.
   bool closest_midpoint = false;
+  // Stage 6 on the finest levels: a vertex made on one of the last
+  // `naive_finest_levels` levels whose line meets neither of its two patches
+  // takes the line's hit nearest its Butterfly point anywhere on the input,
+  // if that lies within naive_reach·|a − c| of it along the line — [NM] §3:
+  // "On the very fine levels of the hierarchy ... one can often simply use a
+  // naive piercing procedure without parameter adjustment". Its parameter
+  // stays the parametric midpoint (on the finest level nothing finer reads
+  // it); the stage-7 checks still see its 3D position and revert it first.
+  // Most misses come from thin diamonds (docs/remesh-results.md): the hit
+  // lies a few percent of the edge beside the two patches in the plane.
+  int naive_finest_levels = 1;
+  double naive_reach = 0.25;
+  // Stage 7 on the finest level: also revert a normal vertex whose child face
+  // folds in the parameter plane. Off: nothing reads the finest level's
+  // parameters, and the 3D check (a child facing against the input) stays.
+  bool finest_fold_check = false;
   bool floater = true;  // stage 5: re-solve each patch's interior with Floater weights (boundary fixed)
   // Error-driven adaptive refinement (0 = uniform). Where the three vertices
   // made on a level-j face's edges (j >= 1) all land within this distance of
@@ -75,6 +91,7 @@ struct NormalRemeshResult {
   size_t non_normal_count = 0;
   size_t flipped_faces = 0;  // level-L faces whose normal opposes the input's at the closest point
   size_t no_hit = 0, rejected_aperture = 0, rejected_fold = 0;  // why vertices are non-normal
+  size_t naive_hits = 0;  // misses pierced naively on the finest levels (naive_finest_levels), before stage-7 checks
   size_t net_moved_vertices = 0, net_reverted = 0;  // stage 3 moves; stage 3/4 regions put back
   std::vector<size_t> non_normal_per_level;  // [j]: non-normal vertices made on level-j edges
   size_t stopped_vertices = 0;  // adaptive refinement: vertices left at their Butterfly point, not pierced
