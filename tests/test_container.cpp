@@ -602,8 +602,10 @@ TEST_CASE("spec/01 §7: hostile files, each with its expected status", "[contain
       {"magic with CRLF converted to LF", raw([](RawFile& f) { f.magic.erase(f.magic.begin() + 4); }),
        StatusCode::kCorrupt, "magic", def},
       {"future major version", raw([](RawFile& f) { f.major = 1; }), StatusCode::kUnsupportedVersion, "version 1.", def},
-      // A file of the previous minor version (0.2: the old container layout).
+      // Files of the previous minor versions (0.2: the old container layout;
+      // 0.3: the same layout, 12-byte Coder_Params without the tangential weight).
       {"other minor version", raw([](RawFile& f) { f.minor = 2; }), StatusCode::kUnsupportedVersion, "0.2", def},
+      {"previous minor version 0.3", raw([](RawFile& f) { f.minor = 3; }), StatusCode::kUnsupportedVersion, "0.3", def},
       {"head checksum mismatch", raw([](RawFile& f) { f.corrupt_head_checksum = true; }),
        StatusCode::kCorrupt, "head: checksum", def},
       {"head size varint overflows", raw([](RawFile& f) { f.head_size_override = true; f.head_size = 1ull << 40; }),
@@ -730,12 +732,12 @@ TEST_CASE("spec/README: the specified format version is the one the library writ
   CHECK(file[9] == kFormatMinor);
 }
 
-TEST_CASE("spec/01 golden v0.3: a tetrahedron file, byte for byte", "[container][golden]") {
+TEST_CASE("spec/01 golden v0.4: a tetrahedron file, byte for byte", "[container][golden]") {
   // Annotated per spec/01 §3–§6 (the payloads are opaque here). A deliberate
   // format change must update this blob (and the spec's change log).
   const Bytes golden = {
       0x8b, 0x4e, 0x4d, 0x43, 0x0d, 0x0a, 0x1a, 0x0a,  // Magic
-      0x00, 0x03, 0x00,                                // Format 0.3, File_Flags
+      0x00, 0x04, 0x00,                                // Format 0.4, File_Flags
       0x25,                                            // Head_Size = 37
       0x04, 0x07,                                      // Input_Vertex_Count 4, Input_Face_Delta zigzag(4 - 8)
       0, 0, 0, 0,  0, 0, 0, 0,  0, 0, 0, 0,            // Box_Min = 0, 0, 0 (binary32)
@@ -745,7 +747,7 @@ TEST_CASE("spec/01 golden v0.3: a tetrahedron file, byte for byte", "[container]
       0x0c,                                            // Base_Size 12
       0x00,                                            // Plane_Field: no bit-plane, not partial
       0x02, 0x03, 0x02, 0x04, 0x04,                    // Extra_Count 2: Metadata 2 bytes, Rd_Table 4 bytes
-      0xc8, 0x28, 0xb6, 0xe3,                          // Head_Checksum
+      0x85, 0x51, 0x6f, 0x36,                          // Head_Checksum
       0x3c, 0x14, 0xd0, 0x93,                          // chunk 0 checksum, then the base mesh payload:
       0x04, 0x04, 0x00, 0x00, 0xf0, 0x00, 0xf0, 0x00, 0xf0, 0x18, 0xcd, 0xe6,
       0x64, 0xa5, 0xa7, 0xda,                          // chunk 1 checksum, metadata "hi"

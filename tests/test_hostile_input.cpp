@@ -325,6 +325,30 @@ TEST_CASE("hostile .nmc input: each kind gives its expected status and message",
        StatusCode::kCorrupt, {}},
       {"coder params of the wrong size", edit([](RawFile& r) { r.header.coder_params.push_back(0); }),
        StatusCode::kCorrupt, {}},
+      {"coder params of format 0.3 (12 bytes)", edit([](RawFile& r) { r.header.coder_params.resize(12); }),
+       StatusCode::kCorrupt, {"12 bytes"}},
+      {"tangential weight above 64 eighths", edit([](RawFile& r) { r.header.coder_params[12] = 65; }),
+       StatusCode::kCorrupt, {"tangential_eighths 65"}},
+      {"tangential slope above 32 eighths", edit([](RawFile& r) { r.header.coder_params[13] = 33; }),
+       StatusCode::kCorrupt, {"tangential_slope_eighths 33"}},
+      {"tangential weight without tangential components", edit([](RawFile& r) {
+         r.header.coder_params[11] = 0;
+         r.header.coder_params[12] = 1;
+       }),
+       StatusCode::kCorrupt, {"tangential weight"}},
+      {"tangential step overflows where the normal one does not",
+       edit([](RawFile& r) {
+         // Δ = 2^985, γ = 0: 2^31·s_j = 2^1016 is finite, 2^31·s_j^t = 2^(1016 + 8) is not.
+         const double big = std::ldexp(1.0, 985);
+         uint64_t bits;
+         std::memcpy(&bits, &big, 8);
+         for (int i = 0; i < 8; ++i) r.header.coder_params[i] = static_cast<uint8_t>(bits >> (8 * i));
+         r.header.coder_params[8] = 0;
+         r.header.coder_params[11] = 1;
+         r.header.coder_params[12] = 64;
+         r.header.coder_params[13] = 0;
+       }),
+       StatusCode::kCorrupt, {"tangential step overflows"}},
       {"head with extra bytes",
        edit([](RawFile& r) {
          Bytes b = head_body(r);

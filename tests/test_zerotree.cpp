@@ -118,7 +118,23 @@ TEST_CASE("zerotree: coder parameters serialize and reject bad fields (spec 4.1)
   CHECK(r->top_plane == 14);
   CHECK(r->plane_count == 15);
   CHECK(r->code_tangential());
+  CHECK(r->tangential_eighths == 0);
   CHECK(nmc::read_coder_params(b, sizeof b - 1).status().code() == StatusCode::kCorrupt);
+  {  // format 0.4: the tangential weight is bytes 12 and 13
+    CoderParams t = p;
+    t.tangential_eighths = 12;
+    t.tangential_slope_eighths = 3;
+    uint8_t c[nmc::kCoderParamsSize];
+    nmc::write_coder_params(t, c);
+    const uint8_t want[nmc::kCoderParamsSize] = {0, 0, 0, 0, 0, 0, 0x30, 0x3f, 8, 14, 15, 1, 12, 3};
+    CHECK(std::equal(c, c + sizeof c, want));
+    auto rt = nmc::read_coder_params(c, sizeof c);
+    REQUIRE(rt.is_ok());
+    CHECK(rt->tangential_eighths == 12);
+    CHECK(rt->tangential_slope_eighths == 3);
+    // A 0.3 block (12 bytes) is refused.
+    CHECK(nmc::read_coder_params(c, 12).status().code() == StatusCode::kCorrupt);
+  }
   for (int bit = 1; bit < 8; ++bit) {  // every reserved flag bit on its own
     uint8_t c[nmc::kCoderParamsSize];
     std::copy(b, b + sizeof b, c);
@@ -140,6 +156,12 @@ TEST_CASE("zerotree: coder parameters serialize and reject bad fields (spec 4.1)
   CHECK(bad([](CoderParams& q) { q.gamma_eighths = 33; }));
   CHECK(bad([](CoderParams& q) { q.top_plane = 31; }));
   CHECK(bad([](CoderParams& q) { q.plane_count = 16; }));
+  CHECK(bad([](CoderParams& q) { q.tangential_eighths = 65; }));
+  CHECK(bad([](CoderParams& q) { q.tangential_slope_eighths = 33; }));
+  CHECK_FALSE(bad([](CoderParams& q) { q.tangential_eighths = 64, q.tangential_slope_eighths = 32; }));
+  // A weight for components that are not coded.
+  CHECK(bad([](CoderParams& q) { q.flags = 0, q.tangential_eighths = 1; }));
+  CHECK(bad([](CoderParams& q) { q.flags = 0, q.tangential_slope_eighths = 1; }));
 }
 
 TEST_CASE("zerotree: level steps are exact powers 2^{gamma j} (spec 4.2)", "[zerotree]") {
@@ -151,33 +173,59 @@ TEST_CASE("zerotree: level steps are exact powers 2^{gamma j} (spec 4.2)", "[zer
   CHECK(nmc::level_step(p, 2) == 1.5);
   CHECK(nmc::level_step(p, 1) == 0.75 * 0x1.6a09e667f3bcdp+0);
   int32_t q = 0;
-  CHECK(nmc::quantize_value(p, 0, 0.75 * 2.5, q));
+  CHECK(nmc::quantize_value(p, 0, 0, 0.75 * 2.5, q));
   CHECK(q == 3);  // half away from zero
-  CHECK(nmc::quantize_value(p, 0, -0.75 * 2.5, q));
+  CHECK(nmc::quantize_value(p, 0, 0, -0.75 * 2.5, q));
   CHECK(q == -3);
-  CHECK_FALSE(nmc::quantize_value(p, 0, 0.75 * 4e9, q));
-  CHECK_FALSE(nmc::quantize_value(p, 0, NAN, q));
+  CHECK_FALSE(nmc::quantize_value(p, 0, 0, 0.75 * 4e9, q));
+  CHECK_FALSE(nmc::quantize_value(p, 0, 0, NAN, q));
+  // Tangential steps: s_j^t = Δ·2^{γ j + τ_0 + τ_1 j}, the exponent summed in eighths.
+  p.flags = nmc::kCoderFlagTangential;
+  for (int j = 0; j < 6; ++j)
+    for (int c = 0; c < 3; ++c) CHECK(nmc::component_step(p, j, c) == nmc::level_step(p, j));  // τ = 0
+  p.tangential_eighths = 8;  // τ_0 = 1: twice the normal step at every level
+  for (int j = 0; j < 6; ++j) {
+    CHECK(nmc::component_step(p, j, 0) == nmc::level_step(p, j));
+    CHECK(nmc::component_step(p, j, 1) == 2 * nmc::level_step(p, j));
+    CHECK(nmc::component_step(p, j, 2) == 2 * nmc::level_step(p, j));
+  }
+  p.tangential_eighths = 3;
+  p.tangential_slope_eighths = 2;  // exponent (4 + 2)·j + 3 eighths
+  CHECK(nmc::component_step(p, 0, 1) == 0.75 * 0x1.4bfdad5362a27p+0);
+  CHECK(nmc::component_step(p, 2, 2) == std::ldexp(0.75 * 0x1.d5818dcfba487p+0, 1));  // 15/8
+  CHECK(nmc::component_step(p, 3, 1) == std::ldexp(0.75 * 0x1.8ace5422aa0dbp+0, 2));  // 21/8
+  p.tangential_eighths = 8;
+  p.tangential_slope_eighths = 0;
+  CHECK(nmc::quantize_value(p, 0, 1, 1.5 * 2.5, q));  // 2.5 tangential steps
+  CHECK(q == 3);
+  CHECK(nmc::quantize_value(p, 0, 0, 1.5 * 2.5, q));  // 5 normal steps
+  CHECK(q == 5);
+  CHECK(nmc::dequantize_value(p, 1, 2, -3, 0) == -3 * 2 * nmc::level_step(p, 1));
+  CHECK(nmc::dequantize_value(p, 1, 2, 4, 2) == 5.5 * 2 * nmc::level_step(p, 1));  // 4 + (2^2 − 1)/2
 }
 
 TEST_CASE("zerotree: full decode reproduces the quantized values; error <= s_j/2 (spec 4.7)", "[zerotree]") {
   const uint32_t e0 = 30;
   const int levels = 5;
-  for (bool tangential : {true, false}) {
+  for (int variant = 0; variant < 3; ++variant) {
+    const bool tangential = variant != 1;
     const Details d = make_pyramid(e0, levels, 11);
     nmc::ZerotreeOptions o;
     o.planes = 12;
     o.code_tangential = tangential;
+    if (variant == 2) o.tangential_eighths = 13, o.tangential_slope_eighths = 4;  // coarser t1, t2
     const EncodedCoefficients enc = encode_ok(e0, levels, d, o);
+    REQUIRE(int(enc.params.tangential_eighths) == o.tangential_eighths);
     REQUIRE(enc.params.plane_count == enc.params.top_plane + 1);
     REQUIRE(enc.params.plane_count >= 12);
     const Details got = decode_all(e0, levels, enc);
     auto q = nmc::quantize_pyramid(enc.params, d);
     REQUIRE(q.is_ok());
     for (int j = 0; j < levels; ++j) {
-      const double s = nmc::level_step(enc.params, j);
       for (size_t e = 0; e < d[j].size(); ++e)
         for (int c = 0; c < 3; ++c) {
-          const double want = c == 0 || tangential ? nmc::dequantize_value(enc.params, j, (*q)[j][e][c]) : 0.0;
+          const double s = nmc::component_step(enc.params, j, c);
+          const double want = c == 0 || tangential ? nmc::dequantize_value(enc.params, j, c, (*q)[j][e][c], 0) : 0.0;
           REQUIRE(got[j][e][c] == want);
           if (c == 0 || tangential) REQUIRE(std::fabs(got[j][e][c] - d[j][e][c]) <= 0.5 * s * (1 + 1e-12));
         }
@@ -190,24 +238,29 @@ TEST_CASE("zerotree: encoder reconstruction per plane equals the decoder's; erro
   const uint32_t e0 = 24;
   const int levels = 5;
   const Details d = make_pyramid(e0, levels, 12);
-  const EncodedCoefficients enc = encode_ok(e0, levels, d);
-  auto q = nmc::quantize_pyramid(enc.params, d);
-  REQUIRE(q.is_ok());
-  double prev = INFINITY;
-  for (int k = 0; k <= enc.params.plane_count; ++k) {
-    std::vector<size_t> budget;
-    for (int i = 0; i < k; ++i) budget.push_back(enc.planes[i].size());
-    auto dec = nmc::decode_coefficients_prefix(e0, levels, enc, budget);
-    REQUIRE(dec.is_ok());
-    Details mine;
-    nmc::reconstruct_quantized(enc.params, *q, k, mine);
-    REQUIRE(mine.size() == dec->size());
-    for (int j = 0; j < levels; ++j)
-      for (size_t e = 0; e < mine[j].size(); ++e) REQUIRE(mine[j][e] == (*dec)[j][e]);
-    const double err = weighted_error(d, mine);
-    INFO("plane " << k);
-    CHECK(err < prev);
-    prev = err;
+  for (int tangential_eighths : {0, 11}) {  // also with a tangential weight (spec/04 §2)
+    nmc::ZerotreeOptions o;
+    o.tangential_eighths = tangential_eighths;
+    o.tangential_slope_eighths = tangential_eighths / 4;
+    const EncodedCoefficients enc = encode_ok(e0, levels, d, o);
+    auto q = nmc::quantize_pyramid(enc.params, d);
+    REQUIRE(q.is_ok());
+    double prev = INFINITY;
+    for (int k = 0; k <= enc.params.plane_count; ++k) {
+      std::vector<size_t> budget;
+      for (int i = 0; i < k; ++i) budget.push_back(enc.planes[i].size());
+      auto dec = nmc::decode_coefficients_prefix(e0, levels, enc, budget);
+      REQUIRE(dec.is_ok());
+      Details mine;
+      nmc::reconstruct_quantized(enc.params, *q, k, mine);
+      REQUIRE(mine.size() == dec->size());
+      for (int j = 0; j < levels; ++j)
+        for (size_t e = 0; e < mine[j].size(); ++e) REQUIRE(mine[j][e] == (*dec)[j][e]);
+      const double err = weighted_error(d, mine);
+      INFO("plane " << k);
+      CHECK(err < prev);
+      prev = err;
+    }
   }
 }
 
@@ -411,6 +464,10 @@ TEST_CASE("zerotree: trailing bytes, limits and hostile bytes (spec 4.8)", "[zer
     p.top_plane = static_cast<uint8_t>(rng() % 31);
     p.plane_count = static_cast<uint8_t>(rng() % (p.top_plane + 2));
     p.flags = static_cast<uint8_t>(rng() & 1);
+    if (p.code_tangential()) {
+      p.tangential_eighths = static_cast<uint8_t>(rng() % 65);
+      p.tangential_slope_eighths = static_cast<uint8_t>(rng() % 33);
+    }
     const uint32_t be = 1 + rng() % 8;
     const int lv = int(rng() % 5);
     auto dec = CoefficientDecoder::create(be, lv, p);
@@ -720,7 +777,7 @@ TEST_CASE("zerotree: golden chunks of format 0.2 (spec/04)", "[zerotree][golden]
   Details got = decode_all(e0, levels, *enc);
   for (int j = 0; j < levels; ++j)
     for (size_t e = 0; e < q[j].size(); ++e)
-      for (int c = 0; c < 3; ++c) REQUIRE(got[j][e][c] == nmc::dequantize_value(enc->params, j, q[j][e][c]));
+      for (int c = 0; c < 3; ++c) REQUIRE(got[j][e][c] == nmc::dequantize_value(enc->params, j, c, q[j][e][c], 0));
 
   // The format 0.1 model (measurement and transcoding only) still writes the 0.1 chunks
   // and reads them back.
@@ -1094,4 +1151,46 @@ TEST_CASE("zerotree: transcode a format 0.1 file", "[.transcode]") {
   CHECK(t.q == s.q);
   std::printf("transcoded %s (%zu bytes of planes) -> %s (%llu bytes of planes), %zu rd points\n", in,
               size_t(old_end.back() - old_end[0]), out, (unsigned long long)(new_end.back() - new_end[0]), rd.size());
+}
+
+// Transcoding (hidden): a file of format 0.3 rewritten in format 0.4. The container
+// layout is the same; Coder_Params gains the two tangential-weight bytes (spec/04 §1),
+// 0 here, so every payload is kept byte for byte and the file decodes to the same mesh.
+// Run: NMC_TRANSCODE03_IN=old.nmc NMC_TRANSCODE03_OUT=new.nmc test_zerotree "[.transcode03]"
+TEST_CASE("zerotree: transcode a format 0.3 file", "[.transcode03]") {
+  const char* in = std::getenv("NMC_TRANSCODE03_IN");
+  const char* out = std::getenv("NMC_TRANSCODE03_OUT");
+  if (!in || !out) return;
+  std::vector<uint8_t> file = read_bytes(in);
+  REQUIRE(file.size() > 16);
+  REQUIRE(file[8] == 0);
+  REQUIRE(file[9] == 3);
+  relabel_container(file);  // version bytes and head checksum
+  nmc::ParsedContainer pc;
+  REQUIRE(nmc::parse_container(file.data(), file.size(), nmc::DecodeLimits(), &pc).is_ok());
+  nmc::FileHeader h = pc.header;
+  REQUIRE(h.coder_params.size() == 12);
+  h.coder_params.resize(nmc::kCoderParamsSize, 0);
+  REQUIRE(nmc::read_coder_params(h.coder_params.data(), h.coder_params.size()).is_ok());
+  std::vector<nmc::ChunkPayload> chunks;
+  for (size_t i = 0; i < pc.chunks.size(); ++i) {
+    if (pc.toc[i].type == nmc::ChunkType::kRdTable) continue;  // written from h.rd_table
+    chunks.push_back({pc.toc[i].type, std::vector<uint8_t>(pc.chunks[i].data, pc.chunks[i].data + pc.chunks[i].size),
+                      pc.toc[i].flags});
+  }
+  auto again = nmc::write_container(h, chunks);
+  REQUIRE(again.is_ok());
+  std::FILE* f = std::fopen(out, "wb");
+  REQUIRE(f != nullptr);
+  REQUIRE(std::fwrite(again->data(), 1, again->size(), f) == again->size());
+  std::fclose(f);
+  nmc::ParsedContainer check;
+  REQUIRE(nmc::parse_container(again->data(), again->size(), nmc::DecodeLimits(), &check).is_ok());
+  REQUIRE(check.chunks.size() == pc.chunks.size());
+  for (size_t i = 0; i < pc.chunks.size(); ++i) {
+    REQUIRE(check.chunks[i].size == pc.chunks[i].size);
+    CHECK(std::memcmp(check.chunks[i].data, pc.chunks[i].data, pc.chunks[i].size) == 0);
+  }
+  std::printf("transcoded %s (%zu bytes, format 0.3) -> %s (%zu bytes, format 0.%d)\n", in, file.size(), out,
+              again->size(), int(nmc::kFormatMinor));
 }

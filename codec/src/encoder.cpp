@@ -55,10 +55,10 @@ Status closed_loop(const EncodeInput& in, const Hierarchy& h, const CoderParams&
       const Vec3 d = in.finest_points[V + e] - s;
       std::array<int32_t, 3>& qe = q[j][e];
       qe = {0, 0, 0};
-      bool ok = quantize_value(params, j, dot(d, f.n), qe[0]);
+      bool ok = quantize_value(params, j, 0, dot(d, f.n), qe[0]);
       if (params.code_tangential()) {
-        ok = ok && quantize_value(params, j, dot(d, f.t1), qe[1]);
-        ok = ok && quantize_value(params, j, dot(d, f.t2), qe[2]);
+        ok = ok && quantize_value(params, j, 1, dot(d, f.t1), qe[1]);
+        ok = ok && quantize_value(params, j, 2, dot(d, f.t2), qe[2]);
       }
       if (!ok) return NMC_FAILURE(kInvalidArgument, "level %d edge %u: coefficient out of the quantizer's range", j, e);
     }
@@ -67,8 +67,8 @@ Status closed_loop(const EncodeInput& in, const Hierarchy& h, const CoderParams&
       if (int(nd.level) == j) apply_prefix_nudge(nd, max_move, q[j][nd.edge][nd.comp]);
     for (uint32_t e = 0; e < E; ++e) {
       const std::array<int32_t, 3>& qe = q[j][e];
-      dequantized[e] = Vec3(dequantize_value(params, j, qe[0]), dequantize_value(params, j, qe[1]),
-                            dequantize_value(params, j, qe[2]));
+      dequantized[e] = Vec3(dequantize_value(params, j, 0, qe[0], 0), dequantize_value(params, j, 1, qe[1], 0),
+                            dequantize_value(params, j, 2, qe[2], 0));
     }
     synthesize_level(h, j, dequantized, points);
   }

@@ -52,7 +52,7 @@ void prefix_details(const CoderParams& p, const QuantizedPyramid& q, int n, bool
         if ((a >> n) == 0) continue;
         const int known = (a >> (n + 1)) != 0 && !refined ? n + 1 : n;
         const int32_t m = static_cast<int32_t>((a >> known) << known);
-        details[j][e][c] = dequantize_value(p, int(j), v < 0 ? -m : m, known);
+        details[j][e][c] = dequantize_value(p, int(j), c, v < 0 ? -m : m, known);
         *levels_with_data = int(j) + 1;
       }
   }

@@ -18,6 +18,9 @@ constexpr double kEighthPowers[8] = {
 
 uint64_t level_count(uint32_t base_edges, int level) { return uint64_t(base_edges) << (2 * level); }
 
+// Δ·2^{e/8} as ldexp(Δ ⊗ T[e mod 8], ⌊e/8⌋), e ≥ 0.
+double eighths_step(double step, int e) { return std::ldexp(step * kEighthPowers[e & 7], e >> 3); }
+
 }  // namespace
 
 Status validate_coder_params(const CoderParams& p) {
@@ -32,6 +35,14 @@ Status validate_coder_params(const CoderParams& p) {
                        p.top_plane + 1);
   if (p.flags & ~kCoderFlagTangential)
     return NMC_FAILURE(kCorrupt, "coefficient coder: reserved flag bits 0x%02x set", p.flags & ~kCoderFlagTangential);
+  if (p.tangential_eighths > kMaxTangentialEighths)
+    return NMC_FAILURE(kCorrupt, "coefficient coder: tangential_eighths %d > %d", p.tangential_eighths,
+                       kMaxTangentialEighths);
+  if (p.tangential_slope_eighths > kMaxGammaEighths)
+    return NMC_FAILURE(kCorrupt, "coefficient coder: tangential_slope_eighths %d > %d", p.tangential_slope_eighths,
+                       kMaxGammaEighths);
+  if (!p.code_tangential() && (p.tangential_eighths != 0 || p.tangential_slope_eighths != 0))
+    return NMC_FAILURE(kCorrupt, "coefficient coder: a tangential weight without tangential components");
   return Status::ok();
 }
 
@@ -43,6 +54,8 @@ void write_coder_params(const CoderParams& p, uint8_t out[kCoderParamsSize]) {
   out[9] = p.top_plane;
   out[10] = p.plane_count;
   out[11] = p.flags;
+  out[12] = p.tangential_eighths;
+  out[13] = p.tangential_slope_eighths;
 }
 
 StatusOr<CoderParams> read_coder_params(const uint8_t* data, size_t size) {
@@ -57,25 +70,29 @@ StatusOr<CoderParams> read_coder_params(const uint8_t* data, size_t size) {
   p.top_plane = data[9];
   p.plane_count = data[10];
   p.flags = data[11];
+  p.tangential_eighths = data[12];
+  p.tangential_slope_eighths = data[13];
   NMC_RETURN_IF_ERROR(validate_coder_params(p));
   return p;
 }
 
-double level_step(const CoderParams& p, int level) {
-  const int e = p.gamma_eighths * level;
-  return std::ldexp(p.step * kEighthPowers[e & 7], e >> 3);
+double level_step(const CoderParams& p, int level) { return eighths_step(p.step, p.gamma_eighths * level); }
+
+double component_step(const CoderParams& p, int level, int comp) {
+  if (comp == 0) return level_step(p, level);
+  return eighths_step(p.step, (p.gamma_eighths + p.tangential_slope_eighths) * level + p.tangential_eighths);
 }
 
-double dequantize_value(const CoderParams& p, int level, int32_t q, int known_plane) {
+double dequantize_value(const CoderParams& p, int level, int comp, int32_t q, int known_plane) {
   if (q == 0) return 0.0;
   const int64_t mag = q < 0 ? -int64_t(q) : int64_t(q);
   const double r = double(mag) + 0.5 * double((int64_t(1) << known_plane) - 1);
-  const double v = r * level_step(p, level);
+  const double v = r * component_step(p, level, comp);
   return q < 0 ? -v : v;
 }
 
-bool quantize_value(const CoderParams& p, int level, double value, int32_t& q) {
-  const double x = value / level_step(p, level);
+bool quantize_value(const CoderParams& p, int level, int comp, double value, int32_t& q) {
+  const double x = value / component_step(p, level, comp);
   if (!std::isfinite(x)) return false;
   const double a = std::floor(std::fabs(x) + 0.5);
   if (!(a < 2147483648.0)) return false;
@@ -95,9 +112,17 @@ StatusOr<CoderParams> choose_coder_params(uint32_t base_edges, int levels,
                          static_cast<unsigned long long>(level_count(base_edges, j)));
   if (o.gamma_eighths < 0 || o.gamma_eighths > kMaxGammaEighths)
     return NMC_FAILURE(kInvalidArgument, "zerotree: gamma_eighths %d out of range", o.gamma_eighths);
+  if (o.tangential_eighths < 0 || o.tangential_eighths > kMaxTangentialEighths || o.tangential_slope_eighths < 0 ||
+      o.tangential_slope_eighths > kMaxGammaEighths)
+    return NMC_FAILURE(kInvalidArgument, "zerotree: tangential weight %d/%d eighths out of range", o.tangential_eighths,
+                       o.tangential_slope_eighths);
   CoderParams p;
   p.gamma_eighths = static_cast<uint8_t>(o.gamma_eighths);
   p.flags = o.code_tangential ? kCoderFlagTangential : 0;
+  if (o.code_tangential) {  // without tangential components the weight must stay 0 (spec/04 §1)
+    p.tangential_eighths = static_cast<uint8_t>(o.tangential_eighths);
+    p.tangential_slope_eighths = static_cast<uint8_t>(o.tangential_slope_eighths);
+  }
   if (o.step > 0) {
     p.step = o.step;
   } else {
@@ -108,11 +133,11 @@ StatusOr<CoderParams> choose_coder_params(uint32_t base_edges, int levels,
     double maxw = 0;
     const int comps = p.components();
     for (int j = 0; j < levels; ++j) {
-      const double s = level_step(unit, j);
+      const double s[3] = {component_step(unit, j, 0), component_step(unit, j, 1), component_step(unit, j, 2)};
       for (const Vec3& v : details[j])
         for (int c = 0; c < comps; ++c) {
           if (!std::isfinite(v[c])) return NMC_FAILURE(kInvalidArgument, "zerotree: non-finite detail at level %d", j);
-          maxw = std::fmax(maxw, std::fabs(v[c]) / s);
+          maxw = std::fmax(maxw, std::fabs(v[c]) / s[c]);
         }
     }
     // Δ = 2^{⌊log2 maxw⌋ + 1 − planes}: maxw/Δ ∈ [2^{planes−1}, 2^planes).
@@ -130,7 +155,7 @@ StatusOr<QuantizedPyramid> quantize_pyramid(const CoderParams& p, const std::vec
     q[j].assign(details[j].size(), {0, 0, 0});
     for (size_t e = 0; e < details[j].size(); ++e)
       for (int c = 0; c < comps; ++c)
-        if (!quantize_value(p, int(j), details[j][e][c], q[j][e][c]))
+        if (!quantize_value(p, int(j), c, details[j][e][c], q[j][e][c]))
           return NMC_FAILURE(kInvalidArgument, "zerotree: detail (%zu, %zu, %d) = %g does not fit step %g", j, e, c,
                              details[j][e][c], p.step);
   }
@@ -152,7 +177,7 @@ void reconstruct_quantized(const CoderParams& p, const QuantizedPyramid& q, int 
         const int64_t a = v < 0 ? -int64_t(v) : int64_t(v);
         if ((a >> known) == 0) continue;
         const int32_t m = static_cast<int32_t>(a & ~((int64_t(1) << known) - 1));
-        details[j][e][c] = dequantize_value(p, int(j), v < 0 ? -m : m, known);
+        details[j][e][c] = dequantize_value(p, int(j), c, v < 0 ? -m : m, known);
       }
   }
 }

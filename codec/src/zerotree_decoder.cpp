@@ -14,7 +14,7 @@ struct CoefficientDecoder::Impl {
   CoderParams params;
   uint32_t base_edges = 0;
   int levels = 0;
-  std::vector<double> steps;  // s_j
+  std::vector<double> steps;  // s_j, then s_j^t: steps[2·j + Cls] (spec/04 §2)
   zt::Scan scan;
   rc::RangeDecoder rd;
   std::vector<uint8_t> buf;  // unconsumed bytes of the current plane (and some consumed)
@@ -71,13 +71,15 @@ StatusOr<CoefficientDecoder> CoefficientDecoder::create(uint32_t base_edges, int
   impl->params = params;
   impl->base_edges = base_edges;
   impl->levels = levels;
-  for (int j = 0; j < levels; ++j) {
-    const double s = level_step(params, j);
-    // The largest reconstruction is < 2^31·s_j; it must stay finite.
-    if (!std::isfinite(s * 2147483648.0))
-      return NMC_FAILURE(kCorrupt, "coefficient decoder: level %d step overflows", j);
-    impl->steps.push_back(s);
-  }
+  for (int j = 0; j < levels; ++j)
+    for (int cls = 0; cls < 2; ++cls) {
+      const double s = component_step(params, j, cls);
+      // The largest reconstruction is < 2^31·s_j (or s_j^t); it must stay finite.
+      if (!std::isfinite(s * 2147483648.0))
+        return NMC_FAILURE(kCorrupt, "coefficient decoder: level %d %s step overflows", j,
+                           cls ? "tangential" : "normal");
+      impl->steps.push_back(s);
+    }
   impl->scan.init(base_edges, levels, params.components(), params.top_plane, zt::ContextConfig());
   impl->rd.reset();
   return CoefficientDecoder(std::move(impl));
@@ -136,7 +138,7 @@ void for_each_significant(const CoefficientDecoder::Impl& im, int up_to_level, P
     const int p = im.scan.known_plane(i);
     const int32_t m = static_cast<int32_t>(s.mag & ~((uint32_t(1) << p) - 1));
     const double r = double(m) + 0.5 * double((int64_t(1) << p) - 1);
-    const double v = r * im.steps[s.level];
+    const double v = r * im.steps[2 * size_t(s.level) + (s.comp != 0)];
     const bool neg = (im.scan.flag(s.gid) & zt::kFlagNeg) != 0;
     put(s.level, id, s.comp, neg ? -v : v);
   }

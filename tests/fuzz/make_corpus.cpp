@@ -30,10 +30,13 @@ void put(const std::string& path, const Bytes& b) {
   out.write(reinterpret_cast<const char*>(b.data()), static_cast<std::streamsize>(b.size()));
 }
 
-Bytes encode(const TriMesh& raw, int levels, int bits, int planes, uint64_t budget) {
+Bytes encode(const TriMesh& raw, int levels, int bits, int planes, uint64_t budget, int tangential_eighths = 0,
+             int tangential_slope_eighths = 0) {
   const EncodeInput in = test::make_exact_encode_input(raw, levels, bits, 0.1, test::smooth_offset(0.05, 3.0)).input;
   EncodeOptions o;
   o.coder.planes = planes;
+  o.coder.tangential_eighths = tangential_eighths;
+  o.coder.tangential_slope_eighths = tangential_slope_eighths;
   StatusOr<EncodedStream> s = encode_stream(in, o);
   if (!s.is_ok()) throw std::runtime_error(s.status().to_string());
   StatusOr<Bytes> f = write_stream(*s, budget);
@@ -61,6 +64,8 @@ int main(int argc, char** argv) {
   // Cut inside the planes (format 0.2 planes are smaller: 3/4 no longer holds the base).
   streams.push_back({"torus_l1_cut", encode(test::torus(6, 4), 1, 14, 6, torus.size() * 7 / 8)});
   const Bytes ico = streams[2].second;
+  // A tangential weight (format 0.4): t1, t2 with coarser steps.
+  streams.push_back({"ico_l2_tangential", encode(test::icosahedron(), 2, 16, 8, 0, 12, 4)});
   {
     // The same stream with a rate–distortion table and a metadata chunk
     // (spec/01 §5–§6: extra chunks after the bit-planes, the table last).
@@ -112,6 +117,10 @@ int main(int argc, char** argv) {
       for (int i = 0; i < 8 * (levels + 1); ++i) b.push_back(static_cast<uint8_t>(i * 53 + base * 7));
       put(dir + "/roundtrip_fuzzer/b" + std::to_string(base) + "_l" + std::to_string(levels), b);
     }
+  {  // a tetrahedron at level 1 (6 offsets), then a tangential weight of 24 and 4 eighths
+    Bytes b = {0, 1, 10, 8, 4, 2, 128, 17, 200, 33, 90, 250, 5, 24, 4};
+    put(dir + "/roundtrip_fuzzer/b0_l1_tangential", b);
+  }
 
   // Mesh readers: first byte = format (0 off, 1 obj, 2 ply, 3 stl).
   auto with_sel = [](uint8_t sel, const Bytes& body) {

@@ -59,6 +59,10 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const EncodeInput& in = made.input;
   const test::ExactNormalMesh& exact = made.exact;
   const TriMesh& base = in.base;
+  // Tangential weight (format 0.4) from the bytes after the offsets, so older
+  // seeds (which end there) keep their meaning with τ = 0.
+  options.coder.tangential_eighths = src.range(0, 64);
+  options.coder.tangential_slope_eighths = src.range(0, 12);
   for (const Vec3& p : in.finest_points)  // offsets can fold the mesh, but never leave the reals
     FUZZ_CHECK(std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z));
 
@@ -87,9 +91,10 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   FUZZ_CHECK(d->mesh.points.size() == exact.finest_points.size());
   for (size_t v = 0; v < base.points.size(); ++v) FUZZ_CHECK(d->mesh.points[v] == base.points[v]);
   if (levels > 0 && !options.guard_plane_ends) {
-    // Closed loop: each vertex is within its level's step of the input (the
-    // largest step is the finest level's for γ ≥ 0).
-    const double bound = level_step(s->coefficients.params, levels - 1) * (1 + 1e-9);
+    // Closed loop: each vertex is within its level's steps of the input (the
+    // largest step is the finest level's tangential one for γ, τ ≥ 0: half a
+    // step per component, |(s/2, s^t/2, s^t/2)| ≤ s^t).
+    const double bound = component_step(s->coefficients.params, levels - 1, 1) * (1 + 1e-9);
     for (size_t v = 0; v < exact.finest_points.size(); ++v)
       FUZZ_CHECK(norm(d->mesh.points[v] - exact.finest_points[v]) <= bound);
   }

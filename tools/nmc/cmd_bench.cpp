@@ -232,6 +232,10 @@ std::string command_line(const BenchArgs& a) {
   if (a.nmc.base_search_steps != nmc_defaults.base_search_steps) s << " --base-search-steps " << a.nmc.base_search_steps;
   if (a.nmc.gamma_eighths != nmc_defaults.gamma_eighths) s << " --gamma " << a.nmc.gamma_eighths / 8.0;
   if (!a.nmc.tangential) s << " --no-tangential";
+  if (a.nmc.tangential_eighths != nmc_defaults.tangential_eighths)
+    s << " --tangential-weight " << a.nmc.tangential_eighths / 8.0;
+  if (a.nmc.tangential_slope_eighths != nmc_defaults.tangential_slope_eighths)
+    s << " --tangential-slope " << a.nmc.tangential_slope_eighths / 8.0;
   if (a.nmc.tolerance != nmc_defaults.tolerance) s << " --tolerance " << a.nmc.tolerance;
   if (!a.doc.empty()) s << " --doc " << a.doc;
   return s.str();
@@ -534,6 +538,15 @@ void add_bench_command(CLI::App& root, Commands& commands) {
   app->add_flag_function(
       "--no-tangential", [args](int64_t) { args->nmc.tangential = false; },
       "nmc: drop the tangential components of non-normal vertices");
+  app->add_option_function<double>(
+         "--tangential-weight", [args](double w) { args->nmc.tangential_eighths = static_cast<int>(std::lround(8 * w)); },
+         "nmc: tangential steps 2^(W + S*j) times the normal one at level j: W, rounded to eighths (default: the encoder's)")
+      ->check(CLI::Range(0.0, 8.0));
+  app->add_option_function<double>(
+         "--tangential-slope",
+         [args](double w) { args->nmc.tangential_slope_eighths = static_cast<int>(std::lround(8 * w)); },
+         "nmc: S of --tangential-weight, rounded to eighths (default: the encoder's)")
+      ->check(CLI::Range(0.0, 4.0));
   commands.push_back({app, [args] { return run_bench(*args); }});
 }
 

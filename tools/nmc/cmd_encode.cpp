@@ -15,6 +15,8 @@ void add_encode_command(CLI::App& root, Commands& commands) {
     std::vector<double> kappa;
     int base_bits = 14, planes = 16;
     double gamma = 0.5;  // measured better than 1 at equal bytes (spec/04)
+    double tangential_weight = ZerotreeOptions().tangential_eighths / 8.0;       // τ_0 (spec/04 §2)
+    double tangential_slope = ZerotreeOptions().tangential_slope_eighths / 8.0;  // τ_1
     bool no_tangential = false, no_rd = false;
   };
   auto a = std::make_shared<Args>();
@@ -36,6 +38,11 @@ void add_encode_command(CLI::App& root, Commands& commands) {
   app->add_option("--planes", a->planes, "coefficient bit-planes")->capture_default_str()->check(CLI::Range(1, 30));
   app->add_option("--gamma", a->gamma, "level weight exponent: level j is weighted 2^(-gamma*j)")->capture_default_str()->check(CLI::Range(0.0, 4.0));
   app->add_flag("--no-tangential", a->no_tangential, "drop the tangential components of non-normal vertices");
+  app->add_option("--tangential-weight", a->tangential_weight,
+                  "tangential components of level j get a step 2^(W + S*j) times the normal one: W (rounded to eighths)")
+      ->capture_default_str()->check(CLI::Range(0.0, 8.0));
+  app->add_option("--tangential-slope", a->tangential_slope, "S of --tangential-weight (rounded to eighths)")
+      ->capture_default_str()->check(CLI::Range(0.0, 4.0));
   app->add_flag("--semi-regular", a->o.semi_regular, "the input is already a normal mesh in nmc's vertex order");
   app->add_flag("--no-rd-table", a->no_rd, "do not measure and store the rate-distortion table");
   auto* bytes = app->add_option("--bytes", a->o.target_bytes, "cut the stream to at most N bytes");
@@ -52,6 +59,8 @@ void add_encode_command(CLI::App& root, Commands& commands) {
     a->o.coder.planes = a->planes;
     a->o.coder.gamma_eighths = static_cast<int>(std::lround(a->gamma * 8));
     a->o.coder.code_tangential = !a->no_tangential;
+    a->o.coder.tangential_eighths = static_cast<int>(std::lround(a->tangential_weight * 8));
+    a->o.coder.tangential_slope_eighths = static_cast<int>(std::lround(a->tangential_slope * 8));
     a->o.rd_table = !a->no_rd;
     nlohmann::json info;
     const TriMesh input = load_closed_mesh(a->in, &info);

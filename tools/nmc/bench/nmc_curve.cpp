@@ -27,6 +27,8 @@ NmcCurve nmc_curve(const TriMesh& original, const NmcCurveOptions& curve_options
   options.base_search.steps = curve_options.base_search_steps;
   options.coder.gamma_eighths = curve_options.gamma_eighths;
   options.coder.code_tangential = curve_options.tangential;
+  options.coder.tangential_eighths = curve_options.tangential_eighths;
+  options.coder.tangential_slope_eighths = curve_options.tangential_slope_eighths;
   const auto t0 = std::chrono::steady_clock::now();
   const std::clock_t cpu0 = std::clock();
   StatusOr<EncodeMeshResult> enc = encode_mesh(original, options);

@@ -35,6 +35,8 @@ struct NmcCurveOptions {
   int base_search_steps = BaseSearchOptions().steps;  // 0: the remesher's automatic base only
   int gamma_eighths = ZerotreeOptions().gamma_eighths;  // level weight exponent ×8
   bool tangential = true;  // code the tangential components of non-normal vertices
+  int tangential_eighths = ZerotreeOptions().tangential_eighths;              // tangential weight 8τ_0
+  int tangential_slope_eighths = ZerotreeOptions().tangential_slope_eighths;  // 8τ_1
   double tolerance = EncodeMeshOptions().remesh.adaptive_tolerance;  // adaptive refinement (0: uniform)
   int prefixes = 14;          // decoded prefixes (at least 12 whenever the file allows)
   double min_bpv = 0.25, max_bpv = 16;  // their range, in bits per input vertex

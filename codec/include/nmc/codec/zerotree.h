@@ -28,9 +28,10 @@ namespace nmc {
 // ---------------------------------------------------------------------------
 // Stream parameters (stored in the container header, fixed size, little-endian)
 
-constexpr size_t kCoderParamsSize = 12;
+constexpr size_t kCoderParamsSize = 14;
 constexpr int kMaxTopPlane = 30;     // |q| < 2^31
 constexpr int kMaxGammaEighths = 32; // γ ≤ 4
+constexpr int kMaxTangentialEighths = 64;  // τ ≤ 8: tangential steps at most 2^8 times the normal one
 constexpr uint8_t kCoderFlagTangential = 0x01;  // on-disk bit, never renumber
 
 struct CoderParams {
@@ -39,6 +40,12 @@ struct CoderParams {
   uint8_t top_plane = 0;      // n_max = ⌊log2 max|q|⌋ (0 when all q are 0)
   uint8_t plane_count = 0;    // chunks: planes n_max, n_max−1, …, n_max−plane_count+1 (0..n_max+1)
   uint8_t flags = 0;          // bit 0: tangential components coded; other bits reserved (0)
+  // Tangential weight (format 0.4): t1, t2 of level j use s_j^t = s_j·2^{τ_0 + τ_1 j}, with
+  // τ_0 = tangential_eighths/8 and τ_1 = tangential_slope_eighths/8 (both 0 when the
+  // tangential flag is clear). A tangential error moves a vertex along the surface, which the
+  // surface-to-surface distance barely sees, so those bits may arrive later.
+  uint8_t tangential_eighths = 0;        // 8τ_0 (0..kMaxTangentialEighths)
+  uint8_t tangential_slope_eighths = 0;  // 8τ_1 (0..kMaxGammaEighths)
 
   bool code_tangential() const { return (flags & kCoderFlagTangential) != 0; }
   int components() const { return code_tangential() ? 3 : 1; }
@@ -48,18 +55,24 @@ struct CoderParams {
 Status validate_coder_params(const CoderParams& params);
 // Writes exactly kCoderParamsSize bytes:
 //   f64 step | u8 gamma_eighths | u8 top_plane | u8 plane_count | u8 flags
+//   | u8 tangential_eighths | u8 tangential_slope_eighths
 void write_coder_params(const CoderParams& params, uint8_t out[kCoderParamsSize]);
 // Reads and validates; size must be exactly kCoderParamsSize. Safe on untrusted input.
 StatusOr<CoderParams> read_coder_params(const uint8_t* data, size_t size);
 
 // s_j = Δ·2^{γ j}, computed exactly as ldexp(Δ·T[(8γ·j) mod 8], ⌊8γ·j / 8⌋) with the
 // tabulated binary64 constants T[k] = 2^{k/8} (normative).
+// This is the normal component's step.
 double level_step(const CoderParams& params, int level);
+// The step of component `comp` (0 normal, 1 t1, 2 t2) at `level`: s_j for the normal,
+// s_j^t = Δ·2^{γ j + τ_0 + τ_1 j} for t1, t2, computed as level_step with the exponent
+// (8γ + 8τ_1)·j + 8τ_0 in eighths (normative, spec/04 §2).
+double component_step(const CoderParams& params, int level, int comp);
 
-// Reconstruction of one quantized magnitude with bits ≥ `known_plane` known:
-// significant → sign·(mag + (2^known_plane − 1)/2)·s_j; mag == 0 → 0. Full precision
-// (known_plane 0) gives q·s_j exactly.
-double dequantize_value(const CoderParams& params, int level, int32_t q, int known_plane = 0);
+// Reconstruction of one quantized magnitude of component `comp` with bits ≥ `known_plane`
+// known: significant → sign·(mag + (2^known_plane − 1)/2)·step; mag == 0 → 0. Full
+// precision (known_plane 0) gives q·step exactly.
+double dequantize_value(const CoderParams& params, int level, int comp, int32_t q, int known_plane);
 
 // ---------------------------------------------------------------------------
 // Encoder (nmc_codec)
@@ -71,11 +84,15 @@ struct ZerotreeOptions {
   int gamma_eighths = 4;       // γ·8 (0..32). γ = 1 is the synthesis-norm (L2) weight; γ = 1/2
                                // measured 0.2–0.7 dB better in vertex RMS at equal bytes (spec/04 §9)
   bool code_tangential = true; // false: t1, t2 are not coded and decode as 0
+  int tangential_eighths = 0;        // 8τ_0 (0..64): t1, t2 of level j get the step s_j·2^{τ_0 + τ_1 j}
+  int tangential_slope_eighths = 0;  // 8τ_1 (0..32). τ_1 = 1: 7 % fewer bits at equal PSNR than τ = 0
+                                     // on four dev meshes; larger weights lose at high rates (spec/04 §9)
   int min_plane = 0;           // lowest plane coded; > 0 drops the finest planes
 };
 
-// q = round-half-away(v / s_j). Returns false (q untouched) if |v / s_j| + 0.5 ≥ 2^31 or v is not finite.
-bool quantize_value(const CoderParams& params, int level, double value, int32_t& q);
+// q = round-half-away(v / step) with component_step(params, level, comp). Returns false
+// (q untouched) if |v / step| + 0.5 ≥ 2^31 or v is not finite.
+bool quantize_value(const CoderParams& params, int level, int comp, double value, int32_t& q);
 
 // Quantized pyramid: q[j][e][comp], comp 0 normal, 1 t1, 2 t2.
 using QuantizedPyramid = std::vector<std::vector<std::array<int32_t, 3>>>;

@@ -26,7 +26,7 @@ inline constexpr std::array<uint8_t, 8> kMagic = {0x8B, 'N', 'M', 'C', 0x0D, 0x0
 // The container format version (independent of the library version). While
 // the major is 0 the format is unstable: a decoder accepts exactly this pair.
 inline constexpr uint8_t kFormatMajor = 0;
-inline constexpr uint8_t kFormatMinor = 3;  // 0.3: the lean container of spec/01 part 0.2
+inline constexpr uint8_t kFormatMinor = 4;  // 0.4: the tangential weight of spec/04 part 0.5 (0.3: the lean container)
 
 // Chunk types. On-disk values: never renumber, never reuse.
 enum class ChunkType : uint8_t {
