@@ -345,8 +345,13 @@ StatusOr<NormalRemeshResult> remesh_normal(const TriMesh& input, const BaseDomai
             r.aperture_ratio = INFINITY;  // the first to go back if a child folds or flips
             naive[e] = 1;
           });
-          for (uint8_t x : naive) res.naive_hits += x;
         }
+        res.naive_hits_per_level.push_back(0);
+        for (uint8_t x : naive) res.naive_hits_per_level.back() += x;
+        res.naive_hits += res.naive_hits_per_level.back();
+        res.no_hit_per_level.push_back(0);
+        res.rejected_aperture_per_level.push_back(0);
+        res.rejected_fold_per_level.push_back(0);
         params.resize(Vj + E);
         // near[e]: a non-normal vertex at the point of R nearest the 3D edge
         // midpoint (NormalRemeshOptions::closest_midpoint), not at the
@@ -357,8 +362,8 @@ StatusOr<NormalRemeshResult> remesh_normal(const TriMesh& input, const BaseDomai
           near[e] = !normal[e] && pr[e].near_found &&
                     prefer_near(pr[e], points[lev.edges[e].a], points[lev.edges[e].c]);
           params[Vj + e] = pr[e].accepted ? pr[e].q_param : near[e] ? pr[e].near_param : pr[e].mid_param;
-          if (!pr[e].hit) ++res.no_hit;
-          else if (!pr[e].accepted) ++res.rejected_aperture;
+          if (!pr[e].hit) ++res.no_hit_per_level.back();
+          else if (!pr[e].accepted) ++res.rejected_aperture_per_level.back();
         }
         // Stage 7 validity: no child face may fold in the parameter plane, nor
         // face against the input surface where it lies.
@@ -448,7 +453,7 @@ StatusOr<NormalRemeshResult> remesh_normal(const TriMesh& input, const BaseDomai
             if (normal[e]) {
               normal[e] = 0;
               near[e] = pr[e].near_found && prefer_near(pr[e], points[lev.edges[e].a], points[lev.edges[e].c]);
-              ++res.rejected_fold;
+              ++res.rejected_fold_per_level.back();
             } else {
               near[e] = 0;
             }
@@ -482,6 +487,9 @@ StatusOr<NormalRemeshResult> remesh_normal(const TriMesh& input, const BaseDomai
           }
         }
         for (uint8_t x : edge_stopped) res.stopped_vertices += x;
+        res.no_hit += res.no_hit_per_level.back();
+        res.rejected_aperture += res.rejected_aperture_per_level.back();
+        res.rejected_fold += res.rejected_fold_per_level.back();
         // Faces whose new edge vertices all stayed within the tolerance stop
         // here (their children and everything below). Not on level 0: base
         // edges' midpoints alone say little about a whole base face.

@@ -94,6 +94,8 @@ struct NormalRemeshResult {
   size_t naive_hits = 0;  // misses pierced naively on the finest levels (naive_finest_levels), before stage-7 checks
   size_t net_moved_vertices = 0, net_reverted = 0;  // stage 3 moves; stage 3/4 regions put back
   std::vector<size_t> non_normal_per_level;  // [j]: non-normal vertices made on level-j edges
+  // [j]: the reasons above per level (a vertex reverted by stage 7 counts as rejected_fold).
+  std::vector<size_t> no_hit_per_level, rejected_aperture_per_level, rejected_fold_per_level, naive_hits_per_level;
   size_t stopped_vertices = 0;  // adaptive refinement: vertices left at their Butterfly point, not pierced
   std::vector<std::pair<std::string, double>> stage_seconds;
 
