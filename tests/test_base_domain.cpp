@@ -414,3 +414,58 @@ TEST_CASE("every simplification level is free of parameterization flips", "[base
     CHECK(std::abs(double(r->base.points.size()) - double(k.request)) <= 0.05 * double(k.request));
   }
 }
+
+// build_base_domains: one simplification, several base sizes, each what a
+// run of its own gives (the encoder's base search asks for N, 2N, 4N).
+TEST_CASE("several base sizes from one simplification equal runs of their own", "[base_domain]") {
+  auto same = [](const BaseDomain& a, const BaseDomain& b) {
+    CHECK(a.base.points == b.base.points);
+    CHECK(a.base.faces == b.base.faces);
+    CHECK(a.base_to_input == b.base_to_input);
+    CHECK(a.levels == b.levels);
+    CHECK(a.stall_refusals == b.stall_refusals);
+    REQUIRE(a.input_param.size() == b.input_param.size());
+    size_t differ = 0;
+    for (size_t v = 0; v < a.input_param.size(); ++v)
+      differ += a.input_param[v].face != b.input_param[v].face ||
+                !std::equal(a.input_param[v].b, a.input_param[v].b + 3, b.input_param[v].b);
+    CHECK(differ == 0);
+    REQUIRE(a.snapshots.size() == b.snapshots.size());
+    for (size_t k = 0; k < a.snapshots.size(); ++k) {
+      CHECK(a.snapshots[k].level == b.snapshots[k].level);
+      CHECK(a.snapshots[k].mesh.faces == b.snapshots[k].mesh.faces);
+      CHECK(a.snapshots[k].to_input == b.snapshots[k].to_input);
+    }
+    REQUIRE(a.curves.size() == b.curves.size());
+    for (size_t k = 0; k < a.curves.size(); ++k) CHECK(a.curves[k].points.size() == b.curves[k].points.size());
+  };
+  // Two components (split by size), a request met at a pass end or within
+  // one, the automatic size (0) and a request above the input.
+  const TriMesh mesh = test::two_components(3);
+  const std::vector<size_t> requests = {120, 30, 60, 0, 30, 5000};
+  auto many = build_base_domains(mesh, requests);
+  REQUIRE(many.is_ok());
+  REQUIRE(many->size() == requests.size());
+  for (size_t k = 0; k < requests.size(); ++k) {
+    BaseDomainOptions o;
+    o.base_vertices = requests[k];
+    auto one = build_base_domain(mesh, o);
+    REQUIRE(one.is_ok());
+    INFO("request " << requests[k] << ": base " << one->base.points.size());
+    same((*many)[k], *one);
+  }
+  CHECK((*many)[0].base.points.size() > (*many)[2].base.points.size());
+  // A stalled run: the sizes below the stall all get the stalled base.
+  const TriMesh thin = test::torus(96, 12, 1.0, 0.06);
+  BaseDomainOptions strict;
+  strict.max_relax_steps = 0;
+  auto stalled = build_base_domains(thin, {24, 12, 200}, strict);
+  REQUIRE(stalled.is_ok());
+  for (size_t r : {24, 12, 200}) {
+    strict.base_vertices = r;
+    auto one = build_base_domain(thin, strict);
+    REQUIRE(one.is_ok());
+    INFO("thin request " << r);
+    same((*stalled)[r == 24 ? 0 : r == 12 ? 1 : 2], *one);
+  }
+}

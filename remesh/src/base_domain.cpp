@@ -16,6 +16,7 @@
 #include <algorithm>
 #include <array>
 #include <chrono>
+#include <functional>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -127,8 +128,12 @@ struct ComponentResult {
   std::array<size_t, 16> stall_refusals{};  // refusals by test in that last pass
 };
 
+// stops: larger targets (descending); (*stop_results)[i] gets what a run to
+// stops[i] would return (the simplification does not depend on the target
+// when the area terms are off).
 ComponentResult simplify_component(const TriMesh& input, const Component& comp, size_t target,
-                                   const BaseDomainOptions& opt) {
+                                   const BaseDomainOptions& opt, const std::vector<size_t>& stops = {},
+                                   std::vector<ComponentResult>* stop_results = nullptr) {
   MapsMesh m;
   std::vector<uint32_t> local(input.points.size(), kNone);
   std::vector<MapsMesh::VertexHandle> vh;
@@ -186,8 +191,8 @@ ComponentResult simplify_component(const TriMesh& input, const Component& comp, 
   }
 
   ComponentResult res;
-  // Either decimater runs the same passes; MapsDecimater asks again before
-  // each collapse (BaseDomainOptions::recheck).
+  // MapsDecimater runs OpenMesh's DecimaterT passes (asking again before
+  // each collapse with BaseDomainOptions::recheck).
   auto simplify = [&](auto& dec) {
     maps::ModAreaQuadricT<MapsMesh>::Handle hq;
     OpenMesh::Decimater::ModIndependentSetsT<MapsMesh>::Handle hi;
@@ -210,7 +215,27 @@ ComponentResult simplify_component(const TriMesh& input, const Component& comp, 
     // better exists.
     int relax = 0, area_relax = 0;
     static const bool debug = std::getenv("NMC_MAPS_DEBUG") != nullptr;
+    // A stop reached: the run to it would end here, its last pass counted.
+    size_t next_stop = 0;
+    auto stop_here = [&](int passes_done) {
+      ComponentResult r = res;
+      r.levels.push_back(extract_level(m, st, comp.verts));
+      r.levels.back().pass = passes_done;
+      r.passes = passes_done;
+      r.max_relax = std::max(r.max_relax, relax);
+      r.inconsistent = st.inconsistent;
+      (*stop_results)[next_stop++] = std::move(r);
+    };
+    if (stop_results) {
+      stop_results->assign(stops.size(), ComponentResult{});
+      while (next_stop < stops.size() && stops[next_stop] >= nv) stop_here(0);
+    }
+    size_t pass_start = nv;
+    dec.after_collapse = [&](size_t n) {
+      while (stop_results && next_stop < stops.size() && pass_start - n == stops[next_stop]) stop_here(res.passes + 1);
+    };
     while (nv > target) {
+      pass_start = nv;
       for (auto v : m.vertices()) m.status(v).set_locked(false);
       std::fill(std::begin(st.refused), std::end(st.refused), 0);
       std::fill(std::begin(st.flip_kind), std::end(st.flip_kind), 0);
@@ -252,45 +277,44 @@ ComponentResult simplify_component(const TriMesh& input, const Component& comp, 
       }
     }
     for (auto v : m.vertices()) m.status(v).set_locked(false);
+    dec.after_collapse = nullptr;
   };
-  if (opt.recheck) {
-    maps::MapsDecimater dec(m);
-    simplify(dec);
-  } else {
-    OpenMesh::Decimater::DecimaterT<MapsMesh> dec(m);
-    simplify(dec);
-  }
+  maps::MapsDecimater dec(m, opt.recheck);
+  simplify(dec);
   res.levels.push_back(extract_level(m, st, comp.verts));  // the base
   res.levels.back().pass = res.passes;
   res.inconsistent = st.inconsistent;
+  // Stops not reached: the run stalled above them, as a run to them would.
+  if (stop_results)
+    for (ComponentResult& r : *stop_results)
+      if (r.levels.empty()) r = res;
   return res;
 }
 
-}  // namespace
-
-StatusOr<BaseDomain> build_base_domain(const TriMesh& input, const BaseDomainOptions& opt) {
-  using Clock = std::chrono::steady_clock;
-  const auto t0 = Clock::now();
-  if (input.faces.empty()) return NMC_FAILURE(kInvalidArgument, "base domain: mesh is empty");
-  std::vector<Component> comps = find_components(input);
+// Targets per component for a request (BaseDomainOptions::base_vertices):
+// proportional to size, never below the genus' need (automatic: also never
+// below automatic_min_per_genus).
+std::vector<size_t> component_targets(const std::vector<Component>& comps, size_t request,
+                                      const BaseDomainOptions& opt) {
   size_t used = 0;
   for (const Component& c : comps) used += c.verts.size();
-
-  // Targets per component: proportional to size, never below the genus' need
-  // (automatic: also never below automatic_min_per_genus).
-  const size_t total = opt.base_vertices ? opt.base_vertices
-                                         : std::max<size_t>(opt.automatic_min, size_t(std::lround(used / 250.0)));
-  std::vector<ComponentResult> results;
+  const size_t total = request ? request : std::max<size_t>(opt.automatic_min, size_t(std::lround(used / 250.0)));
+  std::vector<size_t> out;
   for (const Component& c : comps) {
     const int genus = (2 - c.euler) / 2;
     size_t t = size_t(std::lround(double(total) * double(c.verts.size()) / double(used)));
     size_t need = min_vertices_for_genus(genus);
-    if (!opt.base_vertices) need = std::max(need, std::max<size_t>(4, opt.automatic_min_per_genus * size_t(genus)));
-    t = std::min(c.verts.size(), std::max(t, need));
-    results.push_back(simplify_component(input, c, t, opt));
+    if (!request) need = std::max(need, std::max<size_t>(4, opt.automatic_min_per_genus * size_t(genus)));
+    out.push_back(std::min(c.verts.size(), std::max(t, need)));
   }
-  const auto t1 = Clock::now();
+  return out;
+}
 
+StatusOr<BaseDomain> assemble(const TriMesh& input, const std::vector<Component>& comps,
+                              const std::vector<ComponentResult>& results, const BaseDomainOptions& opt,
+                              double simplify_seconds) {
+  using Clock = std::chrono::steady_clock;
+  const auto t1 = Clock::now();
   BaseDomain d;
   size_t inconsistent = 0;
   int levels = 0;
@@ -356,8 +380,64 @@ StatusOr<BaseDomain> build_base_domain(const TriMesh& input, const BaseDomainOpt
   compute_curves(input, d);
   const auto t3 = Clock::now();
   auto secs = [](Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double>(b - a).count(); };
-  d.stage_seconds = {{"simplify", secs(t0, t1)}, {"assemble", secs(t1, t2)}, {"curves", secs(t2, t3)}};
+  d.stage_seconds = {{"simplify", simplify_seconds}, {"assemble", secs(t1, t2)}, {"curves", secs(t2, t3)}};
   return d;
+}
+
+}  // namespace
+
+StatusOr<BaseDomain> build_base_domain(const TriMesh& input, const BaseDomainOptions& opt) {
+  const auto t0 = std::chrono::steady_clock::now();
+  if (input.faces.empty()) return NMC_FAILURE(kInvalidArgument, "base domain: mesh is empty");
+  const std::vector<Component> comps = find_components(input);
+  const std::vector<size_t> targets = component_targets(comps, opt.base_vertices, opt);
+  std::vector<ComponentResult> results;
+  for (size_t ci = 0; ci < comps.size(); ++ci) results.push_back(simplify_component(input, comps[ci], targets[ci], opt));
+  const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return assemble(input, comps, results, opt, secs);
+}
+
+StatusOr<std::vector<BaseDomain>> build_base_domains(const TriMesh& input, const std::vector<size_t>& requests,
+                                                     const BaseDomainOptions& opt) {
+  std::vector<BaseDomain> out;
+  if (requests.empty()) return out;
+  // The area terms make the priorities and the cap depend on the request.
+  if (opt.area_weight > 0 || opt.area_cap > 0) {
+    for (size_t r : requests) {
+      BaseDomainOptions o = opt;
+      o.base_vertices = r;
+      NMC_ASSIGN_OR_RETURN(BaseDomain d, build_base_domain(input, o));
+      out.push_back(std::move(d));
+    }
+    return out;
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  if (input.faces.empty()) return NMC_FAILURE(kInvalidArgument, "base domain: mesh is empty");
+  const std::vector<Component> comps = find_components(input);
+  std::vector<std::vector<size_t>> targets;  // per request, per component
+  for (size_t r : requests) targets.push_back(component_targets(comps, r, opt));
+  // Per component: one run to the smallest target, stopping at the others.
+  std::vector<std::vector<ComponentResult>> results(requests.size(), std::vector<ComponentResult>(comps.size()));
+  for (size_t ci = 0; ci < comps.size(); ++ci) {
+    std::vector<size_t> stops;
+    for (const auto& t : targets) stops.push_back(t[ci]);
+    std::sort(stops.begin(), stops.end(), std::greater<size_t>());
+    stops.erase(std::unique(stops.begin(), stops.end()), stops.end());
+    const size_t target = stops.back();
+    stops.pop_back();
+    std::vector<ComponentResult> at_stops;
+    ComponentResult last = simplify_component(input, comps[ci], target, opt, stops, &at_stops);
+    for (size_t k = 0; k < requests.size(); ++k) {
+      const size_t t = targets[k][ci];
+      results[k][ci] = t == target ? last : at_stops[size_t(std::find(stops.begin(), stops.end(), t) - stops.begin())];
+    }
+  }
+  const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  for (size_t k = 0; k < requests.size(); ++k) {
+    NMC_ASSIGN_OR_RETURN(BaseDomain d, assemble(input, comps, results[k], opt, secs));
+    out.push_back(std::move(d));
+  }
+  return out;
 }
 
 std::vector<double> base_face_surface_areas(const TriMesh& input, const BaseDomain& domain) {

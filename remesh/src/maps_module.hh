@@ -27,6 +27,7 @@
 #include <array>
 #include <cfloat>
 #include <cmath>
+#include <functional>
 #include <vector>
 
 #include "maps_geometry.h"
@@ -87,6 +88,67 @@ struct MapsState {
 };
 
 inline Vec3 to_vec(const OpenMesh::Vec3d& p) { return Vec3(p[0], p[1], p[2]); }
+
+// OpenMesh's TriConnectivity::is_collapse_ok, the same answer without its
+// cost: the library's version allocates on every call and tags the two
+// one-rings in the status flags (a quarter of the simplification's
+// instructions on elephant, session 7); this one compares the rings in a
+// local buffer.
+template <class MeshT>
+bool collapse_ok(const MeshT& m, typename MeshT::HalfedgeHandle v0v1) {
+  if (m.status(m.edge_handle(v0v1)).deleted()) return false;
+  const auto v1v0 = m.opposite_halfedge_handle(v0v1);
+  const auto v0 = m.to_vertex_handle(v1v0), v1 = m.to_vertex_handle(v0v1);
+  if (m.status(v0).deleted() || m.status(v1).deleted()) return false;
+  typename MeshT::VertexHandle vl, vr;
+  if (!m.is_boundary(v0v1)) {  // the edges v1-vl and vl-v0 must not both be boundary edges
+    const auto h1 = m.next_halfedge_handle(v0v1), h2 = m.next_halfedge_handle(h1);
+    vl = m.to_vertex_handle(h1);
+    if (m.is_boundary(m.opposite_halfedge_handle(h1)) && m.is_boundary(m.opposite_halfedge_handle(h2))) return false;
+  }
+  if (!m.is_boundary(v1v0)) {  // nor v0-vr and vr-v1
+    const auto h1 = m.next_halfedge_handle(v1v0), h2 = m.next_halfedge_handle(h1);
+    vr = m.to_vertex_handle(h1);
+    if (m.is_boundary(m.opposite_halfedge_handle(h1)) && m.is_boundary(m.opposite_halfedge_handle(h2))) return false;
+  }
+  if (vl == vr) return false;
+  // The one-rings of v0 and v1 may share only vl and vr.
+  int ring1[64];
+  size_t n1 = 0;
+  bool many = false;
+  for (auto w : m.vv_range(v1)) {
+    if (n1 == 64) {
+      many = true;
+      break;
+    }
+    ring1[n1++] = w.idx();
+  }
+  for (auto w : m.vv_range(v0)) {
+    if (w == vl || w == vr) continue;
+    bool shared = false;
+    if (many) {
+      for (auto u : m.vv_range(v1)) shared |= u == w;
+    } else {
+      for (size_t i = 0; i < n1 && !shared; ++i) shared = ring1[i] == w.idx();
+    }
+    if (shared) return false;
+  }
+  // An edge between two boundary vertices must be a boundary edge.
+  if (m.is_boundary(v0) && m.is_boundary(v1) && !m.is_boundary(v0v1) && !m.is_boundary(v1v0)) return false;
+  return true;
+}
+
+// BaseDecimaterT::is_collapse_legal with collapse_ok: the same answer.
+template <class MeshT>
+bool decimater_legal(const MeshT& m, const OpenMesh::Decimater::CollapseInfoT<MeshT>& ci) {
+  if (m.status(ci.v0).locked() || !collapse_ok(m, ci.v0v1)) return false;
+  if (ci.vl.is_valid() && ci.vr.is_valid() && m.valence(ci.vl) == 3 && m.valence(ci.vr) == 3 &&
+      m.find_halfedge(ci.vl, ci.vr).is_valid())
+    return false;
+  if (m.status(ci.v0).feature() && !m.status(m.edge_handle(ci.v0v1)).feature()) return false;
+  if (m.is_boundary(ci.v0) && (!m.is_boundary(ci.v1) || (ci.vl.is_valid() && ci.vr.is_valid()))) return false;
+  return m.cw_rotated_halfedge_handle(m.cw_rotated_halfedge_handle(ci.v0v1)) != ci.v0v1;
+}
 
 template <class MeshT>
 class ModMapsT : public OpenMesh::Decimater::ModBaseT<MeshT> {
@@ -184,16 +246,7 @@ class ModMapsT : public OpenMesh::Decimater::ModBaseT<MeshT> {
   };
 
   // BaseDecimaterT::is_collapse_legal: the half-edges heap_vertex asks about.
-  bool decimater_asks(const CollapseInfo& ci) {
-    MeshT& m = Base::mesh();
-    if (m.status(ci.v0).locked() || !m.is_collapse_ok(ci.v0v1)) return false;
-    if (ci.vl.is_valid() && ci.vr.is_valid() && m.find_halfedge(ci.vl, ci.vr).is_valid() &&
-        m.valence(ci.vl) == 3 && m.valence(ci.vr) == 3)
-      return false;
-    if (m.status(ci.v0).feature() && !m.status(m.edge_handle(ci.v0v1)).feature()) return false;
-    if (m.is_boundary(ci.v0) && (!m.is_boundary(ci.v1) || (ci.vl.is_valid() && ci.vr.is_valid()))) return false;
-    return m.cw_rotated_halfedge_handle(m.cw_rotated_halfedge_handle(ci.v0v1)) != ci.v0v1;
-  }
+  bool decimater_asks(const CollapseInfo& ci) { return decimater_legal(Base::mesh(), ci); }
   // The half-edge heap_vertex(v0) would choose (invalid if none): least
   // priority in [0, FLT_MAX) among the legal ones, the first in its
   // circulation order on ties.
@@ -382,26 +435,47 @@ class ModMapsT : public OpenMesh::Decimater::ModBaseT<MeshT> {
     }
     return out;
   }
-  Vec3 point_of(uint32_t v) { return to_vec(Base::mesh().point(typename MeshT::VertexHandle(int(v)))); }
-  // Neighbours of level vertex c counter-clockwise after collapsing v0 into v1.
-  bool ring_after(const CollapseInfo& ci, uint32_t c, std::vector<uint32_t>& out) {
+  // The ring of level vertex c as it is now (ring_after of a vertex outside
+  // the star), walked and measured once while the mesh does not change.
+  LevelRing* current_ring(uint32_t c) {
+    const size_t epoch = state_->collapses + 1;
+    if (cur_epoch_.size() < state_->assign.size()) {
+      cur_epoch_.resize(state_->assign.size(), 0);
+      cur_ok_.resize(state_->assign.size(), 0);
+      cur_rings_.resize(state_->assign.size());
+    }
+    if (cur_epoch_[c] != epoch) {
+      cur_epoch_[c] = epoch;
+      LevelRing& R = cur_rings_[c];
+      R.measured = false;
+      cur_ok_[c] = walk_ring(c, R.nb);
+    }
+    return cur_ok_[c] ? &cur_rings_[c] : nullptr;
+  }
+  // Neighbours of level vertex c counter-clockwise, from its half-edge.
+  bool walk_ring(uint32_t c, std::vector<uint32_t>& out) {
     MeshT& m = Base::mesh();
     out.clear();
-    const uint32_t v0 = uint32_t(ci.v0.idx()), v1 = uint32_t(ci.v1.idx());
-    if (c == v0) return false;
     const auto vh = typename MeshT::VertexHandle(int(c));
     if (m.status(vh).deleted()) return false;
     const auto h0 = m.halfedge_handle(vh);
     if (!h0.is_valid()) return false;
-    bool has_v0 = false, has_v1 = false;
     auto h = h0;
     do {
-      const uint32_t w = uint32_t(m.to_vertex_handle(h).idx());
-      out.push_back(w);
-      has_v0 |= w == v0;
-      has_v1 |= w == v1;
+      out.push_back(uint32_t(m.to_vertex_handle(h).idx()));
       h = m.ccw_rotated_halfedge_handle(h);
     } while (h != h0 && out.size() < 4096);
+    return true;
+  }
+  Vec3 point_of(uint32_t v) { return to_vec(Base::mesh().point(typename MeshT::VertexHandle(int(v)))); }
+  // Neighbours of level vertex c counter-clockwise after collapsing v0 into v1.
+  bool ring_after(const CollapseInfo& ci, uint32_t c, std::vector<uint32_t>& out) {
+    out.clear();
+    const uint32_t v0 = uint32_t(ci.v0.idx()), v1 = uint32_t(ci.v1.idx());
+    if (c == v0) return false;
+    if (!walk_ring(c, out)) return false;
+    bool has_v0 = false, has_v1 = false;
+    for (uint32_t w : out) has_v0 |= w == v0, has_v1 |= w == v1;
     if (!has_v0) return true;
     const size_t at = size_t(std::find(out.begin(), out.end(), v0) - out.begin());
     if (c == v1) {  // v0 becomes r_2 .. r_{K-2}
@@ -423,6 +497,10 @@ class ModMapsT : public OpenMesh::Decimater::ModBaseT<MeshT> {
     if (st.tri_begin.empty()) return true;
     if (pmark_.size() < st.assign.size()) pmark_.resize(st.assign.size(), 0), pindex_.resize(st.assign.size(), 0);
     if (tmark_.size() < st.tris.size()) tmark_.resize(st.tris.size(), 0);
+    if (tval_.size() < st.tris.size()) {
+      tval_.resize(st.tris.size(), 0), tval_epoch_.resize(st.tris.size(), 0);
+      tfaces_.resize(st.tris.size(), 0), tfaces_epoch_.resize(st.tris.size(), 0);
+    }
     ++stamp_;
     for (size_t i = 0; i < pending_.size(); ++i) {
       pmark_[pending_[i].vertex] = stamp_;
@@ -433,14 +511,24 @@ class ModMapsT : public OpenMesh::Decimater::ModBaseT<MeshT> {
     // change during it) and shared by all triangles.
     if (rstamp_.size() < st.assign.size()) rstamp_.resize(st.assign.size(), 0), rslot_.resize(st.assign.size(), 0);
     rings_used_ = 0;
+    // A vertex not in star(v0) keeps its ring: that one is kept across
+    // checks until the mesh changes (current_ring).
+    if (smark_.size() < st.assign.size()) smark_.resize(st.assign.size(), 0);
+    for (int r : ring_) smark_[size_t(r)] = stamp_;
+    const uint32_t v0 = uint32_t(ci.v0.idx());
     auto ring = [&](uint32_t c) -> LevelRing* {
       if (rstamp_[c] != stamp_) {
         rstamp_[c] = stamp_;
-        if (rings_used_ == rings_.size()) rings_.emplace_back();
-        LevelRing& R = rings_[rings_used_];
-        R.measured = false;
-        rslot_[c] = ring_after(ci, c, R.nb) ? int(rings_used_++) : -1;
+        if (c != v0 && smark_[c] != stamp_) {
+          rslot_[c] = -2;
+        } else {
+          if (rings_used_ == rings_.size()) rings_.emplace_back();
+          LevelRing& R = rings_[rings_used_];
+          R.measured = false;
+          rslot_[c] = ring_after(ci, c, R.nb) ? int(rings_used_++) : -1;
+        }
       }
+      if (rslot_[c] == -2) return current_ring(c);
       return rslot_[c] < 0 ? nullptr : &rings_[size_t(rslot_[c])];
     };
     // Triangles at v1 and the ring vertices too: no vertex of theirs moves,
@@ -449,9 +537,16 @@ class ModMapsT : public OpenMesh::Decimater::ModBaseT<MeshT> {
     around_.clear();
     for (const Pending& q : pending_) around_.push_back(q.vertex);
     for (int r : ring_) around_.push_back(uint32_t(r));
+    // Each triangle once, in the order of first mention (degenerate ones
+    // cannot be kept positive and are not checked).
     check_.clear();
+    auto add = [&](uint32_t t) {
+      if (st.degenerate[t] || tmark_[t] == stamp_) return;
+      tmark_[t] = stamp_;
+      check_.push_back(t);
+    };
     for (uint32_t w : around_)
-      for (uint32_t j = st.tri_begin[w]; j < st.tri_begin[w + 1]; ++j) check_.push_back(st.tri_list[j]);
+      for (uint32_t j = st.tri_begin[w]; j < st.tri_begin[w + 1]; ++j) add(st.tri_list[j]);
     // And the triangles carried by (or at the corners of) the other faces
     // around a ring vertex: charted by a run of faces around that vertex
     // (rule 3), which changes with its ring although none of their points
@@ -465,15 +560,12 @@ class ModMapsT : public OpenMesh::Decimater::ModBaseT<MeshT> {
         for (auto f : m.vf_range(typename MeshT::VertexHandle(r))) {
           if (fmark_[size_t(f.idx())] == stamp_) continue;
           fmark_[size_t(f.idx())] = stamp_;
-          const std::vector<uint32_t>& S = straddling(f.idx());
-          check_.insert(check_.end(), S.begin(), S.end());
+          for (uint32_t t : straddling(f.idx())) add(t);
           for (auto v : m.fv_range(f))
-            for (uint32_t j = st.tri_begin[v.idx()]; j < st.tri_begin[v.idx() + 1]; ++j) check_.push_back(st.tri_list[j]);
+            for (uint32_t j = st.tri_begin[v.idx()]; j < st.tri_begin[v.idx() + 1]; ++j) add(st.tri_list[j]);
         }
     }
     for (uint32_t t : check_) {
-        if (st.degenerate[t] || tmark_[t] == stamp_) continue;  // once per triangle
-        tmark_[t] = stamp_;
         const auto& T = st.tris[t];
         // None moves and all three in one face: that face (not of the star,
         // or they would move) keeps its triple, so rule 1 gives the same sign.
@@ -493,7 +585,26 @@ class ModMapsT : public OpenMesh::Decimater::ModBaseT<MeshT> {
         TriplePoint P[3];
         for (int i = 0; i < 3; ++i) P[i] = level_point(st.tris[t][i]);
         // 0: spread wider than one star, where no chart checks it; refused too.
-        const int o = orientation_in_level(P, pos, ring, state_->id_ties);
+        // A triangle none of whose points moves and whose charts use no vertex
+        // of star(v0) has its value in the level as it is now (rules 1–2 see
+        // only the points, rule 3 the rings of their corners), kept until the
+        // mesh changes.
+        // Rules 1–2 alone (no rings) are kept so for any unmoved triangle.
+        const size_t epoch = state_->collapses + 1;
+        const bool still = pmark_[T[0]] != stamp_ && pmark_[T[1]] != stamp_ && pmark_[T[2]] != stamp_;
+        bool outside = still;
+        for (int i = 0; i < 3 && outside; ++i)
+          for (uint32_t c : P[i].tri) outside = outside && c != v0 && smark_[c] != stamp_;
+        int o;
+        if (outside && tval_epoch_[t] == epoch) {
+          o = tval_[t];
+        } else if (still) {
+          if (tfaces_epoch_[t] != epoch) tfaces_epoch_[t] = epoch, tfaces_[t] = int8_t(orientation_in_faces(P, pos));
+          o = tfaces_[t] != 0 ? tfaces_[t] : orientation_around_vertex(P, pos, ring, state_->id_ties);
+          if (outside) tval_epoch_[t] = epoch, tval_[t] = int8_t(o);
+        } else {
+          o = orientation_in_level(P, pos, ring, state_->id_ties);
+        }
         if (o <= 0) {
           const bool moved = pmark_[T[0]] == stamp_ || pmark_[T[1]] == stamp_ || pmark_[T[2]] == stamp_;
           ++state_->flip_kind[(o == 0 ? 2 : 0) + (moved ? 1 : 0)];
@@ -687,6 +798,14 @@ class ModMapsT : public OpenMesh::Decimater::ModBaseT<MeshT> {
   std::vector<int> rslot_;        // its index in rings_, -1 if c has no ring
   std::vector<LevelRing> rings_;
   size_t rings_used_ = 0;
+  std::vector<unsigned> smark_;     // flips_ok: ring vertices of this collapse
+  std::vector<LevelRing> cur_rings_;  // current_ring: per vertex
+  std::vector<size_t> cur_epoch_;     // collapses + 1 when walked, 0 never
+  std::vector<char> cur_ok_;
+  std::vector<int8_t> tval_;        // flips_ok: a triangle's value in the level as it is
+  std::vector<size_t> tval_epoch_;  // collapses + 1 when computed, 0 never
+  std::vector<int8_t> tfaces_;      // flips_ok: orientation_in_faces of an unmoved triangle
+  std::vector<size_t> tfaces_epoch_;
   unsigned stamp_ = 0;
   std::vector<Pending> pending_;
   std::vector<PendingFace> pending_faces_;
@@ -735,7 +854,9 @@ class ModAreaQuadricT : public OpenMesh::Decimater::ModQuadricT<MeshT> {
   const MapsState* state_ = nullptr;
 };
 
-// OpenMesh's DecimaterT with one change (BaseDomainOptions::recheck): a
+// OpenMesh's DecimaterT (the same heap operations in the same order, so the
+// same collapses), with decimater_legal for BaseDecimaterT::is_collapse_legal
+// and one optional change (BaseDomainOptions::recheck): a
 // vertex taken from the heap is asked again before its collapse (session 3,
 // 12efe3d). DecimaterT re-asks only the former ring
 // of a collapsed vertex, but ModMapsT's legality reaches two steps further
@@ -748,7 +869,7 @@ class MapsDecimater : public OpenMesh::Decimater::BaseDecimaterT<MapsMesh> {
   using Mesh = MapsMesh;
   using VertexHandle = Mesh::VertexHandle;
   using HalfedgeHandle = Mesh::HalfedgeHandle;
-  explicit MapsDecimater(Mesh& mesh) : BaseDecimaterT<Mesh>(mesh), mesh_(mesh) {
+  MapsDecimater(Mesh& mesh, bool recheck) : BaseDecimaterT<Mesh>(mesh), mesh_(mesh), recheck_(recheck) {
     mesh_.add_property(target_);
     mesh_.add_property(priority_);
     mesh_.add_property(heap_position_);
@@ -758,6 +879,11 @@ class MapsDecimater : public OpenMesh::Decimater::BaseDecimaterT<MapsMesh> {
     mesh_.remove_property(priority_);
     mesh_.remove_property(heap_position_);
   }
+
+  // Called after each collapse with the number done in this decimate():
+  // the mesh and the modules' state are then those a decimate() limited to
+  // that many collapses would leave (build_base_domains' stops).
+  std::function<void(size_t)> after_collapse;
 
   // At most max_collapses collapses, cheapest first (DecimaterT::decimate).
   size_t decimate(size_t max_collapses) {
@@ -777,17 +903,23 @@ class MapsDecimater : public OpenMesh::Decimater::BaseDecimaterT<MapsMesh> {
       const float prio = mesh_.property(priority_, v);
       heap.pop_front();
       CollapseInfo ci(mesh_, h);
-      if (!this->is_collapse_legal(ci)) continue;
-      // Ask again; if the answer changed, the vertex goes back in the heap.
-      heap_vertex(v);
-      if (mesh_.property(target_, v) != h || mesh_.property(priority_, v) != prio) continue;
-      heap.remove(v);
+      if (!decimater_legal(mesh_, ci)) continue;
+      if (recheck_) {
+        // Ask again; if the answer changed, the vertex goes back in the heap.
+        heap_vertex(v);
+        if (mesh_.property(target_, v) != h || mesh_.property(priority_, v) != prio) continue;
+        heap.remove(v);
+      }
       support.clear();
       for (auto w : mesh_.vv_range(ci.v0)) support.push_back(w);
       this->preprocess_collapse(ci);
       mesh_.collapse(h);
       ++n;
+      if (mesh_.has_face_normals())
+        for (auto f : mesh_.vf_range(ci.v1))
+          if (!mesh_.status(f).deleted()) mesh_.set_normal(f, mesh_.calc_face_normal(f));
       this->postprocess_collapse(ci);
+      if (after_collapse) after_collapse(n);
       for (VertexHandle w : support) heap_vertex(w);
     }
     heap_ = nullptr;
@@ -818,7 +950,7 @@ class MapsDecimater : public OpenMesh::Decimater::BaseDecimaterT<MapsMesh> {
     HalfedgeHandle target;
     for (auto voh = mesh_.voh_iter(v); voh.is_valid(); ++voh) {
       CollapseInfo ci(mesh_, *voh);
-      if (!this->is_collapse_legal(ci)) continue;
+      if (!decimater_legal(mesh_, ci)) continue;
       const float prio = this->collapse_priority(ci);
       if (prio >= 0 && prio < best) best = prio, target = *voh;
     }
@@ -834,6 +966,7 @@ class MapsDecimater : public OpenMesh::Decimater::BaseDecimaterT<MapsMesh> {
   }
 
   Mesh& mesh_;
+  bool recheck_ = false;
   Heap* heap_ = nullptr;
   OpenMesh::VPropHandleT<HalfedgeHandle> target_;
   OpenMesh::VPropHandleT<float> priority_;

@@ -46,6 +46,19 @@ inline bool on_triple(const TriplePoint& p, const std::array<uint32_t, 3>& F, do
   return true;
 }
 
+inline bool contains(const uint32_t* a, int n, uint32_t v) {
+  for (int i = 0; i < n; ++i)
+    if (a[i] == v) return true;
+  return false;
+}
+
+// Whether on_triple(p, {a, b, c}, ...) succeeds, without the coordinates.
+inline bool held_by(const TriplePoint& p, uint32_t a, uint32_t b, uint32_t c) {
+  for (int j = 0; j < 3; ++j)
+    if (p.b[j] != 0 && p.tri[j] != a && p.tri[j] != b && p.tri[j] != c) return false;
+  return true;
+}
+
 // The 1-ring of a level vertex c as orientation_in_level reads it: the
 // neighbours counter-clockwise (faces (c, nb[k], nb[k+1])) and, measured on
 // first use, the edge lengths and the angles between consecutive edges.
@@ -66,26 +79,48 @@ struct LevelRing {
       const Vec3 e0 = pos(nb[k]) - C, e = pos(nb[(k + 1) % K]) - C;
       theta[k] = std::atan2(norm(cross(e0, e)), dot(e0, e));
     }
+    unfold_n.assign(K, 0);
+    unfold_phi.assign(K, 0.0);
+    unfold_at.resize(K * (K + 1));
     measured = true;
   }
+  // The faces s, s+1, ... around c unfolded isometrically, c at the origin
+  // and nb[s] on +x: at[j] = image of nb[(s + j) % K], j = 0..len (len ≤ K).
+  // Kept per start s (a check unfolds the same run for many triangles); the
+  // same operations in the same order as computing them afresh.
+  const P2* unfolded(size_t s, size_t len) {
+    const size_t K = nb.size();
+    P2* at = &unfold_at[s * (K + 1)];
+    double phi = unfold_phi[s];
+    for (size_t j = unfold_n[s]; j <= len; ++j) {
+      if (j) phi += theta[(s + j - 1) % K];
+      const double r = radius[(s + j) % K];
+      at[j] = P2{r * std::cos(phi), r * std::sin(phi)};
+    }
+    if (len + 1 > unfold_n[s]) unfold_n[s] = uint32_t(len + 1), unfold_phi[s] = phi;
+    return at;
+  }
+
+ private:
+  std::vector<uint32_t> unfold_n;   // per start: entries of unfold_at computed
+  std::vector<double> unfold_phi;   // per start: the angle of the last one
+  std::vector<P2> unfold_at;        // K + 1 entries per start
 };
 
-// +1 counter-clockwise, −1 flipped or degenerate, 0 no chart. pos(v): 3D
-// position of level vertex v. ring(c): the LevelRing of level vertex c, or
-// nullptr if c is unknown. id_ties: equally short runs are told apart by
-// the least vertex id at their start (the same for every ring start);
-// false: the first in ring order (what the simplification used up to
-// session 5, BaseDomainOptions::id_ties).
-template <class Pos, class Ring>
-int orientation_in_level(const TriplePoint P[3], Pos&& pos, Ring&& ring, bool id_ties = true) {
+// Rules 1–2 of orientation_in_level: their answer, or 0 if neither applies
+// (they see only the points and the positions, no rings).
+template <class Pos>
+int orientation_in_faces(const TriplePoint P[3], Pos&& pos) {
   auto sign = [](double area) { return area > 0 ? 1 : -1; };
   // 1. One face.
   for (int f = 0; f < 3; ++f) {
     if (P[f].is_vertex()) continue;
+    const auto& F = P[f].tri;
+    if (!held_by(P[0], F[0], F[1], F[2]) || !held_by(P[1], F[0], F[1], F[2]) || !held_by(P[2], F[0], F[1], F[2]))
+      continue;
     double c[3][3];
-    bool ok = true;
-    for (int i = 0; i < 3 && ok; ++i) ok = on_triple(P[i], P[f].tri, c[i]);
-    if (ok) return sign(orient2(P2{c[0][1], c[0][2]}, P2{c[1][1], c[1][2]}, P2{c[2][1], c[2][2]}));
+    for (int i = 0; i < 3; ++i) on_triple(P[i], F, c[i]);
+    return sign(orient2(P2{c[0][1], c[0][2]}, P2{c[1][1], c[1][2]}, P2{c[2][1], c[2][2]}));
   }
   // 2. Two faces beside an edge: F = (u, w, x), G = (w, u, y).
   for (int f = 0; f < 3; ++f)
@@ -100,9 +135,14 @@ int orientation_in_level(const TriplePoint P[3], Pos&& pos, Ring&& ring, bool id
           if (G[k] == w && G[(k + 1) % 3] == u) ge = k;
         if (ge < 0) continue;
         const uint32_t y = G[(ge + 2) % 3];
-        const Vec3 U = pos(u), uw = pos(w) - U, ux = pos(x) - U, uy = pos(y) - U;
+        const Vec3 U = pos(u), uw = pos(w) - U;
         const double l2 = squared_norm(uw);
         if (!(l2 > 0)) return -1;
+        // Every point in F or G (checked before the chart is computed).
+        bool all = true;
+        for (int i = 0; i < 3 && all; ++i) all = held_by(P[i], u, w, x) || held_by(P[i], u, w, y);
+        if (!all) continue;
+        const Vec3 ux = pos(x) - U, uy = pos(y) - U;
         const P2 Z[4] = {P2{0, 0}, P2{1, 0}, P2{dot(ux, uw) / l2, norm(cross(uw, ux)) / l2},
                          P2{dot(uy, uw) / l2, -norm(cross(uw, uy)) / l2}};
         const std::array<uint32_t, 3> Fq = {u, w, x}, Gq = {u, w, y};
@@ -117,13 +157,19 @@ int orientation_in_level(const TriplePoint P[3], Pos&& pos, Ring&& ring, bool id
         if (ok) return sign(orient2(z[0], z[1], z[2]));
       }
     }
+  return 0;
+}
+
+// Rule 3 of orientation_in_level (for points rules 1–2 do not chart).
+template <class Pos, class Ring>
+int orientation_around_vertex(const TriplePoint P[3], Pos&& pos, Ring&& ring, bool id_ties = true) {
+  auto sign = [](double area) { return area > 0 ? 1 : -1; };
   // 3. Around a common vertex: candidates are the corners of the points.
-  static thread_local std::vector<P2> at;
   uint32_t cand[9];
   int nc = 0;
   for (int i = 0; i < 3; ++i)
     for (uint32_t c : P[i].tri)
-      if (std::find(cand, cand + nc, c) == cand + nc) cand[nc++] = c;
+      if (!contains(cand, nc, c)) cand[nc++] = c;
   // A point inside a face (no zero coordinate) lies in a face around c only
   // if c is one of its corners.
   auto possible = [&](uint32_t c) {
@@ -141,16 +187,36 @@ int orientation_in_level(const TriplePoint P[3], Pos&& pos, Ring&& ring, bool id
     if (!R || R->nb.size() < 3) continue;
     const std::vector<uint32_t>& nb = R->nb;
     const size_t K = nb.size();
-    // Faces around c that hold each point (an edge point: two; c itself: all).
-    static thread_local std::vector<uint32_t> holds[3];
+    // Faces around c that hold each point (an edge point: two; c itself: all),
+    // increasing: holds[i][0 .. nh[i]).
+    static thread_local std::vector<uint32_t> hold_buf[3];
+    const uint32_t* holds[3];
+    size_t nh[3];
     bool ok = true;
     for (int i = 0; i < 3 && ok; ++i) {
-      holds[i].clear();
-      for (size_t k = 0; k < K; ++k) {
-        double b[3];
-        if (on_triple(P[i], {c, nb[k], nb[(k + 1) % K]}, b)) holds[i].push_back(uint32_t(k));
+      if (hold_buf[i].size() < K) hold_buf[i].resize(K);
+      uint32_t* H = hold_buf[i].data();
+      size_t n = 0;
+      // held_by(P[i], c, nb[k], nb[k+1]): its vertices other than c (with a
+      // non-zero coordinate) are among nb[k], nb[k+1].
+      uint32_t x[3];
+      int nx = 0;
+      for (int j = 0; j < 3; ++j)
+        if (P[i].b[j] != 0 && P[i].tri[j] != c && !contains(x, nx, P[i].tri[j])) x[nx++] = P[i].tri[j];
+      if (nx == 0) {
+        for (size_t k = 0; k < K; ++k) H[n++] = uint32_t(k);
+      } else if (nx == 1) {
+        for (size_t k = 0; k < K; ++k)
+          if (nb[k] == x[0] || nb[k + 1 < K ? k + 1 : 0] == x[0]) H[n++] = uint32_t(k);
+      } else if (nx == 2) {
+        for (size_t k = 0; k < K; ++k) {
+          const uint32_t a = nb[k], b = nb[k + 1 < K ? k + 1 : 0];
+          if ((a == x[0] && b == x[1]) || (a == x[1] && b == x[0])) H[n++] = uint32_t(k);
+        }
       }
-      ok = !holds[i].empty();
+      holds[i] = H;
+      nh[i] = n;
+      ok = n > 0;
     }
     if (!ok) continue;
     // Shortest run of faces s, s+1, ..., s+len-1 meeting every point's faces.
@@ -161,10 +227,11 @@ int orientation_in_level(const TriplePoint P[3], Pos&& pos, Ring&& ring, bool id
     for (size_t s = 0; s < K; ++s) {
       size_t len = 1;
       for (int i = 0; i < 3; ++i) {
-        const std::vector<uint32_t>& H = holds[i];
-        if (H.size() == K) continue;  // c itself
-        while (next[i] < H.size() && H[next[i]] < s) ++next[i];
-        const size_t reach = next[i] < H.size() ? H[next[i]] - s : H[0] + K - s;
+        const uint32_t* H = holds[i];
+        const size_t n = nh[i];
+        if (n == K) continue;  // c itself
+        while (next[i] < n && H[next[i]] < s) ++next[i];
+        const size_t reach = next[i] < n ? H[next[i]] - s : H[0] + K - s;
         len = std::max(len, reach + 1);
       }
       // Ties go to the run starting at the least vertex id, not the first
@@ -176,16 +243,9 @@ int orientation_in_level(const TriplePoint P[3], Pos&& pos, Ring&& ring, bool id
     // Unfold faces best_s .. best_s+len-1 around c: c at the origin, the
     // true edge lengths and angles.
     if (!R->measured) R->measure(pos(c), pos);
-    at.assign(best_len + 1, P2{});
-    double phi = 0;
-    bool degenerate = false;
-    for (size_t j = 0; j <= best_len; ++j) {
-      if (j) phi += R->theta[(best_s + j - 1) % K];
-      const double r = R->radius[(best_s + j) % K];
-      degenerate |= !(r > 0);
-      at[j] = P2{r * std::cos(phi), r * std::sin(phi)};
-    }
-    if (degenerate) return -1;
+    for (size_t j = 0; j <= best_len; ++j)
+      if (!(R->radius[(best_s + j) % K] > 0)) return -1;
+    const P2* at = R->unfolded(best_s, best_len);
     P2 z[3];
     for (int i = 0; i < 3 && ok; ++i) {
       ok = false;
@@ -202,6 +262,18 @@ int orientation_in_level(const TriplePoint P[3], Pos&& pos, Ring&& ring, bool id
     result = 1;
   }
   return result;
+}
+
+// +1 counter-clockwise, −1 flipped or degenerate, 0 no chart. pos(v): 3D
+// position of level vertex v. ring(c): the LevelRing of level vertex c, or
+// nullptr if c is unknown. id_ties: equally short runs are told apart by
+// the least vertex id at their start (the same for every ring start);
+// false: the first in ring order (what the simplification used up to
+// session 5, BaseDomainOptions::id_ties).
+template <class Pos, class Ring>
+int orientation_in_level(const TriplePoint P[3], Pos&& pos, Ring&& ring, bool id_ties = true) {
+  const int o = orientation_in_faces(P, pos);
+  return o != 0 ? o : orientation_around_vertex(P, pos, ring, id_ties);
 }
 
 }  // namespace nmc::maps

@@ -214,6 +214,18 @@ struct BaseDomain {
 // input's, which the link condition should rule out.
 StatusOr<BaseDomain> build_base_domain(const TriMesh& input, const BaseDomainOptions& options = {});
 
+// Several base sizes from one simplification (the encoder's base search):
+// result k equals build_base_domain(input, options with base_vertices =
+// requests[k]) (stage_seconds aside: each gets the shared simplify time).
+// The simplification is greedy and does not depend on the request — each
+// pass runs the same collapses in the same order and is only cut off at the
+// target — so a run to the smallest request passes through the state a run
+// to a larger one ends in, and a run that stalls above a request stalls
+// there for it too. With the area terms on (area_weight, area_cap: they use
+// the request), each request runs on its own.
+StatusOr<std::vector<BaseDomain>> build_base_domains(const TriMesh& input, const std::vector<size_t>& requests,
+                                                     const BaseDomainOptions& options = {});
+
 // Recomputes domain.curves (and curve_failures) from domain.base and
 // domain.input_param; build_base_domain calls it, later stages may call it
 // after changing the parameterization.
