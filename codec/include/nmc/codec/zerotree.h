@@ -85,7 +85,7 @@ struct ZerotreeOptions {
                                // measured 0.2–0.7 dB better in vertex RMS at equal bytes (spec/04 §9)
   bool code_tangential = true; // false: t1, t2 are not coded and decode as 0
   int tangential_eighths = 0;        // 8τ_0 (0..64): t1, t2 of level j get the step s_j·2^{τ_0 + τ_1 j}
-  int tangential_slope_eighths = 0;  // 8τ_1 (0..32). τ_1 = 1: 7 % fewer bits at equal PSNR than τ = 0
+  int tangential_slope_eighths = 8;  // 8τ_1 (0..32). τ_1 = 1: 7 % fewer bits at equal PSNR than τ = 0
                                      // on four dev meshes; larger weights lose at high rates (spec/04 §9)
   int min_plane = 0;           // lowest plane coded; > 0 drops the finest planes
 };
