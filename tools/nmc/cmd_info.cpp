@@ -61,6 +61,8 @@ void add_info_command(CLI::App& root, Commands& commands) {
     out["top_plane"] = params->top_plane;
     out["plane_count"] = params->plane_count;
     out["tangential"] = params->code_tangential();
+    out["tangential_weight"] = params->tangential_eighths / 8.0;        // τ_0: t1, t2 step s_j·2^{τ_0 + τ_1 j}
+    out["tangential_slope"] = params->tangential_slope_eighths / 8.0;  // τ_1
     out["status"] = s.is_ok() ? "complete" : s.to_string();
     out["head_bytes"] = parsed.chunk_area_offset;  // preamble + head block: the bytes before chunk 0
     nlohmann::json rd = nlohmann::json::array();
@@ -88,9 +90,13 @@ void add_info_command(CLI::App& root, Commands& commands) {
     std::printf("input: %llu vertices, %llu faces, box [%g %g %g] - [%g %g %g]\n",
                 static_cast<unsigned long long>(h.input_vertex_count), static_cast<unsigned long long>(h.input_face_count),
                 h.box_min[0], h.box_min[1], h.box_min[2], h.box_max[0], h.box_max[1], h.box_max[2]);
-    std::printf("levels %u, base grid %u bits, step %g, gamma %g, planes %u (top %u), tangential %s\n", unsigned(h.levels),
+    std::printf("levels %u, base grid %u bits, step %g, gamma %g, planes %u (top %u), tangential %s", unsigned(h.levels),
                 unsigned(h.position_bits), params->step, params->gamma_eighths / 8.0, unsigned(params->plane_count),
                 unsigned(params->top_plane), params->code_tangential() ? "yes" : "no");
+    if (params->code_tangential())
+      std::printf(" (step 2^(%g + %g j) of the normal one)", params->tangential_eighths / 8.0,
+                  params->tangential_slope_eighths / 8.0);
+    std::printf("\n");
     std::printf("%5s  %-10s %8s %10s %10s %6s\n", "chunk", "type", "ordinal", "bytes", "end", "level");
     for (const auto& c : chunks)
       std::printf("%5zu  %-10s %8u %10llu %10llu %6d%s\n", c["index"].get<size_t>(), c["type"].get<std::string>().c_str(),
