@@ -59,6 +59,14 @@ TEST_CASE("the base search keeps the best-scoring base and reports every try", "
   }
   CHECK(r->base_vertices == best_base);
   CHECK(r->levels == best_levels);
+  // Exactly one candidate is marked as the one written, and it is the best.
+  size_t kept = 0;
+  for (const BaseCandidate& c : r->base_candidates)
+    if (c.kept) {
+      ++kept;
+      CHECK(c.score == best);
+    }
+  CHECK(kept == 1);
   // The last try is one level finer, at half the best base of the others.
   const BaseCandidate& finer = r->base_candidates.back();
   CHECK(finer.levels == options.levels + 1);

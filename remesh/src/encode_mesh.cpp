@@ -175,22 +175,24 @@ StatusOr<EncodeMeshResult> encode_mesh(const TriMesh& input, const EncodeMeshOpt
     const double v = static_cast<double>(proto.input_vertices);
     auto score = [&](const Attempt& a) { return rd_window_score(a.plane_psnr, proto.input_vertices, bs.score_min_bpv, bs.score_max_bpv); };
     double best_score = score(best);
+    size_t kept = 0;  // index in res.base_candidates of `best`
     // Remeshes and codes one candidate, records it, keeps it if it scores best.
     auto try_candidate = [&](size_t base_size, int levels) {
       const auto tc = std::chrono::steady_clock::now();
       StatusOr<Attempt> next = attempt_encode(input, o, proto, base_size, levels, ref.get());
-      BaseCandidate c{base_size, levels, next.is_ok() ? next->in.base.points.size() : 0, next.is_ok(), 0, 0, 0, {}};
+      BaseCandidate c{base_size, levels, next.is_ok() ? next->in.base.points.size() : 0, next.is_ok(), 0, 0, 0, {}, false};
       if (next.is_ok()) c.full_psnr = full_psnr(*next), c.score = score(*next), c.plane_psnr = next->plane_psnr;
       c.seconds = seconds_since(tc);
       res.base_candidates.push_back(c);
       if (c.ok && c.score > best_score) {
         best_score = c.score;
         best = std::move(*next);
+        kept = res.base_candidates.size() - 1;
       }
       return c.ok;
     };
     res.base_candidates.push_back(
-        {0, o.levels, best.in.base.points.size(), true, full_psnr(best), best_score, seconds_since(ta), best.plane_psnr});
+        {0, o.levels, best.in.base.points.size(), true, full_psnr(best), best_score, seconds_since(ta), best.plane_psnr, false});
     size_t size = best.in.base.points.size();
     for (int step = 0; step < bs.steps && full_psnr(best) < bs.enough_psnr; ++step) {
       size = static_cast<size_t>(std::lround(static_cast<double>(size) * bs.factor));
@@ -200,6 +202,7 @@ StatusOr<EncodeMeshResult> encode_mesh(const TriMesh& input, const EncodeMeshOpt
     const size_t half = best.in.base.points.size() / 2;
     if (bs.try_finer_level && full_psnr(best) < bs.enough_psnr && o.levels < kMaxSearchLevels && half >= 12)
       try_candidate(half, o.levels + 1);
+    res.base_candidates[kept].kept = true;
   }
 
   EncodeInput& in = best.in;

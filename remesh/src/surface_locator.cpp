@@ -79,7 +79,8 @@ SurfaceHit locate(const Overlay& ov, uint32_t f, const Vec2& uv) {
   hit.face = f;
   if (pa.tris.empty()) {
     // No input piece inside the face (a base face of no input area): the
-    // point of the base triangle itself, not the origin.
+    // point of the base triangle itself (the base domain's positions, before
+    // stage 3 moves any vertex), not the origin.
     const TriMesh& base = ov.charts->base();
     const Face& B = base.faces[f];
     double b[3];

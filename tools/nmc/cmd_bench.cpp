@@ -187,7 +187,7 @@ Json base_search_json(const MeshResult& m) {
     for (double p : kPsnrTargets) at[fmt(p, "%g")] = opt_json(bench::rate_at_psnr(cur, p));
     list.push_back({{"requested", c.requested}, {"levels", c.levels}, {"base_vertices", c.base_vertices},
                     {"ok", c.ok}, {"full_psnr", c.full_psnr}, {"score", c.score}, {"seconds", c.seconds},
-                    {"kept", c.ok && c.base_vertices == m.nmc_base_vertices && c.levels == m.nmc_levels},
+                    {"kept", c.kept},
                     {"bd_rate", opt_json(bench::bd_rate(ref, cur))}, {"bpv_at_psnr", at}});
   }
   return list;

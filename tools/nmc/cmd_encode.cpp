@@ -70,7 +70,7 @@ void add_encode_command(CLI::App& root, Commands& commands) {
     info.update(encode_report(*r, input.points.size()));
     for (const BaseCandidate& c : r->base_candidates)
       info["base_search"].push_back({{"requested", c.requested}, {"levels", c.levels}, {"base_vertices", c.base_vertices}, {"ok", c.ok},
-                                     {"full_psnr", c.full_psnr}, {"score", c.score}, {"seconds", c.seconds}});
+                                     {"full_psnr", c.full_psnr}, {"score", c.score}, {"seconds", c.seconds}, {"kept", c.kept}});
     if (!a->report.empty()) write_json_atomic(a->report, info);
     if (a->out != "-")
       std::cerr << "nmc encode: " << a->out << ": " << r->file.size() << " bytes, "

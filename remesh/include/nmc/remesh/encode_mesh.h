@@ -86,6 +86,7 @@ struct BaseCandidate {
   double score = 0;          // rd_window_score, when ok
   double seconds = 0;
   std::vector<std::pair<uint64_t, double>> plane_psnr;  // (stream bytes, PSNR) per plane, when ok
+  bool kept = false;         // the attempt the encoder wrote
 };
 
 struct EncodeMeshOptions {
