@@ -83,6 +83,43 @@ TEST_CASE("the base search keeps the best-scoring base and reports every try", "
   CHECK(fixed->base_vertices == r->base_candidates[0].base_vertices);
 }
 
+TEST_CASE("the base search measures a candidate only as far as its score reads, with the same result", "[base_search]") {
+  const TriMesh input = test::bumpy_sphere(3, 0.08, 4.0);
+  EncodeMeshOptions options;
+  options.levels = 3;
+  options.base_search.enough_psnr = 1000;  // always search
+  StatusOr<EncodeMeshResult> partial = encode_mesh(input, options);
+  options.base_search.measure_all_planes = true;
+  StatusOr<EncodeMeshResult> full = encode_mesh(input, options);
+  REQUIRE(partial.is_ok());
+  REQUIRE(full.is_ok());
+  CHECK(partial->file == full->file);
+  CHECK(partial->plane_psnr == full->plane_psnr);
+  REQUIRE(partial->base_candidates.size() == full->base_candidates.size());
+  const double upto = options.base_search.score_max_bpv * input.points.size() / 8.0;
+  size_t skipped = 0;
+  for (size_t k = 0; k < full->base_candidates.size(); ++k) {
+    const BaseCandidate &p = partial->base_candidates[k], &f = full->base_candidates[k];
+    CHECK(p.score == f.score);
+    CHECK(p.kept == f.kept);
+    REQUIRE(!f.plane_psnr.empty());
+    if (p.kept) {
+      CHECK(p.plane_psnr == f.plane_psnr);
+      continue;
+    }
+    // Every plane up to the first past the score window, and the last one.
+    size_t i = 0;
+    for (; i < f.plane_psnr.size() && (i == 0 || f.plane_psnr[i - 1].first <= upto); ++i) {
+      REQUIRE(i < p.plane_psnr.size());
+      CHECK(p.plane_psnr[i] == f.plane_psnr[i]);
+    }
+    CHECK(p.plane_psnr.back() == f.plane_psnr.back());
+    CHECK(p.plane_psnr.size() <= std::min(f.plane_psnr.size(), i + 1));
+    skipped += f.plane_psnr.size() - p.plane_psnr.size();
+  }
+  CHECK(skipped > 0);  // the fixture has planes past 16 bits per vertex to skip
+}
+
 TEST_CASE("encode_mesh --psnr: the cut file reaches the target, and is shorter than the whole stream", "[base_search]") {
   const TriMesh input = test::bumpy_sphere(3, 0.08, 4.0);
   EncodeMeshOptions options;

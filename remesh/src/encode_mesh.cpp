@@ -86,8 +86,38 @@ struct Attempt {
   double remesh_seconds = 0, code_seconds = 0, rd_seconds = 0;
 };
 
+// Measures the planes of `a` that have no PSNR yet, or with `upto_bytes` > 0
+// only those a rate–distortion score up to that rate reads: every plane
+// ending at or below it, the first one past it and the last one (the full
+// stream's PSNR). The others stay NaN until a later call fills them. The
+// decoded meshes of the late planes are the largest, so a base-search
+// candidate that is not kept skips the costliest measurements.
+void measure_planes(Attempt& a, const MeshReference& ref, uint64_t upto_bytes = 0) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const size_t n = a.ends.size();
+  if (a.plane_psnr.size() != n)
+    for (size_t k = 0; k < n; ++k) a.plane_psnr.emplace_back(a.ends[k], std::nan(""));
+  bool past = false;
+  for (size_t k = 0; k < n; ++k) {
+    const bool wanted = upto_bytes == 0 || !past || k + 1 == n;
+    past |= upto_bytes > 0 && a.ends[k] > upto_bytes;
+    if (wanted && std::isnan(a.plane_psnr[k].second))
+      a.plane_psnr[k].second = ref.measure(decoder_view(a.stream, a.h, static_cast<int>(k + 1))).psnr;
+  }
+  a.rd_seconds += seconds_since(t0);
+}
+
+// The planes measured so far, in order.
+std::vector<std::pair<uint64_t, double>> measured_planes(const Attempt& a) {
+  std::vector<std::pair<uint64_t, double>> out;
+  for (const auto& p : a.plane_psnr)
+    if (!std::isnan(p.second)) out.push_back(p);
+  return out;
+}
+
 StatusOr<Attempt> attempt_encode(const TriMesh& input, const EncodeMeshOptions& o, const EncodeInput& proto,
-                                 size_t base_vertices, int levels, const MeshReference* ref) {
+                                 size_t base_vertices, int levels, const MeshReference* ref,
+                                 uint64_t measure_upto_bytes) {
   const auto t0 = std::chrono::steady_clock::now();
   Attempt a;
   a.in = proto;
@@ -130,18 +160,17 @@ StatusOr<Attempt> attempt_encode(const TriMesh& input, const EncodeMeshOptions& 
   NMC_ASSIGN_OR_RETURN(a.stream, encode_stream(in, eo));
   a.code_seconds = seconds_since(t1);
   a.ends = plane_end_offsets(a.stream);
-  if (ref) {
-    const auto t2 = std::chrono::steady_clock::now();
-    for (size_t k = 0; k < a.ends.size(); ++k)
-      a.plane_psnr.emplace_back(a.ends[k], ref->measure(decoder_view(a.stream, a.h, static_cast<int>(k + 1))).psnr);
-    a.rd_seconds = seconds_since(t2);
-  }
+  if (ref) measure_planes(a, *ref, measure_upto_bytes);
   return a;
 }
 
+// The best PSNR of the planes measured (with a partial measurement the last
+// plane's stands for the planes it skipped: past the saturation they differ by
+// hundredths of a dB).
 double full_psnr(const Attempt& a) {
   double best = 0;
-  for (const auto& p : a.plane_psnr) best = std::max(best, p.second);
+  for (const auto& p : a.plane_psnr)
+    if (!std::isnan(p.second)) best = std::max(best, p.second);
   return best;
 }
 
@@ -165,8 +194,13 @@ StatusOr<EncodeMeshResult> encode_mesh(const TriMesh& input, const EncodeMeshOpt
   if (o.rd_table || o.target_psnr > 0 || o.trim_planes || search)
     ref = std::make_unique<MeshReference>(input, o.rd_metro);
 
+  // A search scores candidates by their rate–distortion curve up to
+  // score_max_bpv; only the kept one is measured past it (below).
+  const uint64_t score_bytes =
+      search && !bs.measure_all_planes ? static_cast<uint64_t>(std::ceil(bs.score_max_bpv * static_cast<double>(proto.input_vertices) / 8.0)) : 0;
   const auto ta = std::chrono::steady_clock::now();
-  NMC_ASSIGN_OR_RETURN(Attempt best, attempt_encode(input, o, proto, o.domain.base_vertices, o.levels, ref.get()));
+  NMC_ASSIGN_OR_RETURN(Attempt best,
+                       attempt_encode(input, o, proto, o.domain.base_vertices, o.levels, ref.get(), score_bytes));
   if (search) {
     // Every larger base up to `steps`, the best score kept: the floor is not
     // monotone in the base size (homer, session 3: 57.1 dB at 40 base
@@ -179,9 +213,9 @@ StatusOr<EncodeMeshResult> encode_mesh(const TriMesh& input, const EncodeMeshOpt
     // Remeshes and codes one candidate, records it, keeps it if it scores best.
     auto try_candidate = [&](size_t base_size, int levels) {
       const auto tc = std::chrono::steady_clock::now();
-      StatusOr<Attempt> next = attempt_encode(input, o, proto, base_size, levels, ref.get());
+      StatusOr<Attempt> next = attempt_encode(input, o, proto, base_size, levels, ref.get(), score_bytes);
       BaseCandidate c{base_size, levels, next.is_ok() ? next->in.base.points.size() : 0, next.is_ok(), 0, 0, 0, {}, false};
-      if (next.is_ok()) c.full_psnr = full_psnr(*next), c.score = score(*next), c.plane_psnr = next->plane_psnr;
+      if (next.is_ok()) c.full_psnr = full_psnr(*next), c.score = score(*next), c.plane_psnr = measured_planes(*next);
       c.seconds = seconds_since(tc);
       res.base_candidates.push_back(c);
       if (c.ok && c.score > best_score) {
@@ -191,8 +225,8 @@ StatusOr<EncodeMeshResult> encode_mesh(const TriMesh& input, const EncodeMeshOpt
       }
       return c.ok;
     };
-    res.base_candidates.push_back(
-        {0, o.levels, best.in.base.points.size(), true, full_psnr(best), best_score, seconds_since(ta), best.plane_psnr, false});
+    res.base_candidates.push_back({0, o.levels, best.in.base.points.size(), true, full_psnr(best), best_score,
+                                   seconds_since(ta), measured_planes(best), false});
     size_t size = best.in.base.points.size();
     for (int step = 0; step < bs.steps && full_psnr(best) < bs.enough_psnr; ++step) {
       size = static_cast<size_t>(std::lround(static_cast<double>(size) * bs.factor));
@@ -202,7 +236,9 @@ StatusOr<EncodeMeshResult> encode_mesh(const TriMesh& input, const EncodeMeshOpt
     const size_t half = best.in.base.points.size() / 2;
     if (bs.try_finer_level && full_psnr(best) < bs.enough_psnr && o.levels < kMaxSearchLevels && half >= 12)
       try_candidate(half, o.levels + 1);
+    measure_planes(best, *ref);
     res.base_candidates[kept].kept = true;
+    res.base_candidates[kept].plane_psnr = best.plane_psnr;
   }
 
   EncodeInput& in = best.in;

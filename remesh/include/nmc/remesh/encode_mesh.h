@@ -74,6 +74,11 @@ struct BaseSearchOptions {
   // 75 dB (floor 72.6 -> 75.8 dB); on elephant it loses at every PSNR, and the
   // score keeps 4 levels. Costs about two more 4-level remeshes.
   bool try_finer_level = true;
+  // Candidates are measured only up to the first plane past score_max_bpv
+  // (and at their last plane); the kept one is then measured in full. The
+  // score and the file are the same either way (test_base_search); true
+  // measures every plane of every candidate.
+  bool measure_all_planes = false;
 };
 
 // One base size the encoder tried.
@@ -85,7 +90,10 @@ struct BaseCandidate {
   double full_psnr = 0;      // PSNR of the full stream (the rd metric), when ok
   double score = 0;          // rd_window_score, when ok
   double seconds = 0;
-  std::vector<std::pair<uint64_t, double>> plane_psnr;  // (stream bytes, PSNR) per plane, when ok
+  // (stream bytes, PSNR) of the planes measured, when ok: all for the kept
+  // attempt; for the others those the score reads (up to the first plane past
+  // score_max_bpv) and the last.
+  std::vector<std::pair<uint64_t, double>> plane_psnr;
   bool kept = false;         // the attempt the encoder wrote
 };
 
