@@ -83,13 +83,17 @@ TEST_CASE("the base search keeps the best-scoring base and reports every try", "
   CHECK(fixed->base_vertices == r->base_candidates[0].base_vertices);
 }
 
-TEST_CASE("the base search measures a candidate only as far as its score reads, with the same result", "[base_search]") {
+TEST_CASE("the base search's shortcuts change nothing it decides", "[base_search]") {
+  // Shortcuts: candidates measured only as far as their score reads, their
+  // base domains from one shared simplification. The reference way measures
+  // every plane and simplifies once per candidate.
   const TriMesh input = test::bumpy_sphere(3, 0.08, 4.0);
   EncodeMeshOptions options;
   options.levels = 3;
   options.base_search.enough_psnr = 1000;  // always search
   StatusOr<EncodeMeshResult> partial = encode_mesh(input, options);
   options.base_search.measure_all_planes = true;
+  options.base_search.share_simplification = false;
   StatusOr<EncodeMeshResult> full = encode_mesh(input, options);
   REQUIRE(partial.is_ok());
   REQUIRE(full.is_ok());
@@ -100,6 +104,7 @@ TEST_CASE("the base search measures a candidate only as far as its score reads, 
   size_t skipped = 0;
   for (size_t k = 0; k < full->base_candidates.size(); ++k) {
     const BaseCandidate &p = partial->base_candidates[k], &f = full->base_candidates[k];
+    CHECK(p.base_vertices == f.base_vertices);
     CHECK(p.score == f.score);
     CHECK(p.kept == f.kept);
     REQUIRE(!f.plane_psnr.empty());

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <map>
 
 #include "nmc/codec/decoder.h"
 #include "nmc/format/container.h"
@@ -115,9 +116,17 @@ std::vector<std::pair<uint64_t, double>> measured_planes(const Attempt& a) {
   return out;
 }
 
+// Base domains simplified ahead for the search's candidates, by request:
+// build_base_domains gives them all from one simplification, each equal to
+// what build_base_domain would make for its request.
+struct PrebuiltDomains {
+  std::map<size_t, BaseDomain> by_request;
+  double seconds = 0;  // the shared simplification's, reported by each
+};
+
 StatusOr<Attempt> attempt_encode(const TriMesh& input, const EncodeMeshOptions& o, const EncodeInput& proto,
                                  size_t base_vertices, int levels, const MeshReference* ref,
-                                 uint64_t measure_upto_bytes) {
+                                 uint64_t measure_upto_bytes, const PrebuiltDomains* prebuilt = nullptr) {
   const auto t0 = std::chrono::steady_clock::now();
   Attempt a;
   a.in = proto;
@@ -140,7 +149,11 @@ StatusOr<Attempt> attempt_encode(const TriMesh& input, const EncodeMeshOptions& 
     NormalRemeshOptions ro = o.remesh;
     ro.levels = levels;
     ro.base_bits = in.position_bits;
-    NMC_ASSIGN_OR_RETURN(NormalRemeshResult r, remesh_to_normal_mesh(input, domain, ro));
+    const auto it = prebuilt ? prebuilt->by_request.find(base_vertices) : std::map<size_t, BaseDomain>::const_iterator();
+    NMC_ASSIGN_OR_RETURN(NormalRemeshResult r,
+                         prebuilt && it != prebuilt->by_request.end()
+                             ? remesh_over_base_domain(input, it->second, prebuilt->seconds, ro)
+                             : remesh_to_normal_mesh(input, domain, ro));
     in.base = r.mesh.base;
     in.finest_points = std::move(r.finest_points);
     in.levels = levels;
@@ -211,9 +224,9 @@ StatusOr<EncodeMeshResult> encode_mesh(const TriMesh& input, const EncodeMeshOpt
     double best_score = score(best);
     size_t kept = 0;  // index in res.base_candidates of `best`
     // Remeshes and codes one candidate, records it, keeps it if it scores best.
-    auto try_candidate = [&](size_t base_size, int levels) {
+    auto try_candidate = [&](size_t base_size, int levels, const PrebuiltDomains* prebuilt) {
       const auto tc = std::chrono::steady_clock::now();
-      StatusOr<Attempt> next = attempt_encode(input, o, proto, base_size, levels, ref.get(), score_bytes);
+      StatusOr<Attempt> next = attempt_encode(input, o, proto, base_size, levels, ref.get(), score_bytes, prebuilt);
       BaseCandidate c{base_size, levels, next.is_ok() ? next->in.base.points.size() : 0, next.is_ok(), 0, 0, 0, {}, false};
       if (next.is_ok()) c.full_psnr = full_psnr(*next), c.score = score(*next), c.plane_psnr = measured_planes(*next);
       c.seconds = seconds_since(tc);
@@ -227,15 +240,41 @@ StatusOr<EncodeMeshResult> encode_mesh(const TriMesh& input, const EncodeMeshOpt
     };
     res.base_candidates.push_back({0, o.levels, best.in.base.points.size(), true, full_psnr(best), best_score,
                                    seconds_since(ta), measured_planes(best), false});
-    size_t size = best.in.base.points.size();
-    for (int step = 0; step < bs.steps && full_psnr(best) < bs.enough_psnr; ++step) {
+    const size_t first = best.in.base.points.size();
+    const bool finer = bs.try_finer_level && o.levels < kMaxSearchLevels;
+    auto finer_request = [](size_t best_size) { return best_size / 2; };
+    // The requests the search can make: `steps` sizes growing from the
+    // automatic base's, and half of each (or of the automatic one) for the
+    // finer-level try. Bases larger than one that a simplification reached
+    // are reached exactly, so the halves of the larger ones are their
+    // requests' halves; a size not simplified here is built on its own.
+    std::vector<size_t> sizes;
+    for (size_t size = first; sizes.size() < static_cast<size_t>(bs.steps);) {
       size = static_cast<size_t>(std::lround(static_cast<double>(size) * bs.factor));
       if (static_cast<double>(size) > v / bs.min_input_per_base) break;
-      if (!try_candidate(size, o.levels)) break;
+      sizes.push_back(size);
     }
-    const size_t half = best.in.base.points.size() / 2;
-    if (bs.try_finer_level && full_psnr(best) < bs.enough_psnr && o.levels < kMaxSearchLevels && half >= 12)
-      try_candidate(half, o.levels + 1);
+    PrebuiltDomains prebuilt;
+    if (bs.share_simplification && full_psnr(best) < bs.enough_psnr && (!sizes.empty() || finer)) {
+      std::vector<size_t> requests = sizes;
+      if (finer) {
+        if (finer_request(first) >= 12) requests.push_back(finer_request(first));
+        for (size_t s : sizes) requests.push_back(finer_request(s));
+      }
+      std::sort(requests.begin(), requests.end());
+      requests.erase(std::unique(requests.begin(), requests.end()), requests.end());
+      const auto tp = std::chrono::steady_clock::now();
+      StatusOr<std::vector<BaseDomain>> domains = build_base_domains(input, requests, o.domain);
+      prebuilt.seconds = seconds_since(tp);
+      if (domains.is_ok())  // else each candidate is built, and fails or not, on its own
+        for (size_t k = 0; k < requests.size(); ++k) prebuilt.by_request.emplace(requests[k], std::move((*domains)[k]));
+    }
+    for (size_t size : sizes) {
+      if (full_psnr(best) >= bs.enough_psnr) break;
+      if (!try_candidate(size, o.levels, &prebuilt)) break;
+    }
+    const size_t half = finer_request(best.in.base.points.size());
+    if (finer && full_psnr(best) < bs.enough_psnr && half >= 12) try_candidate(half, o.levels + 1, &prebuilt);
     measure_planes(best, *ref);
     res.base_candidates[kept].kept = true;
     res.base_candidates[kept].plane_psnr = best.plane_psnr;

@@ -7,16 +7,21 @@
 
 namespace nmc {
 
+StatusOr<NormalRemeshResult> remesh_over_base_domain(const TriMesh& input, const BaseDomain& domain,
+                                                     double domain_seconds, const NormalRemeshOptions& options) {
+  NMC_ASSIGN_OR_RETURN(NormalRemeshResult res, remesh_normal(input, domain, options));
+  res.stage_seconds.insert(res.stage_seconds.begin(), {"base_domain", domain_seconds});
+  for (auto& s : res.stage_seconds)
+    if (s.first == "total") s.second += domain_seconds;
+  return res;
+}
+
 StatusOr<NormalRemeshResult> remesh_to_normal_mesh(const TriMesh& input, const BaseDomainOptions& domain_options,
                                                    const NormalRemeshOptions& options) {
   auto t0 = std::chrono::steady_clock::now();
   NMC_ASSIGN_OR_RETURN(BaseDomain domain, build_base_domain(input, domain_options));
-  double t_domain = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  NMC_ASSIGN_OR_RETURN(NormalRemeshResult res, remesh_normal(input, domain, options));
-  res.stage_seconds.insert(res.stage_seconds.begin(), {"base_domain", t_domain});
-  for (auto& s : res.stage_seconds)
-    if (s.first == "total") s.second += t_domain;
-  return res;
+  const double t_domain = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return remesh_over_base_domain(input, domain, t_domain, options);
 }
 
 }  // namespace nmc

@@ -79,6 +79,9 @@ struct BaseSearchOptions {
   // score and the file are the same either way (test_base_search); true
   // measures every plane of every candidate.
   bool measure_all_planes = false;
+  // The candidates' base domains come from one simplification
+  // (build_base_domains) instead of one each; the same domains either way.
+  bool share_simplification = true;
 };
 
 // One base size the encoder tried.

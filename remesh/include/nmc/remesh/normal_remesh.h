@@ -109,7 +109,13 @@ double aperture_for_level(const NormalRemeshOptions& options, int j);
 StatusOr<NormalRemeshResult> remesh_normal(const TriMesh& input, const BaseDomain& domain,
                                            const NormalRemeshOptions& options);
 
-// build_base_domain then remesh_normal; the encoder calls this.
+// remesh_normal over a domain built beforehand (build_base_domains: the
+// encoder's base search makes several from one simplification), with its
+// time reported as the "base_domain" stage.
+StatusOr<NormalRemeshResult> remesh_over_base_domain(const TriMesh& input, const BaseDomain& domain,
+                                                     double domain_seconds, const NormalRemeshOptions& options);
+
+// build_base_domain then remesh_over_base_domain; the encoder calls this.
 StatusOr<NormalRemeshResult> remesh_to_normal_mesh(const TriMesh& input, const BaseDomainOptions& domain_options,
                                                    const NormalRemeshOptions& options);
 
