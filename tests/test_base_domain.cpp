@@ -469,3 +469,43 @@ TEST_CASE("several base sizes from one simplification equal runs of their own", 
     same((*stalled)[r == 24 ? 0 : r == 12 ? 1 : 2], *one);
   }
 }
+
+// BaseDomainOptions::retry_charts: where the simplification stalls at its
+// loosest thresholds and collapses are refused because the z^a chart would
+// flip input triangles, other radius powers of the chart place the carried
+// points elsewhere; the base gets smaller and stays flip-free.
+TEST_CASE("other charts let a stalled simplification go on without flips", "[base_domain]") {
+  struct Case {
+    TriMesh mesh;
+    size_t request;
+    const char* name;
+  };
+  // Both stall at the loosest thresholds with param_flip refusals (measured:
+  // torus 12 -> 11 base vertices with other charts, bumpy sphere 14 -> 14).
+  const Case cases[] = {{test::torus(64, 16, 1.0, 0.2), 10, "torus"},
+                        {test::bumpy_sphere(5, 0.25, 12.0), 12, "bumpy_sphere(5)"}};
+  size_t gained = 0;
+  for (const Case& k : cases) {
+    BaseDomainOptions opt;
+    opt.base_vertices = k.request;
+    opt.retry_charts = 0;
+    auto before = build_base_domain(k.mesh, opt);
+    opt.retry_charts = 4;  // every radius power
+    auto after = build_base_domain(k.mesh, opt);
+    REQUIRE(before.is_ok());
+    REQUIRE(after.is_ok());
+    const ParamCheck c = check_parameterization(k.mesh, *after);
+    std::printf("%-20s request %zu: base %zu without other charts, %zu with; flipped %zu crossings %zu\n", k.name,
+                k.request, before->base.points.size(), after->base.points.size(), c.flipped_triangles,
+                c.crossing_curves);
+    INFO(k.name);
+    CHECK(after->base.points.size() <= before->base.points.size());
+    gained += before->base.points.size() - after->base.points.size();
+    CHECK(c.flipped_triangles == 0);
+    CHECK(c.unchecked_triangles == 0);
+    CHECK(c.crossing_curves == 0);
+    CHECK(c.vertices_outside == 0);
+    CHECK(c.base_euler == c.input_euler);
+  }
+  CHECK(gained > 0);
+}

@@ -173,6 +173,7 @@ ComponentResult simplify_component(const TriMesh& input, const Component& comp, 
   st.repair_rounds = opt.flip_repair_rounds;
   st.id_ties = opt.id_ties;
   st.wide_check = opt.wide_flip_check;
+  st.retry_charts = 0;  // from the first stall on (retry_charts)
   // The component's triangles, for the per-collapse flip check.
   if (opt.refuse_flips) {
     st.tri_begin.assign(comp.verts.size() + 1, 0);
@@ -249,11 +250,17 @@ ComponentResult simplify_component(const TriMesh& input, const Component& comp, 
           for (size_t r : st.refused) std::fprintf(stderr, " %zu", r);
           std::fprintf(stderr, " | flips: flipped still %zu moved %zu, no chart still %zu moved %zu", st.flip_kind[0],
                        st.flip_kind[1], st.flip_kind[2], st.flip_kind[3]);
-          std::fprintf(stderr, "\n");
+          std::fprintf(stderr, " | other charts %zu\n", st.other_charts);
         }
         // The area cap gives way first (it is a preference; shape is not).
         if (st.area_cap > 0 && st.refused[15] > 0 && area_relax < opt.max_area_relax_steps) {
           ++area_relax;
+          continue;
+        }
+        // Stalled at the loosest thresholds: other charts for collapses
+        // whose z^a chart flips input triangles (BaseDomainOptions::retry_charts).
+        if (relax >= opt.max_relax_steps && opt.retry_charts > 0 && st.retry_charts == 0 && st.refused[14] > 0) {
+          st.retry_charts = opt.retry_charts;
           continue;
         }
         if (relax >= opt.max_relax_steps) {

@@ -55,6 +55,8 @@ struct MapsState {
   int repair_rounds = 0;  // BaseDomainOptions::flip_repair_rounds
   bool id_ties = true;    // BaseDomainOptions::id_ties
   bool wide_check = true; // BaseDomainOptions::wide_flip_check
+  int retry_charts = 0;     // BaseDomainOptions::retry_charts, once the simplification stalled
+  size_t other_charts = 0;  // collapses accepted in a chart other than the default
   size_t inconsistent = 0;  // bookkeeping mismatches (should stay 0)
   size_t collapses = 0;
   size_t refused[16] = {};  // per legality test (BaseDomain::kRefusalNames), counted per evaluation
@@ -194,7 +196,11 @@ class ModMapsT : public OpenMesh::Decimater::ModBaseT<MeshT> {
       return;
     }
     const size_t K = ring_.size();
-    if (!flat_chart(to_vec(ci.p0))) ++state_->inconsistent;  // stale check; keep going
+    // The chart legal() accepted (a stale answer whose chart no longer has
+    // a valid fan falls back to the default one).
+    const int chart = recorded_chart(ci.v0v1);
+    if (!(chart >= 0 && chart_with_power(to_vec(ci.p0), chart) > 0) && flat_chart(to_vec(ci.p0)) < 0)
+      ++state_->inconsistent;  // stale check; keep going
     const uint32_t v1 = uint32_t(ci.v1.idx());
     // Surviving fan faces: f_k for k = 1..K-2 become (v1, r_k, r_{k+1}).
     for (size_t k = 1; k + 1 < K; ++k)
@@ -669,19 +675,27 @@ class ModMapsT : public OpenMesh::Decimater::ModBaseT<MeshT> {
   // triangles (0, z_k, z_{k+1}) and a valid fan gives a bijection from the
   // old star onto the new fan faces; the z^a one distorts least.
   // Deterministic, so preprocess_collapse gets the chart legal() accepted.
-  bool flat_chart(const Vec3& p0) {
-    const size_t K = ring_.size();
-    for (double power : {1.0, 0.5, 0.0}) {
-      if (!flatten_ring(p0, pos_, z_, nullptr, power)) return false;  // a scaled angle ≥ π
-      double scale2 = 0;
-      for (const P2& z : z_) scale2 = std::max(scale2, dot2(z, z));
-      bool ok = true;
-      for (size_t k = 1; k + 1 < K && ok; ++k)
-        ok = orient2(z_[0], z_[k], z_[k + 1]) > 2 * state_->fan_epsilon * scale2;
-      if (ok) return true;
+  // Returns the radius power used (chart_powers_ index), -1 if none works.
+  int flat_chart(const Vec3& p0) {
+    for (int i : {0, 2, 4}) {
+      const int r = chart_with_power(p0, i);
+      if (r < 0) return -1;  // a scaled angle ≥ π: no power helps
+      if (r > 0) return i;
     }
-    return false;
+    return -1;
   }
+  // z_ = the chart of star(v0) with radius power chart_powers_[i]: 1 if its
+  // fan from z_0 is valid, 0 if not, -1 if a scaled angle is ≥ π.
+  int chart_with_power(const Vec3& p0, int i) {
+    const size_t K = ring_.size();
+    if (!flatten_ring(p0, pos_, z_, nullptr, chart_powers_[i])) return -1;
+    double scale2 = 0;
+    for (const P2& z : z_) scale2 = std::max(scale2, dot2(z, z));
+    for (size_t k = 1; k + 1 < K; ++k)
+      if (!(orient2(z_[0], z_[k], z_[k + 1]) > 2 * state_->fan_epsilon * scale2)) return 0;
+    return 1;
+  }
+  static constexpr double chart_powers_[5] = {1.0, 0.75, 0.5, 0.25, 0.0};
 
   // The area cap on the relocated vertices (pending_): no new fan face may
   // carry more than area_cap·area_target, unless no face of the old star
@@ -728,7 +742,8 @@ class ModMapsT : public OpenMesh::Decimater::ModBaseT<MeshT> {
     if (m.valence(ci.v1) + K < 7) return refuse(4);
 
     // Flat domain: z^a map of star(v0), fan from z(v1) = z_0.
-    if (!flat_chart(to_vec(ci.p0))) return refuse(6);
+    const int first_chart = flat_chart(to_vec(ci.p0));
+    if (first_chart < 0) return refuse(6);
 
     // 3D shape after the collapse (thresholds, or not worse than before).
     const Vec3 p0 = to_vec(ci.p0), p1 = to_vec(ci.p1);
@@ -759,10 +774,34 @@ class ModMapsT : public OpenMesh::Decimater::ModBaseT<MeshT> {
       prev_n = n;
     }
     if (state_->tri_begin.empty() && !(state_->area_cap > 0)) return true;
-    const bool flat = relocate_checked(ci);
+    bool flat = relocate_checked(ci);
+    int chart = first_chart;
+    // Flipped input triangles in that chart: other radius powers place the
+    // carried points elsewhere in the new fan (BaseDomainOptions::
+    // retry_charts); the first that flips nothing is used, and recorded for
+    // preprocess_collapse.
+    if (!flat && state_->retry_charts > 0 && !(state_->area_cap > 0))
+      for (int i = 0; i < 5 && !flat; ++i) {
+        if (i > state_->retry_charts) break;
+        if (i == first_chart || chart_with_power(to_vec(ci.p0), i) <= 0) continue;
+        flat = relocate_checked(ci);
+        chart = i;
+      }
+    record_chart(ci.v0v1, flat ? chart : first_chart);
     if (state_->area_cap > 0 && !mass_ok()) return refuse(15);
     if (!flat) return refuse(14);
+    if (chart != first_chart) ++state_->other_charts;
     return true;
+  }
+  // The chart legal() last accepted for a half-edge (-1: the default one).
+  void record_chart(typename MeshT::HalfedgeHandle h, int chart) {
+    const size_t i = size_t(h.idx());
+    if (chart_of_.size() <= i) chart_of_.resize(Base::mesh().n_halfedges(), -1);
+    chart_of_[i] = int8_t(chart);
+  }
+  int recorded_chart(typename MeshT::HalfedgeHandle h) const {
+    const size_t i = size_t(h.idx());
+    return i < chart_of_.size() ? chart_of_[i] : -1;
   }
 
   MapsState* state_ = nullptr;
@@ -780,6 +819,7 @@ class ModMapsT : public OpenMesh::Decimater::ModBaseT<MeshT> {
     typename MeshT::HalfedgeHandle h;
   };
   std::vector<Candidate> candidates_;
+  std::vector<int8_t> chart_of_;  // record_chart: per half-edge
   std::vector<int> ring_, faces_;
   std::vector<typename MeshT::FaceHandle> outer_;
   std::vector<Vec3> pos_, old_n_, outer_n_;

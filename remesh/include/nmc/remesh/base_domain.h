@@ -131,6 +131,28 @@ struct BaseDomainOptions {
   // 61, flips 1 / 0, crossings 31 / 0). The request is still not reached:
   // the last pass is refused mostly by param_flip and outer_dot.
   int flip_repair_rounds = 0;
+  // Once the simplification has stalled at its loosest thresholds with
+  // collapses refused because the z^a chart of the star would flip input
+  // triangles (param_flip), such a collapse also tries the same angles with
+  // the radii to other powers — 0.75, then 0.5, 0.25, 0 — up to
+  // retry_charts of them, and takes the first chart that flips none: the
+  // carried points land elsewhere in the new fan. Every chart with a valid
+  // fan maps the old star onto the new fan bijectively, so the MAPS
+  // bookkeeping holds. Runs that do not stall are unchanged (byte-identical
+  // on bunny00, fandisk, knot1, homer, armadillo, elephant with the
+  // automatic request). Not with the area cap (mass_ok uses the chart
+  // legal() ends with). 0 = off. Measured (session 8, bench_base_domain;
+  // before = retry 0): retry 1: armadillo --base 40 103 -> 101, femur
+  // (auto, 40) 108 -> 104, camel (auto, 40) 72 -> 71, flips and crossings
+  // 0; retry 4: armadillo 100 but 1 curve crossing, femur 99 (base_flipped
+  // 3 -> 5), camel 70, elephant --base 40 42 -> 40 (retry 1: 41). The
+  // request is still far: the last pass is refused by param_flip and
+  // outer_dot as before. Off by default: downstream (nmc remesh --levels 4,
+  // rms_rel / non_normal % / flipped faces) femur 8.33e-4 / 11.8 / 171 ->
+  // 8.88e-4 / 12.0 / 168 with retry 1, 8.96e-4 / 13.0 / 210 with retry 4;
+  // camel 6.99e-4 / 11.1 / 98 -> 6.99e-4 / 11.0 / 103 (1), 7.01e-4 / 10.8
+  // / 101 (4): the few extra collapses on thin parts make the remesh worse.
+  int retry_charts = 0;
   // Ask legality again for each vertex taken from the decimater's heap
   // before collapsing it: OpenMesh's DecimaterT re-asks only the ring of a
   // collapsed vertex, but the legality tests reach two rings further, so a
