@@ -230,6 +230,9 @@ class ModMapsT : public OpenMesh::Decimater::ModBaseT<MeshT> {
       if (hits != 3) ++state_->inconsistent;
     }
     for (const Pending& q : pending_) {
+      if (!tfaces_ok_.empty())
+        for (uint32_t j = state_->tri_begin[q.vertex]; j < state_->tri_begin[q.vertex + 1]; ++j)
+          tfaces_ok_[state_->tri_list[j]] = 0;
       state_->assign[q.vertex] = q.a;
       state_->carried[q.face].push_back(q.vertex);
       state_->face_mass[q.face] += state_->mass[q.vertex];
@@ -505,7 +508,7 @@ class ModMapsT : public OpenMesh::Decimater::ModBaseT<MeshT> {
     if (tmark_.size() < st.tris.size()) tmark_.resize(st.tris.size(), 0);
     if (tval_.size() < st.tris.size()) {
       tval_.resize(st.tris.size(), 0), tval_epoch_.resize(st.tris.size(), 0);
-      tfaces_.resize(st.tris.size(), 0), tfaces_epoch_.resize(st.tris.size(), 0);
+      tfaces_.resize(st.tris.size(), 0), tfaces_ok_.resize(st.tris.size(), 0);
     }
     ++stamp_;
     for (size_t i = 0; i < pending_.size(); ++i) {
@@ -605,7 +608,7 @@ class ModMapsT : public OpenMesh::Decimater::ModBaseT<MeshT> {
         if (outside && tval_epoch_[t] == epoch) {
           o = tval_[t];
         } else if (still) {
-          if (tfaces_epoch_[t] != epoch) tfaces_epoch_[t] = epoch, tfaces_[t] = int8_t(orientation_in_faces(P, pos));
+          if (!tfaces_ok_[t]) tfaces_ok_[t] = 1, tfaces_[t] = int8_t(orientation_in_faces(P, pos));
           o = tfaces_[t] != 0 ? tfaces_[t] : orientation_around_vertex(P, pos, ring, state_->id_ties);
           if (outside) tval_epoch_[t] = epoch, tval_[t] = int8_t(o);
         } else {
@@ -844,8 +847,13 @@ class ModMapsT : public OpenMesh::Decimater::ModBaseT<MeshT> {
   std::vector<char> cur_ok_;
   std::vector<int8_t> tval_;        // flips_ok: a triangle's value in the level as it is
   std::vector<size_t> tval_epoch_;  // collapses + 1 when computed, 0 never
-  std::vector<int8_t> tfaces_;      // flips_ok: orientation_in_faces of an unmoved triangle
-  std::vector<size_t> tfaces_epoch_;
+  // flips_ok: orientation_in_faces of an unmoved triangle. Rules 1–2 see
+  // only the triangle's points (their triples and barycentrics) and the
+  // fixed positions, so the value holds until one of its vertices is
+  // reassigned (postprocess_collapse clears tfaces_ok_ there), not only
+  // until the mesh changes.
+  std::vector<int8_t> tfaces_;
+  std::vector<char> tfaces_ok_;
   unsigned stamp_ = 0;
   std::vector<Pending> pending_;
   std::vector<PendingFace> pending_faces_;
