@@ -21,6 +21,7 @@ add_library(nmc_remesh STATIC
   src/base_domain.cpp
   src/param_curves.cpp
   src/param_check.cpp
+  src/base_flips.cpp
   src/param_visualize.cpp
   src/param_charts.cpp
   src/param_overlay.cpp

@@ -25,6 +25,7 @@ struct RemeshArgs {
   bool no_floater = false;
   bool no_reposition = false;
   bool no_curve_smoothing = false;
+  bool no_base_flips = false;
   NormalRemeshOptions options;
 };
 
@@ -66,12 +67,17 @@ int run_remesh(RemeshArgs& args) {
   args.options.floater = !args.no_floater;
   args.options.net.reposition = !args.no_reposition;
   args.options.net.smooth_curves = !args.no_curve_smoothing;
+  args.options.base_flips.enabled = !args.no_base_flips;
 
   BaseDomainOptions bo;
   bo.base_vertices = args.base_vertices;
   auto td = std::chrono::steady_clock::now();
   BaseDomain domain = value_or_throw(build_base_domain(input, bo), "base domain");
   const double t_domain = std::chrono::duration<double>(std::chrono::steady_clock::now() - td).count();
+  BaseFlipStats flip_stats;
+  const auto tf = std::chrono::steady_clock::now();
+  check(improve_base_shape(input, domain, args.options.base_flips, &flip_stats), "base flips");
+  const double t_flips = std::chrono::duration<double>(std::chrono::steady_clock::now() - tf).count();
 
   if (args.stage == "param") {
     // The base mesh to OUT, the parameterization pictures beside it.
@@ -104,6 +110,7 @@ int run_remesh(RemeshArgs& args) {
     const double diag = bounding_box(input.points).diagonal();
     nlohmann::json stages = nlohmann::json::object();
     stages["base_domain"] = t_domain;
+    stages["base_flips"] = t_flips;
     for (const auto& s : domain.stage_seconds) stages["base_domain/" + s.first] = s.second;
     for (const auto& s : r.stage_seconds) stages[s.first] = s.second;
     nlohmann::json kappa = nlohmann::json::array();
@@ -115,6 +122,11 @@ int run_remesh(RemeshArgs& args) {
                         {"genus", topo.genus},
                         {"components", topo.components},
                         {"base_vertices", domain.base.points.size()},
+                        {"base_flips", {{"flips", flip_stats.flips},
+                                        {"refused_by_check", flip_stats.refused_by_check},
+                                        {"rounds", flip_stats.rounds},
+                                        {"min_quality_before", flip_stats.min_quality_before},
+                                        {"min_quality_after", flip_stats.min_quality_after}}},
                         {"base_faces", domain.base.faces.size()},
                         {"levels", args.options.levels},
                         {"kappa", kappa},
@@ -189,6 +201,11 @@ void add_remesh_command(CLI::App& root, Commands& commands) {
   app->add_flag("--no-floater", args->no_floater, "keep the base-domain parameterization inside the patches");
   app->add_flag("--no-reposition", args->no_reposition, "skip stage 3 (base vertices stay where simplification left them)");
   app->add_flag("--no-curve-smoothing", args->no_curve_smoothing, "skip stage 4 (curves as the base domain made them)");
+  app->add_flag("--no-base-flips", args->no_base_flips, "keep the base edges as the simplification left them");
+  app->add_option("--base-flip-chord-growth", args->options.base_flips.max_chord_growth,
+                  "base flips: refuse a flip that grows the patches' RMS distance to their base planes "
+                  "by more than this factor (0: no test)")
+      ->capture_default_str();
   app->add_flag("--resolve-folded", args->options.net.resolve_folded,
                 "stage 4 re-solves a diamond with inverted pieces whenever that leaves fewer, even at a worse fit");
   app->add_option("--threads", args->options.threads, "piercing threads")->capture_default_str();

@@ -22,6 +22,7 @@
 #include "nmc/codec/mesh.h"
 #include "nmc/format/status.h"
 #include "nmc/remesh/base_domain.h"
+#include "nmc/remesh/base_flips.h"
 
 namespace nmc {
 
@@ -70,6 +71,9 @@ struct NormalRemeshOptions {
   // zerotree's insignificance symbols.
   double adaptive_tolerance = 0;
   int threads = 2;      // OpenMP threads (the output does not depend on it)
+  // Before stage 3, in remesh_over_base_domain (and nmc remesh): edge flips of
+  // the base mesh that make its faces rounder (nmc/remesh/base_flips.h).
+  BaseFlipOptions base_flips;
   // Stages 3 and 4 before the patches are cut (remesh/src/net_smoothing.h).
   struct Net {
     bool reposition = true;     // stage 3: base vertices to the centre of their 1-ring's disk map
@@ -109,11 +113,12 @@ double aperture_for_level(const NormalRemeshOptions& options, int j);
 StatusOr<NormalRemeshResult> remesh_normal(const TriMesh& input, const BaseDomain& domain,
                                            const NormalRemeshOptions& options);
 
-// remesh_normal over a domain built beforehand (build_base_domains: the
-// encoder's base search makes several from one simplification), with its
-// time reported as the "base_domain" stage.
-StatusOr<NormalRemeshResult> remesh_over_base_domain(const TriMesh& input, const BaseDomain& domain,
-                                                     double domain_seconds, const NormalRemeshOptions& options);
+// The base edge flips (options.base_flips) then remesh_normal, over a domain
+// built beforehand (build_base_domains: the encoder's base search makes
+// several from one simplification); `domain_seconds` is reported as the
+// "base_domain" stage.
+StatusOr<NormalRemeshResult> remesh_over_base_domain(const TriMesh& input, BaseDomain domain, double domain_seconds,
+                                                     const NormalRemeshOptions& options);
 
 // build_base_domain then remesh_over_base_domain; the encoder calls this.
 StatusOr<NormalRemeshResult> remesh_to_normal_mesh(const TriMesh& input, const BaseDomainOptions& domain_options,

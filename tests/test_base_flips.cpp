@@ -1,0 +1,141 @@
+// Edge flips of the base mesh after stages 1–2 of "Normal Meshes" (Guskov
+// et al., SIGGRAPH 2000, §3; nmc/remesh/base_flips.h): the flipped base is
+// still a valid domain for the global parameterization, and its triangle
+// shapes are better by the criterion the pass optimises.
+#include <catch2/catch.hpp>
+#include <algorithm>
+#include <cstdio>
+#include <set>
+
+#include "nmc/remesh/base_domain.h"
+#include "nmc/remesh/base_flips.h"
+#include "nmc/remesh/mesh_io.h"
+#include "nmc/remesh/normal_remesh.h"
+#include "shapes.h"
+#include "../remesh/src/maps_geometry.h"
+
+using namespace nmc;
+
+namespace {
+
+int euler(const TriMesh& m) {
+  std::set<std::pair<uint32_t, uint32_t>> edges;
+  for (const Face& f : m.faces)
+    for (int k = 0; k < 3; ++k) edges.insert(std::minmax(f[k], f[(k + 1) % 3]));
+  return int(m.points.size()) - int(edges.size()) + int(m.faces.size());
+}
+
+std::vector<double> sorted_qualities(const TriMesh& b) {
+  std::vector<double> q;
+  for (const Face& F : b.faces) q.push_back(maps::triangle_quality(b.points[F[0]], b.points[F[1]], b.points[F[2]]));
+  std::sort(q.begin(), q.end());
+  return q;
+}
+
+// Flips the base of `mesh` at `request` vertices; checks the result is a
+// valid domain, no worse than before by every count of check_parameterization,
+// with a better sorted quality vector. Returns the number of flips.
+size_t check_flips(const TriMesh& mesh, size_t request, const char* name) {
+  BaseDomainOptions bo;
+  bo.base_vertices = request;
+  auto r = build_base_domain(mesh, bo);
+  REQUIRE(r.is_ok());
+  BaseDomain d = std::move(*r);
+  const ParamCheck before = check_parameterization(mesh, d);
+  const std::vector<double> q_before = sorted_qualities(d.base);
+  const std::vector<Face> faces_before = d.base.faces;
+  BaseFlipOptions fo;
+  fo.enabled = true;
+  BaseFlipStats st;
+  REQUIRE(improve_base_shape(mesh, d, fo, &st).is_ok());
+  const ParamCheck after = check_parameterization(mesh, d);
+  std::printf("%-16s base=%zu flips=%zu refused=%zu rounds=%d min_q %.3f -> %.3f flipped %zu -> %zu crossings %zu -> %zu\n",
+              name, d.base.points.size(), st.flips, st.refused_by_check, st.rounds, st.min_quality_before,
+              st.min_quality_after, before.flipped_triangles, after.flipped_triangles, before.crossing_curves,
+              after.crossing_curves);
+  INFO(name);
+  // One (face, barycentric) in range per input vertex.
+  REQUIRE(d.input_param.size() == mesh.points.size());
+  CHECK(after.vertices_outside == 0);
+  // Base vertices still sit exactly at a corner of their face.
+  for (uint32_t b = 0; b < d.base_to_input.size(); ++b) {
+    const BaryPoint& p = d.input_param[d.base_to_input[b]];
+    int corner = -1;
+    for (int k = 0; k < 3; ++k)
+      if (d.base.faces[p.face][k] == b) corner = k;
+    REQUIRE(corner >= 0);
+    CHECK(p.b[corner] == 1.0);
+  }
+  // No new parameter-domain flips, crossings or failures; topology kept.
+  CHECK(after.flipped_triangles <= before.flipped_triangles);
+  CHECK(after.degenerate_triangles <= before.degenerate_triangles);
+  CHECK(after.unchecked_triangles <= before.unchecked_triangles);
+  CHECK(after.crossing_curves <= before.crossing_curves);
+  CHECK(after.base_flipped_faces <= before.base_flipped_faces);
+  CHECK(d.curve_failures == 0);
+  CHECK(after.base_euler == before.base_euler);
+  CHECK(euler(d.base) == euler(mesh));
+  const Status ok = validate_closed_manifold(d.base);
+  INFO(ok.to_string());
+  CHECK(ok.is_ok());
+  CHECK(d.curves.size() == 3 * d.base.faces.size() / 2);
+  // Every base face still carries input vertices.
+  std::vector<size_t> carried(d.base.faces.size(), 0);
+  for (const BaryPoint& p : d.input_param) ++carried[p.face];
+  CHECK(*std::min_element(carried.begin(), carried.end()) > 0);
+  // The last snapshot follows the base.
+  REQUIRE(!d.snapshots.empty());
+  CHECK(d.snapshots.back().mesh.faces == d.base.faces);
+  // The criterion: each flip raises the smaller quality of its pair, so the
+  // sorted quality vector grows lexicographically, strictly if anything flipped.
+  const std::vector<double> q_after = sorted_qualities(d.base);
+  CHECK(q_after.size() == q_before.size());
+  if (st.flips) {
+    CHECK(d.base.faces != faces_before);
+    CHECK(std::lexicographical_compare(q_before.begin(), q_before.end(), q_after.begin(), q_after.end()));
+  } else {
+    CHECK(d.base.faces == faces_before);
+  }
+  CHECK(st.min_quality_after >= st.min_quality_before);
+  return st.flips;
+}
+
+}  // namespace
+
+TEST_CASE("base flips keep a valid domain on generated shapes", "[base_flips]") {
+  size_t flips = 0;
+  flips += check_flips(test::icosphere(4), 40, "icosphere(4)");
+  flips += check_flips(test::torus(48, 24), 60, "torus");
+  flips += check_flips(test::bumpy_sphere(4), 60, "bumpy_sphere(4)");
+  flips += check_flips(test::genus_slab(3), 100, "genus_slab(3)");
+  flips += check_flips(test::torus(96, 12, 1.0, 0.06), 24, "thin torus");
+  // The pass does something on these shapes (else the checks above are idle).
+  CHECK(flips > 0);
+}
+
+TEST_CASE("base flips are on by default, and a no-op when off", "[base_flips]") {
+  CHECK(NormalRemeshOptions().base_flips.enabled);
+  const TriMesh mesh = test::bumpy_sphere(3);
+  BaseDomainOptions bo;
+  bo.base_vertices = 40;
+  auto r = build_base_domain(mesh, bo);
+  REQUIRE(r.is_ok());
+  BaseDomain d = *r;
+  BaseFlipStats st;
+  BaseFlipOptions off;
+  off.enabled = false;
+  REQUIRE(improve_base_shape(mesh, d, off, &st).is_ok());
+  CHECK(st.flips == 0);
+  CHECK(d.base.faces == r->base.faces);
+  // A parameterization that does not fit the input is refused.
+  BaseFlipOptions on;
+  on.enabled = true;
+  d.input_param.pop_back();
+  CHECK(!improve_base_shape(mesh, d, on).is_ok());
+}
+
+TEST_CASE("base flips on a real mesh", "[base_flips]") {
+  auto m = read_mesh(NMC_TEST_DATA_DIR "/demo.off");
+  REQUIRE(m.is_ok());
+  check_flips(*m, 40, "demo.off");
+}
