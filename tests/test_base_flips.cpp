@@ -134,7 +134,9 @@ TEST_CASE("base flips are on by default, and a no-op when off", "[base_flips]") 
   CHECK(!improve_base_shape(mesh, d, on).is_ok());
 }
 
-TEST_CASE("base flips on a real mesh", "[base_flips]") {
+// demo.off is a bumpy sphere; the dev-set meshes are not in the repository
+// (measured on them instead: no new parameter-domain flips or crossings).
+TEST_CASE("base flips on a mesh read from a file", "[base_flips]") {
   auto m = read_mesh(NMC_TEST_DATA_DIR "/demo.off");
   REQUIRE(m.is_ok());
   check_flips(*m, 40, "demo.off");
