@@ -3,6 +3,7 @@
 // cuts, determinism, and the encoder's reconstruction against the decoder's.
 #include <catch2/catch.hpp>
 
+#include <cmath>
 #include <cstring>
 
 #include "normal_mesh_fixture.h"
@@ -65,9 +66,13 @@ std::vector<uint8_t> encode_file(const Fixture& f, const EncodeOptions& o = {}, 
 }  // namespace
 
 TEST_CASE("full decode reproduces the normal mesh within the finest quantization step", "[codec]") {
+  // The default tangential weight, and none (tangential steps equal to the normal one).
+  for (const int slope_eighths : {ZerotreeOptions().tangential_slope_eighths, 0})
   for (const TriMesh& base : {test::icosahedron(), test::torus(6, 4)}) {
     Fixture f = make_fixture(base, 4);
-    StatusOr<EncodedStream> s = encode_stream(f.input);
+    EncodeOptions o;
+    o.coder.tangential_slope_eighths = slope_eighths;
+    StatusOr<EncodedStream> s = encode_stream(f.input, o);
     REQUIRE(s.is_ok());
     StatusOr<std::vector<uint8_t>> file = write_stream(*s);
     REQUIRE(file.is_ok());
@@ -76,12 +81,15 @@ TEST_CASE("full decode reproduces the normal mesh within the finest quantization
     CHECK(d->stream_status.is_ok());
     CHECK(d->level == 4);
     CHECK(d->mesh.faces == f.exact.hierarchy.finest().faces);
-    // Closed loop: the error along each normal is at most half the finest
-    // level's step; tangential drift is bounded by the same order.
-    const double finest_step = level_step(s->coefficients.params, 3);
+    // Closed loop: every vertex is off by its own quantization error only,
+    // half a step in each component of its frame, and the finest level has the
+    // largest steps: normal s_3, tangential s_3^t (spec/04 §2).
+    const double normal_step = level_step(s->coefficients.params, 3);
+    const double tangential_step = component_step(s->coefficients.params, 3, 1);
+    const double bound = 0.5 * std::sqrt(normal_step * normal_step + 2 * tangential_step * tangential_step);
     const double err = max_distance(d->mesh.points, f.exact.finest_points);
-    INFO("max vertex error " << err << ", finest step " << finest_step);
-    CHECK(err <= finest_step);
+    INFO("max vertex error " << err << ", finest steps " << normal_step << ", " << tangential_step);
+    CHECK(err <= bound);
     // Base is bit-exact.
     for (size_t v = 0; v < f.input.base.points.size(); ++v) CHECK(d->mesh.points[v] == f.input.base.points[v]);
   }

@@ -200,6 +200,7 @@ TEST_CASE("regenerate the fixed hard normal mesh fixture", "[.regen_fixture]") {
   ei.position_bits = 14;
   EncodeOptions eo;
   eo.guard_plane_ends = false;
+  eo.coder.gamma_eighths = 4;  // the fixture's γ = 1/2, whatever the encoder's default
   StatusOr<EncodedStream> st = encode_stream(ei, eo);
   REQUIRE(st.is_ok());
   StatusOr<std::vector<uint8_t>> file = write_stream(*st);
