@@ -14,7 +14,7 @@ void add_encode_command(CLI::App& root, Commands& commands) {
     size_t base_vertices = 0;
     std::vector<double> kappa;
     int base_bits = 14, planes = 16;
-    double gamma = 0.5;  // measured better than 1 at equal bytes (spec/04)
+    double gamma = ZerotreeOptions().gamma_eighths / 8.0;  // γ (spec/04 §9)
     double tangential_weight = ZerotreeOptions().tangential_eighths / 8.0;       // τ_0 (spec/04 §2)
     double tangential_slope = ZerotreeOptions().tangential_slope_eighths / 8.0;  // τ_1
     bool no_tangential = false, no_rd = false;

@@ -82,7 +82,9 @@ struct ZerotreeOptions {
                                // 2^{⌊log2 max|c·w_j|⌋ + 1 − planes}
   int planes = 16;             // with step ≤ 0: bit planes above Δ (1..31)
   int gamma_eighths = 4;       // γ·8 (0..32). γ = 1 is the synthesis-norm (L2) weight; γ = 1/2
-                               // measured 0.2–0.7 dB better in vertex RMS at equal bytes (spec/04 §9)
+                               // measured 0.2–0.7 dB better in vertex RMS at equal bytes (spec/04 §9);
+                               // 3/8 took 1.5 % fewer bits on the dev set but broke issue 6's 0.05 dB
+                               // prefix monotonicity at the automatic level (spec/04 §9)
   bool code_tangential = true; // false: t1, t2 are not coded and decode as 0
   int tangential_eighths = 0;        // 8τ_0 (0..64): t1, t2 of level j get the step s_j·2^{τ_0 + τ_1 j}
   int tangential_slope_eighths = 8;  // 8τ_1 (0..32). τ_1 = 1: 7 % fewer bits at equal PSNR than τ = 0
