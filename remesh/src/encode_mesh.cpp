@@ -74,6 +74,8 @@ namespace {
 // The level search stops here: 6 levels over a base of a few dozen vertices
 // is already ~10^5 output vertices per 10^4 input ones.
 constexpr int kMaxSearchLevels = 5;
+// No finer-level try over fewer base vertices than this.
+constexpr size_t kMinFinerBase = 12;
 
 // One remesh (or recognised normal mesh) → coded stream → PSNR per plane.
 struct Attempt {
@@ -258,8 +260,10 @@ StatusOr<EncodeMeshResult> encode_mesh(const TriMesh& input, const EncodeMeshOpt
     if (bs.share_simplification && full_psnr(best) < bs.enough_psnr && (!sizes.empty() || finer)) {
       std::vector<size_t> requests = sizes;
       if (finer) {
-        if (finer_request(first) >= 12) requests.push_back(finer_request(first));
-        for (size_t s : sizes) requests.push_back(finer_request(s));
+        std::vector<size_t> best_sizes = sizes;  // the sizes the best base can have
+        best_sizes.push_back(first);
+        for (size_t b : best_sizes)
+          if (finer_request(b) >= kMinFinerBase) requests.push_back(finer_request(b));
       }
       std::sort(requests.begin(), requests.end());
       requests.erase(std::unique(requests.begin(), requests.end()), requests.end());
@@ -274,7 +278,7 @@ StatusOr<EncodeMeshResult> encode_mesh(const TriMesh& input, const EncodeMeshOpt
       if (!try_candidate(size, o.levels, &prebuilt)) break;
     }
     const size_t half = finer_request(best.in.base.points.size());
-    if (finer && full_psnr(best) < bs.enough_psnr && half >= 12) try_candidate(half, o.levels + 1, &prebuilt);
+    if (finer && full_psnr(best) < bs.enough_psnr && half >= kMinFinerBase) try_candidate(half, o.levels + 1, &prebuilt);
     measure_planes(best, *ref);
     res.base_candidates[kept].kept = true;
     res.base_candidates[kept].plane_psnr = best.plane_psnr;
