@@ -121,3 +121,65 @@ TEST_CASE("rate at a given PSNR interpolates the frontier") {
     CHECK_FALSE(rate_at_psnr(line, 76.1, m));
   }
 }
+
+namespace {
+
+// 40 + 6·log2(rate) dB from rate lo to hi (doubling steps): log rate linear in PSNR.
+std::vector<RdPoint> line_curve(double lo, double hi, double scale = 1) {
+  std::vector<RdPoint> c;
+  for (double r = lo; r <= hi * 1.0001; r *= 2) c.push_back({r * scale, 40 + 6 * std::log2(r)});
+  return c;
+}
+
+}  // namespace
+
+TEST_CASE("smaller everywhere: a curve at half the rate holds over the whole range") {
+  const Dominance d = smaller_everywhere(line_curve(1, 128), line_curve(1, 128, 0.5), 50, 75);
+  CHECK(d.comparable);
+  CHECK(d.compared.from == Approx(50));
+  CHECK(d.compared.to == Approx(75));
+  CHECK(d.not_smaller.empty());
+  CHECK(d.holds());
+  // The same curve is not smaller anywhere.
+  const Dominance same = smaller_everywhere(line_curve(1, 128), line_curve(1, 128), 50, 75);
+  REQUIRE(same.not_smaller.size() == 1);
+  CHECK(same.not_smaller[0].from == Approx(50));
+  CHECK(same.not_smaller[0].to == Approx(75));
+  CHECK_FALSE(same.holds());
+}
+
+TEST_CASE("smaller everywhere: a crossing curve fails above the crossing") {
+  // Test rate = reference rate · 2^((p − 65)/10): smaller below 65 dB only.
+  std::vector<RdPoint> test;
+  for (double p = 40; p <= 82; p += 3) test.push_back({std::pow(2.0, (p - 40) / 6) * std::pow(2.0, (p - 65) / 10), p});
+  const Dominance d = smaller_everywhere(line_curve(1, 256), test, 50, 75, 0.05, BdMethod::kPolynomial);
+  REQUIRE(d.not_smaller.size() == 1);
+  CHECK(d.not_smaller[0].from == Approx(65).margin(0.06));
+  CHECK(d.not_smaller[0].to == Approx(75));
+}
+
+TEST_CASE("smaller everywhere: a test curve that stops short fails where it is not reached") {
+  // Half the rate, but only up to 70 dB (rate 32 -> 40 + 6·5 = 70).
+  const Dominance d = smaller_everywhere(line_curve(1, 128), line_curve(1, 32, 0.5), 50, 75);
+  CHECK(d.test_max_psnr == Approx(70));
+  REQUIRE(d.not_smaller.size() == 1);
+  CHECK(d.not_smaller[0].from == Approx(70.05).margin(1e-6));
+  CHECK(d.not_smaller[0].to == Approx(75));
+}
+
+TEST_CASE("smaller everywhere: the compared range follows the reference's ends") {
+  // The reference starts at 52 dB (rate 4): nothing below that is compared.
+  const Dominance late = smaller_everywhere(line_curve(4, 128), line_curve(1, 128, 0.5), 50, 75);
+  CHECK(late.compared.from == Approx(52));
+  CHECK(late.holds());
+  // The reference ends at 70 dB; a test that reaches 75 is smaller up there.
+  const Dominance short_ref = smaller_everywhere(line_curve(1, 32), line_curve(1, 128, 0.5), 50, 75);
+  CHECK(short_ref.holds());
+  // Below the test's first point (58 dB at rate 1) its rate is taken as 1,
+  // under the reference's 2^(10/6) = 3.2 at 50 dB.
+  const Dominance high_start = smaller_everywhere(line_curve(1, 128), line_curve(8, 128, 0.125), 50, 75);
+  CHECK(high_start.holds());
+  // No reference point at all: not comparable.
+  CHECK_FALSE(smaller_everywhere({}, line_curve(1, 128), 50, 75).comparable);
+  CHECK_FALSE(smaller_everywhere(line_curve(1, 128), line_curve(1, 128, 0.5), 80, 75).comparable);
+}

@@ -11,6 +11,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <ctime>
 #include <filesystem>
 #include <fstream>
@@ -59,6 +60,7 @@ struct Row {
   std::string mesh, codec, setting;
   size_t bytes = 0;
   double bpv = 0, psnr = 0, rms_rel = 0, hausdorff_rel = 0, encode_s = 0, decode_s = 0;
+  bool past_max = false;  // an nmc prefix past NmcCurveOptions::max_bpv (not in the BD figures)
 };
 
 struct MeshResult {
@@ -135,11 +137,22 @@ std::vector<std::string> codec_order(const std::vector<Row>& rows) {
   return order;
 }
 
-std::vector<RdPoint> curve_of(const std::vector<Row>& rows, const std::string& codec) {
+// within_max: without the nmc prefixes past max_bpv. The BD figures use the
+// issue's range (prefixes from 0.25 to 16 bpv); the rates at given PSNRs, the
+// 50–75 dB comparison and the plots use every point.
+std::vector<RdPoint> curve_of(const std::vector<Row>& rows, const std::string& codec, bool within_max = false) {
   std::vector<RdPoint> c;
   for (const Row& r : rows)
-    if (r.codec == codec) c.push_back({r.bpv, r.psnr});
+    if (r.codec == codec && !(within_max && r.past_max)) c.push_back({r.bpv, r.psnr});
   return c;
+}
+
+// Issue 7's third target: smaller than the reference at every PSNR from 50 to 75 dB.
+Json dominance_json(const bench::Dominance& d) {
+  Json ranges = Json::array();
+  for (const bench::PsnrInterval& r : d.not_smaller) ranges.push_back({r.from, r.to});
+  return {{"holds", d.holds()}, {"comparable", d.comparable}, {"compared_from", d.compared.from},
+          {"compared_to", d.compared.to}, {"not_smaller", ranges}, {"max_psnr", d.test_max_psnr}};
 }
 
 double median(std::vector<double> v) {
@@ -150,7 +163,8 @@ double median(std::vector<double> v) {
 
 // Per-codec summary of one mesh against the reference codec.
 Json codec_summary(const std::vector<Row>& rows, const std::string& codec) {
-  const std::vector<RdPoint> ref = curve_of(rows, kReference), cur = curve_of(rows, codec);
+  const std::vector<RdPoint> ref = curve_of(rows, kReference), cur = curve_of(rows, codec),
+                             cur_within = curve_of(rows, codec, true);
   Json j;
   std::vector<double> enc, dec;
   for (const Row& r : rows)
@@ -165,9 +179,11 @@ Json codec_summary(const std::vector<Row>& rows, const std::string& codec) {
     bench::BdOptions window;
     window.min_psnr = 50;
     window.max_psnr = 75;
-    j["bd_rate"] = opt_json(bench::bd_rate(ref, cur));
-    j["bd_psnr"] = opt_json(bench::bd_psnr(ref, cur));
-    j["bd_rate_50_75"] = opt_json(bench::bd_rate(ref, cur, window));
+    j["bd_rate"] = opt_json(bench::bd_rate(ref, cur_within));
+    j["bd_psnr"] = opt_json(bench::bd_psnr(ref, cur_within));
+    j["bd_rate_50_75"] = opt_json(bench::bd_rate(ref, cur_within, window));
+    j["bd_rate_all_points"] = opt_json(bench::bd_rate(ref, cur));  // with the prefixes past max_bpv
+    j["smaller_50_75"] = dominance_json(bench::smaller_everywhere(ref, cur, 50, 75));
   }
   return j;
 }
@@ -230,6 +246,7 @@ std::string command_line(const BenchArgs& a) {
   if (a.nmc.levels != nmc_defaults.levels) s << " --levels " << a.nmc.levels;
   if (a.nmc.base_vertices != nmc_defaults.base_vertices) s << " --base-vertices " << a.nmc.base_vertices;
   if (a.nmc.base_search_steps != nmc_defaults.base_search_steps) s << " --base-search-steps " << a.nmc.base_search_steps;
+  if (a.nmc.past_max_prefixes != nmc_defaults.past_max_prefixes) s << " --past-max-prefixes " << a.nmc.past_max_prefixes;
   if (a.nmc.gamma_eighths != nmc_defaults.gamma_eighths) s << " --gamma " << a.nmc.gamma_eighths / 8.0;
   if (!a.nmc.tangential) s << " --no-tangential";
   if (a.nmc.tangential_eighths != nmc_defaults.tangential_eighths)
@@ -253,7 +270,13 @@ std::string markdown(const BenchArgs& args, const std::vector<MeshResult>& resul
      << args.metro.seed << "); PSNR = 20·log10(diag(original) / max(RMS A→B, RMS B→A)). Rate: whole file in bits "
      << "per vertex of the original. BD-rate and BD-PSNR against " << kReference
      << " (piecewise-cubic Bjøntegaard over the overlapping PSNR range; negative BD-rate = fewer bits); "
-     << "the 50–75 column restricts the range to 50–75 dB. Times: median over a codec's points of the best of "
+     << "the 50–75 column restricts the range to 50–75 dB. The nmc curve is the prefixes from "
+     << fmt(args.nmc.min_bpv, "%g") << " to " << fmt(args.nmc.max_bpv, "%g")
+     << " bpv of one file (the BD figures use these) and, where the file is longer, up to "
+     << args.nmc.past_max_prefixes << " more up to the whole file, so the rates at given PSNRs, the plots and the "
+     << "50–75 dB comparison reach the stream's own floor. \"Smaller from 50 to 75 dB\" compares the rates "
+     << "every 0.05 dB from 50 dB (or " << kReference << "'s lowest PSNR) to 75 dB; a PSNR nmc does not reach "
+     << "counts against it. Times: median over a codec's points of the best of "
      << args.peers.timing_repeats << " runs, wall clock.\n\n";
 
   const Json& avg = summary["average"];
@@ -274,6 +297,17 @@ std::string markdown(const BenchArgs& args, const std::vector<MeshResult>& resul
     md << "\n";
   }
   md << "\nAverages of a column are over the meshes where the value exists.\n";
+  for (auto it = avg.begin(); it != avg.end(); ++it) {
+    const Json& c = it.value();
+    if (!c.contains("meshes_compared_50_75") || c["meshes_compared_50_75"].get<double>() == 0) continue;
+    md << "\n" << it.key() << " smaller than " << kReference << " at every PSNR from 50 to 75 dB: "
+       << fmt(c["meshes_smaller_50_75"].get<double>(), "%g") << " of " << fmt(c["meshes_compared_50_75"].get<double>(), "%g")
+       << " meshes";
+    if (c["bd_rate_all_points"].is_number())
+      md << "; BD-rate with the points past " << fmt(args.nmc.max_bpv, "%g") << " bpv "
+         << cell(c["bd_rate_all_points"], "%+.1f", " %");
+    md << ".\n";
+  }
 
   for (const MeshResult& m : results) {
     const Json& s = summary["meshes"][m.name];
@@ -283,6 +317,24 @@ std::string markdown(const BenchArgs& args, const std::vector<MeshResult>& resul
       md << "; nmc: " << m.nmc_base_vertices << " base vertices, " << m.nmc_levels << " levels, encode "
          << fmt(m.nmc_encode_cpu_s, "%.1f") << " CPU s";
     md << ".\n\n";
+    for (auto it = s["codecs"].begin(); it != s["codecs"].end(); ++it) {
+      const Json& c = it.value();
+      if (it.key() != "nmc" || !c.contains("smaller_50_75") || !c["smaller_50_75"]["comparable"].get<bool>()) continue;
+      const Json& d = c["smaller_50_75"];
+      md << "nmc against " << kReference << " from " << fmt(d["compared_from"].get<double>(), "%.1f") << " to "
+         << fmt(d["compared_to"].get<double>(), "%.0f") << " dB: ";
+      if (d["holds"].get<bool>()) {
+        md << "smaller at every PSNR";
+      } else {
+        md << "not smaller at";
+        for (size_t i = 0; i < d["not_smaller"].size(); ++i)
+          md << (i ? "," : "") << " " << fmt(d["not_smaller"][i][0].get<double>(), "%.1f") << "–"
+             << fmt(d["not_smaller"][i][1].get<double>(), "%.1f") << " dB";
+        if (d["max_psnr"].get<double>() < d["compared_to"].get<double>())
+          md << " (its whole file reaches " << fmt(d["max_psnr"].get<double>(), "%.1f") << " dB)";
+      }
+      md << ".\n\n";
+    }
     const fs::path svg = fs::path(args.out) / (m.name + ".svg");
     std::error_code ec;
     const fs::path doc_dir = fs::absolute(args.doc).parent_path();
@@ -351,6 +403,9 @@ int run_bench(BenchArgs args) {
       r.bpv = 8.0 * static_cast<double>(p.bytes) / static_cast<double>(m.vertices);
       r.psnr = d.psnr, r.rms_rel = d.rms / d.diagonal_a, r.hausdorff_rel = d.hausdorff / d.diagonal_a;
       r.encode_s = p.encode_s, r.decode_s = p.decode_s;
+      r.past_max = p.setting.size() >= std::strlen(bench::kPastMaxMark) &&
+                   p.setting.compare(p.setting.size() - std::strlen(bench::kPastMaxMark), std::string::npos,
+                                     bench::kPastMaxMark) == 0;
       m.rows.push_back(r);
     };
     for (const bench::PeerJob& job : jobs) {
@@ -440,7 +495,9 @@ int run_bench(BenchArgs args) {
       if (std::find(all_codecs.begin(), all_codecs.end(), codec) == all_codecs.end()) all_codecs.push_back(codec);
       const Json c = codec_summary(m.rows, codec);
       mj["codecs"][codec] = c;
-      for (const char* field : {"bd_rate", "bd_psnr", "bd_rate_50_75"})
+      if (c.contains("smaller_50_75") && c["smaller_50_75"]["comparable"].get<bool>())
+        sums[codec]["smaller_50_75"].push_back(c["smaller_50_75"]["holds"].get<bool>() ? 1.0 : 0.0);
+      for (const char* field : {"bd_rate", "bd_psnr", "bd_rate_50_75", "bd_rate_all_points"})
         if (c.contains(field) && c[field].is_number()) sums[codec][field].push_back(c[field].get<double>());
       for (double p : kPsnrTargets) {
         const Json& v = c["bpv_at_psnr"][fmt(p, "%g")];
@@ -463,7 +520,12 @@ int run_bench(BenchArgs args) {
       a["bd_rate"] = mean(f["bd_rate"]);
       a["bd_psnr"] = mean(f["bd_psnr"]);
       a["bd_rate_50_75"] = mean(f["bd_rate_50_75"]);
+      a["bd_rate_all_points"] = mean(f["bd_rate_all_points"]);
       a["meshes_with_bd_rate"] = f["bd_rate"].size();
+      double holds = 0;
+      for (double x : f["smaller_50_75"]) holds += x;
+      a["meshes_smaller_50_75"] = holds;
+      a["meshes_compared_50_75"] = f["smaller_50_75"].size();
     }
     for (double p : kPsnrTargets) a["bpv_at_psnr"][fmt(p, "%g")] = mean(f["bpv@" + fmt(p, "%g")]);
     summary["average"][codec] = a;
@@ -531,6 +593,11 @@ void add_bench_command(CLI::App& root, Commands& commands) {
       ->capture_default_str();
   app->add_option("--base-vertices", args->nmc.base_vertices, "nmc: base mesh size (0: automatic)")
       ->capture_default_str();
+  app->add_option("--past-max-prefixes", args->nmc.past_max_prefixes,
+                  "nmc: prefixes past 16 bpv up to the whole file (the last), for the rates at given PSNRs and the "
+                  "50-75 dB comparison; not in the BD figures (0: none)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 64));
   app->add_option_function<double>(
          "--gamma", [args](double g) { args->nmc.gamma_eighths = static_cast<int>(std::lround(8 * g)); },
          "nmc: level weight exponent (level j weighted 2^(-gamma*j)), rounded to eighths (default 0.5)")

@@ -186,6 +186,38 @@ std::optional<double> rate_at_psnr(const std::vector<RdPoint>& points, double ps
   return std::pow(10.0, evaluate(*c, psnr));
 }
 
+Dominance smaller_everywhere(const std::vector<RdPoint>& reference, const std::vector<RdPoint>& test, double min_psnr,
+                             double max_psnr, double step, BdMethod method) {
+  Dominance d;
+  const std::vector<RdPoint> rf = rd_frontier(reference), tf = rd_frontier(test);
+  if (rf.empty() || tf.empty() || !(step > 0)) return d;
+  d.test_max_psnr = tf.back().psnr;
+  d.compared = {std::max(min_psnr, rf.front().psnr), max_psnr};
+  if (!(d.compared.from <= d.compared.to)) return d;
+  d.comparable = true;
+  const int n = static_cast<int>(std::floor((d.compared.to - d.compared.from) / step + 1e-9));
+  bool open = false;
+  for (int i = 0; i <= n + 1; ++i) {
+    // The samples, then max_psnr itself when the grid stops short of it.
+    const double p = i <= n ? d.compared.from + i * step : d.compared.to;
+    if (i == n + 1 && p - (d.compared.from + n * step) < 1e-9) break;
+    bool smaller;
+    if (p > tf.back().psnr) {
+      smaller = false;
+    } else {
+      const double t = p <= tf.front().psnr ? tf.front().rate : rate_at_psnr(tf, p, method).value_or(tf.back().rate);
+      const std::optional<double> r = p <= rf.back().psnr ? rate_at_psnr(rf, p, method) : std::nullopt;
+      smaller = p > rf.back().psnr || (r && t < *r);
+    }
+    if (!smaller) {
+      if (!open) d.not_smaller.push_back({p, p});
+      d.not_smaller.back().to = p;
+    }
+    open = !smaller;
+  }
+  return d;
+}
+
 std::optional<double> bd_rate(const std::vector<RdPoint>& reference, const std::vector<RdPoint>& test,
                               const BdOptions& options) {
   const std::optional<Curve> r = log_rate_curve(reference, options.method),

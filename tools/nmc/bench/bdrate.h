@@ -61,4 +61,27 @@ std::optional<double> bd_psnr(const std::vector<RdPoint>& reference, const std::
 std::optional<double> rate_at_psnr(const std::vector<RdPoint>& curve, double psnr,
                                    BdMethod method = BdMethod::kPiecewiseCubic);
 
+struct PsnrInterval {
+  double from = 0, to = 0;  // dB
+};
+
+// Is `test` smaller than `reference` at every PSNR of [min_psnr, max_psnr]
+// (issue 7: "nmc smaller than Draco at every PSNR between 50 and 75 dB")?
+// Sampled every `step` dB from the later of min_psnr and the reference's
+// lowest frontier PSNR (below it the reference has no rate to compare with)
+// to max_psnr. At a sampled PSNR the test is smaller when its rate there is
+// below the reference's. Below the test's lowest point its rate is taken as
+// that point's (an upper bound); a PSNR above the test's highest point is not
+// smaller (it is not reached), one above the reference's highest is smaller
+// when the test reaches it.
+struct Dominance {
+  bool comparable = false;                // the compared range is not empty
+  PsnrInterval compared;                  // the range that was sampled
+  std::vector<PsnrInterval> not_smaller;  // maximal runs of samples where the test is not smaller
+  double test_max_psnr = 0;               // the test frontier's highest PSNR
+  bool holds() const { return comparable && not_smaller.empty(); }
+};
+Dominance smaller_everywhere(const std::vector<RdPoint>& reference, const std::vector<RdPoint>& test, double min_psnr,
+                             double max_psnr, double step = 0.05, BdMethod method = BdMethod::kPiecewiseCubic);
+
 }  // namespace nmc::bench

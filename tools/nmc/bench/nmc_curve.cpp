@@ -54,6 +54,20 @@ NmcCurve nmc_curve(const TriMesh& original, const NmcCurveOptions& curve_options
     const double bpv = low * std::pow(high / low, k / double(n_prefix - 1));
     sizes.insert(std::min(file.size(), static_cast<size_t>(std::ceil(bpv * v / 8.0))));
   }
+  // Past max_bpv, at about the same spacing, to the whole file: the curve
+  // then shows where the stream saturates (and at which rate it reaches a
+  // PSNR Draco reaches above 16 bpv) instead of stopping at 16 bpv.
+  const size_t last_within = *sizes.rbegin();
+  const double full = 8.0 * static_cast<double>(file.size()) / v;
+  if (curve_options.past_max_prefixes > 0 && full > high * (1 + 1e-9) && high > low) {
+    const double ratio = std::pow(high / low, 1.0 / (n_prefix - 1));
+    const int m = std::min(curve_options.past_max_prefixes,
+                           std::max(1, static_cast<int>(std::ceil(std::log(full / high) / std::log(ratio)))));
+    for (int i = 1; i <= m; ++i) {
+      const double bpv = high * std::pow(full / high, i / double(m));
+      sizes.insert(i == m ? file.size() : std::min(file.size(), static_cast<size_t>(std::ceil(bpv * v / 8.0))));
+    }
+  }
   NmcCurve curve;
   // Rate–distortion is measured at the stream's full level: every prefix is
   // subdivided to L with the Butterfly predictor (DecoderOptions::force_level),
@@ -67,7 +81,7 @@ NmcCurve nmc_curve(const TriMesh& original, const NmcCurveOptions& curve_options
     if (!d.is_ok()) continue;  // the prefix ends before the base mesh
     CodecPoint p;
     p.codec = "nmc";
-    p.setting = "prefix=" + std::to_string(n);
+    p.setting = "prefix=" + std::to_string(n) + (n > last_within ? kPastMaxMark : "");
     p.bytes = n;
     p.decoded = std::move(d->mesh);
     p.encode_s = encode_s;

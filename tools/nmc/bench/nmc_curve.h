@@ -1,7 +1,10 @@
 // The nmc curve of the benchmark (issue 7 item 1): one encode of the original
 // mesh, then decodes of no fewer than 12 prefixes from about 0.25 to 16 bits
-// per input vertex. The benchmark measures every returned point against the
-// original with metro, exactly as it measures the peers (bench/peers.h).
+// per input vertex and, where the file is longer, a few more up to the whole
+// file, so the curve reaches the stream's own floor (the prefixes past 16 bpv
+// are marked in their setting: kPastMaxMark). The benchmark measures every
+// returned point against the original with metro, exactly as it measures the
+// peers (bench/peers.h).
 #pragma once
 
 #include <optional>
@@ -14,7 +17,7 @@ namespace nmc::bench {
 
 struct NmcCurve {
   // One point per decoded prefix: codec "nmc", setting e.g. "prefix=12345",
-  // bytes = prefix length (whole file up to there, header included),
+  // or "prefix=12345 past-max" past max_bpv; bytes = prefix length (whole file up to there, header included),
   // encode_s = the one encode (remesh + encode) shared by all prefixes,
   // decode_s = decoding that prefix.
   std::vector<CodecPoint> points;
@@ -40,7 +43,13 @@ struct NmcCurveOptions {
   double tolerance = EncodeMeshOptions().remesh.adaptive_tolerance;  // adaptive refinement (0: uniform)
   int prefixes = 14;          // decoded prefixes (at least 12 whenever the file allows)
   double min_bpv = 0.25, max_bpv = 16;  // their range, in bits per input vertex
+  // Past max_bpv: up to this many more prefixes, spaced geometrically from
+  // max_bpv to the whole file (which is the last); 0: none.
+  int past_max_prefixes = 6;
 };
+
+// Suffix of the setting of a prefix past NmcCurveOptions::max_bpv.
+inline constexpr const char* kPastMaxMark = " past-max";
 
 // Throws std::runtime_error with a one-line message when the mesh cannot be
 // coded; the benchmark reports it and goes on.
