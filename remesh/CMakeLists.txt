@@ -21,7 +21,9 @@ add_library(nmc_remesh STATIC
   src/base_domain.cpp
   src/param_curves.cpp
   src/param_check.cpp
+  src/base_edit.cpp
   src/base_flips.cpp
+  src/base_relocate.cpp
   src/param_visualize.cpp
   src/param_charts.cpp
   src/param_overlay.cpp

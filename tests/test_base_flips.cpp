@@ -141,3 +141,45 @@ TEST_CASE("base flips on a mesh read from a file", "[base_flips]") {
   REQUIRE(m.is_ok());
   check_flips(*m, 40, "demo.off");
 }
+
+// The feature guard (BaseFlipOptions::max_crease_share): on a box the base
+// edges whose curves run along the box's edges are found, none on a sphere,
+// and the flips keep every one of them.
+TEST_CASE("base flips keep the base edges along input creases", "[base_flips]") {
+  TriMesh box = test::voxel_surface({{0, 0, 0}, {1, 0, 0}, {2, 0, 0}, {0, 1, 0}, {1, 1, 0}, {2, 1, 0}});
+  for (int i = 0; i < 3; ++i) box = test::subdivide_midpoint(box);
+  BaseDomainOptions bo;
+  bo.base_vertices = 40;
+  auto r = build_base_domain(box, bo);
+  REQUIRE(r.is_ok());
+  BaseDomain d = std::move(*r);
+  const BaseFlipOptions fo;
+  REQUIRE(fo.max_crease_share > 0);  // on by default
+  const auto creases = crease_base_edges(box, d, fo);
+  std::printf("box: base %zu, %zu edges, %zu on creases\n", d.base.points.size(), d.curves.size(), creases.size());
+  CHECK(!creases.empty());
+  CHECK(creases.size() < d.curves.size());
+  auto kept = [&](const BaseDomain& x) {
+    std::set<std::pair<uint32_t, uint32_t>> edges;
+    for (const Face& f : x.base.faces)
+      for (int k = 0; k < 3; ++k) edges.insert(std::minmax(f[k], f[(k + 1) % 3]));
+    size_t n = 0;
+    for (const auto& e : creases) n += edges.count(e);
+    return n;
+  };
+  // Without the guard the max–min flips cut some of them.
+  BaseDomain unguarded = d;
+  BaseFlipOptions off = fo;
+  off.max_crease_share = 0;
+  BaseFlipStats st;
+  REQUIRE(improve_base_shape(box, unguarded, off, &st).is_ok());
+  CHECK(st.crease_edges == 0);
+  CHECK(kept(unguarded) < creases.size());
+  REQUIRE(improve_base_shape(box, d, fo, &st).is_ok());
+  CHECK(st.crease_edges == creases.size());
+  CHECK(kept(d) == creases.size());
+
+  auto s = build_base_domain(test::icosphere(4), bo);
+  REQUIRE(s.is_ok());
+  CHECK(crease_base_edges(test::icosphere(4), *s, fo).empty());
+}

@@ -14,11 +14,13 @@
 #include <set>
 #include <tuple>
 
+#include "base_edit.h"
 #include "maps_geometry.h"
 
 namespace nmc {
 namespace {
 
+using base_edit::barycentric;
 using maps::P2;
 
 using EdgeKey = std::pair<uint32_t, uint32_t>;
@@ -35,39 +37,6 @@ P2 place(const Vec3& P0, const Vec3& P1, const Vec3& P2v, bool up) {
   return {x, up ? y : -y};
 }
 
-bool barycentric(P2 p, P2 a, P2 b, P2 c, double out[3]) {
-  const double area = maps::orient2(a, b, c);
-  if (!(area > 0)) return false;
-  out[0] = maps::orient2(p, b, c) / area;
-  out[1] = maps::orient2(a, p, c) / area;
-  out[2] = 1 - out[0] - out[1];
-  return true;
-}
-
-// The counts check_parameterization reports that a flip must not raise.
-struct Score {
-  size_t outside = 0, flipped = 0, degenerate = 0, unchecked = 0, crossing = 0, base_flipped = 0, failures = 0;
-  bool no_worse_than(const Score& s) const {
-    return outside <= s.outside && flipped <= s.flipped && degenerate <= s.degenerate &&
-           unchecked <= s.unchecked && crossing <= s.crossing && base_flipped <= s.base_flipped &&
-           failures <= s.failures;
-  }
-};
-
-Score score(const TriMesh& input, BaseDomain& d) {
-  compute_curves(input, d);
-  const ParamCheck c = check_parameterization(input, d);
-  Score s;
-  s.outside = c.vertices_outside;
-  s.flipped = c.flipped_triangles;
-  s.degenerate = c.degenerate_triangles;
-  s.unchecked = c.unchecked_triangles;
-  s.crossing = c.crossing_curves;
-  s.base_flipped = c.base_flipped_faces;
-  s.failures = d.curve_failures;
-  return s;
-}
-
 struct Flip {
   uint32_t f1 = 0, f2 = 0;
   Face old1{}, old2{}, new1{}, new2{};
@@ -76,17 +45,12 @@ struct Flip {
 
 class Flipper {
  public:
-  Flipper(const TriMesh& input, BaseDomain& d, const BaseFlipOptions& o) : in_(input), d_(d), o_(o) {
-    // Input vertex → incident input faces (CSR).
-    first_.assign(input.points.size() + 1, 0);
-    for (const Face& f : input.faces)
-      for (uint32_t v : f) ++first_[v + 1];
-    for (size_t v = 0; v < input.points.size(); ++v) first_[v + 1] += first_[v];
-    incident_.resize(first_.back());
-    std::vector<uint32_t> fill(first_.begin(), first_.end() - 1);
-    for (uint32_t f = 0; f < input.faces.size(); ++f)
-      for (uint32_t v : input.faces[f]) incident_[fill[v]++] = f;
+  Flipper(const TriMesh& input, BaseDomain& d, const BaseFlipOptions& o)
+      : in_(input), d_(d), o_(o), incidence_(input) {
+    if (o.max_crease_share > 0)
+      for (const auto& e : crease_base_edges(input, d, o)) crease_edges_.insert(e);
   }
+  size_t crease_edges() const { return crease_edges_.size(); }
 
   // One round: candidates on disjoint faces, worst old quality first.
   std::vector<Flip> candidates(const std::set<std::tuple<uint32_t, uint32_t, uint32_t, uint32_t>>& refused) {
@@ -161,7 +125,7 @@ class Flipper {
     const uint32_t b = F1[(corner(F1, c) + 1) % 3];
     const uint32_t dd = F2[(corner(F2, a) + 1) % 3];
     if (F2[(corner(F2, c) + 1) % 3] != a || b == dd) return false;
-    if (refused.count({a, c, b, dd})) return false;
+    if (refused.count({a, c, b, dd}) || crease_edges_.count(e)) return false;
     if (valence_[a] <= 3 || valence_[c] <= 3 || edges_.count(key(b, dd))) return false;
     const Vec3 &Pa = B.points[a], &Pb = B.points[b], &Pc = B.points[c], &Pd = B.points[dd];
     const Face G1 = {b, a, dd}, G2 = {dd, c, b};
@@ -245,8 +209,8 @@ class Flipper {
     };
     std::set<uint32_t> seen;
     for (const auto& [v, np] : now)
-      for (uint32_t i = first_[v]; i < first_[v + 1]; ++i) {
-        const uint32_t t = incident_[i];
+      for (uint32_t i = incidence_.first[v]; i < incidence_.first[v + 1]; ++i) {
+        const uint32_t t = incidence_.faces[i];
         if (!seen.insert(t).second) continue;
         const Face& T = in_.faces[t];
         if (!now.count(T[0]) || !now.count(T[1]) || !now.count(T[2])) continue;
@@ -261,13 +225,42 @@ class Flipper {
   const TriMesh& in_;
   BaseDomain& d_;
   const BaseFlipOptions& o_;
-  std::vector<uint32_t> first_, incident_;
+  const base_edit::VertexFaces incidence_;
+  std::set<EdgeKey> crease_edges_;
   std::vector<std::vector<uint32_t>> by_face_;
   std::set<EdgeKey> edges_;
   std::vector<int> valence_;
 };
 
 }  // namespace
+
+std::vector<std::pair<uint32_t, uint32_t>> crease_base_edges(const TriMesh& input, const BaseDomain& d,
+                                                             const BaseFlipOptions& o) {
+  std::vector<char> sharp(input.points.size(), 0);
+  std::map<EdgeKey, uint32_t> first_face;
+  auto normal = [&](uint32_t f) {
+    const Face& F = input.faces[f];
+    return maps::unit_normal(input.points[F[0]], input.points[F[1]], input.points[F[2]]);
+  };
+  for (uint32_t f = 0; f < input.faces.size(); ++f)
+    for (int k = 0; k < 3; ++k) {
+      const EdgeKey e = key(input.faces[f][k], input.faces[f][(k + 1) % 3]);
+      const auto [it, fresh] = first_face.emplace(e, f);
+      if (!fresh && dot(normal(it->second), normal(f)) < o.crease_dot) sharp[e.first] = sharp[e.second] = 1;
+    }
+  std::vector<EdgeKey> out;
+  for (const BaseDomain::Curve& cv : d.curves) {
+    double on = 0, total = 0;
+    auto at_sharp = [&](const BaseDomain::CurvePoint& p) { return sharp[p.t < 0.5 ? p.u : p.v] != 0; };
+    for (size_t i = 0; i + 1 < cv.points.size() && i + 1 < cv.where.size(); ++i) {
+      const double l = norm(cv.points[i + 1] - cv.points[i]);
+      total += l;
+      if (at_sharp(cv.where[i]) && at_sharp(cv.where[i + 1])) on += l;
+    }
+    if (total > 0 && on > o.max_crease_share * total) out.push_back(key(cv.a, cv.c));
+  }
+  return out;
+}
 
 double min_face_quality(const TriMesh& base) {
   double q = base.faces.empty() ? 0 : 1;
@@ -286,47 +279,28 @@ Status improve_base_shape(const TriMesh& input, BaseDomain& d, const BaseFlipOpt
     if (stats) *stats = st;
     return Status::ok();
   }
+  base_edit::Score best = base_edit::score(input, d);  // also traces the curves the crease guard reads
   Flipper flipper(input, d, o);
+  st.crease_edges = flipper.crease_edges();
   std::set<std::tuple<uint32_t, uint32_t, uint32_t, uint32_t>> refused;
-  Score best = score(input, d);
   for (int round = 0; round < o.max_rounds; ++round) {
     std::vector<Flip> flips = flipper.candidates(refused);
     if (flips.empty()) break;
     ++st.rounds;
     st.candidates += flips.size();
-    // Keep a set of flips if the global check is no worse; else bisect.
-    size_t kept_this_round = 0;
-    std::vector<std::pair<size_t, size_t>> todo = {{0, flips.size()}};
-    while (!todo.empty()) {
-      const auto [lo, hi] = todo.back();
-      todo.pop_back();
-      for (size_t i = lo; i < hi; ++i) flipper.apply(flips[i], true);
-      const Score s = score(input, d);
-      if (s.no_worse_than(best)) {
-        best = s;
-        kept_this_round += hi - lo;
-        continue;
-      }
-      for (size_t i = hi; i-- > lo;) flipper.apply(flips[i], false);
-      if (hi - lo == 1) {
-        const Flip& f = flips[lo];
-        // (a, c, b, d) as plan() names them: new1 = (b, a, d), new2 = (d, c, b).
-        refused.insert({f.new1[1], f.new2[1], f.new1[0], f.new1[2]});
-        ++st.refused_by_check;
-        continue;
-      }
-      const size_t mid = lo + (hi - lo) / 2;
-      todo.push_back({mid, hi});
-      todo.push_back({lo, mid});
-    }
+    const size_t kept_this_round = base_edit::keep_checked(
+        input, d, flips.size(), [&](size_t i, bool forward) { flipper.apply(flips[i], forward); },
+        [&](size_t i) {
+          const Flip& f = flips[i];
+          // (a, c, b, d) as plan() names them: new1 = (b, a, d), new2 = (d, c, b).
+          refused.insert({f.new1[1], f.new2[1], f.new1[0], f.new1[2]});
+          ++st.refused_by_check;
+        },
+        best);
     st.flips += kept_this_round;
     if (!kept_this_round) break;
   }
-  compute_curves(input, d);
-  if (!d.snapshots.empty()) {  // the last snapshot is the base
-    d.snapshots.back().mesh = d.base;
-    d.snapshots.back().input_param = d.input_param;
-  }
+  base_edit::finish(input, d);
   st.min_quality_after = min_face_quality(d.base);
   if (stats) *stats = st;
   return Status::ok();

@@ -12,6 +12,7 @@ StatusOr<NormalRemeshResult> remesh_over_base_domain(const TriMesh& input, BaseD
                                                      const NormalRemeshOptions& options) {
   const auto t0 = std::chrono::steady_clock::now();
   NMC_RETURN_IF_ERROR(improve_base_shape(input, domain, options.base_flips));
+  NMC_RETURN_IF_ERROR(relocate_base_vertices(input, domain, options.base_relocate));
   const double t_flips = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   NMC_ASSIGN_OR_RETURN(NormalRemeshResult res, remesh_normal(input, domain, options));
   res.stage_seconds.insert(res.stage_seconds.begin(), {{"base_domain", domain_seconds}, {"base_flips", t_flips}});

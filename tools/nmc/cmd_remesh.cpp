@@ -26,6 +26,7 @@ struct RemeshArgs {
   bool no_reposition = false;
   bool no_curve_smoothing = false;
   bool no_base_flips = false;
+  std::string base_relocate;
   NormalRemeshOptions options;
 };
 
@@ -68,6 +69,13 @@ int run_remesh(RemeshArgs& args) {
   args.options.net.reposition = !args.no_reposition;
   args.options.net.smooth_curves = !args.no_curve_smoothing;
   args.options.base_flips.enabled = !args.no_base_flips;
+  if (!args.base_relocate.empty()) {
+    using O = BaseRelocateOptions::Objective;
+    args.options.base_relocate.enabled = true;
+    args.options.base_relocate.objective = args.base_relocate == "area"    ? O::kArea
+                                           : args.base_relocate == "plane" ? O::kPlane
+                                                                           : O::kQuality;
+  }
 
   BaseDomainOptions bo;
   bo.base_vertices = args.base_vertices;
@@ -77,6 +85,8 @@ int run_remesh(RemeshArgs& args) {
   BaseFlipStats flip_stats;
   const auto tf = std::chrono::steady_clock::now();
   check(improve_base_shape(input, domain, args.options.base_flips, &flip_stats), "base flips");
+  BaseRelocateStats relocate_stats;
+  check(relocate_base_vertices(input, domain, args.options.base_relocate, &relocate_stats), "base relocation");
   const double t_flips = std::chrono::duration<double>(std::chrono::steady_clock::now() - tf).count();
 
   if (args.stage == "param") {
@@ -124,9 +134,13 @@ int run_remesh(RemeshArgs& args) {
                         {"base_vertices", domain.base.points.size()},
                         {"base_flips", {{"flips", flip_stats.flips},
                                         {"refused_by_check", flip_stats.refused_by_check},
+                                        {"crease_edges", flip_stats.crease_edges},
                                         {"rounds", flip_stats.rounds},
                                         {"min_quality_before", flip_stats.min_quality_before},
                                         {"min_quality_after", flip_stats.min_quality_after}}},
+                        {"base_relocate", {{"moves", relocate_stats.moves},
+                                           {"refused_by_check", relocate_stats.refused_by_check},
+                                           {"rounds", relocate_stats.rounds}}},
                         {"base_faces", domain.base.faces.size()},
                         {"levels", args.options.levels},
                         {"kappa", kappa},
@@ -205,6 +219,22 @@ void add_remesh_command(CLI::App& root, Commands& commands) {
   app->add_option("--base-flip-chord-growth", args->options.base_flips.max_chord_growth,
                   "base flips: refuse a flip that grows the patches' RMS distance to their base planes "
                   "by more than this factor (0: no test)")
+      ->capture_default_str();
+  app->add_option("--base-flip-crease-share", args->options.base_flips.max_crease_share,
+                  "base flips: keep a base edge whose curve runs along input creases for more than this share "
+                  "of its length (0: no test)")
+      ->capture_default_str();
+  app->add_option("--base-relocate", args->base_relocate,
+                  "after the flips, move base vertices within their 1-ring (off by default) to raise the fan's "
+                  "smallest face quality, lower its largest patch area, or lower the patches' distance to their "
+                  "base planes")
+      ->check(CLI::IsMember({"quality", "area", "plane"}));
+  app->add_option("--base-relocate-rounds", args->options.base_relocate.max_rounds,
+                  "base relocation: rounds over independent base vertices")
+      ->capture_default_str();
+  app->add_option("--base-relocate-fit-growth", args->options.base_relocate.max_fit_growth,
+                  "base relocation: refuse a move that fits the fan's input vertices worse by more than this "
+                  "factor (0: no test)")
       ->capture_default_str();
   app->add_flag("--resolve-folded", args->options.net.resolve_folded,
                 "stage 4 re-solves a diamond with inverted pieces whenever that leaves fewer, even at a worse fit");

@@ -7,6 +7,9 @@
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
+#include <utility>
+#include <vector>
 
 #include "nmc/format/status.h"
 #include "nmc/remesh/base_domain.h"
@@ -49,6 +52,20 @@ struct BaseFlipOptions {
   // fandisk 10.6 and self-intersections 0, but camel 7.87, homer 8.64 (1.5:
   // camel 7.03, fandisk 11.2): off.
   double max_chord_growth = 0;
+  // Feature guard: a base edge whose curve runs along a crease of the input
+  // is not flipped. A curve point counts as on a crease when the input vertex
+  // nearest it has an incident input edge whose two faces' normals have dot
+  // < crease_dot; the edge is kept when more than max_crease_share of its
+  // curve's length lies between such points (0 = no test). Judged on the
+  // curves the flips start from (edges made by a flip are not guarded).
+  // Measured (session 9, before = a18c336 without the guard, nmc remesh
+  // --levels 4; rms_rel ×1e-4 / non-normal % / flipped / self-intersections;
+  // guarded edges): fandisk 11.28 -> 11.19, 2.56 -> 1.97, 7 -> 2, 37 -> 0
+  // (10); camel 6.139 -> 6.139, 10.53 -> 10.01, 102 -> 96, 448 -> 415 (11);
+  // femur 6.483 -> 6.483, 11.57 -> 10.98, 194 -> 158, 633 -> 483 (181);
+  // knot1, homer, elephant unchanged.
+  double max_crease_share = 0.5;
+  double crease_dot = 0.5;
   int max_rounds = 20;  // rounds of independent flips
 };
 
@@ -56,6 +73,7 @@ struct BaseFlipStats {
   size_t flips = 0;
   size_t candidates = 0;             // flips that passed the local tests
   size_t refused_by_check = 0;       // then undone: the global check got worse
+  size_t crease_edges = 0;           // base edges the feature guard keeps
   int rounds = 0;
   double min_quality_before = 0, min_quality_after = 0;  // over base faces, 3D
 };
@@ -70,6 +88,12 @@ struct BaseFlipStats {
 // snapshots are untouched (nothing downstream reads them).
 Status improve_base_shape(const TriMesh& input, BaseDomain& domain, const BaseFlipOptions& options,
                           BaseFlipStats* stats = nullptr);
+
+// The base edges (a, c), a < c, of `domain` whose curves the feature guard
+// keeps (BaseFlipOptions::max_crease_share, crease_dot; the curves as they
+// are in `domain`).
+std::vector<std::pair<uint32_t, uint32_t>> crease_base_edges(const TriMesh& input, const BaseDomain& domain,
+                                                             const BaseFlipOptions& options);
 
 // Smallest 3D quality 4√3·area / Σ edge² over the faces of `base`.
 double min_face_quality(const TriMesh& base);

@@ -23,6 +23,7 @@
 #include "nmc/format/status.h"
 #include "nmc/remesh/base_domain.h"
 #include "nmc/remesh/base_flips.h"
+#include "nmc/remesh/base_relocate.h"
 
 namespace nmc {
 
@@ -74,6 +75,8 @@ struct NormalRemeshOptions {
   // Before stage 3, in remesh_over_base_domain (and nmc remesh): edge flips of
   // the base mesh that make its faces rounder (nmc/remesh/base_flips.h).
   BaseFlipOptions base_flips;
+  // Then base-vertex relocation (nmc/remesh/base_relocate.h; off by default).
+  BaseRelocateOptions base_relocate;
   // Stages 3 and 4 before the patches are cut (remesh/src/net_smoothing.h).
   struct Net {
     bool reposition = true;     // stage 3: base vertices to the centre of their 1-ring's disk map

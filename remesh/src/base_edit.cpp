@@ -1,0 +1,82 @@
+// Shared machinery of the base-mesh shape passes (base_edit.h).
+#include "base_edit.h"
+
+#include <utility>
+
+namespace nmc::base_edit {
+
+bool barycentric(maps::P2 p, maps::P2 a, maps::P2 b, maps::P2 c, double out[3]) {
+  const double area = maps::orient2(a, b, c);
+  if (!(area > 0)) return false;
+  out[0] = maps::orient2(p, b, c) / area;
+  out[1] = maps::orient2(a, p, c) / area;
+  out[2] = 1 - out[0] - out[1];
+  return true;
+}
+
+bool Score::no_worse_than(const Score& s) const {
+  return outside <= s.outside && flipped <= s.flipped && degenerate <= s.degenerate && unchecked <= s.unchecked &&
+         crossing <= s.crossing && base_flipped <= s.base_flipped && failures <= s.failures;
+}
+
+Score score(const TriMesh& input, BaseDomain& d) {
+  compute_curves(input, d);
+  const ParamCheck c = check_parameterization(input, d);
+  Score s;
+  s.outside = c.vertices_outside;
+  s.flipped = c.flipped_triangles;
+  s.degenerate = c.degenerate_triangles;
+  s.unchecked = c.unchecked_triangles;
+  s.crossing = c.crossing_curves;
+  s.base_flipped = c.base_flipped_faces;
+  s.failures = d.curve_failures;
+  return s;
+}
+
+VertexFaces::VertexFaces(const TriMesh& input) {
+  first.assign(input.points.size() + 1, 0);
+  for (const Face& f : input.faces)
+    for (uint32_t v : f) ++first[v + 1];
+  for (size_t v = 0; v < input.points.size(); ++v) first[v + 1] += first[v];
+  faces.resize(first.back());
+  std::vector<uint32_t> fill(first.begin(), first.end() - 1);
+  for (uint32_t f = 0; f < input.faces.size(); ++f)
+    for (uint32_t v : input.faces[f]) faces[fill[v]++] = f;
+}
+
+size_t keep_checked(const TriMesh& input, BaseDomain& d, size_t n, const std::function<void(size_t, bool)>& apply,
+                    const std::function<void(size_t)>& refuse, Score& best) {
+  size_t kept = 0;
+  std::vector<std::pair<size_t, size_t>> todo = {{0, n}};
+  while (!todo.empty()) {
+    const auto [lo, hi] = todo.back();
+    todo.pop_back();
+    if (lo >= hi) continue;
+    for (size_t i = lo; i < hi; ++i) apply(i, true);
+    const Score s = score(input, d);
+    if (s.no_worse_than(best)) {
+      best = s;
+      kept += hi - lo;
+      continue;
+    }
+    for (size_t i = hi; i-- > lo;) apply(i, false);
+    if (hi - lo == 1) {
+      refuse(lo);
+      continue;
+    }
+    const size_t mid = lo + (hi - lo) / 2;
+    todo.push_back({mid, hi});
+    todo.push_back({lo, mid});
+  }
+  return kept;
+}
+
+void finish(const TriMesh& input, BaseDomain& d) {
+  compute_curves(input, d);
+  if (!d.snapshots.empty()) {
+    d.snapshots.back().mesh = d.base;
+    d.snapshots.back().input_param = d.input_param;
+  }
+}
+
+}  // namespace nmc::base_edit
