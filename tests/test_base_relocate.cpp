@@ -110,8 +110,8 @@ TEST_CASE("base relocation keeps a valid domain on generated shapes", "[base_rel
   CHECK(moves > 0);
 }
 
-TEST_CASE("base relocation is off by default, and a no-op when off", "[base_relocate]") {
-  CHECK(!NormalRemeshOptions().base_relocate.enabled);
+TEST_CASE("base relocation is on by default, and a no-op when off", "[base_relocate]") {
+  CHECK(NormalRemeshOptions().base_relocate.enabled);
   const TriMesh mesh = test::bumpy_sphere(3);
   BaseDomainOptions bo;
   bo.base_vertices = 40;
@@ -119,7 +119,9 @@ TEST_CASE("base relocation is off by default, and a no-op when off", "[base_relo
   REQUIRE(r.is_ok());
   BaseDomain d = *r;
   BaseRelocateStats st;
-  REQUIRE(relocate_base_vertices(mesh, d, BaseRelocateOptions(), &st).is_ok());
+  BaseRelocateOptions off;
+  off.enabled = false;
+  REQUIRE(relocate_base_vertices(mesh, d, off, &st).is_ok());
   CHECK(st.moves == 0);
   CHECK(d.base.points == r->base.points);
   // A parameterization that does not fit the input is refused.

@@ -27,6 +27,7 @@ struct RemeshArgs {
   bool no_curve_smoothing = false;
   bool no_base_flips = false;
   std::string base_relocate;
+  bool no_base_relocate = false;
   NormalRemeshOptions options;
 };
 
@@ -69,9 +70,9 @@ int run_remesh(RemeshArgs& args) {
   args.options.net.reposition = !args.no_reposition;
   args.options.net.smooth_curves = !args.no_curve_smoothing;
   args.options.base_flips.enabled = !args.no_base_flips;
+  args.options.base_relocate.enabled = !args.no_base_relocate;
   if (!args.base_relocate.empty()) {
     using O = BaseRelocateOptions::Objective;
-    args.options.base_relocate.enabled = true;
     args.options.base_relocate.objective = args.base_relocate == "area"    ? O::kArea
                                            : args.base_relocate == "plane" ? O::kPlane
                                                                            : O::kQuality;
@@ -224,10 +225,11 @@ void add_remesh_command(CLI::App& root, Commands& commands) {
                   "base flips: keep a base edge whose curve runs along input creases for more than this share "
                   "of its length (0: no test)")
       ->capture_default_str();
+  app->add_flag("--no-base-relocate", args->no_base_relocate,
+                "keep the base vertices where the simplification left them (no relocation after the flips)");
   app->add_option("--base-relocate", args->base_relocate,
-                  "after the flips, move base vertices within their 1-ring (off by default) to raise the fan's "
-                  "smallest face quality, lower its largest patch area, or lower the patches' distance to their "
-                  "base planes")
+                  "what the base-vertex relocation after the flips optimises: the fan's smallest face quality "
+                  "(default), its largest patch area, or the patches' distance to their base planes")
       ->check(CLI::IsMember({"quality", "area", "plane"}));
   app->add_option("--base-relocate-rounds", args->options.base_relocate.max_rounds,
                   "base relocation: rounds over independent base vertices")

@@ -16,7 +16,7 @@
 namespace nmc {
 
 struct BaseRelocateOptions {
-  // Off by default. Measured (session 9, before = a18c336, nmc remesh
+  // On by default. Measured (session 9, before = a18c336, nmc remesh
   // --levels 4 [--base-relocate quality], i.e. the quality objective with
   // max_fit_growth 1; rms_rel ×1e-4 / Hausdorff ×1e-3 / non-normal % /
   // flipped faces / self-intersections):
@@ -31,8 +31,14 @@ struct BaseRelocateOptions {
   // (geometric-mean RMS -3 %; 1–91 moves a mesh, most candidates refused by
   // the global check). Without the fit test (max_fit_growth 0) camel 7.30,
   // elephant 10.2 (RMS +2 % on average); the area objective: bunny00 1.43,
-  // camel 8.17, femur 6.50, knot1 2.95.
-  bool enabled = false;
+  // camel 8.17, femur 6.50, knot1 2.95. With the flips' crease guard
+  // (both on, the default): fandisk 11.6, camel 5.97 / 311 self-int., femur
+  // 6.48 / 395, the rest as above; nmc bench --meshes
+  // knot1,femur,homer,fandisk --no-meshopt --draco-levels 7
+  // --timing-repeats 1 (BD-rate vs Draco cl7, floor dB): knot1 -56.8 ->
+  // -59.8 %, 77.8 -> 78.7; femur -54.9 -> -54.7 %, 69.3 -> 69.3; homer
+  // -59.3 -> -60.7 %, 73.9 -> 73.8; fandisk -54.1 -> -56.9 %, 75.1 -> 75.0.
+  bool enabled = true;
   enum class Objective {
     kQuality,  // raise the fan's smallest 3D face quality (4√3·area / Σ edge²)
     kArea,     // lower the largest input surface area a fan face carries
