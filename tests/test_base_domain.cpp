@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <map>
 #include <set>
 
 #include "nmc/remesh/base_domain.h"
@@ -508,4 +509,36 @@ TEST_CASE("other charts let a stalled simplification go on without flips", "[bas
     CHECK(c.base_euler == c.input_euler);
   }
   CHECK(gained > 0);
+}
+
+// HalfEdges (maps_flatten.cpp): opp[h] is the least half-edge running the
+// other way, out[v] the least half-edge from v, as a map of (from, to)
+// keeping each key's first half-edge gives, also where a directed edge
+// repeats (a mesh not oriented consistently) or has no opposite.
+TEST_CASE("half-edges: opposites and outgoing as a first-wins map gives them", "[base_domain]") {
+  TriMesh m = test::torus(12, 8);
+  m.faces.push_back(m.faces[5]);                                   // its directed edges twice
+  m.faces.push_back({m.faces[7][0], m.faces[7][2], m.faces[7][1]});  // reversed copy
+  const uint32_t n = uint32_t(m.points.size());
+  m.points.insert(m.points.end(), {{9, 9, 9}, {9, 10, 9}, {10, 9, 9}, {5, 5, 5}});
+  m.faces.push_back({n, n + 1, n + 2});  // a lone face: no opposites; n + 3 unused
+  const maps::HalfEdges he(m);
+  const size_t nh = 3 * m.faces.size();
+  std::map<std::pair<uint32_t, uint32_t>, uint32_t> first;
+  std::vector<uint32_t> out(m.points.size(), maps::HalfEdges::kNone);
+  for (uint32_t h = 0; h < nh; ++h) {
+    first.emplace(std::make_pair(he.from(h), he.to(h)), h);
+    if (out[he.from(h)] == maps::HalfEdges::kNone) out[he.from(h)] = h;
+  }
+  REQUIRE(he.opp.size() == nh);
+  CHECK(he.out == out);
+  CHECK(he.out[n + 3] == maps::HalfEdges::kNone);
+  size_t wrong = 0, none = 0;
+  for (uint32_t h = 0; h < nh; ++h) {
+    const auto it = first.find({he.to(h), he.from(h)});
+    wrong += he.opp[h] != (it == first.end() ? maps::HalfEdges::kNone : it->second);
+    none += he.opp[h] == maps::HalfEdges::kNone;
+  }
+  CHECK(wrong == 0);
+  CHECK(none == 3);  // the lone face's
 }

@@ -2,7 +2,6 @@
 // Dobkin, "MAPS", SIGGRAPH 1998, §3.2; algorithm.md §2.2), half-edges of an
 // indexed mesh, and the charts of the base domain.
 #include <algorithm>
-#include <unordered_map>
 
 #include "maps_geometry.h"
 
@@ -46,19 +45,31 @@ bool flatten_ring(const Vec3& centre, const std::vector<Vec3>& ring, std::vector
 }
 
 HalfEdges::HalfEdges(const TriMesh& m) : mesh(&m) {
+  // Opposite of u→v: the least half-edge v→u (what a map from (from, to)
+  // keeping each key's first half-edge gives), found by a binary search in
+  // v's outgoing half-edges sorted by end vertex, not in a hash map of all
+  // 3F (compute_curves builds the input's at every base-flip score).
   const size_t nh = 3 * m.faces.size();
+  const size_t nv = m.points.size();
   opp.assign(nh, kNone);
-  out.assign(m.points.size(), kNone);
-  std::unordered_map<uint64_t, uint32_t> map;
-  map.reserve(nh * 2);
-  for (uint32_t h = 0; h < nh; ++h) {
-    const uint64_t key = (uint64_t(from(h)) << 32) | to(h);
-    map.emplace(key, h);
-    if (out[from(h)] == kNone) out[from(h)] = h;
+  out.assign(nv, kNone);
+  std::vector<uint32_t> first(nv + 1, 0);
+  for (uint32_t h = 0; h < nh; ++h) ++first[from(h) + 1];
+  for (size_t v = 0; v < nv; ++v) first[v + 1] += first[v];
+  std::vector<uint64_t> by_from(nh);  // (to << 32 | h), grouped by from
+  {
+    std::vector<uint32_t> fill(first.begin(), first.end() - 1);
+    for (uint32_t h = 0; h < nh; ++h) {
+      by_from[fill[from(h)]++] = (uint64_t(to(h)) << 32) | h;
+      if (out[from(h)] == kNone) out[from(h)] = h;
+    }
   }
+  for (size_t v = 0; v < nv; ++v) std::sort(by_from.begin() + first[v], by_from.begin() + first[v + 1]);
   for (uint32_t h = 0; h < nh; ++h) {
-    auto it = map.find((uint64_t(to(h)) << 32) | from(h));
-    if (it != map.end()) opp[h] = it->second;
+    const uint32_t u = from(h), v = to(h);
+    const auto begin = by_from.begin() + first[v], end = by_from.begin() + first[v + 1];
+    const auto it = std::lower_bound(begin, end, uint64_t(u) << 32);
+    if (it != end && uint32_t(*it >> 32) == u) opp[h] = uint32_t(*it);
   }
 }
 

@@ -7,7 +7,6 @@
 #include <cstdio>
 #include <cstdlib>
 #include <map>
-#include <set>
 
 #include "maps_geometry.h"
 #include "maps_orient.h"
@@ -19,14 +18,22 @@ using maps::BaseCharts;
 using maps::P2;
 
 int euler_characteristic(const TriMesh& m) {
-  std::set<std::pair<uint32_t, uint32_t>> edges;
+  // Distinct undirected edges: sorted keys, not a std::set (base flips
+  // check the input once per score).
+  std::vector<uint64_t> edges;
+  edges.reserve(3 * m.faces.size());
   for (const Face& f : m.faces)
-    for (int k = 0; k < 3; ++k) edges.insert(std::minmax(f[k], f[(k + 1) % 3]));
+    for (int k = 0; k < 3; ++k) {
+      const auto e = std::minmax(f[k], f[(k + 1) % 3]);
+      edges.push_back((uint64_t(e.first) << 32) | e.second);
+    }
+  std::sort(edges.begin(), edges.end());
+  const size_t E = size_t(std::unique(edges.begin(), edges.end()) - edges.begin());
   std::vector<char> used(m.points.size(), 0);
   for (const Face& f : m.faces)
     for (uint32_t v : f) used[v] = 1;
   const int V = int(std::count(used.begin(), used.end(), 1));
-  return V - int(edges.size()) + int(m.faces.size());
+  return V - int(E) + int(m.faces.size());
 }
 
 // Position of a curve point on the boundary of input face f, as a perimeter
@@ -106,10 +113,7 @@ ParamCheck check_parameterization(const TriMesh& input, const BaseDomain& d) {
     P2 z[3];
     bool ok = true;
     int oriented = 0;  // decided by orientation_in_level
-    std::vector<uint32_t> fs = {P[0]->face, P[1]->face, P[2]->face};
-    std::sort(fs.begin(), fs.end());
-    fs.erase(std::unique(fs.begin(), fs.end()), fs.end());
-    if (fs.size() == 1) {
+    if (P[0]->face == P[1]->face && P[1]->face == P[2]->face) {
       for (int i = 0; i < 3; ++i) z[i] = BaseCharts::face_chart(*P[i]);
     } else {
       // The charts the simplification refused flips in (maps_orient.h).
@@ -125,6 +129,9 @@ ParamCheck check_parameterization(const TriMesh& input, const BaseDomain& d) {
       if (o != 0) {
         oriented = o;
       } else {  // input triangle larger than a base 1-ring: unfold a strip of faces
+        std::vector<uint32_t> fs = {P[0]->face, P[1]->face, P[2]->face};
+        std::sort(fs.begin(), fs.end());
+        fs.erase(std::unique(fs.begin(), fs.end()), fs.end());
         maps::Unfolding unfolding;
         unfolding.build(base, charts.halfedges(), fs[0], 0, 1.0, fs, 8);
         ok = true;
