@@ -108,3 +108,31 @@ TEST_CASE("remesh report into a FIFO stays a FIFO") {
   const nlohmann::json j = nlohmann::json::parse(nmc::test::slurp(got));
   CHECK(j["levels"] == 1);
 }
+
+// The report's measurements run beside the remesher (tools/nmc/cmd_remesh.cpp):
+// with one thread or two, the same output bytes and the same report but for
+// its times, and its distances and intersection counts are those measured
+// directly on the two meshes.
+TEST_CASE("remesh output and report do not depend on --threads") {
+  TempDir dir("nmc-cli-remesh");
+  const std::string in = dir.file("bumpy.off");
+  const TriMesh input = nmc::test::bumpy_sphere(3);
+  REQUIRE(write_mesh(in, input).is_ok());
+  nlohmann::json one = remesh(dir, in, dir.file("one.obj"), "--threads 1");
+  nlohmann::json two = remesh(dir, in, dir.file("two.obj"), "--threads 2");
+  CHECK(nmc::test::slurp(dir.file("one.obj")) == nmc::test::slurp(dir.file("two.obj")));
+  for (nlohmann::json* j : {&one, &two})
+    for (const char* key : {"seconds", "stage_seconds", "output"}) j->erase(key);
+  CHECK(one == two);
+  StatusOr<TriMesh> read_in = read_mesh(in);  // as nmc read it
+  StatusOr<TriMesh> out = read_mesh(dir.file("two.obj"));
+  REQUIRE(read_in.is_ok());
+  REQUIRE(out.is_ok());
+  const MetroResult m = metro(*read_in, *out);
+  const double diag = bounding_box(read_in->points).diagonal();
+  CHECK(two["rms_rel"].get<double>() == m.rms / diag);
+  CHECK(two["hausdorff_rel"].get<double>() == m.hausdorff / diag);
+  CHECK(two["self_intersections"].get<size_t>() == count_self_intersections(*out));
+  CHECK(two["input_self_intersections"].get<size_t>() == count_self_intersections(*read_in));
+  CHECK(m.rms > 0);
+}

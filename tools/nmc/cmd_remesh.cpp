@@ -8,6 +8,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <future>
 #include <memory>
 #include <sstream>
 #include <string>
@@ -78,6 +79,28 @@ int run_remesh(RemeshArgs& args) {
                                                                            : O::kQuality;
   }
 
+  // What the report measures on the input alone (its self-intersections,
+  // its distance tree and surface samples for metro) runs on a second thread
+  // while the remesher works: most of that (the simplification) is serial.
+  // Each part is computed exactly as without the thread, so the report is
+  // the same on any thread count.
+  struct InputMeasures {
+    size_t intersections = 0;
+    std::unique_ptr<SurfaceDistance> tree;
+    std::vector<Vec3> samples;
+  };
+  const MetroOptions metro_options;
+  const std::launch side = args.options.threads > 1 ? std::launch::async : std::launch::deferred;
+  std::future<InputMeasures> input_measures;
+  if (!args.report.empty() && args.stage.empty())
+    input_measures = std::async(side, [&input, &metro_options] {
+      InputMeasures m;
+      m.intersections = count_self_intersections(input);
+      m.tree = std::make_unique<SurfaceDistance>(input);
+      m.samples = sample_surface(input, metro_options);
+      return m;
+    });
+
   BaseDomainOptions bo;
   bo.base_vertices = args.base_vertices;
   auto td = std::chrono::steady_clock::now();
@@ -101,6 +124,9 @@ int run_remesh(RemeshArgs& args) {
 
   NormalRemeshResult r = value_or_throw(remesh_normal(input, domain, args.options), "remesh");
   const TriMesh mesh = r.finest_mesh();
+  // The output's self-intersections (report only) beside the output write.
+  std::future<size_t> output_intersections;
+  if (!args.report.empty()) output_intersections = std::async(side, [&mesh] { return count_self_intersections(mesh); });
   {
     AtomicOutput out(args.out);
     check(write_mesh(out.temp_path(), mesh), args.out);
@@ -113,11 +139,13 @@ int run_remesh(RemeshArgs& args) {
               args.in.c_str(), input.points.size(), domain.base.points.size(), mesh.points.size(),
               args.options.levels, r.non_normal_count, pct, r.flipped_faces, seconds);
   if (!args.report.empty()) {
-    const MetroResult m = metro(input, mesh);
-    // Measured for the report only: the remesher does not use it, and it
-    // costs about as much as the metro pass.
-    const size_t input_intersections = count_self_intersections(input);
-    const size_t output_intersections = count_self_intersections(mesh);
+    // metro(input, mesh), with the input's tree and samples made above.
+    const InputMeasures in = input_measures.get();
+    const MetroResult m = metro(input, *in.tree, in.samples, mesh, metro_options);
+    // The self-intersection counts are measured for the report only: the
+    // remesher does not use them, and they cost about as much as the metro pass.
+    const size_t input_intersections = in.intersections;
+    const size_t output_intersection_count = output_intersections.get();
     const double diag = bounding_box(input.points).diagonal();
     nlohmann::json stages = nlohmann::json::object();
     stages["base_domain"] = t_domain;
@@ -169,7 +197,7 @@ int run_remesh(RemeshArgs& args) {
                         {"naive_finest_levels", args.options.naive_finest_levels},
                         {"finest_fold_check", args.options.finest_fold_check},
                         {"flipped_faces", r.flipped_faces},
-                        {"self_intersections", output_intersections},  // pairs of output faces
+                        {"self_intersections", output_intersection_count},  // pairs of output faces
                         {"input_self_intersections", input_intersections},
                         {"seconds", seconds},
                         {"stage_seconds", stages},
