@@ -418,28 +418,31 @@ TEST_CASE("every simplification level is free of parameterization flips", "[base
 
 // build_base_domains: one simplification, several base sizes, each what a
 // run of its own gives (the encoder's base search asks for N, 2N, 4N).
+// Two base domains are the same: base, parameterization, levels, curves.
+void check_same_domain(const BaseDomain& a, const BaseDomain& b) {
+  CHECK(a.base.points == b.base.points);
+  CHECK(a.base.faces == b.base.faces);
+  CHECK(a.base_to_input == b.base_to_input);
+  CHECK(a.levels == b.levels);
+  CHECK(a.stall_refusals == b.stall_refusals);
+  REQUIRE(a.input_param.size() == b.input_param.size());
+  size_t differ = 0;
+  for (size_t v = 0; v < a.input_param.size(); ++v)
+    differ += a.input_param[v].face != b.input_param[v].face ||
+              !std::equal(a.input_param[v].b, a.input_param[v].b + 3, b.input_param[v].b);
+  CHECK(differ == 0);
+  REQUIRE(a.snapshots.size() == b.snapshots.size());
+  for (size_t k = 0; k < a.snapshots.size(); ++k) {
+    CHECK(a.snapshots[k].level == b.snapshots[k].level);
+    CHECK(a.snapshots[k].mesh.faces == b.snapshots[k].mesh.faces);
+    CHECK(a.snapshots[k].to_input == b.snapshots[k].to_input);
+  }
+  REQUIRE(a.curves.size() == b.curves.size());
+  for (size_t k = 0; k < a.curves.size(); ++k) CHECK(a.curves[k].points.size() == b.curves[k].points.size());
+}
+
 TEST_CASE("several base sizes from one simplification equal runs of their own", "[base_domain]") {
-  auto same = [](const BaseDomain& a, const BaseDomain& b) {
-    CHECK(a.base.points == b.base.points);
-    CHECK(a.base.faces == b.base.faces);
-    CHECK(a.base_to_input == b.base_to_input);
-    CHECK(a.levels == b.levels);
-    CHECK(a.stall_refusals == b.stall_refusals);
-    REQUIRE(a.input_param.size() == b.input_param.size());
-    size_t differ = 0;
-    for (size_t v = 0; v < a.input_param.size(); ++v)
-      differ += a.input_param[v].face != b.input_param[v].face ||
-                !std::equal(a.input_param[v].b, a.input_param[v].b + 3, b.input_param[v].b);
-    CHECK(differ == 0);
-    REQUIRE(a.snapshots.size() == b.snapshots.size());
-    for (size_t k = 0; k < a.snapshots.size(); ++k) {
-      CHECK(a.snapshots[k].level == b.snapshots[k].level);
-      CHECK(a.snapshots[k].mesh.faces == b.snapshots[k].mesh.faces);
-      CHECK(a.snapshots[k].to_input == b.snapshots[k].to_input);
-    }
-    REQUIRE(a.curves.size() == b.curves.size());
-    for (size_t k = 0; k < a.curves.size(); ++k) CHECK(a.curves[k].points.size() == b.curves[k].points.size());
-  };
+  auto same = check_same_domain;
   // Two components (split by size), a request met at a pass end or within
   // one, the automatic size (0) and a request above the input.
   const TriMesh mesh = test::two_components(3);
@@ -541,4 +544,35 @@ TEST_CASE("half-edges: opposites and outgoing as a first-wins map gives them", "
   }
   CHECK(wrong == 0);
   CHECK(none == 3);  // the lone face's
+}
+
+// MapsDecimater judges the vertices of a heap build on two threads
+// (BaseDomainOptions::threads): the same base as on one, on shapes whose
+// simplification stalls and relaxes (thin torus), needs other charts
+// (torus, retry_charts, whose choices the helper records for the collapse)
+// or has two components.
+TEST_CASE("the simplification gives the same base on one thread or two", "[base_domain]") {
+  struct Case {
+    TriMesh mesh;
+    size_t request;
+    int retry_charts;
+    const char* name;
+  };
+  const Case cases[] = {{test::torus(96, 12, 1.0, 0.06), 24, 0, "thin torus"},
+                        {test::torus(64, 16, 1.0, 0.2), 10, 4, "torus, other charts"},
+                        {test::two_components(3), 30, 0, "two components"}};
+  for (const Case& k : cases) {
+    INFO(k.name);
+    BaseDomainOptions opt;
+    opt.base_vertices = k.request;
+    opt.retry_charts = k.retry_charts;
+    opt.threads = 1;
+    auto one = build_base_domain(k.mesh, opt);
+    opt.threads = 2;
+    auto two = build_base_domain(k.mesh, opt);
+    REQUIRE(one.is_ok());
+    REQUIRE(two.is_ok());
+    CHECK(one->base.points.size() < k.mesh.points.size() / 10);  // it simplified
+    check_same_domain(*one, *two);
+  }
 }

@@ -205,6 +205,7 @@ ComponentResult simplify_component(const TriMesh& input, const Component& comp, 
     dec.module(hq).set_state(&st);
     dec.module(hm).set_state(&st);
     dec.module(hm).set_priority_module(&dec.module(hq));
+    dec.set_parallel(&dec.module(hm), opt.threads);
     if (!dec.initialize()) throw std::runtime_error("build_base_domain: decimater did not initialise");
     size_t nv = m.n_vertices(), last_kept = nv;
     // One pass = one MAPS level: ModIndependentSetsT locks v1 and its ring

@@ -27,7 +27,11 @@
 #include <array>
 #include <cfloat>
 #include <cmath>
+#include <atomic>
+#include <exception>
 #include <functional>
+#include <thread>
+#include <memory>
 #include <vector>
 
 #include "maps_geometry.h"
@@ -161,6 +165,38 @@ class ModMapsT : public OpenMesh::Decimater::ModBaseT<MeshT> {
 
   // The decimater's priority module (the quadric), to skip needless checks.
   void set_priority_module(OpenMesh::Decimater::ModBaseT<MeshT>* m) { prio_ = m; }
+  OpenMesh::Decimater::ModBaseT<MeshT>* priority_module() const { return prio_; }
+
+  // What legal() counts (MapsState's refusal, flip-kind and bookkeeping
+  // counters). A helper judging part of a heap build on another thread
+  // (MapsDecimater) counts into its own and adds them after: sums, so the
+  // totals do not depend on who judged what.
+  struct Tally {
+    size_t refused[16] = {};
+    size_t flip_kind[4] = {};
+    size_t inconsistent = 0, other_charts = 0;
+    void add_to(MapsState& st) const {
+      for (int i = 0; i < 16; ++i) st.refused[i] += refused[i];
+      for (int i = 0; i < 4; ++i) st.flip_kind[i] += flip_kind[i];
+      st.inconsistent += inconsistent;
+      st.other_charts += other_charts;
+    }
+  };
+  // Become a helper of `main` for one heap build: the same state and
+  // priority module, fresh caches (exact memos, so they give the answers
+  // main's would), its own counters, and the charts it accepts recorded in
+  // main's table (preprocess_collapse reads them there), sized for every
+  // half-edge first so that the two threads write disjoint entries only.
+  void help(ModMapsT& main) {
+    state_ = main.state_;
+    prio_ = main.prio_;
+    if (main.chart_of_.size() < size_t(Base::mesh().n_halfedges())) main.chart_of_.resize(Base::mesh().n_halfedges(), -1);
+    shared_charts_ = &main.chart_of_;
+    own_tally_ = std::make_unique<Tally>();
+  }
+  void add_tally() const {
+    if (own_tally_) own_tally_->add_to(*state_);
+  }
 
   // The decimater (DecimaterT::heap_vertex) asks about the outgoing
   // half-edges of v0 one after another and keeps the legal one of least
@@ -302,7 +338,7 @@ class ModMapsT : public OpenMesh::Decimater::ModBaseT<MeshT> {
         for (int j = 0; j < 3; ++j)
           for (int i = 0; i < 3; ++i)
             if (a.tri[j] == corner[i]) b[i] += a.b[j], ++found;
-        if (found != 3 || a.face != f) ++state_->inconsistent;
+        if (found != 3 || a.face != f) ++tally().inconsistent;
         relocate(who, b[1] * z_[k] + b[2] * z_[(k + 1) % K]);
       }
     }
@@ -616,7 +652,7 @@ class ModMapsT : public OpenMesh::Decimater::ModBaseT<MeshT> {
         }
         if (o <= 0) {
           const bool moved = pmark_[T[0]] == stamp_ || pmark_[T[1]] == stamp_ || pmark_[T[2]] == stamp_;
-          ++state_->flip_kind[(o == 0 ? 2 : 0) + (moved ? 1 : 0)];
+          ++tally().flip_kind[(o == 0 ? 2 : 0) + (moved ? 1 : 0)];
           flipped_.push_back(t);
           // Refusing needs one; mending, a few to know what to move.
           if (state_->repair_rounds <= 0 || flipped_.size() >= 16) return false;
@@ -725,7 +761,7 @@ class ModMapsT : public OpenMesh::Decimater::ModBaseT<MeshT> {
   }
 
   bool refuse(int why) {
-    ++state_->refused[std::min(why, 15)];
+    ++tally().refused[std::min(why, 15)];
     return false;
   }
   bool legal(const CollapseInfo& ci) {
@@ -793,12 +829,16 @@ class ModMapsT : public OpenMesh::Decimater::ModBaseT<MeshT> {
     record_chart(ci.v0v1, flat ? chart : first_chart);
     if (state_->area_cap > 0 && !mass_ok()) return refuse(15);
     if (!flat) return refuse(14);
-    if (chart != first_chart) ++state_->other_charts;
+    if (chart != first_chart) ++tally().other_charts;
     return true;
   }
   // The chart legal() last accepted for a half-edge (-1: the default one).
   void record_chart(typename MeshT::HalfedgeHandle h, int chart) {
     const size_t i = size_t(h.idx());
+    if (shared_charts_) {
+      (*shared_charts_)[i] = int8_t(chart);
+      return;
+    }
     if (chart_of_.size() <= i) chart_of_.resize(Base::mesh().n_halfedges(), -1);
     chart_of_[i] = int8_t(chart);
   }
@@ -809,6 +849,19 @@ class ModMapsT : public OpenMesh::Decimater::ModBaseT<MeshT> {
 
   MapsState* state_ = nullptr;
   OpenMesh::Decimater::ModBaseT<MeshT>* prio_ = nullptr;
+  std::vector<int8_t>* shared_charts_ = nullptr;  // help(): main's chart_of_
+  std::unique_ptr<Tally> own_tally_;              // help(): this helper's counts
+  // Where legal() counts: a helper's own tally, else MapsState.
+  struct TallyRef {
+    size_t* refused;
+    size_t* flip_kind;
+    size_t& inconsistent;
+    size_t& other_charts;
+  };
+  TallyRef tally() {
+    if (own_tally_) return {own_tally_->refused, own_tally_->flip_kind, own_tally_->inconsistent, own_tally_->other_charts};
+    return {state_->refused, state_->flip_kind, state_->inconsistent, state_->other_charts};
+  }
   struct Round {  // collapse_priority: the half-edges of v0 seen since the mesh last changed
     typename MeshT::VertexHandle v0;
     size_t collapses = 0;
@@ -933,16 +986,20 @@ class MapsDecimater : public OpenMesh::Decimater::BaseDecimaterT<MapsMesh> {
   // that many collapses would leave (build_base_domains' stops).
   std::function<void(size_t)> after_collapse;
 
+  // Heap builds on `threads` threads (2 at most), with maps the decimater's
+  // MAPS module (its priority module set). The same collapses either way.
+  void set_parallel(ModMapsT<Mesh>* maps, int threads) {
+    maps_ = maps;
+    threads_ = threads;
+  }
+
   // At most max_collapses collapses, cheapest first (DecimaterT::decimate).
   size_t decimate(size_t max_collapses) {
     if (!this->is_initialized()) return 0;
     Heap heap(HeapInterface(mesh_, priority_, heap_position_));
     heap_ = &heap;
     heap.reserve(mesh_.n_vertices());
-    for (auto v : mesh_.vertices()) {
-      heap.reset_heap_position(v);
-      if (!mesh_.status(v).deleted()) heap_vertex(v);
-    }
+    build_heap(heap);
     size_t n = 0;
     std::vector<VertexHandle> support;
     while (!heap.empty() && n < max_collapses) {
@@ -995,13 +1052,83 @@ class MapsDecimater : public OpenMesh::Decimater::BaseDecimaterT<MapsMesh> {
   // first on ties) becomes v's target, or v leaves the heap.
   void heap_vertex(VertexHandle v) {
     float best = FLT_MAX;
+    const HalfedgeHandle target = judge(v, best, [&](const CollapseInfo& ci) { return this->collapse_priority(ci); });
+    enter(v, target, best);
+  }
+  // v's legal half-edge of least priority(ci) (invalid if none), its priority in best.
+  template <class Priority>
+  HalfedgeHandle judge(VertexHandle v, float& best, Priority&& priority) {
     HalfedgeHandle target;
     for (auto voh = mesh_.voh_iter(v); voh.is_valid(); ++voh) {
       CollapseInfo ci(mesh_, *voh);
       if (!decimater_legal(mesh_, ci)) continue;
-      const float prio = this->collapse_priority(ci);
+      const float prio = priority(ci);
       if (prio >= 0 && prio < best) best = prio, target = *voh;
     }
+    return target;
+  }
+  // The heap of a pass, as heap_vertex on every vertex in order. Judging the
+  // vertices is nearly all of the simplification's time (bunny00 13.5 of
+  // 13.8 s in 27 heap builds, refined_elephant 17.4 of 17.8 s in 73; loaded
+  // machine, session 9), and the mesh does not change meanwhile: with
+  // threads > 1 a helper ModMapsT judges vertices on a second thread, and
+  // the targets enter the heap afterwards in vertex order, so the heap is
+  // the same. BaseDecimaterT::collapse_priority asks the binary modules (the
+  // MAPS one, then ModIndependentSetsT, which allows every collapse), then
+  // the priority module: the helper asks its MAPS module, then the same
+  // priority module (read-only).
+  void build_heap(Heap& heap) {
+    const size_t nv = mesh_.n_vertices();
+    if (!maps_ || threads_ < 2 || nv < 2 * kBlock) {
+      for (auto v : mesh_.vertices()) {
+        heap.reset_heap_position(v);
+        if (!mesh_.status(v).deleted()) heap_vertex(v);
+      }
+      return;
+    }
+    std::vector<HalfedgeHandle> target(nv);
+    std::vector<float> best(nv, FLT_MAX);
+    ModMapsT<Mesh> helper(mesh_);
+    helper.help(*maps_);
+    OpenMesh::Decimater::ModBaseT<Mesh>* prio = maps_->priority_module();
+    std::atomic<size_t> next{0};
+    auto run = [&](bool helping) {
+      for (size_t b; (b = next.fetch_add(1)) * kBlock < nv;)
+        for (size_t i = b * kBlock; i < std::min(nv, (b + 1) * kBlock); ++i) {
+          const VertexHandle v{int(i)};
+          if (mesh_.status(v).deleted()) continue;
+          if (helping)
+            target[i] = judge(v, best[i], [&](const CollapseInfo& ci) {
+              return helper.collapse_priority(ci) < 0 ? float(ModMapsT<Mesh>::ILLEGAL_COLLAPSE)
+                                                      : prio->collapse_priority(ci);
+            });
+          else
+            target[i] = judge(v, best[i], [&](const CollapseInfo& ci) { return this->collapse_priority(ci); });
+        }
+    };
+    std::exception_ptr error;
+    std::thread second([&] {
+      try {
+        run(true);
+      } catch (...) {
+        error = std::current_exception();
+      }
+    });
+    try {
+      run(false);
+    } catch (...) {
+      second.join();
+      throw;
+    }
+    second.join();
+    if (error) std::rethrow_exception(error);
+    helper.add_tally();
+    for (auto v : mesh_.vertices()) {
+      heap.reset_heap_position(v);
+      if (!mesh_.status(v).deleted()) enter(v, target[size_t(v.idx())], best[size_t(v.idx())]);
+    }
+  }
+  void enter(VertexHandle v, HalfedgeHandle target, float best) {
     mesh_.property(target_, v) = target;
     if (target.is_valid()) {
       mesh_.property(priority_, v) = best;
@@ -1013,8 +1140,11 @@ class MapsDecimater : public OpenMesh::Decimater::BaseDecimaterT<MapsMesh> {
     }
   }
 
+  static constexpr size_t kBlock = 64;  // vertices per share of a parallel heap build
   Mesh& mesh_;
   bool recheck_ = false;
+  ModMapsT<Mesh>* maps_ = nullptr;  // set_parallel
+  int threads_ = 1;
   Heap* heap_ = nullptr;
   OpenMesh::VPropHandleT<HalfedgeHandle> target_;
   OpenMesh::VPropHandleT<float> priority_;

@@ -103,6 +103,7 @@ int run_remesh(RemeshArgs& args) {
 
   BaseDomainOptions bo;
   bo.base_vertices = args.base_vertices;
+  bo.threads = args.options.threads;
   auto td = std::chrono::steady_clock::now();
   BaseDomain domain = value_or_throw(build_base_domain(input, bo), "base domain");
   const double t_domain = std::chrono::duration<double>(std::chrono::steady_clock::now() - td).count();
@@ -268,7 +269,7 @@ void add_remesh_command(CLI::App& root, Commands& commands) {
       ->capture_default_str();
   app->add_flag("--resolve-folded", args->options.net.resolve_folded,
                 "stage 4 re-solves a diamond with inverted pieces whenever that leaves fewer, even at a worse fit");
-  app->add_option("--threads", args->options.threads, "piercing threads")->capture_default_str();
+  app->add_option("--threads", args->options.threads, "threads (simplification heap builds, piercing, report)")->capture_default_str();
   app->add_option("--stage", args->stage, "stop after a stage: 'param' writes the base mesh to OUT and "
                                           "OUT-prefix parameterization pictures")
       ->check(CLI::IsMember({"param"}));

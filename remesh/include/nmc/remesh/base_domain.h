@@ -163,6 +163,9 @@ struct BaseDomainOptions {
   // camel 71 -> 79, armadillo CPU 6.8 -> 11 s. Off until those crossings
   // are understood.
   bool recheck = false;
+  // Threads for the simplification's heap builds (2 at most are used); the
+  // base does not depend on it.
+  int threads = 2;
   // Keep Snapshots of intermediate levels (later stages need them): after
   // the first level whose vertex count is at most snapshot_shrink times that
   // of the previous snapshot (the input for the first), and the base.
