@@ -540,3 +540,39 @@ TEST_CASE("on the finest level a miss is pierced naively and the plane fold chec
   REQUIRE(one.is_ok());
   CHECK(one->finest_points == after->finest_points);
 }
+
+TEST_CASE("finest_revert_must_help keeps normal vertices whose revert would add flipped faces", "[normal_remesh]") {
+  // Over a stretched parameterization (stages 3-5 off) stage 7 reverts many
+  // finest-level normal vertices beside faces facing against the input. With
+  // finest_revert_must_help a revert that would leave more such faces around
+  // the vertex is not made: coarser levels are untouched, fewer vertices are
+  // reverted on the finest level, the flipped faces do not grow, the error
+  // does not grow, and the result does not depend on the thread count.
+  Synthetic s = warped_sphere(5);
+  NormalRemeshOptions opt;
+  opt.levels = 4;
+  opt.base_bits = 0;
+  opt.net.reposition = opt.net.smooth_curves = opt.floater = false;
+  NormalRemeshOptions old = opt;
+  opt.finest_revert_must_help = true;
+  auto before = remesh_normal(s.input, s.domain, old);
+  auto after = remesh_normal(s.input, s.domain, opt);
+  REQUIRE(before.is_ok());
+  REQUIRE(after.is_ok());
+  const auto& nb = before->non_normal_per_level;
+  const auto& na = after->non_normal_per_level;
+  WARN("finest: reverted " << before->rejected_fold_per_level.back() << " -> "
+                           << after->rejected_fold_per_level.back() << ", non-normal " << nb.back() << " -> "
+                           << na.back() << "; flipped " << before->flipped_faces << " -> " << after->flipped_faces);
+  for (int j = 0; j + 1 < opt.levels; ++j) CHECK(na[j] == nb[j]);
+  CHECK(after->rejected_fold_per_level.back() < before->rejected_fold_per_level.back());
+  CHECK(na.back() < nb.back());
+  CHECK(after->flipped_faces <= before->flipped_faces);
+  const Measured mb = check_result(s, *before, opt.levels), ma = check_result(s, *after, opt.levels);
+  WARN("rms " << mb.rms_rel << " -> " << ma.rms_rel);
+  CHECK(ma.rms_rel <= mb.rms_rel * 1.02);
+  opt.threads = 1;
+  auto one = remesh_normal(s.input, s.domain, opt);
+  REQUIRE(one.is_ok());
+  CHECK(one->finest_points == after->finest_points);
+}

@@ -78,6 +78,28 @@ bool prefer_near(const detail::PierceResult& r, const Vec3& a, const Vec3& c) {
   return off > kOffMidpoint * norm(a - c) && norm(r.near - m) < kNearGain * off;
 }
 
+// The child faces (of `next`) around each vertex made on a level edge:
+// those of edge e are items[start[e]] .. items[start[e + 1] - 1].
+struct NewVertexFaces {
+  std::vector<uint32_t> start, items;
+};
+
+NewVertexFaces new_vertex_faces(const Level& next, uint32_t Vj, uint32_t E) {
+  const uint32_t nF = next.face_count();
+  NewVertexFaces r;
+  r.start.assign(E + 1, 0);
+  for (uint32_t cf = 0; cf < nF; ++cf)
+    for (uint32_t v : next.faces[cf])
+      if (v >= Vj) ++r.start[v - Vj + 1];
+  for (uint32_t e = 0; e < E; ++e) r.start[e + 1] += r.start[e];
+  r.items.resize(r.start[E]);
+  std::vector<uint32_t> fill(r.start.begin(), r.start.end() - 1);
+  for (uint32_t cf = 0; cf < nF; ++cf)
+    for (uint32_t v : next.faces[cf])
+      if (v >= Vj) r.items[fill[v - Vj]++] = cf;
+  return r;
+}
+
 // Non-normal vertices are free in space (their details are 3-vectors): where
 // a child face still faces against the input — typically all three corners
 // are parametric midpoints over a folded stretch of the parameterization —
@@ -92,20 +114,11 @@ bool prefer_near(const detail::PierceResult& r, const Vec3& a, const Vec3& c) {
 template <typename Facing>
 void repair_flips(const Level& next, uint32_t Vj, const Level& lev, const std::vector<Vec3>& points,
                   const std::vector<detail::PierceResult>& pr, const std::vector<uint8_t>& normal,
-                  std::vector<Vec3>& place, Facing facing_against, const detail::InputTree& tree, int threads) {
+                  std::vector<Vec3>& place, Facing facing_against, const detail::InputTree& tree, int threads,
+                  const NewVertexFaces& around) {
   const uint32_t E = lev.edge_count(), nF = next.face_count();
-  std::vector<uint32_t> start(E + 1, 0), items;
-  for (uint32_t cf = 0; cf < nF; ++cf)
-    for (uint32_t v : next.faces[cf])
-      if (v >= Vj) ++start[v - Vj + 1];
-  for (uint32_t e = 0; e < E; ++e) start[e + 1] += start[e];
-  items.resize(start[E]);
-  {
-    std::vector<uint32_t> fill(start.begin(), start.end() - 1);
-    for (uint32_t cf = 0; cf < nF; ++cf)
-      for (uint32_t v : next.faces[cf])
-        if (v >= Vj) items[fill[v - Vj]++] = cf;
-  }
+  const std::vector<uint32_t>& start = around.start;
+  const std::vector<uint32_t>& items = around.items;
   std::vector<uint8_t> flipped(nF);
   for (int pass = 0; pass < 3; ++pass) {
     detail::parallel_for(nF, threads, [&](size_t cf) { flipped[cf] = facing_against(uint32_t(cf)); });
@@ -421,6 +434,12 @@ StatusOr<NormalRemeshResult> remesh_normal(const TriMesh& input, const BaseDomai
           // count_flipped_faces reports).
           return facing_against(cf) ? 2 : 0;
         };
+        const NewVertexFaces around = new_vertex_faces(next, Vj, E);
+        auto count_against = [&](uint32_t e) {
+          int n = 0;
+          for (uint32_t i = around.start[e]; i < around.start[e + 1]; ++i) n += facing_against(around.items[i]);
+          return n;
+        };
         std::vector<uint8_t> check(next.face_count(), 1), bad(next.face_count()), dirty(E);
         for (;;) {
           detail::parallel_for(next.face_count(), options.threads,
@@ -433,34 +452,62 @@ StatusOr<NormalRemeshResult> remesh_normal(const TriMesh& input, const BaseDomai
             bool touched = false;  // rechecked next pass instead
             for (int k = 0; k < 3; ++k) touched |= C[k] >= Vj && dirty[C[k] - Vj];
             if (touched) continue;
-            int worst = -1;
-            double worst_ratio = -1;
+            // Corners that may step down, the most off-centre first.
+            std::array<std::pair<double, int>, 3> order;
+            int n_order = 0;
             for (int k = 0; k < 3; ++k) {
               if (C[k] < Vj) continue;
               const uint32_t ek = C[k] - Vj;
               if (!normal[ek] && !near[ek]) continue;
               if (bad[cf] == 1 && naive[ek]) continue;  // its parameter is the midpoint: not the cause
               const double ratio = normal[ek] ? pr[ek].aperture_ratio : pr[ek].near_ratio;
-              if (ratio > worst_ratio) {
-                worst_ratio = ratio;
-                worst = k;
+              order[n_order++] = {-ratio, k};
+            }
+            std::stable_sort(order.begin(), order.begin() + n_order);
+            // Where only the 3D facing is checked, a step down is not taken if
+            // it leaves more faces around the vertex facing against the input
+            // (NormalRemeshOptions::finest_revert_must_help).
+            const bool must_help = bad[cf] == 2 && !check_area && options.finest_revert_must_help;
+            for (int o = 0; o < n_order; ++o) {
+              // One step down: normal -> near (if found) -> parametric midpoint,
+              // which always leaves a valid quadrisection.
+              const uint32_t e = C[order[o].second] - Vj;
+              const uint8_t was_normal = normal[e], was_near = near[e];
+              const Vec3 was_place = place[e];
+              const int flips_before = must_help ? count_against(e) : 0;
+              if (normal[e]) {
+                normal[e] = 0;
+                near[e] = pr[e].near_found && prefer_near(pr[e], points[lev.edges[e].a], points[lev.edges[e].c]);
+              } else {
+                near[e] = 0;
               }
+              place[e] = near[e] ? pr[e].near : pr[e].mid;
+              if (must_help) {
+                // The surface points repair_flips would try count too.
+                int best = count_against(e);
+                if (best >= flips_before && !normal[e] && !near[e]) {
+                  const Vec3 a = points[lev.edges[e].a], c = points[lev.edges[e].c];
+                  const Vec3 mid = place[e];
+                  const Vec3 cands[2] = {tree.closest_point((a + c) * 0.5), tree.closest_point(pr[e].s)};
+                  Vec3 keep = mid;
+                  for (const Vec3& x : cands) {
+                    place[e] = x;
+                    const int n = count_against(e);
+                    if (n < best) best = n, keep = x;
+                  }
+                  place[e] = keep;
+                }
+                if (best > flips_before) {
+                  normal[e] = was_normal, near[e] = was_near, place[e] = was_place;
+                  continue;
+                }
+              }
+              if (was_normal) ++res.rejected_fold_per_level.back();
+              params[Vj + e] = near[e] ? pr[e].near_param : pr[e].mid_param;
+              dirty[e] = 1;
+              changed = true;
+              break;
             }
-            if (worst < 0) continue;
-            // One step down: normal -> near (if found) -> parametric midpoint,
-            // which always leaves a valid quadrisection.
-            const uint32_t e = C[worst] - Vj;
-            if (normal[e]) {
-              normal[e] = 0;
-              near[e] = pr[e].near_found && prefer_near(pr[e], points[lev.edges[e].a], points[lev.edges[e].c]);
-              ++res.rejected_fold_per_level.back();
-            } else {
-              near[e] = 0;
-            }
-            place[e] = near[e] ? pr[e].near : pr[e].mid;
-            params[Vj + e] = near[e] ? pr[e].near_param : pr[e].mid_param;
-            dirty[e] = 1;
-            changed = true;
           }
           if (!changed) break;
           for (uint32_t cf = 0; cf < next.face_count(); ++cf) {
@@ -470,7 +517,7 @@ StatusOr<NormalRemeshResult> remesh_normal(const TriMesh& input, const BaseDomai
             check[cf] = d || bad[cf];
           }
         }
-        repair_flips(next, Vj, lev, points, pr, normal, place, facing_against, tree, options.threads);
+        repair_flips(next, Vj, lev, points, pr, normal, place, facing_against, tree, options.threads, around);
         // Details in the edge frames; the points are then rebuilt exactly as
         // the decoder's synthesis does, so finer levels see what it will see.
         auto& det = res.mesh.details[j];

@@ -197,6 +197,7 @@ int run_remesh(RemeshArgs& args) {
                         {"naive_hits_per_level", r.naive_hits_per_level},
                         {"naive_finest_levels", args.options.naive_finest_levels},
                         {"finest_fold_check", args.options.finest_fold_check},
+                        {"finest_revert_must_help", args.options.finest_revert_must_help},
                         {"flipped_faces", r.flipped_faces},
                         {"self_intersections", output_intersection_count},  // pairs of output faces
                         {"input_self_intersections", input_intersections},
@@ -239,6 +240,8 @@ void add_remesh_command(CLI::App& root, Commands& commands) {
   app->add_option("--naive-reach", args->options.naive_reach,
                   "that hit at most this many edge lengths from the Butterfly point")
       ->capture_default_str();
+  app->add_flag("--finest-revert-must-help", args->options.finest_revert_must_help,
+                "on the finest level revert a normal vertex for a flipped face only if that leaves fewer flips");
   app->add_flag("--finest-fold-check", args->options.finest_fold_check,
                 "on the finest level also revert vertices whose child faces fold in the parameter plane");
   app->add_flag("--naive", args->options.naive, "naive piercing against the whole mesh (no parameterization)");

@@ -61,6 +61,14 @@ struct NormalRemeshOptions {
   // folds in the parameter plane. Off: nothing reads the finest level's
   // parameters, and the 3D check (a child facing against the input) stays.
   bool finest_fold_check = false;
+  // Stage 7 on the finest level: a normal vertex beside a child face facing
+  // against the input stays normal if going back to its parametric midpoint
+  // (or the other surface points repair_flips tries) would leave more faces
+  // around it facing against the input. Off by default: at 4 levels
+  // non-normal % / flipped / self-intersecting pairs femur 11.57/194/633 ->
+  // 10.48/155/922, elephant 6.12/43/193 -> 5.57/34/283, camel 10.53/102/448 ->
+  // 9.54/94/598, homer 4.61/17/78 -> 4.26/18/73, RMS within -0.5 %.
+  bool finest_revert_must_help = false;
   bool floater = true;  // stage 5: re-solve each patch's interior with Floater weights (boundary fixed)
   // Error-driven adaptive refinement (0 = uniform). Where the three vertices
   // made on a level-j face's edges (j >= 1) all land within this distance of
