@@ -17,8 +17,10 @@
 // input surface and of the output faces (undersampled patches), and the worst
 // 1 % of samples.
 //
-//   bench_remesh_error [--levels L] [--kappa k0,k1,..] [--closest-midpoint] [--no-base-flips] [--patches f0,f1,..] mesh.off ...
-// The base is the remesher's: after the edge flips (nmc/remesh/base_flips.h).
+//   bench_remesh_error [--levels L] [--kappa k0,k1,..] [--closest-midpoint] [--no-base-flips] [--no-base-relocate] [--patches f0,f1,..] mesh.off ...
+// The base is the remesher's: after the edge flips and the base-vertex
+// relocation (improve_base in nmc/remesh/normal_remesh.h); --no-base-flips and
+// --no-base-relocate turn them off.
 // --patches also lists the 8 worst patches and describes the named ones
 // (flipped, self-intersecting, non-normal and wild faces, edge lengths).
 // WILD: a corner more than 0.75 |a - c| from the midpoint of the edge it was made on.
@@ -208,6 +210,8 @@ int main(int argc, char** argv) {
       opt.levels = std::atoi(argv[++i]);
     } else if (a == "--no-base-flips") {
       opt.base_flips.enabled = false;
+    } else if (a == "--no-base-relocate") {
+      opt.base_relocate.enabled = false;
     } else if (a == "--closest-midpoint") {
       opt.closest_midpoint = true;
     } else if (a == "--patches" && i + 1 < argc) {
@@ -229,8 +233,8 @@ int main(int argc, char** argv) {
     const TriMesh& input = *in;
     auto dom = build_base_domain(input, BaseDomainOptions());
     if (!dom.is_ok()) return 1;
-    // The base the remesher uses: after the edge flips (remesh_over_base_domain).
-    if (!improve_base_shape(input, *dom, opt.base_flips).is_ok()) return 1;
+    // The base the remesher uses: after the edge flips and the relocation (improve_base).
+    if (!improve_base(input, *dom, opt).is_ok()) return 1;
     std::clock_t c0 = std::clock();
     auto rr = remesh_normal(input, *dom, opt);
     if (!rr.is_ok()) return 1;

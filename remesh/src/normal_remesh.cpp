@@ -116,7 +116,7 @@ void repair_flips(const Level& next, uint32_t Vj, const Level& lev, const std::v
                   const std::vector<detail::PierceResult>& pr, const std::vector<uint8_t>& normal,
                   std::vector<Vec3>& place, Facing facing_against, const detail::InputTree& tree, int threads,
                   const NewVertexFaces& around) {
-  const uint32_t E = lev.edge_count(), nF = next.face_count();
+  const uint32_t nF = next.face_count();
   const std::vector<uint32_t>& start = around.start;
   const std::vector<uint32_t>& items = around.items;
   std::vector<uint8_t> flipped(nF);

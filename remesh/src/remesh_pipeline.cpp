@@ -1,5 +1,5 @@
 // The whole remesher: stages 1–2 (build_base_domain, then the base edge flips
-// of base_flips.h) then 3–7 (remesh_normal), Guskov et al., "Normal Meshes",
+// of base_flips.h and the relocation of base_relocate.h) then 3–7 (remesh_normal), Guskov et al., "Normal Meshes",
 // SIGGRAPH 2000. Kept in its own translation unit so users of remesh_normal
 // alone do not pull in the base-domain code.
 #include <chrono>
@@ -8,11 +8,16 @@
 
 namespace nmc {
 
+Status improve_base(const TriMesh& input, BaseDomain& domain, const NormalRemeshOptions& options,
+                    BaseFlipStats* flip_stats, BaseRelocateStats* relocate_stats) {
+  NMC_RETURN_IF_ERROR(improve_base_shape(input, domain, options.base_flips, flip_stats));
+  return relocate_base_vertices(input, domain, options.base_relocate, relocate_stats);
+}
+
 StatusOr<NormalRemeshResult> remesh_over_base_domain(const TriMesh& input, BaseDomain domain, double domain_seconds,
                                                      const NormalRemeshOptions& options) {
   const auto t0 = std::chrono::steady_clock::now();
-  NMC_RETURN_IF_ERROR(improve_base_shape(input, domain, options.base_flips));
-  NMC_RETURN_IF_ERROR(relocate_base_vertices(input, domain, options.base_relocate));
+  NMC_RETURN_IF_ERROR(improve_base(input, domain, options));
   const double t_flips = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   NMC_ASSIGN_OR_RETURN(NormalRemeshResult res, remesh_normal(input, domain, options));
   res.stage_seconds.insert(res.stage_seconds.begin(), {{"base_domain", domain_seconds}, {"base_flips", t_flips}});

@@ -109,9 +109,8 @@ int run_remesh(RemeshArgs& args) {
   const double t_domain = std::chrono::duration<double>(std::chrono::steady_clock::now() - td).count();
   BaseFlipStats flip_stats;
   const auto tf = std::chrono::steady_clock::now();
-  check(improve_base_shape(input, domain, args.options.base_flips, &flip_stats), "base flips");
   BaseRelocateStats relocate_stats;
-  check(relocate_base_vertices(input, domain, args.options.base_relocate, &relocate_stats), "base relocation");
+  check(improve_base(input, domain, args.options, &flip_stats, &relocate_stats), "base shape");
   const double t_flips = std::chrono::duration<double>(std::chrono::steady_clock::now() - tf).count();
 
   if (args.stage == "param") {

@@ -124,7 +124,14 @@ double aperture_for_level(const NormalRemeshOptions& options, int j);
 StatusOr<NormalRemeshResult> remesh_normal(const TriMesh& input, const BaseDomain& domain,
                                            const NormalRemeshOptions& options);
 
-// The base edge flips (options.base_flips) then remesh_normal, over a domain
+// The base mesh's shape before stage 3: the edge flips (options.base_flips)
+// then the base-vertex relocation (options.base_relocate). Every user of the
+// remesher's base (remesh_over_base_domain, nmc remesh, the report tools)
+// goes through this one call, so they all see the same base.
+Status improve_base(const TriMesh& input, BaseDomain& domain, const NormalRemeshOptions& options,
+                    BaseFlipStats* flip_stats = nullptr, BaseRelocateStats* relocate_stats = nullptr);
+
+// improve_base then remesh_normal, over a domain
 // built beforehand (build_base_domains: the encoder's base search makes
 // several from one simplification); `domain_seconds` is reported as the
 // "base_domain" stage.
