@@ -17,10 +17,10 @@
 // input surface and of the output faces (undersampled patches), and the worst
 // 1 % of samples.
 //
-//   bench_remesh_error [--levels L] [--kappa k0,k1,..] [--closest-midpoint] [--no-base-flips] [--no-base-relocate] [--patches f0,f1,..] mesh.off ...
-// The base is the remesher's: after the edge flips and the base-vertex
-// relocation (improve_base in nmc/remesh/normal_remesh.h); --no-base-flips and
-// --no-base-relocate turn them off.
+//   bench_remesh_error [--levels L] [--kappa k0,k1,..] [--closest-midpoint] [--no-base-flips] [--base-relocate] [--patches f0,f1,..] mesh.off ...
+// The base is the remesher's (improve_base in nmc/remesh/normal_remesh.h):
+// after the edge flips (--no-base-flips: without) and, with --base-relocate,
+// the base-vertex relocation.
 // --patches also lists the 8 worst patches and describes the named ones
 // (flipped, self-intersecting, non-normal and wild faces, edge lengths).
 // WILD: a corner more than 0.75 |a - c| from the midpoint of the edge it was made on.
@@ -210,8 +210,8 @@ int main(int argc, char** argv) {
       opt.levels = std::atoi(argv[++i]);
     } else if (a == "--no-base-flips") {
       opt.base_flips.enabled = false;
-    } else if (a == "--no-base-relocate") {
-      opt.base_relocate.enabled = false;
+    } else if (a == "--base-relocate") {
+      opt.base_relocate.enabled = true;
     } else if (a == "--closest-midpoint") {
       opt.closest_midpoint = true;
     } else if (a == "--patches" && i + 1 < argc) {

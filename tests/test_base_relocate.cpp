@@ -110,8 +110,8 @@ TEST_CASE("base relocation keeps a valid domain on generated shapes", "[base_rel
   CHECK(moves > 0);
 }
 
-TEST_CASE("base relocation is on by default, and a no-op when off", "[base_relocate]") {
-  CHECK(NormalRemeshOptions().base_relocate.enabled);
+TEST_CASE("base relocation is off by default, and a no-op when off", "[base_relocate]") {
+  CHECK(!NormalRemeshOptions().base_relocate.enabled);
   const TriMesh mesh = test::bumpy_sphere(3);
   BaseDomainOptions bo;
   bo.base_vertices = 40;

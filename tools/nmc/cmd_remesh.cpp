@@ -28,7 +28,6 @@ struct RemeshArgs {
   bool no_curve_smoothing = false;
   bool no_base_flips = false;
   std::string base_relocate;
-  bool no_base_relocate = false;
   NormalRemeshOptions options;
 };
 
@@ -71,8 +70,8 @@ int run_remesh(RemeshArgs& args) {
   args.options.net.reposition = !args.no_reposition;
   args.options.net.smooth_curves = !args.no_curve_smoothing;
   args.options.base_flips.enabled = !args.no_base_flips;
-  args.options.base_relocate.enabled = !args.no_base_relocate;
   if (!args.base_relocate.empty()) {
+    args.options.base_relocate.enabled = true;
     using O = BaseRelocateOptions::Objective;
     args.options.base_relocate.objective = args.base_relocate == "area"    ? O::kArea
                                            : args.base_relocate == "plane" ? O::kPlane
@@ -256,11 +255,9 @@ void add_remesh_command(CLI::App& root, Commands& commands) {
                   "base flips: keep a base edge whose curve runs along input creases for more than this share "
                   "of its length (0: no test)")
       ->capture_default_str();
-  app->add_flag("--no-base-relocate", args->no_base_relocate,
-                "keep the base vertices where the simplification left them (no relocation after the flips)");
   app->add_option("--base-relocate", args->base_relocate,
-                  "what the base-vertex relocation after the flips optimises: the fan's smallest face quality "
-                  "(default), its largest patch area, or the patches' distance to their base planes")
+                  "relocate base vertices after the flips (off by default), optimising the fan's smallest face "
+                  "quality, its largest patch area, or the patches' distance to their base planes")
       ->check(CLI::IsMember({"quality", "area", "plane"}));
   app->add_option("--base-relocate-rounds", args->options.base_relocate.max_rounds,
                   "base relocation: rounds over independent base vertices")

@@ -16,7 +16,7 @@
 namespace nmc {
 
 struct BaseRelocateOptions {
-  // On by default. Measured (session 9, before = a18c336, nmc remesh
+  // Off by default (nmc remesh --base-relocate OBJECTIVE turns it on). Measured (session 9, before = a18c336, nmc remesh
   // --levels 4 [--base-relocate quality], i.e. the quality objective with
   // max_fit_growth 1; rms_rel ×1e-4 / Hausdorff ×1e-3 / non-normal % /
   // flipped faces / self-intersections):
@@ -38,7 +38,15 @@ struct BaseRelocateOptions {
   // --timing-repeats 1 (BD-rate vs Draco cl7, floor dB): knot1 -56.8 ->
   // -59.8 %, 77.8 -> 78.7; femur -54.9 -> -54.7 %, 69.3 -> 69.3; homer
   // -59.3 -> -60.7 %, 73.9 -> 73.8; fandisk -54.1 -> -56.9 %, 75.1 -> 75.0.
-  bool enabled = true;
+  // But the effect swings by mesh and level (lead, same session, crease guard
+  // on, rms_rel off -> on): at 5 levels homer 2.50e-4 -> 3.44e-4 (+38 %),
+  // elephant 4.28e-4 -> 3.39e-4 (-21 %), the other six within 5 %; off the
+  // development set refined_elephant (44k vertices) 1.42e-4 -> 2.45e-4 at 5
+  // levels (Hausdorff 4.2e-3 -> 9.9e-3) and 5.10e-4 -> 5.73e-4 at 4, cactus
+  // -7 %, bull and blobby -2 %, bear +2 %. A move that fits the fan's input
+  // vertices no worse can still cost the finer levels much; until a move is
+  // judged by something closer to the remesh error, it stays an option.
+  bool enabled = false;
   enum class Objective {
     kQuality,  // raise the fan's smallest 3D face quality (4√3·area / Σ edge²)
     kArea,     // lower the largest input surface area a fan face carries

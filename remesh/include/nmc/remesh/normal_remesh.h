@@ -83,7 +83,7 @@ struct NormalRemeshOptions {
   // Before stage 3, in remesh_over_base_domain (and nmc remesh): edge flips of
   // the base mesh that make its faces rounder (nmc/remesh/base_flips.h).
   BaseFlipOptions base_flips;
-  // Then base-vertex relocation (nmc/remesh/base_relocate.h).
+  // Then base-vertex relocation (nmc/remesh/base_relocate.h; off by default).
   BaseRelocateOptions base_relocate;
   // Stages 3 and 4 before the patches are cut (remesh/src/net_smoothing.h).
   struct Net {
