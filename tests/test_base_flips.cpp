@@ -11,6 +11,7 @@
 #include "nmc/remesh/base_flips.h"
 #include "nmc/remesh/mesh_io.h"
 #include "nmc/remesh/normal_remesh.h"
+#include "base_pass_checks.h"
 #include "shapes.h"
 #include "../remesh/src/maps_geometry.h"
 
@@ -115,23 +116,14 @@ TEST_CASE("base flips keep a valid domain on generated shapes", "[base_flips]") 
 
 TEST_CASE("base flips are on by default, and a no-op when off", "[base_flips]") {
   CHECK(NormalRemeshOptions().base_flips.enabled);
-  const TriMesh mesh = test::bumpy_sphere(3);
-  BaseDomainOptions bo;
-  bo.base_vertices = 40;
-  auto r = build_base_domain(mesh, bo);
-  REQUIRE(r.is_ok());
-  BaseDomain d = *r;
-  BaseFlipStats st;
-  BaseFlipOptions off;
-  off.enabled = false;
-  REQUIRE(improve_base_shape(mesh, d, off, &st).is_ok());
-  CHECK(st.flips == 0);
-  CHECK(d.base.faces == r->base.faces);
-  // A parameterization that does not fit the input is refused.
-  BaseFlipOptions on;
-  on.enabled = true;
-  d.input_param.pop_back();
-  CHECK(!improve_base_shape(mesh, d, on).is_ok());
+  test::check_base_pass_off_and_refusal([](const TriMesh& mesh, BaseDomain& d, bool enabled, size_t* flips) {
+    BaseFlipOptions o;
+    o.enabled = enabled;
+    BaseFlipStats st;
+    const Status s = improve_base_shape(mesh, d, o, &st);
+    if (flips) *flips = st.flips;
+    return s;
+  });
 }
 
 // demo.off is a bumpy sphere; the dev-set meshes are not in the repository

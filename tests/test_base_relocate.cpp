@@ -11,6 +11,7 @@
 #include "nmc/remesh/base_relocate.h"
 #include "nmc/remesh/mesh_io.h"
 #include "nmc/remesh/normal_remesh.h"
+#include "base_pass_checks.h"
 #include "shapes.h"
 #include "../remesh/src/maps_geometry.h"
 
@@ -112,23 +113,14 @@ TEST_CASE("base relocation keeps a valid domain on generated shapes", "[base_rel
 
 TEST_CASE("base relocation is off by default, and a no-op when off", "[base_relocate]") {
   CHECK(!NormalRemeshOptions().base_relocate.enabled);
-  const TriMesh mesh = test::bumpy_sphere(3);
-  BaseDomainOptions bo;
-  bo.base_vertices = 40;
-  auto r = build_base_domain(mesh, bo);
-  REQUIRE(r.is_ok());
-  BaseDomain d = *r;
-  BaseRelocateStats st;
-  BaseRelocateOptions off;
-  off.enabled = false;
-  REQUIRE(relocate_base_vertices(mesh, d, off, &st).is_ok());
-  CHECK(st.moves == 0);
-  CHECK(d.base.points == r->base.points);
-  // A parameterization that does not fit the input is refused.
-  BaseRelocateOptions on;
-  on.enabled = true;
-  d.input_param.pop_back();
-  CHECK(!relocate_base_vertices(mesh, d, on).is_ok());
+  test::check_base_pass_off_and_refusal([](const TriMesh& mesh, BaseDomain& d, bool enabled, size_t* moves) {
+    BaseRelocateOptions o;
+    o.enabled = enabled;
+    BaseRelocateStats st;
+    const Status s = relocate_base_vertices(mesh, d, o, &st);
+    if (moves) *moves = st.moves;
+    return s;
+  });
 }
 
 TEST_CASE("base relocation on a mesh read from a file", "[base_relocate]") {

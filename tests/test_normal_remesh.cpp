@@ -499,6 +499,17 @@ TEST_CASE("adaptive refinement stops where the surface is within the tolerance",
   CHECK(one->finest_points == adaptive->finest_points);
 }
 
+// 4 levels straight over the base domain's own parameterization: stages 3-5
+// off, base positions exact. Over a warped sphere that parameterization is
+// stretched, so the finest level has misses and faces facing against the input.
+static NormalRemeshOptions over_raw_domain_options() {
+  NormalRemeshOptions opt;
+  opt.levels = 4;
+  opt.base_bits = 0;
+  opt.net.reposition = opt.net.smooth_curves = opt.floater = false;
+  return opt;
+}
+
 TEST_CASE("on the finest level a miss is pierced naively and the plane fold check is off", "[normal_remesh]") {
   // Over a stretched parameterization (stages 3-5 off) the level faces are
   // thin on the surface, so many lines miss both patches by a little. On the
@@ -509,10 +520,7 @@ TEST_CASE("on the finest level a miss is pierced naively and the plane fold chec
   // vertices, every vertex stays on the input, the error and the flips do not
   // grow, and the result does not depend on the thread count.
   Synthetic s = warped_sphere(5);
-  NormalRemeshOptions opt;
-  opt.levels = 4;
-  opt.base_bits = 0;
-  opt.net.reposition = opt.net.smooth_curves = opt.floater = false;
+  NormalRemeshOptions opt = over_raw_domain_options();
   NormalRemeshOptions old = opt;
   old.naive_finest_levels = 0;
   old.finest_fold_check = true;
@@ -549,10 +557,7 @@ TEST_CASE("finest_revert_must_help keeps normal vertices whose revert would add 
   // reverted on the finest level, the flipped faces do not grow, the error
   // does not grow, and the result does not depend on the thread count.
   Synthetic s = warped_sphere(5);
-  NormalRemeshOptions opt;
-  opt.levels = 4;
-  opt.base_bits = 0;
-  opt.net.reposition = opt.net.smooth_curves = opt.floater = false;
+  NormalRemeshOptions opt = over_raw_domain_options();
   NormalRemeshOptions old = opt;
   opt.finest_revert_must_help = true;
   auto before = remesh_normal(s.input, s.domain, old);
