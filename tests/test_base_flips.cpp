@@ -13,7 +13,6 @@
 #include "nmc/remesh/normal_remesh.h"
 #include "base_pass_checks.h"
 #include "shapes.h"
-#include "../remesh/src/maps_geometry.h"
 
 using namespace nmc;
 
@@ -26,12 +25,7 @@ int euler(const TriMesh& m) {
   return int(m.points.size()) - int(edges.size()) + int(m.faces.size());
 }
 
-std::vector<double> sorted_qualities(const TriMesh& b) {
-  std::vector<double> q;
-  for (const Face& F : b.faces) q.push_back(maps::triangle_quality(b.points[F[0]], b.points[F[1]], b.points[F[2]]));
-  std::sort(q.begin(), q.end());
-  return q;
-}
+using test::sorted_base_qualities;
 
 // Flips the base of `mesh` at `request` vertices; checks the result is a
 // valid domain, no worse than before by every count of check_parameterization,
@@ -43,7 +37,7 @@ size_t check_flips(const TriMesh& mesh, size_t request, const char* name) {
   REQUIRE(r.is_ok());
   BaseDomain d = std::move(*r);
   const ParamCheck before = check_parameterization(mesh, d);
-  const std::vector<double> q_before = sorted_qualities(d.base);
+  const std::vector<double> q_before = sorted_base_qualities(d.base);
   const std::vector<Face> faces_before = d.base.faces;
   BaseFlipOptions fo;
   fo.enabled = true;
@@ -55,41 +49,16 @@ size_t check_flips(const TriMesh& mesh, size_t request, const char* name) {
               st.min_quality_after, before.flipped_triangles, after.flipped_triangles, before.crossing_curves,
               after.crossing_curves);
   INFO(name);
-  // One (face, barycentric) in range per input vertex.
-  REQUIRE(d.input_param.size() == mesh.points.size());
-  CHECK(after.vertices_outside == 0);
-  // Base vertices still sit exactly at a corner of their face.
-  for (uint32_t b = 0; b < d.base_to_input.size(); ++b) {
-    const BaryPoint& p = d.input_param[d.base_to_input[b]];
-    int corner = -1;
-    for (int k = 0; k < 3; ++k)
-      if (d.base.faces[p.face][k] == b) corner = k;
-    REQUIRE(corner >= 0);
-    CHECK(p.b[corner] == 1.0);
-  }
-  // No new parameter-domain flips, crossings or failures; topology kept.
-  CHECK(after.flipped_triangles <= before.flipped_triangles);
-  CHECK(after.degenerate_triangles <= before.degenerate_triangles);
-  CHECK(after.unchecked_triangles <= before.unchecked_triangles);
-  CHECK(after.crossing_curves <= before.crossing_curves);
-  CHECK(after.base_flipped_faces <= before.base_flipped_faces);
-  CHECK(d.curve_failures == 0);
+  test::check_base_pass_kept_domain(mesh, d, before, after);
+  // Topology kept.
   CHECK(after.base_euler == before.base_euler);
   CHECK(euler(d.base) == euler(mesh));
   const Status ok = validate_closed_manifold(d.base);
   INFO(ok.to_string());
   CHECK(ok.is_ok());
-  CHECK(d.curves.size() == 3 * d.base.faces.size() / 2);
-  // Every base face still carries input vertices.
-  std::vector<size_t> carried(d.base.faces.size(), 0);
-  for (const BaryPoint& p : d.input_param) ++carried[p.face];
-  CHECK(*std::min_element(carried.begin(), carried.end()) > 0);
-  // The last snapshot follows the base.
-  REQUIRE(!d.snapshots.empty());
-  CHECK(d.snapshots.back().mesh.faces == d.base.faces);
   // The criterion: each flip raises the smaller quality of its pair, so the
   // sorted quality vector grows lexicographically, strictly if anything flipped.
-  const std::vector<double> q_after = sorted_qualities(d.base);
+  const std::vector<double> q_after = sorted_base_qualities(d.base);
   CHECK(q_after.size() == q_before.size());
   if (st.flips) {
     CHECK(d.base.faces != faces_before);
@@ -104,12 +73,7 @@ size_t check_flips(const TriMesh& mesh, size_t request, const char* name) {
 }  // namespace
 
 TEST_CASE("base flips keep a valid domain on generated shapes", "[base_flips]") {
-  size_t flips = 0;
-  flips += check_flips(test::icosphere(4), 40, "icosphere(4)");
-  flips += check_flips(test::torus(48, 24), 60, "torus");
-  flips += check_flips(test::bumpy_sphere(4), 60, "bumpy_sphere(4)");
-  flips += check_flips(test::genus_slab(3), 100, "genus_slab(3)");
-  flips += check_flips(test::torus(96, 12, 1.0, 0.06), 24, "thin torus");
+  const size_t flips = test::run_on_generated_shapes(check_flips);
   // The pass does something on these shapes (else the checks above are idle).
   CHECK(flips > 0);
 }

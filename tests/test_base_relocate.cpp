@@ -13,18 +13,12 @@
 #include "nmc/remesh/normal_remesh.h"
 #include "base_pass_checks.h"
 #include "shapes.h"
-#include "../remesh/src/maps_geometry.h"
 
 using namespace nmc;
 
 namespace {
 
-std::vector<double> sorted_qualities(const TriMesh& b) {
-  std::vector<double> q;
-  for (const Face& F : b.faces) q.push_back(maps::triangle_quality(b.points[F[0]], b.points[F[1]], b.points[F[2]]));
-  std::sort(q.begin(), q.end());
-  return q;
-}
+using test::sorted_base_qualities;
 
 // Builds the base of `mesh` at `request` vertices (flipped, as the remesher
 // does), relocates with the quality objective and checks the result. Returns
@@ -37,7 +31,7 @@ size_t check_relocation(const TriMesh& mesh, size_t request, const char* name) {
   BaseDomain d = std::move(*r);
   REQUIRE(improve_base_shape(mesh, d, BaseFlipOptions()).is_ok());
   const ParamCheck before = check_parameterization(mesh, d);
-  const std::vector<double> q_before = sorted_qualities(d.base);
+  const std::vector<double> q_before = sorted_base_qualities(d.base);
   const std::vector<Face> faces_before = d.base.faces;
   const std::vector<Vec3> points_before = d.base.points;
   BaseRelocateOptions o;
@@ -47,13 +41,11 @@ size_t check_relocation(const TriMesh& mesh, size_t request, const char* name) {
   const ParamCheck after = check_parameterization(mesh, d);
   std::printf("%-16s base=%zu moves=%zu refused=%zu rounds=%d min_q %.3f -> %.3f flipped %zu -> %zu crossings %zu -> %zu\n",
               name, d.base.points.size(), st.moves, st.refused_by_check, st.rounds, q_before.front(),
-              sorted_qualities(d.base).front(), before.flipped_triangles, after.flipped_triangles,
+              sorted_base_qualities(d.base).front(), before.flipped_triangles, after.flipped_triangles,
               before.crossing_curves, after.crossing_curves);
   INFO(name);
-  REQUIRE(d.input_param.size() == mesh.points.size());
-  CHECK(after.vertices_outside == 0);
-  // The faces are kept; base vertices are input vertices, both maps agree,
-  // and each sits exactly at a corner of its face.
+  test::check_base_pass_kept_domain(mesh, d, before, after);
+  // The faces are kept; base vertices are input vertices and both maps agree.
   CHECK(d.base.faces == faces_before);
   size_t moved = 0;
   for (uint32_t b = 0; b < d.base_to_input.size(); ++b) {
@@ -62,34 +54,15 @@ size_t check_relocation(const TriMesh& mesh, size_t request, const char* name) {
     CHECK(d.input_to_base[u] == b);
     CHECK(d.base.points[b] == mesh.points[u]);
     if (!(d.base.points[b] == points_before[b])) ++moved;
-    const BaryPoint& p = d.input_param[u];
-    int corner = -1;
-    for (int k = 0; k < 3; ++k)
-      if (d.base.faces[p.face][k] == b) corner = k;
-    REQUIRE(corner >= 0);
-    CHECK(p.b[corner] == 1.0);
   }
   size_t base_marked = 0;
   for (uint32_t x : d.input_to_base) base_marked += x != BaseDomain::kNotBase;
   CHECK(base_marked == d.base.points.size());
   CHECK(moved <= st.moves);  // a vertex can move in several rounds
   CHECK((moved > 0) == (st.moves > 0));
-  // No new parameter-domain flips, crossings or failures.
-  CHECK(after.flipped_triangles <= before.flipped_triangles);
-  CHECK(after.degenerate_triangles <= before.degenerate_triangles);
-  CHECK(after.unchecked_triangles <= before.unchecked_triangles);
-  CHECK(after.crossing_curves <= before.crossing_curves);
-  CHECK(after.base_flipped_faces <= before.base_flipped_faces);
-  CHECK(d.curve_failures == 0);
-  CHECK(d.curves.size() == 3 * d.base.faces.size() / 2);
-  std::vector<size_t> carried(d.base.faces.size(), 0);
-  for (const BaryPoint& p : d.input_param) ++carried[p.face];
-  CHECK(*std::min_element(carried.begin(), carried.end()) > 0);
-  REQUIRE(!d.snapshots.empty());
-  CHECK(d.snapshots.back().mesh.points == d.base.points);
   // The criterion: each move raises its fan's smallest quality, so the
   // sorted quality vector grows lexicographically, strictly if anything moved.
-  const std::vector<double> q_after = sorted_qualities(d.base);
+  const std::vector<double> q_after = sorted_base_qualities(d.base);
   if (st.moves) {
     CHECK(std::lexicographical_compare(q_before.begin(), q_before.end(), q_after.begin(), q_after.end()));
   } else {
@@ -101,12 +74,7 @@ size_t check_relocation(const TriMesh& mesh, size_t request, const char* name) {
 }  // namespace
 
 TEST_CASE("base relocation keeps a valid domain on generated shapes", "[base_relocate]") {
-  size_t moves = 0;
-  moves += check_relocation(test::icosphere(4), 40, "icosphere(4)");
-  moves += check_relocation(test::torus(48, 24), 60, "torus");
-  moves += check_relocation(test::bumpy_sphere(4), 60, "bumpy_sphere(4)");
-  moves += check_relocation(test::genus_slab(3), 100, "genus_slab(3)");
-  moves += check_relocation(test::torus(96, 12, 1.0, 0.06), 24, "thin torus");
+  const size_t moves = test::run_on_generated_shapes(check_relocation);
   // The pass does something on these shapes (else the checks above are idle).
   CHECK(moves > 0);
 }
