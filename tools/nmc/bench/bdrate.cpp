@@ -195,24 +195,21 @@ Dominance smaller_everywhere(const std::vector<RdPoint>& reference, const std::v
   d.compared = {std::max(min_psnr, rf.front().psnr), max_psnr};
   if (!(d.compared.from <= d.compared.to)) return d;
   d.comparable = true;
-  const int n = static_cast<int>(std::floor((d.compared.to - d.compared.from) / step + 1e-9));
+  // Samples every step dB, then max_psnr itself when the grid stops short of it.
+  std::vector<double> samples;
+  for (double p = d.compared.from; p <= d.compared.to + 1e-9; p = d.compared.from + step * samples.size())
+    samples.push_back(std::min(p, d.compared.to));
+  if (samples.back() < d.compared.to - 1e-9) samples.push_back(d.compared.to);
   bool open = false;
-  for (int i = 0; i <= n + 1; ++i) {
-    // The samples, then max_psnr itself when the grid stops short of it.
-    const double p = i <= n ? d.compared.from + i * step : d.compared.to;
-    if (i == n + 1 && p - (d.compared.from + n * step) < 1e-9) break;
-    bool smaller;
-    if (p > tf.back().psnr) {
-      smaller = false;
-    } else {
+  for (const double p : samples) {
+    bool smaller = false;  // a PSNR above the test's frontier is not reached
+    if (p <= tf.back().psnr) {
       const double t = p <= tf.front().psnr ? tf.front().rate : rate_at_psnr(tf, p, method).value_or(tf.back().rate);
       const std::optional<double> r = p <= rf.back().psnr ? rate_at_psnr(rf, p, method) : std::nullopt;
       smaller = p > rf.back().psnr || (r && t < *r);
     }
-    if (!smaller) {
-      if (!open) d.not_smaller.push_back({p, p});
-      d.not_smaller.back().to = p;
-    }
+    if (!smaller && !open) d.not_smaller.push_back({p, p});
+    if (!smaller) d.not_smaller.back().to = p;
     open = !smaller;
   }
   return d;
