@@ -1,6 +1,7 @@
 // Shared machinery of the base-mesh shape passes (base_edit.h).
 #include "base_edit.h"
 
+#include <set>
 #include <utility>
 
 namespace nmc::base_edit {
@@ -42,6 +43,23 @@ VertexFaces::VertexFaces(const TriMesh& input) {
   std::vector<uint32_t> fill(first.begin(), first.end() - 1);
   for (uint32_t f = 0; f < input.faces.size(); ++f)
     for (uint32_t v : input.faces[f]) faces[fill[v]++] = f;
+}
+
+bool keeps_orientation(const TriMesh& input, const VertexFaces& incidence, const std::vector<uint32_t>& moved,
+                       const std::function<bool(uint32_t, maps::P2*, maps::P2*)>& where, double min_area) {
+  std::set<uint32_t> seen;
+  for (uint32_t v : moved)
+    for (uint32_t i = incidence.first[v]; i < incidence.first[v + 1]; ++i) {
+      const uint32_t t = incidence.faces[i];
+      if (!seen.insert(t).second) continue;
+      maps::P2 before[3], after[3];
+      bool all = true;
+      for (int k = 0; k < 3 && all; ++k) all = where(input.faces[t][k], &before[k], &after[k]);
+      if (!all) continue;
+      if (maps::orient2(before[0], before[1], before[2]) > 0 && !(maps::orient2(after[0], after[1], after[2]) > min_area))
+        return false;
+    }
+  return true;
 }
 
 size_t keep_checked(const TriMesh& input, BaseDomain& d, size_t n, const std::function<void(size_t, bool)>& apply,

@@ -34,6 +34,14 @@ struct VertexFaces {
   std::vector<uint32_t> first, faces;  // faces of v: faces[first[v] .. first[v + 1])
 };
 
+// The local fold test of both passes: every input triangle with all three
+// corners among the edit's re-expressed points (`moved`, input vertices)
+// that is positively oriented in the old chart stays above min_area in the
+// new one. where(v, &before, &after) gives v's two chart positions and
+// returns false for a vertex the edit did not re-express.
+bool keeps_orientation(const TriMesh& input, const VertexFaces& incidence, const std::vector<uint32_t>& moved,
+                       const std::function<bool(uint32_t, maps::P2*, maps::P2*)>& where, double min_area);
+
 // Applies edits 0..n-1 (apply(i, true); apply(i, false) undoes) and keeps
 // those whose batch the global check accepts: a batch that scores worse than
 // `best` is undone and bisected down to single edits, which are then refused

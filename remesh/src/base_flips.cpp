@@ -207,19 +207,18 @@ class Flipper {
       for (int k = 0; k < 3; ++k) z = z + p.b[k] * q[F[k]];
       return z;
     };
-    std::set<uint32_t> seen;
-    for (const auto& [v, np] : now)
-      for (uint32_t i = incidence_.first[v]; i < incidence_.first[v + 1]; ++i) {
-        const uint32_t t = incidence_.faces[i];
-        if (!seen.insert(t).second) continue;
-        const Face& T = in_.faces[t];
-        if (!now.count(T[0]) || !now.count(T[1]) || !now.count(T[2])) continue;
-        const double before = maps::orient2(chart_old(d_.input_param[T[0]]), chart_old(d_.input_param[T[1]]),
-                                            chart_old(d_.input_param[T[2]]));
-        const double after = maps::orient2(chart_new(now[T[0]]), chart_new(now[T[1]]), chart_new(now[T[2]]));
-        if (before > 0 && !(after > 1e-14 * quad)) return false;
-      }
-    return true;
+    std::vector<uint32_t> moved;
+    for (const auto& vp : now) moved.push_back(vp.first);
+    return base_edit::keeps_orientation(
+        in_, incidence_, moved,
+        [&](uint32_t v, P2* before, P2* after) {
+          const auto it = now.find(v);
+          if (it == now.end()) return false;
+          *before = chart_old(d_.input_param[v]);
+          *after = chart_new(it->second);
+          return true;
+        },
+        1e-14 * quad);
   }
 
   const TriMesh& in_;

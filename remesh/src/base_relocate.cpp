@@ -319,29 +319,16 @@ class Relocator {
       if (o_.max_fit_growth > 0 && fit(fan, in_.points[u], params) > o_.max_fit_growth * old_fit) continue;
       // Input triangles wholly in the fan keep their orientation in its chart
       // (only clamping moves a point there).
-      bool ok = true;
-      std::set<uint32_t> seen;
-      for (size_t a = 0; a < fan.points.size() && ok; ++a) {
-        const uint32_t x = fan.points[a];
-        for (uint32_t j = incidence_.first[x]; j < incidence_.first[x + 1] && ok; ++j) {
-          const uint32_t tri = incidence_.faces[j];
-          if (!seen.insert(tri).second) continue;
-          const Face& T = in_.faces[tri];
-          size_t at[3];
-          bool all = true;
-          for (int q = 0; q < 3 && all; ++q) {
-            const auto it = index.find(T[q]);
-            all = it != index.end();
-            if (all) at[q] = it->second;
-          }
-          if (!all) continue;
-          const double o_before = maps::orient2(fan.at[at[0]], fan.at[at[1]], fan.at[at[2]]);
-          const double o_after = maps::orient2(chart(fan, slot, c, params[at[0]].second),
-                                               chart(fan, slot, c, params[at[1]].second),
-                                               chart(fan, slot, c, params[at[2]].second));
-          ok = !(o_before > 0) || o_after > 1e-14 * fan.polygon;
-        }
-      }
+      const bool ok = base_edit::keeps_orientation(
+          in_, incidence_, fan.points,
+          [&](uint32_t x, P2* before, P2* after) {
+            const auto it = index.find(x);
+            if (it == index.end()) return false;
+            *before = fan.at[it->second];
+            *after = chart(fan, slot, c, params[it->second].second);
+            return true;
+          },
+          1e-14 * fan.polygon);
       if (!ok) continue;
       m.v = v;
       m.old_input = u0;
