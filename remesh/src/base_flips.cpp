@@ -211,11 +211,11 @@ class Flipper {
     for (const auto& vp : now) moved.push_back(vp.first);
     return base_edit::keeps_orientation(
         in_, incidence_, moved,
-        [&](uint32_t v, P2* before, P2* after) {
+        [&](uint32_t v, P2* old_at, P2* new_at) {
           const auto it = now.find(v);
           if (it == now.end()) return false;
-          *before = chart_old(d_.input_param[v]);
-          *after = chart_new(it->second);
+          *old_at = chart_old(d_.input_param[v]);
+          *new_at = chart_new(it->second);
           return true;
         },
         1e-14 * quad);

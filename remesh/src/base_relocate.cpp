@@ -321,11 +321,11 @@ class Relocator {
       // (only clamping moves a point there).
       const bool ok = base_edit::keeps_orientation(
           in_, incidence_, fan.points,
-          [&](uint32_t x, P2* before, P2* after) {
+          [&](uint32_t x, P2* old_at, P2* new_at) {
             const auto it = index.find(x);
             if (it == index.end()) return false;
-            *before = fan.at[it->second];
-            *after = chart(fan, slot, c, params[it->second].second);
+            *old_at = fan.at[it->second];
+            *new_at = chart(fan, slot, c, params[it->second].second);
             return true;
           },
           1e-14 * fan.polygon);
