@@ -246,6 +246,7 @@ std::string command_line(const BenchArgs& a) {
   if (a.nmc.levels != nmc_defaults.levels) s << " --levels " << a.nmc.levels;
   if (a.nmc.base_vertices != nmc_defaults.base_vertices) s << " --base-vertices " << a.nmc.base_vertices;
   if (a.nmc.base_search_steps != nmc_defaults.base_search_steps) s << " --base-search-steps " << a.nmc.base_search_steps;
+  if (a.nmc.prefixes != nmc_defaults.prefixes) s << " --prefixes " << a.nmc.prefixes;
   if (a.nmc.past_max_prefixes != nmc_defaults.past_max_prefixes) s << " --past-max-prefixes " << a.nmc.past_max_prefixes;
   if (a.nmc.gamma_eighths != nmc_defaults.gamma_eighths) s << " --gamma " << a.nmc.gamma_eighths / 8.0;
   if (!a.nmc.tangential) s << " --no-tangential";
@@ -270,7 +271,8 @@ std::string markdown(const BenchArgs& args, const std::vector<MeshResult>& resul
      << args.metro.seed << "); PSNR = 20·log10(diag(original) / max(RMS A→B, RMS B→A)). Rate: whole file in bits "
      << "per vertex of the original. BD-rate and BD-PSNR against " << kReference
      << " (piecewise-cubic Bjøntegaard over the overlapping PSNR range; negative BD-rate = fewer bits); "
-     << "the 50–75 column restricts the range to 50–75 dB. The nmc curve is the prefixes from "
+     << "the 50–75 column restricts the range to 50–75 dB. The nmc curve is " << args.nmc.prefixes
+     << " prefixes, spaced geometrically from "
      << fmt(args.nmc.min_bpv, "%g") << " to " << fmt(args.nmc.max_bpv, "%g")
      << " bpv of one file (the BD figures use these) and, where the file is longer, up to "
      << args.nmc.past_max_prefixes << " more up to the whole file, so the rates at given PSNRs, the plots and the "
@@ -593,6 +595,10 @@ void add_bench_command(CLI::App& root, Commands& commands) {
       ->capture_default_str();
   app->add_option("--base-vertices", args->nmc.base_vertices, "nmc: base mesh size (0: automatic)")
       ->capture_default_str();
+  app->add_option("--prefixes", args->nmc.prefixes,
+                  "nmc: decoded prefixes from 0.25 to 16 bpv, spaced geometrically (the BD figures use these)")
+      ->capture_default_str()
+      ->check(CLI::Range(12, 256));
   app->add_option("--past-max-prefixes", args->nmc.past_max_prefixes,
                   "nmc: prefixes past 16 bpv up to the whole file (the last), for the rates at given PSNRs and the "
                   "50-75 dB comparison; not in the BD figures (0: none)")

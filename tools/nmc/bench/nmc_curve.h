@@ -41,11 +41,14 @@ struct NmcCurveOptions {
   int tangential_eighths = ZerotreeOptions().tangential_eighths;              // tangential weight 8τ_0
   int tangential_slope_eighths = ZerotreeOptions().tangential_slope_eighths;  // 8τ_1
   double tolerance = EncodeMeshOptions().remesh.adaptive_tolerance;  // adaptive refinement (0: uniform)
-  int prefixes = 14;          // decoded prefixes (at least 12 whenever the file allows)
+  // 27: every 2^(6/26) ≈ 1.17× in rate, the 14 of sessions 1–9 and one between each pair
+  // (denser sampling moved camel's rate at 75 dB from 9.97 to 9.70 bpv: the sparse
+  // curve's interpolation, not the file).
+  int prefixes = 27;          // decoded prefixes (at least 12 whenever the file allows)
   double min_bpv = 0.25, max_bpv = 16;  // their range, in bits per input vertex
   // Past max_bpv: up to this many more prefixes, spaced geometrically from
   // max_bpv to the whole file (which is the last); 0: none.
-  int past_max_prefixes = 6;
+  int past_max_prefixes = 12;
 };
 
 // Suffix of the setting of a prefix past NmcCurveOptions::max_bpv.
