@@ -35,6 +35,7 @@ if(TARGET nmc_bench)  # benchmark code lives with the tool
   nmc_add_test(test_bdrate test_bdrate.cpp LIBS nmc_bench)
 endif()
 nmc_add_test(test_normal_remesh test_normal_remesh.cpp LIBS nmc_remesh)
+nmc_add_test(test_finest_fit test_finest_fit.cpp LIBS nmc_remesh)
 # Generated development shapes for tools/remesh-results.sh (not a test).
 add_executable(make_remesh_shapes make_remesh_shapes.cpp)
 target_link_libraries(make_remesh_shapes PRIVATE nmc_test_support nmc_remesh)

@@ -37,6 +37,7 @@
 #include <memory>
 #include <stdexcept>
 
+#include "finest_fit.h"
 #include "floater.h"
 #include "input_tree.h"
 #include "net_smoothing.h"
@@ -247,6 +248,7 @@ StatusOr<NormalRemeshResult> remesh_normal(const TriMesh& input, const BaseDomai
     res.non_normal.assign(h.finest().vertex_count, 0);
 
     std::unique_ptr<detail::InputTree> tree_owner;  // the input's, also for the flip count
+    std::vector<uint8_t> finest_stopped;             // the finest level's edges left at their Butterfly point
     if (options.naive) {
       // [NM] Figure 9: subdivide and shoot at the whole input, no parameterization.
       t0 = Clock::now();
@@ -534,6 +536,7 @@ StatusOr<NormalRemeshResult> remesh_normal(const TriMesh& input, const BaseDomai
           }
         }
         for (uint8_t x : edge_stopped) res.stopped_vertices += x;
+        if (j == L - 1) finest_stopped = edge_stopped;
         res.no_hit += res.no_hit_per_level.back();
         res.rejected_aperture += res.rejected_aperture_per_level.back();
         res.rejected_fold += res.rejected_fold_per_level.back();
@@ -555,6 +558,18 @@ StatusOr<NormalRemeshResult> remesh_normal(const TriMesh& input, const BaseDomai
       res.stage_seconds.emplace_back("piercing", seconds_since(t0));
     }
     for (uint8_t x : res.non_normal) res.non_normal_count += x;
+    if (options.finest_fit.enabled && L >= 1) {
+      t0 = Clock::now();
+      const uint32_t E = h.levels[L - 1].edge_count();
+      if (finest_stopped.size() != E || options.finest_fit.include_stopped) finest_stopped.assign(E, 0);
+      const detail::FinestFitStats st = detail::fit_finest_level(input, *tree_owner, h, finest_stopped, options.finest_fit,
+                                                                 options.threads, res.mesh, points);
+      res.fit_moved = st.moved;
+      res.fit_clamped = st.clamped;
+      res.fit_reverted = st.reverted;
+      res.fit_mean_offset = st.mean_offset / bounding_box(input.points).diagonal();
+      res.stage_seconds.emplace_back("finest_fit", seconds_since(t0));
+    }
     res.finest_points = std::move(points);
     res.finest_faces = h.finest().faces;
     t0 = Clock::now();

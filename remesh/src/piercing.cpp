@@ -73,8 +73,8 @@ bool line_triangle(const Vec3& s, const Vec3& d, const Vec3& v0, const Vec3& v1,
   return true;
 }
 
-// Closest point of triangle (a, b, c) to p as barycentrics (Ericson, Real-Time
-// Collision Detection, §5.1.5); returns the squared distance.
+}  // namespace
+
 double closest_on_triangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c, double bary[3]) {
   const Vec3 ab = b - a, ac = c - a, ap = p - a;
   auto set = [&](double u, double v, double w) {
@@ -109,6 +109,8 @@ double closest_on_triangle(const Vec3& p, const Vec3& a, const Vec3& b, const Ve
   const double v = vb / den, w = vc / den;
   return set(1 - v - w, v, w);
 }
+
+namespace {
 
 bool inside(const Vec2& x, const Vec2 t[3]) {
   double area = signed_area2(t[0], t[1], t[2]);

@@ -45,6 +45,10 @@ struct PierceResult {
 // κ >= 1 accepts every hit.
 PierceResult pierce_edge(const PierceContext& ctx, uint32_t edge, double kappa, bool closest_midpoint = false);
 
+// Closest point of triangle (a, b, c) to p as barycentrics (Ericson, Real-Time
+// Collision Detection, §5.1.5); returns the squared distance.
+double closest_on_triangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c, double bary[3]);
+
 // Position in base face f's chart of a parameter point (throws if it is not representable there).
 Vec2 chart_point(const BaseCharts& charts, uint32_t f, const BaryPoint& p);
 

@@ -28,6 +28,7 @@
 #include "bench/peers.h"
 #include "bench/plot_svg.h"
 #include "cli.h"
+#include "pipeline.h"
 #include "nmc/remesh.h"
 
 namespace nmc::cli {
@@ -255,6 +256,8 @@ std::string command_line(const BenchArgs& a) {
   if (a.nmc.tangential_slope_eighths != nmc_defaults.tangential_slope_eighths)
     s << " --tangential-slope " << a.nmc.tangential_slope_eighths / 8.0;
   if (a.nmc.tolerance != nmc_defaults.tolerance) s << " --tolerance " << a.nmc.tolerance;
+  if (a.nmc.finest_fit.enabled != nmc_defaults.finest_fit.enabled)
+    s << (a.nmc.finest_fit.enabled ? " --finest-fit" : " --no-finest-fit");
   if (!a.doc.empty()) s << " --doc " << a.doc;
   return s.str();
 }
@@ -620,6 +623,7 @@ void add_bench_command(CLI::App& root, Commands& commands) {
          [args](double w) { args->nmc.tangential_slope_eighths = static_cast<int>(std::lround(8 * w)); },
          "nmc: S of --tangential-weight, rounded to eighths (default: the encoder's)")
       ->check(CLI::Range(0.0, 4.0));
+  add_finest_fit_options(app, args->nmc.finest_fit);
   commands.push_back({app, [args] { return run_bench(*args); }});
 }
 

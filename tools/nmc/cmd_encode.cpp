@@ -34,6 +34,7 @@ void add_encode_command(CLI::App& root, Commands& commands) {
                   "bounding-box diagonal (0: uniform)")
       ->capture_default_str()
       ->check(CLI::Range(0.0, 1.0));
+  add_finest_fit_options(app, a->o.remesh.finest_fit);
   app->add_option("--base-bits", a->base_bits, "base position quantization bits")->capture_default_str()->check(CLI::Range(8, 24));
   app->add_option("--planes", a->planes, "coefficient bit-planes")->capture_default_str()->check(CLI::Range(1, 30));
   app->add_option("--gamma", a->gamma, "level weight exponent: level j is weighted 2^(-gamma*j)")->capture_default_str()->check(CLI::Range(0.0, 4.0));

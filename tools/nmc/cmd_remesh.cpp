@@ -14,6 +14,7 @@
 #include <string>
 
 #include "cli.h"
+#include "pipeline.h"
 #include "nmc/remesh.h"
 
 namespace nmc::cli {
@@ -196,6 +197,11 @@ int run_remesh(RemeshArgs& args) {
                         {"naive_finest_levels", args.options.naive_finest_levels},
                         {"finest_fold_check", args.options.finest_fold_check},
                         {"finest_revert_must_help", args.options.finest_revert_must_help},
+                        {"finest_fit", {{"enabled", args.options.finest_fit.enabled},
+                                        {"moved", r.fit_moved},
+                                        {"clamped", r.fit_clamped},
+                                        {"reverted", r.fit_reverted},
+                                        {"mean_offset_rel", r.fit_mean_offset}}},
                         {"flipped_faces", r.flipped_faces},
                         {"self_intersections", output_intersection_count},  // pairs of output faces
                         {"input_self_intersections", input_intersections},
@@ -240,6 +246,7 @@ void add_remesh_command(CLI::App& root, Commands& commands) {
       ->capture_default_str();
   app->add_flag("--finest-revert-must-help", args->options.finest_revert_must_help,
                 "on the finest level revert a normal vertex for a flipped face only if that leaves fewer flips");
+  add_finest_fit_options(app, args->options.finest_fit);
   app->add_flag("--finest-fold-check", args->options.finest_fold_check,
                 "on the finest level also revert vertices whose child faces fold in the parameter plane");
   app->add_flag("--naive", args->options.naive, "naive piercing against the whole mesh (no parameterization)");

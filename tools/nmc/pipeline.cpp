@@ -6,6 +6,22 @@
 
 namespace nmc::cli {
 
+void add_finest_fit_options(CLI::App* app, FinestFitOptions& o) {
+  auto* on = app->add_flag("--finest-fit", o.enabled,
+                           "fit the finest level to the input in the least-squares sense (vertices moved along their "
+                           "frame normals)");
+  app->add_flag_function("--no-finest-fit", [&o](int64_t) { o.enabled = false; }, "leave the finest level interpolating the input")
+      ->excludes(on);
+  app->add_option("--fit-lambda", o.lambda, "finest fit: Tikhonov weight relative to each vertex's data term")
+      ->capture_default_str()->check(CLI::Range(0.0, 1e6));
+  app->add_option("--fit-iterations", o.outer_iterations, "finest fit: outer iterations (closest points re-found)")
+      ->capture_default_str()->check(CLI::Range(1, 10));
+  app->add_option("--fit-max-offset", o.max_offset, "finest fit: offset bound, relative to the vertex's edge length")
+      ->capture_default_str()->check(CLI::Range(0.0, 1.0));
+  app->add_flag("--fit-include-stopped", o.include_stopped,
+                "finest fit: also move the vertices adaptive refinement left at their Butterfly point");
+}
+
 TriMesh load_closed_mesh(const std::string& path, nlohmann::json* info) {
   MeshCleanReport clean;
   StatusOr<TriMesh> mesh = read_mesh(path, &clean);

@@ -8,7 +8,15 @@
 
 #include "nmc/remesh.h"
 
+namespace CLI {
+class App;
+}
+
 namespace nmc::cli {
+
+// --finest-fit / --no-finest-fit and its --fit-* settings (FinestFitOptions),
+// shared by nmc remesh and nmc encode.
+void add_finest_fit_options(CLI::App* app, FinestFitOptions& options);
 
 // read_mesh + validate_closed_manifold; throws InputError naming the problem.
 // Fills `info` (if given) with counts, genus, components and cleaning notes.

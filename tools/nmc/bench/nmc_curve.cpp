@@ -23,6 +23,7 @@ NmcCurve nmc_curve(const TriMesh& original, const NmcCurveOptions& curve_options
   EncodeMeshOptions options;
   options.levels = curve_options.levels;
   options.remesh.adaptive_tolerance = curve_options.tolerance;
+  options.remesh.finest_fit = curve_options.finest_fit;
   options.domain.base_vertices = curve_options.base_vertices;
   options.base_search.steps = curve_options.base_search_steps;
   options.coder.gamma_eighths = curve_options.gamma_eighths;

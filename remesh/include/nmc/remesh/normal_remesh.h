@@ -27,6 +27,27 @@
 
 namespace nmc {
 
+// After stage 7: the finest level fitted to the input in the least-squares
+// sense (remesh/src/finest_fit.h). Every finest-level vertex moves only along
+// its own frame normal, so its detail's normal part changes and nothing else:
+// the mesh stays a normal mesh, and no other vertex's prediction moves.
+struct FinestFitOptions {
+  bool enabled = false;
+  // Tikhonov weight on the offsets, relative to each vertex's own data term
+  // (the diagonal of the normal equations). Measured at 4 levels (nmc remesh):
+  // knot1 RMS/diag 3.13e-4 unfitted, 2.53e-4 at 0.05, 2.32e-4 at 0.5 and 1;
+  // fandisk and homer the same within 1 % from 0.05 to 0.5.
+  double lambda = 0.5;
+  int outer_iterations = 2;  // each re-finds the closest points
+  int cg_max_iterations = 200;
+  double cg_tolerance = 1e-6;  // relative residual of the normal equations
+  // |offset| <= max_offset times half the parent edge (about the vertex's own edge length).
+  double max_offset = 0.1;
+  // Also move the vertices adaptive refinement left at their Butterfly point
+  // (zero details that then cost the coder bits).
+  bool include_stopped = false;
+};
+
 struct NormalRemeshOptions {
   int levels = 4;  // uniform quadrisection levels L (>= 0)
   // Aperture κ per level j (the vertices made on level-j edges); a value >= 1
@@ -79,6 +100,7 @@ struct NormalRemeshOptions {
   // so the codec needs nothing new: a stopped region costs it only the
   // zerotree's insignificance symbols.
   double adaptive_tolerance = 0;
+  FinestFitOptions finest_fit;  // after stage 7
   int threads = 2;      // OpenMP threads (the output does not depend on it)
   // Before stage 3, in remesh_over_base_domain (and nmc remesh): edge flips of
   // the base mesh that make its faces rounder (nmc/remesh/base_flips.h).
@@ -111,6 +133,10 @@ struct NormalRemeshResult {
   std::vector<size_t> non_normal_per_level;  // [j]: non-normal vertices made on level-j edges
   // [j]: the reasons above per level (a vertex reverted by stage 7 counts as rejected_fold).
   std::vector<size_t> no_hit_per_level, rejected_aperture_per_level, rejected_fold_per_level, naive_hits_per_level;
+  // FinestFitOptions: vertices moved, offsets cut to the bound, offsets
+  // reverted to 0 because a face turned, and the mean |offset| / diagonal.
+  size_t fit_moved = 0, fit_clamped = 0, fit_reverted = 0;
+  double fit_mean_offset = 0;
   size_t stopped_vertices = 0;  // adaptive refinement: vertices left at their Butterfly point, not pierced
   std::vector<std::pair<std::string, double>> stage_seconds;
 

@@ -1,0 +1,111 @@
+// The least-squares fit of the finest level (remesh/src/finest_fit.cpp, after
+// stage 7 of Guskov et al., "Normal Meshes", SIGGRAPH 2000): on a curved
+// shape it lowers the measured distance to the input, it changes only the
+// normal parts of the finest details, and the output stays a closed manifold
+// of the input's genus, whatever the thread count.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+
+#include "nmc/remesh.h"
+#include "nmc/remesh/normal_remesh.h"
+#include "shapes.h"
+
+namespace {
+
+using namespace nmc;
+
+NormalRemeshResult remesh(const TriMesh& input, bool fit, int threads = 2, double tolerance = 0) {
+  BaseDomainOptions bo;
+  bo.base_vertices = 30;
+  NormalRemeshOptions opt;
+  opt.levels = 3;
+  opt.threads = threads;
+  opt.adaptive_tolerance = tolerance;
+  opt.finest_fit.enabled = fit;
+  auto r = remesh_to_normal_mesh(input, bo, opt);
+  REQUIRE(r.is_ok());
+  return std::move(r).value();
+}
+
+double rms(const TriMesh& input, const NormalRemeshResult& r) {
+  MetroOptions mo;
+  mo.min_samples = 50000;
+  return metro(input, r.finest_mesh(), mo).rms;
+}
+
+}  // namespace
+
+TEST_CASE("the finest fit lowers the distance to a sphere and keeps the mesh normal", "[finest_fit]") {
+  const TriMesh sphere = test::icosphere(5);
+  const NormalRemeshResult off = remesh(sphere, false), on = remesh(sphere, true);
+  const double e_off = rms(sphere, off), e_on = rms(sphere, on);
+  WARN("rms off " << e_off << " on " << e_on << " moved " << on.fit_moved << " clamped " << on.fit_clamped
+                  << " reverted " << on.fit_reverted);
+  // Interpolating chords sag by about κh²/8 on one side; centred ones halve
+  // the RMS or better.
+  CHECK(e_on < 0.7 * e_off);
+  REQUIRE(on.mesh.levels == 3);
+  REQUIRE(off.mesh.base.points == on.mesh.base.points);
+  // Coarser levels untouched; finest: tangential parts unchanged, normal parts moved.
+  for (int j = 0; j + 1 < on.mesh.levels; ++j) CHECK(on.mesh.details[j] == off.mesh.details[j]);
+  const auto& fin_on = on.mesh.details.back();
+  const auto& fin_off = off.mesh.details.back();
+  REQUIRE(fin_on.size() == fin_off.size());
+  size_t changed = 0, tangential_changed = 0;
+  for (size_t e = 0; e < fin_on.size(); ++e) {
+    changed += fin_on[e].x != fin_off[e].x;
+    tangential_changed += fin_on[e].y != fin_off[e].y || fin_on[e].z != fin_off[e].z;
+  }
+  CHECK(changed == on.fit_moved);
+  CHECK(changed > fin_on.size() / 2);
+  CHECK(tangential_changed == 0);
+  CHECK(on.non_normal == off.non_normal);
+  // finest_points are what the decoder synthesizes from the details.
+  auto h = build_hierarchy(on.mesh.base.faces, uint32_t(on.mesh.base.points.size()), on.mesh.levels);
+  REQUIRE(h.is_ok());
+  CHECK(synthesize(on.mesh, *h, on.mesh.levels) == on.finest_points);
+  // A closed manifold of the input's genus.
+  SurfaceTopology ti, to;
+  REQUIRE(validate_closed_manifold(sphere, &ti).is_ok());
+  CHECK(validate_closed_manifold(on.finest_mesh(), &to).is_ok());
+  CHECK(to.genus == ti.genus);
+  CHECK(on.flipped_faces <= off.flipped_faces);
+}
+
+TEST_CASE("the finest fit lowers the distance on a torus and keeps genus 1", "[finest_fit]") {
+  const TriMesh torus = test::torus(96, 40);
+  const NormalRemeshResult off = remesh(torus, false), on = remesh(torus, true);
+  const double e_off = rms(torus, off), e_on = rms(torus, on);
+  WARN("torus rms off " << e_off << " on " << e_on);
+  CHECK(e_on < 0.8 * e_off);
+  SurfaceTopology to;
+  CHECK(validate_closed_manifold(on.finest_mesh(), &to).is_ok());
+  CHECK(to.genus == 1);
+}
+
+TEST_CASE("the finest fit leaves stopped vertices at their Butterfly point", "[finest_fit]") {
+  const TriMesh sphere = test::icosphere(5);
+  const NormalRemeshResult on = remesh(sphere, true, 2, 2e-3);
+  REQUIRE(on.stopped_vertices > 0);
+  auto h = build_hierarchy(on.mesh.base.faces, uint32_t(on.mesh.base.points.size()), on.mesh.levels);
+  REQUIRE(h.is_ok());
+  // The same remesh without the fit: its zero finest details stay zero.
+  const NormalRemeshResult off = remesh(sphere, false, 2, 2e-3);
+  size_t zeros = 0, kept = 0;
+  for (size_t e = 0; e < off.mesh.details.back().size(); ++e)
+    if (off.mesh.details.back()[e] == Vec3()) {
+      ++zeros;
+      kept += on.mesh.details.back()[e] == Vec3();
+    }
+  CHECK(zeros > 0);
+  CHECK(kept == zeros);
+}
+
+TEST_CASE("the finest fit does not depend on the thread count", "[finest_fit]") {
+  const TriMesh sphere = test::bumpy_sphere(4);
+  const NormalRemeshResult one = remesh(sphere, true, 1), two = remesh(sphere, true, 2);
+  CHECK(one.fit_moved > 0);
+  CHECK(one.finest_points == two.finest_points);
+  CHECK(one.mesh.details == two.mesh.details);
+}
