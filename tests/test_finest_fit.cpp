@@ -9,6 +9,7 @@
 
 #include "nmc/remesh.h"
 #include "nmc/remesh/normal_remesh.h"
+#include "nmc/remesh/self_intersections.h"
 #include "shapes.h"
 
 namespace {
@@ -71,6 +72,7 @@ TEST_CASE("the finest fit lowers the distance to a sphere and keeps the mesh nor
   CHECK(validate_closed_manifold(on.finest_mesh(), &to).is_ok());
   CHECK(to.genus == ti.genus);
   CHECK(on.flipped_faces <= off.flipped_faces);
+  CHECK(count_self_intersections(on.finest_mesh()) <= count_self_intersections(off.finest_mesh()));
 }
 
 TEST_CASE("the finest fit lowers the distance on a torus and keeps genus 1", "[finest_fit]") {

@@ -2,6 +2,8 @@
 // remesher's report uses for issue 4's "no self-intersections introduced".
 #include <catch2/catch.hpp>
 
+#include <algorithm>
+
 #include "nmc/remesh/mesh_io.h"
 #include "nmc/remesh/self_intersections.h"
 #include "shapes.h"
@@ -26,4 +28,19 @@ TEST_CASE("overlapping components and a pushed-through vertex are counted") {
   TriMesh dent = test::icosphere(2);
   dent.points[0] = dent.points[0] * -1.5;
   CHECK(count_self_intersections(dent) > 0);
+}
+
+TEST_CASE("self_intersecting_face_pairs names faces of the two crossing spheres") {
+  const TriMesh a = test::icosphere(2);
+  const TriMesh overlap = test::merged(a, test::translated(a, {1.0, 0.0, 0.0}));
+  const auto pairs = self_intersecting_face_pairs(overlap);
+  REQUIRE(!pairs.empty());
+  CHECK(pairs.size() == count_self_intersections(overlap));
+  CHECK(std::is_sorted(pairs.begin(), pairs.end()));
+  // merged() puts a's faces first: every crossing pair has one face of each sphere.
+  for (const auto& [f, g] : pairs) {
+    CHECK(f < g);
+    CHECK(f < a.faces.size());
+    CHECK(g >= a.faces.size());
+  }
 }

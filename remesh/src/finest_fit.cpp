@@ -14,7 +14,8 @@
 // fixed, face normals fixed) and solves the sparse normal equations by
 // conjugate gradients; offsets are bounded by a fraction of the vertex's edge
 // length, and an offset that turns one of its faces by more than 60° from its
-// pre-fit orientation, or makes it face against the input, goes back to 0.
+// pre-fit orientation, or makes it face against the input, or makes it
+// intersect another face, goes back to 0.
 #include "finest_fit.h"
 
 #include <Eigen/IterativeLinearSolvers>
@@ -23,8 +24,10 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <iterator>
 #include <stdexcept>
 
+#include "nmc/remesh/self_intersections.h"
 #include "parallel_for.h"
 #include "piercing.h"
 
@@ -38,6 +41,8 @@ constexpr std::array<std::array<double, 3>, 4> kFaceSamples = {{
 
 // A face must keep cos(60°) of its pre-fit orientation.
 constexpr double kMinTurnCos = 0.5;
+// Passes of FinestFitOptions::no_new_intersections.
+constexpr int kIntersectionPasses = 3;
 
 Vec3 unit_or_zero(const Vec3& v) {
   const double n = norm(v);
@@ -280,6 +285,26 @@ FinestFitStats fit_finest_level(const TriMesh& input, const InputTree& input_tre
       if (!changed) break;
     }
     place();
+  }
+
+  if (options.no_new_intersections) {
+    const auto had = self_intersecting_face_pairs(TriMesh{finest_points, faces});
+    for (int pass = 0; pass < kIntersectionPasses; ++pass) {
+      place();
+      const auto now = self_intersecting_face_pairs(TriMesh{X, faces});
+      std::vector<std::pair<uint32_t, uint32_t>> fresh;
+      std::set_difference(now.begin(), now.end(), had.begin(), had.end(), std::back_inserter(fresh));
+      bool changed = false;
+      for (const auto& [f, g] : fresh)
+        for (uint32_t fi : {f, g})
+          for (uint32_t v : faces[fi])
+            if (var[v] >= 0 && t[var[v]] != 0) {
+              t[var[v]] = 0;
+              ++stats.reverted;
+              changed = true;
+            }
+      if (!changed) break;
+    }
   }
 
   // The new details, and the points resynthesized from them as the decoder does.

@@ -46,6 +46,9 @@ struct FinestFitOptions {
   // Also move the vertices adaptive refinement left at their Butterfly point
   // (zero details that then cost the coder bits).
   bool include_stopped = false;
+  // Offsets on faces that come to intersect another face (a pair the unfitted
+  // mesh does not have) go back to 0 (up to 3 passes of the CGAL test).
+  bool no_new_intersections = true;
 };
 
 struct NormalRemeshOptions {

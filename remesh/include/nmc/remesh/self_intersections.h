@@ -3,6 +3,9 @@
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
+#include <utility>
+#include <vector>
 
 #include "nmc/codec/mesh.h"
 
@@ -13,5 +16,8 @@ namespace nmc {
 // `mesh` should be an oriented 2-manifold (validate_closed_manifold): faces
 // that would make it non-manifold are left out. Degenerate faces count.
 size_t count_self_intersections(const TriMesh& mesh);
+
+// The same pairs as indices into mesh.faces, each (smaller, larger), sorted.
+std::vector<std::pair<uint32_t, uint32_t>> self_intersecting_face_pairs(const TriMesh& mesh);
 
 }  // namespace nmc
