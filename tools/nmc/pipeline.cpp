@@ -7,10 +7,12 @@
 namespace nmc::cli {
 
 void add_finest_fit_options(CLI::App* app, FinestFitOptions& o) {
+  const std::string by_default = o.enabled ? " (the default)" : "";
   auto* on = app->add_flag("--finest-fit", o.enabled,
                            "fit the finest level to the input in the least-squares sense (vertices moved along their "
-                           "frame normals)");
-  app->add_flag_function("--no-finest-fit", [&o](int64_t) { o.enabled = false; }, "leave the finest level interpolating the input")
+                           "frame normals)" + by_default);
+  app->add_flag_function("--no-finest-fit", [&o](int64_t) { o.enabled = false; },
+                         "leave the finest level interpolating the input" + (o.enabled ? "" : std::string(" (the default)")))
       ->excludes(on);
   app->add_option("--fit-lambda", o.lambda, "finest fit: Tikhonov weight relative to each vertex's data term")
       ->capture_default_str()->check(CLI::Range(0.0, 1e6));

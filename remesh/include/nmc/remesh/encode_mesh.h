@@ -111,9 +111,17 @@ struct EncodeMeshOptions {
   // BD-rate vs Draco -43.2 -> -44.7 %, bpv at 70 dB 6.23 -> 6.04; at 4 levels
   // knot1, camel, homer, femur, elephant unchanged to 0.02 %, armadillo at
   // 75 dB +0.6 % bpv.
+  //
+  // The encoder also fits the finest level in the least-squares sense
+  // (FinestFitOptions; `nmc remesh` leaves it interpolating unless asked).
+  // Measured (session 10, nmc bench --base-search-steps 0 on fandisk, knot1,
+  // homer, femur): remesh floor +1.3 to +2.6 dB, PSNR at equal rate within
+  // 0.05 dB below 3 bpv and up to +2.4 dB above; with --base-vertices 160
+  // floor +1.2 to +1.7 dB, knot1 at 75 dB 28.5 -> 25.7 bpv.
   NormalRemeshOptions remesh = [] {
     NormalRemeshOptions r;
     r.adaptive_tolerance = 1e-4;
+    r.finest_fit.enabled = true;
     return r;
   }();
   ZerotreeOptions coder;           // planes, γ, tangential
