@@ -7,7 +7,9 @@
 
 #include <cmath>
 
+#include "nmc/codec/decoder.h"
 #include "nmc/remesh.h"
+#include "nmc/remesh/encode_mesh.h"
 #include "nmc/remesh/normal_remesh.h"
 #include "nmc/remesh/self_intersections.h"
 #include "shapes.h"
@@ -29,11 +31,12 @@ NormalRemeshResult remesh(const TriMesh& input, bool fit, int threads = 2, doubl
   return std::move(r).value();
 }
 
-double rms(const TriMesh& input, const NormalRemeshResult& r) {
+double rms(const TriMesh& input, const TriMesh& mesh) {
   MetroOptions mo;
   mo.min_samples = 50000;
-  return metro(input, r.finest_mesh(), mo).rms;
+  return metro(input, mesh, mo).rms;
 }
+double rms(const TriMesh& input, const NormalRemeshResult& r) { return rms(input, r.finest_mesh()); }
 
 }  // namespace
 
@@ -110,4 +113,27 @@ TEST_CASE("the finest fit does not depend on the thread count", "[finest_fit]") 
   CHECK(one.fit_moved > 0);
   CHECK(one.finest_points == two.finest_points);
   CHECK(one.mesh.details == two.mesh.details);
+}
+
+TEST_CASE("the encoder fits the finest level by default", "[finest_fit]") {
+  const TriMesh sphere = test::icosphere(5);
+  EncodeMeshOptions o;
+  o.levels = 3;
+  o.domain.base_vertices = 30;
+  o.rd_table = o.trim_planes = false;
+  auto on = encode_mesh(sphere, o);
+  o.remesh.finest_fit.enabled = false;
+  auto off = encode_mesh(sphere, o);
+  REQUIRE(on.is_ok());
+  REQUIRE(off.is_ok());
+  const double remesh_on = rms(sphere, on->normal_mesh), remesh_off = rms(sphere, off->normal_mesh);
+  auto d_on = decode_buffer(on->file.data(), on->file.size());
+  auto d_off = decode_buffer(off->file.data(), off->file.size());
+  REQUIRE(d_on.is_ok());
+  REQUIRE(d_off.is_ok());
+  const double decoded_on = rms(sphere, d_on->mesh), decoded_off = rms(sphere, d_off->mesh);
+  WARN("encoder remesh rms off " << remesh_off << " on " << remesh_on << ", decoded off " << decoded_off << " on "
+                                 << decoded_on);
+  CHECK(remesh_on < 0.7 * remesh_off);
+  CHECK(decoded_on < 0.8 * decoded_off);
 }
