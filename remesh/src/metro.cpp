@@ -41,6 +41,63 @@ constexpr size_t kChunk = 4096;
 // unlike std::uniform_real_distribution.
 double unit(std::mt19937_64& rng) { return static_cast<double>(rng() >> 11) * 0x1.0p-53; }
 
+// CGAL's closest-point search (Projection_traits) walked nearer box first:
+// CGAL's own closest_point visits the left child before the right one
+// whatever their distances, and projects onto many more triangles before its
+// bound is tight. The answer is the same: every triangle not pruned is
+// projected, a projection no farther than the best so far replaces it (as in
+// Projection_traits), and a box is pruned only when it is farther than the
+// best (as the sphere-box test there). Starts from no bound: the first
+// descent, nearest box first, reaches a near triangle at once, so the
+// kd-tree hint CGAL looks up first is not needed.
+class NearestFirst {
+ public:
+  using Traits = TriangleTree::AABB_traits;
+  using Node = CGAL::AABB_node<Traits>;
+  using Primitive = Traits::Primitive;
+  using Priority = double;  // higher first: minus the box's squared distance
+
+  bool go_further() const { return true; }
+
+  void intersection(const K::Point_3& q, const Primitive& pr) {
+    // A leaf's two triangles come without a box test: a triangle wholly
+    // farther than the best cannot replace it.
+    const K::Triangle_3& t = pr.datum();
+    if (found_ && box_d2(q, t.bbox()) > best_d2_) return;
+    const K::Point_3 c = K::Construct_projected_point_3()(t, q);
+    const double d2 = CGAL::squared_distance(q, c);
+    if (found_ && (d2 > best_d2_ || c == best_)) return;
+    found_ = true;
+    best_ = c;
+    best_d2_ = d2;
+  }
+
+  bool do_intersect(const K::Point_3& q, const Node& node) const { return box_d2(q, node.bbox()) <= best_d2_; }
+
+  std::pair<bool, Priority> do_intersect_with_priority(const K::Point_3& q, const Node& node) const {
+    const double d2 = box_d2(q, node.bbox());
+    return {d2 <= best_d2_, -d2};
+  }
+
+  const K::Point_3& closest() const { return best_; }
+
+ private:
+  static double box_d2(const K::Point_3& q, const CGAL::Bbox_3& b) {
+    double d2 = 0;
+    for (int i = 0; i < 3; ++i) {
+      double d = 0;
+      if (q[i] < b.min(i)) d = b.min(i) - q[i];
+      else if (q[i] > b.max(i)) d = q[i] - b.max(i);
+      d2 += d * d;
+    }
+    return d2;
+  }
+
+  bool found_ = false;
+  K::Point_3 best_;
+  double best_d2_ = std::numeric_limits<double>::infinity();
+};
+
 }  // namespace
 
 struct SurfaceDistance::Impl {
@@ -54,7 +111,9 @@ struct SurfaceDistance::Impl {
     std::optional<Vec3> best;
     double best_d2 = std::numeric_limits<double>::infinity();
     if (!triangles.empty()) {
-      best = from_cgal(triangle_tree.closest_point(q));
+      NearestFirst search;
+      triangle_tree.traversal_with_priority(q, search);
+      best = from_cgal(search.closest());
       best_d2 = squared_norm(*best - p);
     }
     if (!segments.empty()) {
@@ -92,12 +151,12 @@ SurfaceDistance::SurfaceDistance(const TriMesh& mesh) : impl_(std::make_unique<I
     else if (bc >= ca) impl_->segments.emplace_back(to_cgal(b), to_cgal(c));
     else impl_->segments.emplace_back(to_cgal(c), to_cgal(a));
   }
-  // Build both trees and their distance-query kd-trees now: CGAL builds them
-  // lazily on the first query otherwise, which concurrent queries must not race.
+  // Build both trees, and the segments' distance-query kd-tree, now: CGAL
+  // builds them lazily on the first query otherwise, which concurrent queries
+  // must not race. The triangles' search (NearestFirst) needs no kd-tree.
   if (!impl_->triangles.empty()) {
     impl_->triangle_tree.insert(impl_->triangles.begin(), impl_->triangles.end());
     impl_->triangle_tree.build();
-    impl_->triangle_tree.accelerate_distance_queries();
   }
   if (!impl_->segments.empty()) {
     impl_->segment_tree.insert(impl_->segments.begin(), impl_->segments.end());
