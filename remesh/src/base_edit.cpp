@@ -4,6 +4,8 @@
 #include <set>
 #include <utility>
 
+#include "param_check.h"
+
 namespace nmc::base_edit {
 
 bool barycentric(maps::P2 p, maps::P2 a, maps::P2 b, maps::P2 c, double out[3]) {
@@ -20,9 +22,11 @@ bool Score::no_worse_than(const Score& s) const {
          crossing <= s.crossing && base_flipped <= s.base_flipped && failures <= s.failures;
 }
 
-Score score(const TriMesh& input, BaseDomain& d) {
-  compute_curves(input, d);
-  const ParamCheck c = check_parameterization(input, d);
+Score score(const TriMesh& input, BaseDomain& d) { return score(input, maps::HalfEdges(input), d); }
+
+Score score(const TriMesh& input, const maps::HalfEdges& input_halfedges, BaseDomain& d) {
+  compute_curves(input, input_halfedges, d);
+  const ParamCheck c = check_parameterization(input, d, false);  // no edit changes the Euler characteristics
   Score s;
   s.outside = c.vertices_outside;
   s.flipped = c.flipped_triangles;
@@ -65,13 +69,14 @@ bool keeps_orientation(const TriMesh& input, const VertexFaces& incidence, const
 size_t keep_checked(const TriMesh& input, BaseDomain& d, size_t n, const std::function<void(size_t, bool)>& apply,
                     const std::function<void(size_t)>& refuse, Score& best) {
   size_t kept = 0;
+  const maps::HalfEdges input_halfedges(input);  // for every score below
   std::vector<std::pair<size_t, size_t>> todo = {{0, n}};
   while (!todo.empty()) {
     const auto [lo, hi] = todo.back();
     todo.pop_back();
     if (lo >= hi) continue;
     for (size_t i = lo; i < hi; ++i) apply(i, true);
-    const Score s = score(input, d);
+    const Score s = score(input, input_halfedges, d);
     if (s.no_worse_than(best)) {
       best = s;
       kept += hi - lo;

@@ -27,6 +27,8 @@ struct Score {
 
 // Re-traces the curves (compute_curves) and checks the parameterization.
 Score score(const TriMesh& input, BaseDomain& d);
+// The same with maps::HalfEdges(input) given.
+Score score(const TriMesh& input, const maps::HalfEdges& input_halfedges, BaseDomain& d);
 
 // Input vertex → incident input faces (CSR).
 struct VertexFaces {

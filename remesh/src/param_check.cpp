@@ -10,6 +10,7 @@
 
 #include "maps_geometry.h"
 #include "maps_orient.h"
+#include "param_check.h"
 
 namespace nmc {
 namespace {
@@ -69,10 +70,16 @@ bool strictly_between(double x, double lo, double hi) {  // on the circle [0, 3)
 }  // namespace
 
 ParamCheck check_parameterization(const TriMesh& input, const BaseDomain& d) {
+  return check_parameterization(input, d, true);
+}
+
+ParamCheck check_parameterization(const TriMesh& input, const BaseDomain& d, bool euler) {
   ParamCheck r;
   const TriMesh& base = d.base;
-  r.base_euler = euler_characteristic(base);
-  r.input_euler = euler_characteristic(input);
+  if (euler) {
+    r.base_euler = euler_characteristic(base);
+    r.input_euler = euler_characteristic(input);
+  }
 
   const size_t nbf = base.faces.size();
   for (size_t v = 0; v < input.points.size(); ++v) {

@@ -14,6 +14,7 @@
 #include <algorithm>
 
 #include "maps_geometry.h"
+#include "param_check.h"
 
 namespace nmc {
 namespace {
@@ -195,10 +196,11 @@ struct EdgeTracer {
 
 }  // namespace
 
-void compute_curves(const TriMesh& input, BaseDomain& d) {
+void compute_curves(const TriMesh& input, BaseDomain& d) { compute_curves(input, HalfEdges(input), d); }
+
+void compute_curves(const TriMesh& input, const HalfEdges& ihe, BaseDomain& d) {
   d.curves.clear();
   d.curve_failures = 0;
-  HalfEdges ihe(input);
   BaseCharts charts(d.base);
   const HalfEdges& bhe = charts.halfedges();
   EdgeTracer tracer(input, d, ihe, charts);
