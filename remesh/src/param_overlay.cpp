@@ -304,8 +304,11 @@ void recut(Overlay& ov, const std::vector<uint32_t>* vertices, int threads) {
     ov.members[f].clear();
     std::merge(kept.begin(), kept.end(), joins[f].begin(), joins[f].end(), std::back_inserter(ov.members[f]));
   }
-  parallel_for(faces.size(), threads,
-               [&](size_t i) { cut_patch(ov, faces[i], ov.patches[faces[i]], ov.made_piece[faces[i]]); });
+  // A patch is costly (hundreds of pieces) and there are only a few hundred:
+  // one thread more per patch (grain 1), not per 256.
+  parallel_for(
+      faces.size(), threads, [&](size_t i) { cut_patch(ov, faces[i], ov.patches[faces[i]], ov.made_piece[faces[i]]); },
+      1);
   // A triangle is dropped if broken or if it left no piece in any face.
   for (size_t i = 0; i < tris.size(); ++i) {
     const uint32_t t = tris[i];
