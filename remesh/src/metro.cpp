@@ -12,6 +12,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <future>
 #include <limits>
 #include <optional>
 #include <random>
@@ -47,11 +48,14 @@ double unit(std::mt19937_64& rng) { return static_cast<double>(rng() >> 11) * 0x
 // bound is tight. The answer is the same: every triangle not pruned is
 // projected, a projection no farther than the best so far replaces it (as in
 // Projection_traits), and a box is pruned only when it is farther than the
-// best (as the sphere-box test there). Starts from no bound: the first
-// descent, nearest box first, reaches a near triangle at once, so the
-// kd-tree hint CGAL looks up first is not needed.
+// best (as the sphere-box test there). No kd-tree hint is needed: the first
+// descent, nearest box first, reaches a near triangle at once. A bound known
+// to hold the answer (a little beyond a point of the surface) prunes from the
+// start; the answer is still the least projection.
 class NearestFirst {
  public:
+  explicit NearestFirst(double bound_d2 = std::numeric_limits<double>::infinity()) : best_d2_(bound_d2) {}
+
   using Traits = TriangleTree::AABB_traits;
   using Node = CGAL::AABB_node<Traits>;
   using Primitive = Traits::Primitive;
@@ -63,10 +67,10 @@ class NearestFirst {
     // A leaf's two triangles come without a box test: a triangle wholly
     // farther than the best cannot replace it.
     const K::Triangle_3& t = pr.datum();
-    if (found_ && box_d2(q, t.bbox()) > best_d2_) return;
+    if (box_d2(q, t.bbox()) > best_d2_) return;
     const K::Point_3 c = K::Construct_projected_point_3()(t, q);
     const double d2 = CGAL::squared_distance(q, c);
-    if (found_ && (d2 > best_d2_ || c == best_)) return;
+    if (d2 > best_d2_ || (found_ && c == best_)) return;
     found_ = true;
     best_ = c;
     best_d2_ = d2;
@@ -79,6 +83,7 @@ class NearestFirst {
     return {d2 <= best_d2_, -d2};
   }
 
+  bool found() const { return found_; }
   const K::Point_3& closest() const { return best_; }
 
  private:
@@ -94,8 +99,8 @@ class NearestFirst {
   }
 
   bool found_ = false;
-  K::Point_3 best_;
-  double best_d2_ = std::numeric_limits<double>::infinity();
+  K::Point_3 best_{0, 0, 0};
+  double best_d2_;
 };
 
 }  // namespace
@@ -106,13 +111,23 @@ struct SurfaceDistance::Impl {
   TriangleTree triangle_tree;
   SegmentTree segment_tree;
 
-  Vec3 closest(const Vec3& p) const {
+  // Closest point to p. With `near` (a point of the triangles, such as the
+  // previous query's answer), the triangle search is bounded by a little
+  // more than its distance (relative slack far above rounding); *near
+  // becomes this query's triangle answer.
+  Vec3 closest(const Vec3& p, std::optional<K::Point_3>* near = nullptr) const {
     const K::Point_3 q = to_cgal(p);
     std::optional<Vec3> best;
     double best_d2 = std::numeric_limits<double>::infinity();
     if (!triangles.empty()) {
-      NearestFirst search;
+      NearestFirst search(near && *near ? CGAL::squared_distance(q, **near) * (1 + 1e-9)
+                                        : std::numeric_limits<double>::infinity());
       triangle_tree.traversal_with_priority(q, search);
+      if (!search.found()) {  // only if rounding beat the slack
+        search = NearestFirst();
+        triangle_tree.traversal_with_priority(q, search);
+      }
+      if (near) *near = search.closest();
       best = from_cgal(search.closest());
       best_d2 = squared_norm(*best - p);
     }
@@ -173,6 +188,11 @@ SurfaceDistance& SurfaceDistance::operator=(SurfaceDistance&&) noexcept = defaul
 Vec3 SurfaceDistance::closest_point(const Vec3& p) const { return impl_->closest(p); }
 double SurfaceDistance::squared_distance(const Vec3& p) const { return squared_norm(impl_->closest(p) - p); }
 double SurfaceDistance::distance(const Vec3& p) const { return std::sqrt(squared_distance(p)); }
+
+void SurfaceDistance::distances(const Vec3* samples, size_t n, double* out) const {
+  std::optional<K::Point_3> near;
+  for (size_t i = 0; i < n; ++i) out[i] = std::sqrt(squared_norm(impl_->closest(samples[i], &near) - samples[i]));
+}
 
 std::vector<Vec3> sample_surface(const TriMesh& mesh, const MetroOptions& options) {
   const size_t nf = mesh.faces.size();
@@ -239,9 +259,11 @@ OneWayDistance one_way_distance(const std::vector<Vec3>& samples, const SurfaceD
   auto work = [&] {
     for (size_t k; (k = next.fetch_add(1)) < chunks;) {
       Partial p;
-      const size_t end = std::min(samples.size(), (k + 1) * kChunk);
-      for (size_t i = k * kChunk; i < end; ++i) {
-        const double d = target.distance(samples[i]);
+      const size_t begin = k * kChunk, end = std::min(samples.size(), (k + 1) * kChunk);
+      std::vector<double> d_chunk(end - begin);
+      target.distances(samples.data() + begin, end - begin, d_chunk.data());
+      for (size_t i = begin; i < end; ++i) {
+        const double d = d_chunk[i - begin];
         p.sum += d;
         p.sum2 += d * d;
         p.max = std::max(p.max, d);
@@ -276,9 +298,13 @@ OneWayDistance one_way_distance(const std::vector<Vec3>& samples, const SurfaceD
 MetroResult metro(const TriMesh& a, const SurfaceDistance& a_tree, const std::vector<Vec3>& a_samples,
                   const TriMesh& b, const MetroOptions& options) {
   MetroResult r;
+  // B's samples are drawn while its tree is built (both serial).
+  const bool two = options.threads != 1 && std::thread::hardware_concurrency() != 1;
+  std::future<std::vector<Vec3>> b_samples =
+      std::async(two ? std::launch::async : std::launch::deferred, [&] { return sample_surface(b, options); });
   const SurfaceDistance b_tree(b);
   r.a_to_b = one_way_distance(a_samples, b_tree, options);
-  r.b_to_a = one_way_distance(sample_surface(b, options), a_tree, options);
+  r.b_to_a = one_way_distance(b_samples.get(), a_tree, options);
   r.mean = std::max(r.a_to_b.mean, r.b_to_a.mean);
   r.rms = std::max(r.a_to_b.rms, r.b_to_a.rms);
   r.hausdorff = std::max(r.a_to_b.max, r.b_to_a.max);

@@ -66,6 +66,10 @@ class SurfaceDistance {
   double distance(const Vec3& p) const;          // to the closest point of the surface
   double squared_distance(const Vec3& p) const;
   Vec3 closest_point(const Vec3& p) const;
+  // distance() of samples[0..n) into out[0..n): the same values, faster for
+  // samples that follow one another over the surface (each query is bounded
+  // by the previous one's closest point).
+  void distances(const Vec3* samples, size_t n, double* out) const;
 
  private:
   struct Impl;
