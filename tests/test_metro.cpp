@@ -165,6 +165,56 @@ TEST_CASE("results are bit-identical run to run and for 1 or 2 threads") {
   CHECK(r5.a_to_b.rms == Approx(r2.a_to_b.rms).epsilon(0.01));
 }
 
+namespace {
+
+// Closest point of triangle (a, b, c) to p (Ericson, Real-Time Collision
+// Detection, §5.1.5): the brute-force reference below.
+Vec3 closest_on_triangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c) {
+  const Vec3 ab = b - a, ac = c - a, ap = p - a;
+  const double d1 = dot(ab, ap), d2 = dot(ac, ap);
+  if (d1 <= 0 && d2 <= 0) return a;
+  const Vec3 bp = p - b;
+  const double d3 = dot(ab, bp), d4 = dot(ac, bp);
+  if (d3 >= 0 && d4 <= d3) return b;
+  const double vc = d1 * d4 - d3 * d2;
+  if (vc <= 0 && d1 >= 0 && d3 <= 0) return a + ab * (d1 / (d1 - d3));
+  const Vec3 cp = p - c;
+  const double d5 = dot(ab, cp), d6 = dot(ac, cp);
+  if (d6 >= 0 && d5 <= d6) return c;
+  const double vb = d5 * d2 - d1 * d6;
+  if (vb <= 0 && d2 >= 0 && d6 <= 0) return a + ac * (d2 / (d2 - d6));
+  const double va = d3 * d6 - d5 * d4;
+  if (va <= 0 && d4 - d3 >= 0 && d5 - d6 >= 0) return b + (c - b) * ((d4 - d3) / ((d4 - d3) + (d5 - d6)));
+  const double denom = 1 / (va + vb + vc);
+  return a + ab * (vb * denom) + ac * (vc * denom);
+}
+
+}  // namespace
+
+TEST_CASE("distances over a walk: the same bits as distance(), and the brute-force minimum") {
+  const TriMesh m = test::bumpy_sphere(3);
+  const SurfaceDistance d(m);
+  // Surface samples in order (each query bounded by the previous answer),
+  // then jumps: far outside, the centre, back onto the surface, a repeat.
+  std::vector<Vec3> q = sample_surface(m, quick());
+  q.resize(3000);
+  for (const Vec3& p : std::vector<Vec3>{{5, -3, 2}, {0, 0, 0}, m.points[7], m.points[7], {-0.2, 1.5, 0.1}})
+    q.push_back(p);
+  for (size_t i = 0; i < 200; ++i) q.push_back(m.points[(i * 37) % m.points.size()] * (i % 2 ? 1.3 : 0.6));
+  std::vector<double> got(q.size());
+  d.distances(q.data(), q.size(), got.data());
+  size_t bits = 0, near = 0;
+  for (size_t i = 0; i < q.size(); ++i) {
+    bits += same_bits(got[i], d.distance(q[i]));
+    double best = INFINITY;
+    for (const Face& f : m.faces)
+      best = std::min(best, norm(closest_on_triangle(q[i], m.points[f[0]], m.points[f[1]], m.points[f[2]]) - q[i]));
+    near += std::abs(got[i] - best) <= 1e-12 * (1 + best);
+  }
+  CHECK(bits == q.size());
+  CHECK(near == q.size());
+}
+
 TEST_CASE("bad input is refused") {
   TriMesh empty;
   CHECK_THROWS_AS(SurfaceDistance(empty), std::invalid_argument);
