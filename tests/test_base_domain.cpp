@@ -514,6 +514,52 @@ TEST_CASE("other charts let a stalled simplification go on without flips", "[bas
   CHECK(gained > 0);
 }
 
+// BaseDomainOptions::refuse_base_flips: a collapse whose new face would
+// point against the input triangles it carries is refused, so no base face
+// ends up flipped against its patch. Measured without it (session 10): the
+// thin torus at 10 ends with 12 base vertices and 1 flipped base face, the
+// bumpy sphere stalls at 14 for a request of 12; with it 11 and 12, none
+// flipped.
+TEST_CASE("no base face is flipped against the input it carries", "[base_domain]") {
+  struct Case {
+    TriMesh mesh;
+    size_t request;
+    const char* name;
+    bool reaches;  // the request within 5 % (the torus stalls above it)
+  };
+  const Case cases[] = {{test::torus(64, 16, 1.0, 0.2), 10, "thin torus", false},
+                        {test::bumpy_sphere(5, 0.25, 12.0), 12, "bumpy_sphere(5)", true}};
+  for (const Case& k : cases) {
+    BaseDomainOptions opt;
+    opt.base_vertices = k.request;
+    opt.refuse_base_flips = true;
+    auto r = build_base_domain(k.mesh, opt);
+    REQUIRE(r.is_ok());
+    const ParamCheck c = check_parameterization(k.mesh, *r);
+    std::printf("%-16s request %zu: base %zu, base_flipped %zu, flipped %zu, crossings %zu\n", k.name, k.request,
+                r->base.points.size(), c.base_flipped_faces, c.flipped_triangles, c.crossing_curves);
+    INFO(k.name);
+    CHECK(c.base_flipped_faces == 0);
+    CHECK(c.flipped_triangles == 0);
+    CHECK(c.unchecked_triangles == 0);
+    CHECK(c.crossing_curves == 0);
+    CHECK(c.vertices_outside == 0);
+    CHECK(r->curve_failures == 0);
+    CHECK(c.base_euler == c.input_euler);
+    if (k.reaches) CHECK(std::abs(double(r->base.points.size()) - double(k.request)) <= 0.05 * double(k.request));
+    // The same base on one thread (the check runs on the heap builds' helper too).
+    opt.threads = 1;
+    auto one = build_base_domain(k.mesh, opt);
+    REQUIRE(one.is_ok());
+    CHECK(one->base.faces == r->base.faces);
+    bool same = one->input_param.size() == r->input_param.size();
+    for (size_t i = 0; same && i < r->input_param.size(); ++i)
+      same = one->input_param[i].face == r->input_param[i].face &&
+             std::equal(one->input_param[i].b, one->input_param[i].b + 3, r->input_param[i].b);
+    CHECK(same);
+  }
+}
+
 // HalfEdges (maps_flatten.cpp): opp[h] is the least half-edge running the
 // other way, out[v] the least half-edge from v, as a map of (from, to)
 // keeping each key's first half-edge gives, also where a directed edge

@@ -173,6 +173,7 @@ ComponentResult simplify_component(const TriMesh& input, const Component& comp, 
   st.repair_rounds = opt.flip_repair_rounds;
   st.id_ties = opt.id_ties;
   st.wide_check = opt.wide_flip_check;
+  st.patch_check = opt.refuse_base_flips && opt.refuse_flips;
   st.retry_charts = 0;  // from the first stall on (retry_charts)
   // The component's triangles, for the per-collapse flip check.
   if (opt.refuse_flips) {

@@ -59,6 +59,7 @@ struct MapsState {
   int repair_rounds = 0;  // BaseDomainOptions::flip_repair_rounds
   bool id_ties = true;    // BaseDomainOptions::id_ties
   bool wide_check = true; // BaseDomainOptions::wide_flip_check
+  bool patch_check = true;  // BaseDomainOptions::refuse_base_flips
   int retry_charts = 0;     // BaseDomainOptions::retry_charts, once the simplification stalled
   size_t other_charts = 0;  // collapses accepted in a chart other than the default
   size_t inconsistent = 0;  // bookkeeping mismatches (should stay 0)
@@ -736,6 +737,51 @@ class ModMapsT : public OpenMesh::Decimater::ModBaseT<MeshT> {
   }
   static constexpr double chart_powers_[5] = {1.0, 0.75, 0.5, 0.25, 0.0};
 
+  // No new fan face may point against the input surface it will carry
+  // (BaseDomainOptions::refuse_base_flips): the input triangles whose three
+  // vertices are relocated into fan face (v1, r_k, r_{k+1}) or sit at its
+  // corners sum to an area vector the face's normal must not oppose. The
+  // shape tests compare the new faces with the old star's faces only, so a
+  // face can turn over against its patch in steps over several levels.
+  // pending_ as the last flips_ok marked it (pmark_, pindex_).
+  bool patches_ok() {
+    const MapsState& st = *state_;
+    const size_t K = ring_.size();
+    patch_.assign(2 * K, Vec3(0, 0, 0));  // per fan face: with, without corner triangles
+    for (const Pending& q : pending_) {
+      for (uint32_t j = st.tri_begin[q.vertex]; j < st.tri_begin[q.vertex + 1]; ++j) {
+        const auto& T = st.tris[st.tri_list[j]];
+        // Once per triangle: from its first relocated vertex.
+        int first = -1;
+        for (int c = 0; c < 3 && first < 0; ++c)
+          if (pmark_[T[c]] == stamp_) first = c;
+        if (T[size_t(first)] != q.vertex) continue;
+        size_t k = 1;
+        while (k + 1 < K && faces_[k] != q.face) ++k;
+        if (k + 1 >= K) continue;
+        const uint32_t corner[3] = {uint32_t(ring_[0]), uint32_t(ring_[k]), uint32_t(ring_[k + 1])};
+        bool inside = true, at_corner = false;
+        for (uint32_t w : T) {
+          const bool c = w == corner[0] || w == corner[1] || w == corner[2];
+          at_corner = at_corner || c;
+          inside = inside && (pmark_[w] == stamp_ ? pending_[pindex_[w]].face == q.face : c);
+        }
+        if (!inside) continue;
+        const Vec3 a = cross(point_of(T[1]) - point_of(T[0]), point_of(T[2]) - point_of(T[0]));
+        patch_[2 * k] += a;
+        if (!at_corner) patch_[2 * k + 1] += a;
+      }
+    }
+    // The base assigns a level vertex to one of its faces (extract_level),
+    // so a triangle at a corner may count for the face or not: both sums.
+    const Vec3 p1 = pos_[0];
+    for (size_t k = 1; k + 1 < K; ++k) {
+      const Vec3 n = cross(pos_[k] - p1, pos_[k + 1] - p1);
+      if (dot(n, patch_[2 * k]) < 0 || dot(n, patch_[2 * k + 1]) < 0) return false;
+    }
+    return true;
+  }
+
   // The area cap on the relocated vertices (pending_): no new fan face may
   // carry more than area_cap·area_target, unless no face of the old star
   // carried less (then "not heavier than before").
@@ -829,6 +875,7 @@ class ModMapsT : public OpenMesh::Decimater::ModBaseT<MeshT> {
     record_chart(ci.v0v1, flat ? chart : first_chart);
     if (state_->area_cap > 0 && !mass_ok()) return refuse(15);
     if (!flat) return refuse(14);
+    if (state_->patch_check && !patches_ok()) return refuse(5);
     if (chart != first_chart) ++tally().other_charts;
     return true;
   }
@@ -878,7 +925,7 @@ class ModMapsT : public OpenMesh::Decimater::ModBaseT<MeshT> {
   std::vector<int8_t> chart_of_;  // record_chart: per half-edge
   std::vector<int> ring_, faces_;
   std::vector<typename MeshT::FaceHandle> outer_;
-  std::vector<Vec3> pos_, old_n_, outer_n_;
+  std::vector<Vec3> pos_, old_n_, outer_n_, patch_;
   std::vector<double> new_mass_;
   std::vector<P2> z_;
   std::vector<unsigned> mark_, pmark_, tmark_, fmark_;

@@ -53,6 +53,23 @@ struct BaseDomainOptions {
   // Refuse a collapse that would flip an input triangle in the level's
   // charts (the definition check_parameterization counts flips by).
   bool refuse_flips = true;
+  // Refuse a collapse whose new face's normal would oppose the input surface
+  // it carries (the area vector of the input triangles wholly in it, with
+  // and without those at its corners): check_parameterization's
+  // base_flipped_faces, which the shape tests miss since they compare a new
+  // face with the old star's faces only. Needs refuse_flips. Measured
+  // (session 10, bench_base_domain, automatic request; before -> after):
+  // base_flipped armadillo 2 -> 0 (base 104 -> 107), camel 1 -> 0 (72 ->
+  // 74), homer 1 -> 0 (40), elephant 1 -> 0 (48), femur 3 -> 0 (108 -> 124)
+  // but curve crossings femur 0 -> 8 (all on one curve that wanders around a
+  // base vertex; curve_failures 6 -> 5); bunny00, fandisk, knot1 unchanged;
+  // bumpy_sphere(5, 0.25, 12) at 12 stalls at 14 without, reaches 12 with.
+  // Off by default: downstream (nmc remesh --levels 4, rms_rel / non-normal
+  // % / flipped faces) elephant 9.87e-4 / 6.12 / 43 -> 1.76e-3 / 6.39 / 63,
+  // femur 6.48e-4 / 11.0 / 158 -> 5.78e-4 / 12.8 / 290, homer 7.16e-4 / 4.61
+  // / 17 -> 7.23e-4 / 4.83 / 18, armadillo 8.88e-4 / 4.47 / 52 -> 8.93e-4 /
+  // 4.55 / 48, camel 6.14e-4 / 10.0 / 96 -> 6.00e-4 / 9.84 / 83.
+  bool refuse_base_flips = false;
   // Surface-area balance (MAPS, Lee et al. 1998, §3.2, whose priority mixes
   // area and curvature): the quadric error of a collapse gets
   // area_weight·A²·(S/A)^area_power added, A = the component's surface area
@@ -227,7 +244,7 @@ struct BaseDomain {
   // kRefusalNames (counted per evaluated half-edge, its first failed test).
   std::vector<size_t> stall_refusals;
   static constexpr const char* kRefusalNames[16] = {
-      "boundary", "ring",       "link",      "valence",   "valence_v1", "unused5",     "flat_fan",  "quality",
+      "boundary", "ring",       "link",      "valence",   "valence_v1", "patch_flip",    "flat_fan",  "quality",
       "degenerate", "self_flip", "outer_dot", "left_dot", "right_dot", "fan_dot",    "param_flip", "area_cap"};
   std::vector<std::pair<std::string, double>> stage_seconds;  // "simplify", "assemble", "curves"
 };
