@@ -560,6 +560,37 @@ TEST_CASE("no base face is flipped against the input it carries", "[base_domain]
   }
 }
 
+// BaseDomainOptions::pass_unchartable: input triangles that no level chart
+// holds, left where a collapse ran on a stale answer, no longer refuse every
+// later collapse around them when none of their points moves. Measured
+// (session 10): this bumpy sphere of 40962 vertices stalls at 1821 base
+// vertices for a request of 164 without it (7049 of the stuck pass's 11520
+// refusals were such triangles), and reaches 164 with it.
+TEST_CASE("triangles without a chart before a collapse do not stall the simplification", "[base_domain]") {
+  const TriMesh mesh = test::bumpy_sphere(6);
+  BaseDomainOptions opt;
+  opt.base_vertices = 164;
+  opt.pass_unchartable = true;
+  auto r = build_base_domain(mesh, opt);
+  REQUIRE(r.is_ok());
+  const ParamCheck c = check_parameterization(mesh, *r);
+  std::printf("bumpy_sphere(6)  request 164: base %zu, flipped %zu, unchecked %zu, crossings %zu, base_flipped %zu\n",
+              r->base.points.size(), c.flipped_triangles, c.unchecked_triangles, c.crossing_curves,
+              c.base_flipped_faces);
+  CHECK(std::abs(double(r->base.points.size()) - 164.0) <= 0.05 * 164.0);
+  CHECK(r->stall_refusals.empty());
+  CHECK(c.vertices_outside == 0);
+  CHECK(c.flipped_triangles == 0);
+  CHECK(c.unchecked_triangles == 0);
+  CHECK(c.crossing_curves == 0);
+  CHECK(r->curve_failures == 0);
+  CHECK(c.base_euler == c.input_euler);
+  opt.threads = 1;
+  auto one = build_base_domain(mesh, opt);
+  REQUIRE(one.is_ok());
+  CHECK(one->base.faces == r->base.faces);
+}
+
 // HalfEdges (maps_flatten.cpp): opp[h] is the least half-edge running the
 // other way, out[v] the least half-edge from v, as a map of (from, to)
 // keeping each key's first half-edge gives, also where a directed edge

@@ -174,6 +174,7 @@ ComponentResult simplify_component(const TriMesh& input, const Component& comp, 
   st.id_ties = opt.id_ties;
   st.wide_check = opt.wide_flip_check;
   st.patch_check = opt.refuse_base_flips && opt.refuse_flips;
+  st.pass_unchartable = false;  // from the first stall on (pass_unchartable)
   st.retry_charts = 0;  // from the first stall on (retry_charts)
   // The component's triangles, for the per-collapse flip check.
   if (opt.refuse_flips) {
@@ -263,6 +264,12 @@ ComponentResult simplify_component(const TriMesh& input, const Component& comp, 
         // whose z^a chart flips input triangles (BaseDomainOptions::retry_charts).
         if (relax >= opt.max_relax_steps && opt.retry_charts > 0 && st.retry_charts == 0 && st.refused[14] > 0) {
           st.retry_charts = opt.retry_charts;
+          continue;
+        }
+        // Stalled there with param_flip refusals: triangles that had no chart
+        // before a collapse no longer refuse it (BaseDomainOptions::pass_unchartable).
+        if (relax >= opt.max_relax_steps && opt.pass_unchartable && !st.pass_unchartable && st.refused[14] > 0) {
+          st.pass_unchartable = true;
           continue;
         }
         if (relax >= opt.max_relax_steps) {

@@ -60,6 +60,7 @@ struct MapsState {
   bool id_ties = true;    // BaseDomainOptions::id_ties
   bool wide_check = true; // BaseDomainOptions::wide_flip_check
   bool patch_check = true;  // BaseDomainOptions::refuse_base_flips
+  bool pass_unchartable = false;  // BaseDomainOptions::pass_unchartable
   int retry_charts = 0;     // BaseDomainOptions::retry_charts, once the simplification stalled
   size_t other_charts = 0;  // collapses accepted in a chart other than the default
   size_t inconsistent = 0;  // bookkeeping mismatches (should stay 0)
@@ -650,6 +651,14 @@ class ModMapsT : public OpenMesh::Decimater::ModBaseT<MeshT> {
           if (outside) tval_epoch_[t] = epoch, tval_[t] = int8_t(o);
         } else {
           o = orientation_in_level(P, pos, ring, state_->id_ties);
+        }
+        // Not worse than before (BaseDomainOptions::pass_unchartable): a
+        // triangle none of whose points moves and that no chart holds after
+        // the collapse, none held before it either (rules 1–2 saw the same
+        // points; rule 3 with the rings as they are now).
+        if (o == 0 && still && st.pass_unchartable) {
+          auto before = [&](uint32_t c) { return current_ring(c); };
+          if (orientation_around_vertex(P, pos, before, state_->id_ties) == 0) continue;
         }
         if (o <= 0) {
           const bool moved = pmark_[T[0]] == stamp_ || pmark_[T[1]] == stamp_ || pmark_[T[2]] == stamp_;

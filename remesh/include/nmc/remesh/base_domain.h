@@ -70,6 +70,27 @@ struct BaseDomainOptions {
   // / 17 -> 7.23e-4 / 4.83 / 18, armadillo 8.88e-4 / 4.47 / 52 -> 8.93e-4 /
   // 4.55 / 48, camel 6.14e-4 / 10.0 / 96 -> 6.00e-4 / 9.84 / 83.
   bool refuse_base_flips = false;
+  // The flip check (refuse_flips) refuses a collapse when some input
+  // triangle near it has no level chart (maps_orient.h rules 1–3). With
+  // pass_unchartable, once the simplification has stalled at its loosest
+  // thresholds with param_flip refusals, a triangle none of whose points
+  // moves and that had no chart before the collapse either no longer
+  // refuses it (not worse than before): such triangles (left, presumably,
+  // by collapses taken on stale answers, see recheck; not traced) otherwise
+  // block every collapse around them for good. Measured (session 10): bumpy_sphere(6)
+  // at 164 stalls at 1821 without (stuck pass: 7049 of 11520 refusals are
+  // param_flip, all of them triangles without a chart, 4358 of those with
+  // no point moving), reaches 164 with it: flips and crossings 0,
+  // base_flipped 2 -> 1; nmc remesh --levels 4 --base-vertices 164
+  // (before: the stalled base of 1821) rms_rel 8.92e-5 -> 8.45e-5, output
+  // 465666 -> 41474 vertices, non-normal 2.53 -> 1.84 %, flipped faces 53 ->
+  // 1, self-intersections 102 -> 0. Runs that do not stall are unchanged, and so
+  // are the dev set's stalled ones (camel 72, femur 108: byte-identical;
+  // their stuck passes have no such triangles), so nmc remesh on the dev
+  // set is unchanged. Applied from the first pass on instead, it reached 164
+  // with 8.5 s simplify CPU (20 s either way otherwise), but changed every
+  // dev-set base and added flips (knot1 0 -> 2) and stalls (homer 40 -> 46).
+  bool pass_unchartable = true;
   // Surface-area balance (MAPS, Lee et al. 1998, §3.2, whose priority mixes
   // area and curvature): the quadric error of a collapse gets
   // area_weight·A²·(S/A)^area_power added, A = the component's surface area
