@@ -293,8 +293,10 @@ StatusOr<NormalRemeshResult> remesh_normal(const TriMesh& input, const BaseDomai
       if (options.floater) {
         detail::FloaterOptions fo;
         std::vector<detail::FloaterStats> st(ov.patches.size());
-        detail::parallel_for(ov.patches.size(), options.threads,
-                     [&](size_t f) { detail::floater_solve(ov.patches[f], fo, &st[f]); });
+        // Grain 1: a base has tens to hundreds of patches, each a costly solve.
+        detail::parallel_for(
+            ov.patches.size(), options.threads, [&](size_t f) { detail::floater_solve(ov.patches[f], fo, &st[f]); },
+            1);
       }
       detail::build_grids(ov);
       res.stage_seconds.emplace_back("floater", seconds_since(t0));
