@@ -155,6 +155,17 @@ FinestFitStats fit_finest_level(const TriMesh& input, const InputTree& input_tre
       X[Vp + e] = finest_points[Vp + e] + dir[e] * t[i];
     }
   };
+  // Puts a face's moved corners back to their pierced points; true if one moved.
+  auto revert_corners = [&](uint32_t fi) {
+    bool moved = false;
+    for (uint32_t v : faces[fi])
+      if (var[v] >= 0 && t[var[v]] != 0) {
+        t[var[v]] = 0;
+        ++stats.reverted;
+        moved = true;
+      }
+    return moved;
+  };
   auto coef_of = [&](const Face& f, const double w[3], const Vec3& n, Row& row) {
     for (int k = 0; k < 3; ++k) row.coef[k] = var[f[k]] >= 0 ? w[k] * dot(n, dir[f[k] - Vp]) : 0.0;
   };
@@ -273,15 +284,8 @@ FinestFitStats fit_finest_level(const TriMesh& input, const InputTree& input_tre
                      (!against_before[fi] && against_input(X, f, n));
       }, 64);
       bool changed = false;
-      for (size_t fi = 0; fi < nF; ++fi) {
-        if (!turned[fi]) continue;
-        for (uint32_t v : faces[fi])
-          if (var[v] >= 0 && t[var[v]] != 0) {
-            t[var[v]] = 0;
-            ++stats.reverted;
-            changed = true;
-          }
-      }
+      for (size_t fi = 0; fi < nF; ++fi)
+        if (turned[fi]) changed |= revert_corners(static_cast<uint32_t>(fi));
       if (!changed) break;
     }
     place();
@@ -295,14 +299,10 @@ FinestFitStats fit_finest_level(const TriMesh& input, const InputTree& input_tre
       std::vector<std::pair<uint32_t, uint32_t>> fresh;
       std::set_difference(now.begin(), now.end(), had.begin(), had.end(), std::back_inserter(fresh));
       bool changed = false;
-      for (const auto& [f, g] : fresh)
-        for (uint32_t fi : {f, g})
-          for (uint32_t v : faces[fi])
-            if (var[v] >= 0 && t[var[v]] != 0) {
-              t[var[v]] = 0;
-              ++stats.reverted;
-              changed = true;
-            }
+      for (const auto& [f, g] : fresh) {
+        changed |= revert_corners(f);
+        changed |= revert_corners(g);
+      }
       if (!changed) break;
     }
   }
