@@ -35,9 +35,13 @@ struct FinestFitOptions {
   bool enabled = false;
   // Tikhonov weight on the offsets, relative to each vertex's own data term
   // (the diagonal of the normal equations). Measured at 4 levels (nmc remesh):
-  // knot1 RMS/diag 3.13e-4 unfitted, 2.53e-4 at 0.05, 2.32e-4 at 0.5 and 1;
-  // fandisk and homer the same within 1 % from 0.05 to 0.5.
-  double lambda = 0.5;
+  // knot1 RMS/diag 3.13e-4 unfitted, 2.53e-4 at 0.05, 2.32e-4 at 0.5 and 1,
+  // 2.43e-4 at 2; fandisk, homer, camel about 5 % above 0.5's RMS at 2. The
+  // default is 2 for the rate (session 10, full nmc bench, 0.5 -> 2): average
+  // BD-rate vs draco-cl7 -60.5 -> -60.7 %, smaller than Draco from 50 to 75 dB
+  // on 3 -> 4 of 8 meshes; at 5 levels the stiffer fit spends fewer bits on
+  // the finest coefficients (camel, 144 base vertices: 10.34 -> 9.14 bpv at 75 dB).
+  double lambda = 2;
   int outer_iterations = 2;  // each re-finds the closest points
   int cg_max_iterations = 200;
   double cg_tolerance = 1e-6;  // relative residual of the normal equations
