@@ -8,7 +8,7 @@
 //                     [--area-weight W] [--area-power P] [--area-cap C] [--repair ROUNDS] [--recheck|--no-recheck]
 //                     [--id-ties|--no-id-ties] [--narrow] [--retry-charts N]
 //                     [--refuse-base-flips] [--[no-]pass-unchartable] [--threads T]
-//                     [--vis PREFIX] mesh.obj ...
+//                     [--chart-memo 0|1|2] [--vis PREFIX] mesh.obj ...
 // A base that stopped above its request prints the last pass's refusals by test.
 // "area max/med" is the max/median input surface area carried by a base face
 // (base_face_surface_areas).
@@ -112,6 +112,7 @@ int main(int argc, char** argv) {
     else if (a == "--pass-unchartable") g_opt.pass_unchartable = true;
     else if (a == "--no-pass-unchartable") g_opt.pass_unchartable = false;
     else if (a == "--threads" && i + 1 < argc) g_opt.threads = std::atoi(argv[++i]);
+    else if (a == "--chart-memo" && i + 1 < argc) g_opt.chart_memo = std::atoi(argv[++i]);
     else files.push_back(a);
   }
   int failures = 0;

@@ -653,3 +653,41 @@ TEST_CASE("the simplification gives the same base on one thread or two", "[base_
     check_same_domain(*one, *two);
   }
 }
+
+// The flip check keeps rule-3 charts of unmoved triangles around vertices
+// outside the star until their points or that vertex's ring change
+// (BaseDomainOptions::chart_memo): the same base, parameterization and
+// refusal counts as computing them afresh, on one thread or two. Mode 2
+// compares every kept value with a fresh one and fails the build on a
+// mismatch, so a missed invalidation fails here.
+TEST_CASE("the flip check's chart memo gives the same base as charting afresh", "[base_domain]") {
+  struct Case {
+    TriMesh mesh;
+    size_t request;
+    int retry_charts;
+    const char* name;
+  };
+  const Case cases[] = {{test::torus(96, 12, 1.0, 0.06), 24, 0, "thin torus"},
+                        {test::torus(64, 16, 1.0, 0.2), 10, 4, "torus, other charts"},
+                        {test::two_components(3), 30, 0, "two components"}};
+  for (const Case& k : cases) {
+    INFO(k.name);
+    BaseDomainOptions opt;
+    opt.base_vertices = k.request;
+    opt.retry_charts = k.retry_charts;
+    opt.chart_memo = 0;
+    opt.threads = 1;
+    auto fresh = build_base_domain(k.mesh, opt);
+    REQUIRE(fresh.is_ok());
+    CHECK(fresh->base.points.size() < k.mesh.points.size() / 10);  // it simplified
+    for (int threads : {1, 2})
+      for (int memo : {1, 2}) {
+        INFO("threads " << threads << ", chart_memo " << memo);
+        opt.threads = threads;
+        opt.chart_memo = memo;
+        auto kept = build_base_domain(k.mesh, opt);
+        REQUIRE(kept.is_ok());  // chart_memo 2: no kept value differed from a fresh one
+        check_same_domain(*fresh, *kept);
+      }
+  }
+}

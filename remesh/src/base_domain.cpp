@@ -176,6 +176,7 @@ ComponentResult simplify_component(const TriMesh& input, const Component& comp, 
   st.patch_check = opt.refuse_base_flips && opt.refuse_flips;
   st.pass_unchartable = false;  // from the first stall on (pass_unchartable)
   st.retry_charts = 0;  // from the first stall on (retry_charts)
+  st.chart_memo = opt.chart_memo;
   // The component's triangles, for the per-collapse flip check.
   if (opt.refuse_flips) {
     st.tri_begin.assign(comp.verts.size() + 1, 0);

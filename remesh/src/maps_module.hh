@@ -65,6 +65,13 @@ struct MapsState {
   size_t other_charts = 0;  // collapses accepted in a chart other than the default
   size_t inconsistent = 0;  // bookkeeping mismatches (should stay 0)
   size_t collapses = 0;
+  // flips_ok's memo of rule 3 per triangle and vertex outside the star
+  // (BaseDomainOptions::chart_memo): 0 off, 1 on, 2 on and every reuse
+  // checked against a fresh value (a mismatch counts as inconsistent).
+  // changed[v]: the number of the collapse that last changed mesh vertex
+  // v's ring (1-based), 0 never.
+  int chart_memo = 1;
+  std::vector<size_t> changed;
   size_t refused[16] = {};  // per legality test (BaseDomain::kRefusalNames), counted per evaluation
   // Flips the check found, by kind (NMC_MAPS_DEBUG prints them at a stall):
   // index (no chart ? 2 : 0) + (a point of the triangle moved ? 1 : 0).
@@ -91,6 +98,7 @@ struct MapsState {
     assign.assign(n_vertices, Assignment{});
     carried.assign(n_faces, {});
     face_mass.assign(n_faces, 0.0);
+    changed.assign(n_vertices, 0);
     if (mass.size() != n_vertices) mass.assign(n_vertices, 0.0);
   }
 };
@@ -229,6 +237,7 @@ class ModMapsT : public OpenMesh::Decimater::ModBaseT<MeshT> {
   void preprocess_collapse(const CollapseInfo& ci) override {
     pending_.clear();
     pending_faces_.clear();
+    mark_changed(ci.v0);
     if (!gather(ci)) {
       ++state_->inconsistent;
       return;
@@ -269,8 +278,10 @@ class ModMapsT : public OpenMesh::Decimater::ModBaseT<MeshT> {
     }
     for (const Pending& q : pending_) {
       if (!tfaces_ok_.empty())
-        for (uint32_t j = state_->tri_begin[q.vertex]; j < state_->tri_begin[q.vertex + 1]; ++j)
+        for (uint32_t j = state_->tri_begin[q.vertex]; j < state_->tri_begin[q.vertex + 1]; ++j) {
           tfaces_ok_[state_->tri_list[j]] = 0;
+          treassigned_[state_->tri_list[j]] = uint32_t(state_->collapses + 1);
+        }
       state_->assign[q.vertex] = q.a;
       state_->carried[q.face].push_back(q.vertex);
       state_->face_mass[q.face] += state_->mass[q.vertex];
@@ -547,6 +558,8 @@ class ModMapsT : public OpenMesh::Decimater::ModBaseT<MeshT> {
     if (tval_.size() < st.tris.size()) {
       tval_.resize(st.tris.size(), 0), tval_epoch_.resize(st.tris.size(), 0);
       tfaces_.resize(st.tris.size(), 0), tfaces_ok_.resize(st.tris.size(), 0);
+      treassigned_.resize(st.tris.size(), 0);
+      vchart_.resize(9 * st.tris.size(), 0), vchart_time_.resize(9 * st.tris.size(), 0);
     }
     ++stamp_;
     for (size_t i = 0; i < pending_.size(); ++i) {
@@ -647,7 +660,7 @@ class ModMapsT : public OpenMesh::Decimater::ModBaseT<MeshT> {
           o = tval_[t];
         } else if (still) {
           if (!tfaces_ok_[t]) tfaces_ok_[t] = 1, tfaces_[t] = int8_t(orientation_in_faces(P, pos));
-          o = tfaces_[t] != 0 ? tfaces_[t] : orientation_around_vertex(P, pos, ring, state_->id_ties);
+          o = tfaces_[t] != 0 ? tfaces_[t] : still_around_vertex(t, P, pos, ring, v0);
           if (outside) tval_epoch_[t] = epoch, tval_[t] = int8_t(o);
         } else {
           o = orientation_in_level(P, pos, ring, state_->id_ties);
@@ -669,6 +682,54 @@ class ModMapsT : public OpenMesh::Decimater::ModBaseT<MeshT> {
         }
       }
     return flipped_.empty();
+  }
+
+  // Rule 3 (orientation_around_vertex) for unmoved input triangle t with
+  // points P: around a vertex of star(v0) with its ring after the collapse,
+  // around any other with its ring as it is, whose value is kept per
+  // triangle and candidate until the triangle's points are reassigned
+  // (treassigned_) or that ring changes (MapsState::changed), not only
+  // until the mesh changes: a heap build asks the same triangles for many
+  // stars, each of which changes the rings of a few corners only.
+  template <class Pos, class Ring>
+  int still_around_vertex(uint32_t t, const TriplePoint P[3], Pos& pos, Ring& ring, uint32_t v0) {
+    const MapsState& st = *state_;
+    if (st.chart_memo <= 0) return orientation_around_vertex(P, pos, ring, st.id_ties);
+    uint32_t cand[9];
+    const int nc = vertex_chart_candidates(P, cand);
+    int result = 0;
+    for (int ic = 0; ic < nc; ++ic) {
+      const uint32_t c = cand[ic];
+      if (!vertex_chart_possible(P, c)) continue;
+      int o;
+      if (c == v0 || smark_[c] == stamp_) {
+        o = orientation_at_vertex(P, c, ring(c), pos, st.id_ties);
+      } else {
+        const size_t slot = 9 * size_t(t) + size_t(ic);
+        const uint32_t when = vchart_time_[slot];  // collapses + 1 when computed, 0 never
+        const bool kept = when != 0 && when - 1 >= treassigned_[t] && when - 1 >= st.changed[c];
+        if (kept && st.chart_memo == 1) {
+          o = vchart_[slot];
+        } else {
+          o = orientation_at_vertex(P, c, ring(c), pos, st.id_ties);
+          if (kept && o != vchart_[slot]) ++tally().inconsistent;  // chart_memo 2: a reuse would have differed
+          vchart_[slot] = int8_t(o);
+          vchart_time_[slot] = uint32_t(st.collapses + 1);
+        }
+      }
+      if (o < 0) return -1;
+      if (o > 0) result = 1;
+    }
+    return result;
+  }
+
+  // Before collapsing v0: the rings of v0, v1 and v0's ring change.
+  void mark_changed(typename MeshT::VertexHandle v0) {
+    MapsState& st = *state_;
+    if (st.changed.size() < Base::mesh().n_vertices()) st.changed.resize(Base::mesh().n_vertices(), 0);
+    const size_t n = st.collapses + 1;
+    st.changed[size_t(v0.idx())] = n;
+    for (auto w : Base::mesh().vv_range(v0)) st.changed[size_t(w.idx())] = n;
   }
 
   // The input triangles with a vertex carried by face f but not all three
@@ -963,6 +1024,12 @@ class ModMapsT : public OpenMesh::Decimater::ModBaseT<MeshT> {
   // until the mesh changes.
   std::vector<int8_t> tfaces_;
   std::vector<char> tfaces_ok_;
+  // still_around_vertex: per triangle, the collapse (1-based) that last
+  // reassigned one of its points; per triangle and candidate (9 slots),
+  // rule 3's value and collapses + 1 when computed (0 never).
+  std::vector<uint32_t> treassigned_;
+  std::vector<int8_t> vchart_;
+  std::vector<uint32_t> vchart_time_;
   unsigned stamp_ = 0;
   std::vector<Pending> pending_;
   std::vector<PendingFace> pending_faces_;

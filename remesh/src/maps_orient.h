@@ -160,106 +160,121 @@ int orientation_in_faces(const TriplePoint P[3], Pos&& pos) {
   return 0;
 }
 
-// Rule 3 of orientation_in_level (for points rules 1–2 do not chart).
-template <class Pos, class Ring>
-int orientation_around_vertex(const TriplePoint P[3], Pos&& pos, Ring&& ring, bool id_ties = true) {
-  auto sign = [](double area) { return area > 0 ? 1 : -1; };
-  // 3. Around a common vertex: candidates are the corners of the points.
-  uint32_t cand[9];
+// Rule 3's candidates: the corners of the points, each once, in order of
+// first mention; returns how many (at most 9).
+inline int vertex_chart_candidates(const TriplePoint P[3], uint32_t cand[9]) {
   int nc = 0;
   for (int i = 0; i < 3; ++i)
     for (uint32_t c : P[i].tri)
       if (!contains(cand, nc, c)) cand[nc++] = c;
-  // A point inside a face (no zero coordinate) lies in a face around c only
-  // if c is one of its corners.
-  auto possible = [&](uint32_t c) {
-    for (int i = 0; i < 3; ++i)
-      if (P[i].b[0] > 0 && P[i].b[1] > 0 && P[i].b[2] > 0 && P[i].tri[0] != c && P[i].tri[1] != c &&
-          P[i].tri[2] != c)
-        return false;
-    return true;
-  };
+  return nc;
+}
+
+// Whether the points can lie in faces around c: a point inside a face (no
+// zero coordinate) does only if c is one of its corners.
+inline bool vertex_chart_possible(const TriplePoint P[3], uint32_t c) {
+  for (int i = 0; i < 3; ++i)
+    if (P[i].b[0] > 0 && P[i].b[1] > 0 && P[i].b[2] > 0 && P[i].tri[0] != c && P[i].tri[1] != c && P[i].tri[2] != c)
+      return false;
+  return true;
+}
+
+// Rule 3 around one candidate c with ring R (nullptr: unknown): −1 flipped
+// or degenerate, +1 counter-clockwise, 0 if c does not chart the points.
+// Depends only on the points, c's ring and the positions, so callers may
+// keep it while those do not change (maps_module.hh's flips_ok).
+template <class Pos>
+int orientation_at_vertex(const TriplePoint P[3], uint32_t c, LevelRing* R, Pos&& pos, bool id_ties = true) {
+  auto sign = [](double area) { return area > 0 ? 1 : -1; };
+  if (!R || R->nb.size() < 3) return 0;
+  const std::vector<uint32_t>& nb = R->nb;
+  const size_t K = nb.size();
+  // Faces around c that hold each point (an edge point: two; c itself: all),
+  // increasing: holds[i][0 .. nh[i]).
+  static thread_local std::vector<uint32_t> hold_buf[3];
+  const uint32_t* holds[3];
+  size_t nh[3];
+  for (int i = 0; i < 3; ++i) {
+    if (hold_buf[i].size() < K) hold_buf[i].resize(K);
+    uint32_t* H = hold_buf[i].data();
+    size_t n = 0;
+    // held_by(P[i], c, nb[k], nb[k+1]): its vertices other than c (with a
+    // non-zero coordinate) are among nb[k], nb[k+1].
+    uint32_t x[3];
+    int nx = 0;
+    for (int j = 0; j < 3; ++j)
+      if (P[i].b[j] != 0 && P[i].tri[j] != c && !contains(x, nx, P[i].tri[j])) x[nx++] = P[i].tri[j];
+    if (nx == 0) {
+      for (size_t k = 0; k < K; ++k) H[n++] = uint32_t(k);
+    } else if (nx == 1) {
+      for (size_t k = 0; k < K; ++k)
+        if (nb[k] == x[0] || nb[k + 1 < K ? k + 1 : 0] == x[0]) H[n++] = uint32_t(k);
+    } else if (nx == 2) {
+      for (size_t k = 0; k < K; ++k) {
+        const uint32_t a = nb[k], b = nb[k + 1 < K ? k + 1 : 0];
+        if ((a == x[0] && b == x[1]) || (a == x[1] && b == x[0])) H[n++] = uint32_t(k);
+      }
+    }
+    holds[i] = H;
+    nh[i] = n;
+    if (n == 0) return 0;
+  }
+  // Shortest run of faces s, s+1, ..., s+len-1 meeting every point's faces.
+  // holds[i] is increasing, so the nearest face at or after s (cyclically)
+  // is the first one ≥ s, else the first one: next[i] walks along with s.
+  size_t best_s = 0, best_len = K + 1;
+  size_t next[3] = {0, 0, 0};
+  for (size_t s = 0; s < K; ++s) {
+    size_t len = 1;
+    for (int i = 0; i < 3; ++i) {
+      const uint32_t* H = holds[i];
+      const size_t n = nh[i];
+      if (n == K) continue;  // c itself
+      while (next[i] < n && H[next[i]] < s) ++next[i];
+      const size_t reach = next[i] < n ? H[next[i]] - s : H[0] + K - s;
+      len = std::max(len, reach + 1);
+    }
+    // Ties go to the run starting at the least vertex id, not the first
+    // in ring order: the level (OpenMesh) and the base (param_check) start
+    // their rings at different neighbours, and ids keep their order there.
+    if (len < best_len || (id_ties && len == best_len && nb[s] < nb[best_s])) best_len = len, best_s = s;
+  }
+  best_len = std::max<size_t>(best_len, 1);
+  // Unfold faces best_s .. best_s+len-1 around c: c at the origin, the
+  // true edge lengths and angles.
+  if (!R->measured) R->measure(pos(c), pos);
+  for (size_t j = 0; j <= best_len; ++j)
+    if (!(R->radius[(best_s + j) % K] > 0)) return -1;
+  const P2* at = R->unfolded(best_s, best_len);
+  P2 z[3];
+  for (int i = 0; i < 3; ++i) {
+    bool found = false;
+    for (size_t j = 0; j < best_len && !found; ++j) {
+      double b[3];
+      const size_t k = (best_s + j) % K;
+      if (!on_triple(P[i], {c, nb[k], nb[(k + 1) % K]}, b)) continue;
+      z[i] = b[1] * at[j] + b[2] * at[j + 1];
+      found = true;
+    }
+    if (!found) return 0;
+  }
+  return sign(orient2(z[0], z[1], z[2]));
+}
+
+// Rule 3 of orientation_in_level (for points rules 1–2 do not chart): −1 if
+// any candidate gives −1, else +1 if any gives +1, else 0 (so the answer
+// does not depend on the order the candidates are asked in).
+template <class Pos, class Ring>
+int orientation_around_vertex(const TriplePoint P[3], Pos&& pos, Ring&& ring, bool id_ties = true) {
+  uint32_t cand[9];
+  const int nc = vertex_chart_candidates(P, cand);
   int result = 0;
   for (int ic = 0; ic < nc; ++ic) {
     const uint32_t c = cand[ic];
-    if (!possible(c)) continue;
-    LevelRing* R = ring(c);
-    if (!R || R->nb.size() < 3) continue;
-    const std::vector<uint32_t>& nb = R->nb;
-    const size_t K = nb.size();
-    // Faces around c that hold each point (an edge point: two; c itself: all),
-    // increasing: holds[i][0 .. nh[i]).
-    static thread_local std::vector<uint32_t> hold_buf[3];
-    const uint32_t* holds[3];
-    size_t nh[3];
-    bool ok = true;
-    for (int i = 0; i < 3 && ok; ++i) {
-      if (hold_buf[i].size() < K) hold_buf[i].resize(K);
-      uint32_t* H = hold_buf[i].data();
-      size_t n = 0;
-      // held_by(P[i], c, nb[k], nb[k+1]): its vertices other than c (with a
-      // non-zero coordinate) are among nb[k], nb[k+1].
-      uint32_t x[3];
-      int nx = 0;
-      for (int j = 0; j < 3; ++j)
-        if (P[i].b[j] != 0 && P[i].tri[j] != c && !contains(x, nx, P[i].tri[j])) x[nx++] = P[i].tri[j];
-      if (nx == 0) {
-        for (size_t k = 0; k < K; ++k) H[n++] = uint32_t(k);
-      } else if (nx == 1) {
-        for (size_t k = 0; k < K; ++k)
-          if (nb[k] == x[0] || nb[k + 1 < K ? k + 1 : 0] == x[0]) H[n++] = uint32_t(k);
-      } else if (nx == 2) {
-        for (size_t k = 0; k < K; ++k) {
-          const uint32_t a = nb[k], b = nb[k + 1 < K ? k + 1 : 0];
-          if ((a == x[0] && b == x[1]) || (a == x[1] && b == x[0])) H[n++] = uint32_t(k);
-        }
-      }
-      holds[i] = H;
-      nh[i] = n;
-      ok = n > 0;
-    }
-    if (!ok) continue;
-    // Shortest run of faces s, s+1, ..., s+len-1 meeting every point's faces.
-    // holds[i] is increasing, so the nearest face at or after s (cyclically)
-    // is the first one ≥ s, else the first one: next[i] walks along with s.
-    size_t best_s = 0, best_len = K + 1;
-    size_t next[3] = {0, 0, 0};
-    for (size_t s = 0; s < K; ++s) {
-      size_t len = 1;
-      for (int i = 0; i < 3; ++i) {
-        const uint32_t* H = holds[i];
-        const size_t n = nh[i];
-        if (n == K) continue;  // c itself
-        while (next[i] < n && H[next[i]] < s) ++next[i];
-        const size_t reach = next[i] < n ? H[next[i]] - s : H[0] + K - s;
-        len = std::max(len, reach + 1);
-      }
-      // Ties go to the run starting at the least vertex id, not the first
-      // in ring order: the level (OpenMesh) and the base (param_check) start
-      // their rings at different neighbours, and ids keep their order there.
-      if (len < best_len || (id_ties && len == best_len && nb[s] < nb[best_s])) best_len = len, best_s = s;
-    }
-    best_len = std::max<size_t>(best_len, 1);
-    // Unfold faces best_s .. best_s+len-1 around c: c at the origin, the
-    // true edge lengths and angles.
-    if (!R->measured) R->measure(pos(c), pos);
-    for (size_t j = 0; j <= best_len; ++j)
-      if (!(R->radius[(best_s + j) % K] > 0)) return -1;
-    const P2* at = R->unfolded(best_s, best_len);
-    P2 z[3];
-    for (int i = 0; i < 3 && ok; ++i) {
-      ok = false;
-      for (size_t j = 0; j < best_len && !ok; ++j) {
-        double b[3];
-        const size_t k = (best_s + j) % K;
-        if (!on_triple(P[i], {c, nb[k], nb[(k + 1) % K]}, b)) continue;
-        z[i] = b[1] * at[j] + b[2] * at[j + 1];
-        ok = true;
-      }
-    }
-    if (!ok) continue;
-    if (sign(orient2(z[0], z[1], z[2])) < 0) return -1;
-    result = 1;
+    if (!vertex_chart_possible(P, c)) continue;
+    const int o = orientation_at_vertex(P, c, ring(c), pos, id_ties);
+    if (o < 0) return -1;
+    if (o > 0) result = 1;
   }
   return result;
 }

@@ -204,6 +204,13 @@ struct BaseDomainOptions {
   // Threads for the simplification's heap builds (2 at most are used); the
   // base does not depend on it.
   int threads = 2;
+  // Keep the per-collapse flip check's rule-3 charts of unmoved triangles
+  // around vertices outside the star until their points or that vertex's
+  // ring change (remesh/src/maps_module.hh, still_around_vertex); the base
+  // is the same either way. 0 off, 1 on, 2 on and every reuse checked
+  // against a fresh value (a mismatch fails the build as a bookkeeping
+  // mismatch).
+  int chart_memo = 1;
   // Keep Snapshots of intermediate levels (later stages need them): after
   // the first level whose vertex count is at most snapshot_shrink times that
   // of the previous snapshot (the input for the first), and the base.
