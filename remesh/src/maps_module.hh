@@ -494,7 +494,8 @@ class ModMapsT : public OpenMesh::Decimater::ModBaseT<MeshT> {
     return out;
   }
   // The ring of level vertex c as it is now (ring_after of a vertex outside
-  // the star), walked and measured once while the mesh does not change.
+  // the star), walked and measured once while c's ring does not change
+  // (MapsState::changed; with chart_memo off, while the mesh does not).
   LevelRing* current_ring(uint32_t c) {
     const size_t epoch = state_->collapses + 1;
     if (cur_epoch_.size() < state_->assign.size()) {
@@ -502,13 +503,21 @@ class ModMapsT : public OpenMesh::Decimater::ModBaseT<MeshT> {
       cur_ok_.resize(state_->assign.size(), 0);
       cur_rings_.resize(state_->assign.size());
     }
-    if (cur_epoch_[c] != epoch) {
+    if (!current_ring_kept(c)) {
       cur_epoch_[c] = epoch;
       LevelRing& R = cur_rings_[c];
       R.measured = false;
       cur_ok_[c] = walk_ring(c, R.nb);
+    } else if (state_->chart_memo == 2 && cur_epoch_[c] != epoch) {  // kept across collapses: check
+      const bool ok = walk_ring(c, check_ring_);
+      if (ok != bool(cur_ok_[c]) || (ok && check_ring_ != cur_rings_[c].nb)) ++tally().inconsistent;
     }
     return cur_ok_[c] ? &cur_rings_[c] : nullptr;
+  }
+  bool current_ring_kept(uint32_t c) const {
+    const size_t when = c < cur_epoch_.size() ? cur_epoch_[c] : 0;  // collapses + 1 when walked, 0 never
+    if (state_->chart_memo <= 0) return when == state_->collapses + 1;
+    return when != 0 && when - 1 >= state_->changed[c];
   }
   // Neighbours of level vertex c counter-clockwise, from its half-edge.
   bool walk_ring(uint32_t c, std::vector<uint32_t>& out) {
@@ -585,6 +594,9 @@ class ModMapsT : public OpenMesh::Decimater::ModBaseT<MeshT> {
           if (rings_used_ == rings_.size()) rings_.emplace_back();
           LevelRing& R = rings_[rings_used_];
           R.measured = false;
+          // Measurements shared with the ring as it is (not with chart_memo
+          // 2, which checks the kept values against fresh ones).
+          R.like = st.chart_memo == 1 && current_ring_kept(c) && cur_ok_[c] ? &cur_rings_[c] : nullptr;
           rslot_[c] = ring_after(ci, c, R.nb) ? int(rings_used_++) : -1;
         }
       }
@@ -1013,6 +1025,7 @@ class ModMapsT : public OpenMesh::Decimater::ModBaseT<MeshT> {
   size_t rings_used_ = 0;
   std::vector<unsigned> smark_;     // flips_ok: ring vertices of this collapse
   std::vector<LevelRing> cur_rings_;  // current_ring: per vertex
+  std::vector<uint32_t> check_ring_;  // current_ring with chart_memo 2
   std::vector<size_t> cur_epoch_;     // collapses + 1 when walked, 0 never
   std::vector<char> cur_ok_;
   std::vector<int8_t> tval_;        // flips_ok: a triangle's value in the level as it is

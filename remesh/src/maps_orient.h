@@ -65,19 +65,42 @@ inline bool held_by(const TriplePoint& p, uint32_t a, uint32_t b, uint32_t c) {
 // Callers keep these across triangles (a collapse check asks for the same
 // few rings many times).
 struct LevelRing {
+  static double angle_between(const Vec3& e0, const Vec3& e) { return std::atan2(norm(cross(e0, e)), dot(e0, e)); }
   std::vector<uint32_t> nb;
   std::vector<double> radius;  // |nb[k] − c|
   std::vector<double> theta;   // angle between nb[k] − c and nb[k+1] − c, radians
   bool measured = false;
+  // Optional: a ring of the same centre (the ring before a collapse, for
+  // the ring after it) whose measurements, if it has them, are copied for
+  // the neighbours and consecutive pairs it shares: the same values (the
+  // same operations on the same positions), computed once.
+  const LevelRing* like = nullptr;
   template <class Pos>
   void measure(const Vec3& C, Pos&& pos) {
     const size_t K = nb.size();
     radius.resize(K);
     theta.resize(K);
-    for (size_t k = 0; k < K; ++k) radius[k] = norm(pos(nb[k]) - C);
+    const LevelRing* L = like && like->measured ? like : nullptr;
+    const size_t KL = L ? L->nb.size() : 0;
+    size_t j = 0;  // L's index of nb[k] (guessed: the rings differ in a few places)
     for (size_t k = 0; k < K; ++k) {
-      const Vec3 e0 = pos(nb[k]) - C, e = pos(nb[(k + 1) % K]) - C;
-      theta[k] = std::atan2(norm(cross(e0, e)), dot(e0, e));
+      bool in_l = false;
+      if (L) {
+        if (L->nb[j] != nb[k])
+          for (size_t i = 0; i < KL && !in_l; ++i)
+            if (L->nb[i] == nb[k]) j = i, in_l = true;
+        in_l = L->nb[j] == nb[k];
+      }
+      if (in_l) {
+        radius[k] = L->radius[j];
+        const size_t j1 = j + 1 < KL ? j + 1 : 0;
+        if (L->nb[j1] == nb[(k + 1) % K]) theta[k] = L->theta[j];
+        else theta[k] = angle_between(pos(nb[k]) - C, pos(nb[(k + 1) % K]) - C);
+        j = j1;
+        continue;
+      }
+      radius[k] = norm(pos(nb[k]) - C);
+      theta[k] = angle_between(pos(nb[k]) - C, pos(nb[(k + 1) % K]) - C);
     }
     unfold_n.assign(K, 0);
     unfold_phi.assign(K, 0.0);
