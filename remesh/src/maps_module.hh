@@ -207,6 +207,14 @@ class ModMapsT : public OpenMesh::Decimater::ModBaseT<MeshT> {
   void add_tally() const {
     if (own_tally_) own_tally_->add_to(*state_);
   }
+  // MapsDecimater::judge: decimater_legal for v0's outgoing half-edges in
+  // circulation order (asked_buffer()), valid until set_asked(v0, nullptr);
+  // find_winner asks the same questions about the same mesh.
+  std::vector<char>& asked_buffer() { return asked_buffer_; }
+  void set_asked(typename MeshT::VertexHandle v0, const std::vector<char>* answers) {
+    asked_v0_ = v0;
+    asked_ = answers;
+  }
 
   // The decimater (DecimaterT::heap_vertex) asks about the outgoing
   // half-edges of v0 one after another and keeps the legal one of least
@@ -304,7 +312,12 @@ class ModMapsT : public OpenMesh::Decimater::ModBaseT<MeshT> {
   };
 
   // BaseDecimaterT::is_collapse_legal: the half-edges heap_vertex asks about.
-  bool decimater_asks(const CollapseInfo& ci) { return decimater_legal(Base::mesh(), ci); }
+  // Answered from MapsDecimater::judge's answers for v0 when it gave them
+  // (set_asked): the same function of the same mesh, asked once.
+  bool decimater_asks(const CollapseInfo& ci, int index) {
+    if (asked_ && asked_v0_ == ci.v0 && size_t(index) < asked_->size()) return (*asked_)[size_t(index)] != 0;
+    return decimater_legal(Base::mesh(), ci);
+  }
   // The half-edge heap_vertex(v0) would choose (invalid if none): least
   // priority in [0, FLT_MAX) among the legal ones, the first in its
   // circulation order on ties.
@@ -314,7 +327,7 @@ class ModMapsT : public OpenMesh::Decimater::ModBaseT<MeshT> {
     int index = 0;
     for (auto voh = m.voh_iter(v0); voh.is_valid(); ++voh, ++index) {
       CollapseInfo ci(m, *voh);
-      if (!decimater_asks(ci)) continue;
+      if (!decimater_asks(ci, index)) continue;
       const float q = prio_->collapse_priority(ci);
       if (q >= 0 && q < FLT_MAX) candidates_.push_back({q, index, *voh});
     }
@@ -978,6 +991,9 @@ class ModMapsT : public OpenMesh::Decimater::ModBaseT<MeshT> {
 
   MapsState* state_ = nullptr;
   OpenMesh::Decimater::ModBaseT<MeshT>* prio_ = nullptr;
+  std::vector<char> asked_buffer_;  // set_asked
+  const std::vector<char>* asked_ = nullptr;
+  typename MeshT::VertexHandle asked_v0_;
   std::vector<int8_t>* shared_charts_ = nullptr;  // help(): main's chart_of_
   std::unique_ptr<Tally> own_tally_;              // help(): this helper's counts
   // Where legal() counts: a helper's own tally, else MapsState.
@@ -1188,19 +1204,29 @@ class MapsDecimater : public OpenMesh::Decimater::BaseDecimaterT<MapsMesh> {
   // first on ties) becomes v's target, or v leaves the heap.
   void heap_vertex(VertexHandle v) {
     float best = FLT_MAX;
-    const HalfedgeHandle target = judge(v, best, [&](const CollapseInfo& ci) { return this->collapse_priority(ci); });
+    const HalfedgeHandle target =
+        judge(v, best, maps_, [&](const CollapseInfo& ci) { return this->collapse_priority(ci); });
     enter(v, target, best);
   }
   // v's legal half-edge of least priority(ci) (invalid if none), its priority in best.
   template <class Priority>
-  HalfedgeHandle judge(VertexHandle v, float& best, Priority&& priority) {
+  // maps (may be null): the MAPS module priority() asks, told the answers
+  // of decimater_legal so that it does not ask them again.
+  HalfedgeHandle judge(VertexHandle v, float& best, ModMapsT<Mesh>* maps, Priority&& priority) {
+    std::vector<char> own;
+    std::vector<char>& asked = maps ? maps->asked_buffer() : own;
+    asked.clear();
+    for (auto voh = mesh_.voh_iter(v); voh.is_valid(); ++voh) asked.push_back(decimater_legal(mesh_, CollapseInfo(mesh_, *voh)));
+    if (maps) maps->set_asked(v, &asked);
     HalfedgeHandle target;
-    for (auto voh = mesh_.voh_iter(v); voh.is_valid(); ++voh) {
+    size_t index = 0;
+    for (auto voh = mesh_.voh_iter(v); voh.is_valid(); ++voh, ++index) {
+      if (!asked[index]) continue;
       CollapseInfo ci(mesh_, *voh);
-      if (!decimater_legal(mesh_, ci)) continue;
       const float prio = priority(ci);
       if (prio >= 0 && prio < best) best = prio, target = *voh;
     }
+    if (maps) maps->set_asked(v, nullptr);
     return target;
   }
   // The heap of a pass, as heap_vertex on every vertex in order. Judging the
@@ -1234,12 +1260,12 @@ class MapsDecimater : public OpenMesh::Decimater::BaseDecimaterT<MapsMesh> {
           const VertexHandle v{int(i)};
           if (mesh_.status(v).deleted()) continue;
           if (helping)
-            target[i] = judge(v, best[i], [&](const CollapseInfo& ci) {
+            target[i] = judge(v, best[i], &helper, [&](const CollapseInfo& ci) {
               return helper.collapse_priority(ci) < 0 ? float(ModMapsT<Mesh>::ILLEGAL_COLLAPSE)
                                                       : prio->collapse_priority(ci);
             });
           else
-            target[i] = judge(v, best[i], [&](const CollapseInfo& ci) { return this->collapse_priority(ci); });
+            target[i] = judge(v, best[i], maps_, [&](const CollapseInfo& ci) { return this->collapse_priority(ci); });
         }
     };
     std::exception_ptr error;
