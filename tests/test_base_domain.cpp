@@ -591,6 +591,58 @@ TEST_CASE("triangles without a chart before a collapse do not stall the simplifi
   CHECK(one->base.faces == r->base.faces);
 }
 
+// BaseDomainOptions::untangle_after_stall: once the simplification has
+// stalled with collapses refused because their relocated points would flip
+// input triangles, those points are re-placed by a convex-combination solve
+// and the collapse is taken if nothing flips. Measured (session 11): this
+// bumpy sphere stalls at 14 base vertices for a request of 12 without it and
+// reaches 12 with it, every parameterization invariant holding.
+TEST_CASE("untangling the relocated points after a stall reaches the request", "[base_domain]") {
+  const TriMesh mesh = test::bumpy_sphere(5, 0.25, 12.0);
+  BaseDomainOptions opt;
+  opt.base_vertices = 12;
+  opt.untangle_after_stall = false;
+  auto without = build_base_domain(mesh, opt);
+  opt.untangle_after_stall = true;
+  auto with = build_base_domain(mesh, opt);
+  REQUIRE(without.is_ok());
+  REQUIRE(with.is_ok());
+  const ParamCheck c = check_parameterization(mesh, *with);
+  std::printf("bumpy_sphere(5, 0.25, 12) request 12: base %zu without untangling, %zu with; flipped %zu crossings %zu\n",
+              without->base.points.size(), with->base.points.size(), c.flipped_triangles, c.crossing_curves);
+  CHECK(!without->stall_refusals.empty());  // the case stalls without it
+  CHECK(double(without->base.points.size()) > 1.05 * 12.0);
+  CHECK(with->stall_refusals.empty());
+  CHECK(std::abs(double(with->base.points.size()) - 12.0) <= 0.05 * 12.0);
+  CHECK(c.vertices_outside == 0);
+  CHECK(c.flipped_triangles == 0);
+  CHECK(c.unchecked_triangles == 0);
+  CHECK(c.crossing_curves == 0);
+  CHECK(with->curve_failures == 0);
+  CHECK(c.base_euler == c.input_euler);
+  // Deterministic across threads (the helper's legal() records the untangled
+  // collapses it accepts; preprocess_collapse repeats the solve).
+  opt.threads = 1;
+  auto one = build_base_domain(mesh, opt);
+  REQUIRE(one.is_ok());
+  check_same_domain(*one, *with);
+}
+
+// A run that does not stall never untangles: the same base either way.
+TEST_CASE("untangling after a stall leaves runs that do not stall unchanged", "[base_domain]") {
+  const TriMesh mesh = test::bumpy_sphere(4, 0.25, 12.0);
+  BaseDomainOptions opt;
+  opt.base_vertices = 12;
+  opt.untangle_after_stall = false;
+  auto without = build_base_domain(mesh, opt);
+  opt.untangle_after_stall = true;
+  auto with = build_base_domain(mesh, opt);
+  REQUIRE(without.is_ok());
+  REQUIRE(with.is_ok());
+  CHECK(without->stall_refusals.empty());
+  check_same_domain(*without, *with);
+}
+
 // HalfEdges (maps_flatten.cpp): opp[h] is the least half-edge running the
 // other way, out[v] the least half-edge from v, as a map of (from, to)
 // keeping each key's first half-edge gives, also where a directed edge

@@ -254,7 +254,7 @@ ComponentResult simplify_component(const TriMesh& input, const Component& comp, 
           for (size_t r : st.refused) std::fprintf(stderr, " %zu", r);
           std::fprintf(stderr, " | flips: flipped still %zu moved %zu, no chart still %zu moved %zu", st.flip_kind[0],
                        st.flip_kind[1], st.flip_kind[2], st.flip_kind[3]);
-          std::fprintf(stderr, " | other charts %zu\n", st.other_charts);
+          std::fprintf(stderr, " | other charts %zu untangled %zu\n", st.other_charts, st.untangled);
         }
         // The area cap gives way first (it is a preference; shape is not).
         if (st.area_cap > 0 && st.refused[15] > 0 && area_relax < opt.max_area_relax_steps) {
@@ -271,6 +271,13 @@ ComponentResult simplify_component(const TriMesh& input, const Component& comp, 
         // before a collapse no longer refuse it (BaseDomainOptions::pass_unchartable).
         if (relax >= opt.max_relax_steps && opt.pass_unchartable && !st.pass_unchartable && st.refused[14] > 0) {
           st.pass_unchartable = true;
+          continue;
+        }
+        // Still stalled there with param_flip refusals: collapses whose
+        // carried points flip get them re-placed by a convex-combination
+        // solve (BaseDomainOptions::untangle_after_stall).
+        if (relax >= opt.max_relax_steps && opt.untangle_after_stall && !st.untangle && st.refused[14] > 0) {
+          st.untangle = true;
           continue;
         }
         if (relax >= opt.max_relax_steps) {

@@ -36,6 +36,7 @@
 
 #include "maps_geometry.h"
 #include "maps_orient.h"
+#include "maps_untangle.h"
 
 namespace nmc::maps {
 
@@ -62,6 +63,8 @@ struct MapsState {
   bool patch_check = true;  // BaseDomainOptions::refuse_base_flips
   bool pass_unchartable = false;  // BaseDomainOptions::pass_unchartable
   int retry_charts = 0;     // BaseDomainOptions::retry_charts, once the simplification stalled
+  bool untangle = false;    // BaseDomainOptions::untangle_after_stall, once the simplification stalled
+  size_t untangled = 0;     // collapses accepted with untangled points
   size_t other_charts = 0;  // collapses accepted in a chart other than the default
   size_t inconsistent = 0;  // bookkeeping mismatches (should stay 0)
   size_t collapses = 0;
@@ -184,8 +187,9 @@ class ModMapsT : public OpenMesh::Decimater::ModBaseT<MeshT> {
   struct Tally {
     size_t refused[16] = {};
     size_t flip_kind[4] = {};
-    size_t inconsistent = 0, other_charts = 0;
+    size_t inconsistent = 0, other_charts = 0, untangled = 0;
     void add_to(MapsState& st) const {
+      st.untangled += untangled;
       for (int i = 0; i < 16; ++i) st.refused[i] += refused[i];
       for (int i = 0; i < 4; ++i) st.flip_kind[i] += flip_kind[i];
       st.inconsistent += inconsistent;
@@ -253,7 +257,8 @@ class ModMapsT : public OpenMesh::Decimater::ModBaseT<MeshT> {
     const size_t K = ring_.size();
     // The chart legal() accepted (a stale answer whose chart no longer has
     // a valid fan falls back to the default one).
-    const int chart = recorded_chart(ci.v0v1);
+    const int recorded = recorded_chart(ci.v0v1);
+    const int chart = recorded >= 0 ? recorded % kUntangled : -1;
     if (!(chart >= 0 && chart_with_power(to_vec(ci.p0), chart) > 0) && flat_chart(to_vec(ci.p0)) < 0)
       ++state_->inconsistent;  // stale check; keep going
     const uint32_t v1 = uint32_t(ci.v1.idx());
@@ -263,7 +268,8 @@ class ModMapsT : public OpenMesh::Decimater::ModBaseT<MeshT> {
     // The relocation legal() accepted (mending repeats its checks; without
     // it the plain relocation is the one checked, and checking it again here
     // would double the cost of the simplification).
-    if (state_->repair_rounds > 0) relocate_checked(ci);  // false only for a stale answer; keep going
+    if (recorded >= kUntangled) relocate_all(ci), relocate_untangled(ci);
+    else if (state_->repair_rounds > 0) relocate_checked(ci);  // false only for a stale answer; keep going
     else relocate_all(ci);
     for (size_t k = 0; k < K; ++k) state_->carried[faces_[k]].clear(), state_->face_mass[faces_[k]] = 0;
     for (int f : faces_)
@@ -440,11 +446,136 @@ class ModMapsT : public OpenMesh::Decimater::ModBaseT<MeshT> {
     return false;
   }
 
+  // After a stall (BaseDomainOptions::untangle_after_stall): the plain
+  // relocation (pending_, relocate_all's) flips input triangles; the
+  // relocated points near them are re-placed by a convex-combination solve
+  // (maps_untangle.h) with mean-value weights from the input triangles' 3D
+  // angles, in the new fan from v1 unfolded isometrically around v1
+  // (fan_layout: there the flip check's charts of one face, or of two faces
+  // across an edge, are the layout itself). The free points: the relocated
+  // ones within `round` + 1 input edges of a flipped triangle's relocated
+  // vertices; every other neighbour stays where it is (relocated points at
+  // their places, ring vertices, points of the outer faces unfolded across
+  // the ring edges; any further away are left out). Up to kUntangleRounds
+  // rounds, each growing the region around the triangles found flipped so
+  // far. Each update stays inside the new fan (place() clamps). Returns
+  // true if nothing flips (flips_ok). Deterministic, so preprocess_collapse
+  // repeats what legal() accepted.
+  bool relocate_untangled(const CollapseInfo& ci) {
+    const MapsState& st = *state_;
+    if (st.tri_begin.empty() || !fan_layout()) return false;
+    const size_t K = ring_.size();
+    for (Pending& q : pending_) {
+      size_t k = 1;
+      while (k + 1 < K && faces_[k] != q.face) ++k;
+      if (k + 1 >= K) return false;
+      q.z = q.a.b[0] * z_[0] + q.a.b[1] * z_[k] + q.a.b[2] * z_[k + 1];
+    }
+    collect_flips_ = true;  // flips_ok lists up to 16 flipped triangles
+    if (flips_ok(ci)) return collect_flips_ = false, true;  // marks pending_ (pmark_, pindex_)
+    build_chart_lookup(true);
+    const uint32_t n = uint32_t(pending_.size());
+    seeds_.clear();
+    for (int round = 0; round < kUntangleRounds; ++round) {
+      for (uint32_t t : flipped_)
+        for (uint32_t w : st.tris[t])
+          if (pmark_[w] == stamp_) seeds_.push_back(pindex_[w]);
+      // Free: within round + 1 input edges (through relocated points) of a seed.
+      free_of_.assign(n, -1);
+      free_.clear();
+      for (uint32_t i : seeds_)
+        if (free_of_[i] < 0) free_of_[i] = 0, free_.push_back(i);
+      for (size_t head = 0; head < free_.size(); ++head) {
+        const uint32_t i = free_[head];
+        if (free_of_[i] > round) continue;
+        const uint32_t v = pending_[i].vertex;
+        for (uint32_t j = st.tri_begin[v]; j < st.tri_begin[v + 1]; ++j)
+          for (uint32_t w : st.tris[st.tri_list[j]])
+            if (pmark_[w] == stamp_ && free_of_[pindex_[w]] < 0) free_of_[pindex_[w]] = free_of_[i] + 1, free_.push_back(pindex_[w]);
+      }
+      if (free_.empty()) return collect_flips_ = false, false;  // only triangles none of whose points moves
+      std::sort(free_.begin(), free_.end());
+      for (uint32_t f = 0; f < free_.size(); ++f) free_of_[free_[f]] = int(f);
+      const uint32_t nf = uint32_t(free_.size());
+      maps::ConvexCombination& s = untangle_;
+      s.begin.assign(1, 0);
+      s.nb.clear(), s.w.clear(), s.fixed.clear();
+      auto add = [&](uint32_t w, double weight) {
+        if (!(weight > 0)) return;
+        P2 zw;
+        if (pmark_[w] == stamp_ && free_of_[pindex_[w]] >= 0) {
+          s.nb.push_back(uint32_t(free_of_[pindex_[w]]));
+        } else if (chart_position(w, zw)) {
+          s.nb.push_back(nf + uint32_t(s.fixed.size()));
+          s.fixed.push_back(zw);
+        } else {
+          return;
+        }
+        s.w.push_back(weight);
+      };
+      untangle_z_.resize(nf);
+      for (uint32_t f = 0; f < nf; ++f) {
+        const uint32_t v = pending_[free_[f]].vertex;
+        const Vec3 p = point_of(v);
+        for (uint32_t j = st.tri_begin[v]; j < st.tri_begin[v + 1]; ++j) {
+          const auto& T = st.tris[st.tri_list[j]];
+          const int c = T[0] == v ? 0 : T[1] == v ? 1 : 2;
+          const uint32_t q = T[size_t((c + 1) % 3)], r = T[size_t((c + 2) % 3)];
+          const Vec3 pq = point_of(q), pr = point_of(r);
+          add(q, maps::mean_value_half_weight(p, pq, pr));
+          add(r, maps::mean_value_half_weight(p, pr, pq));
+        }
+        s.begin.push_back(uint32_t(s.nb.size()));
+        untangle_z_[f] = pending_[free_[f]].z;
+      }
+      maps::solve_convex_combination(s, untangle_z_, 1000, 1e-12, [&](uint32_t f, P2 z) {
+        place(pending_[free_[f]], z);
+        return pending_[free_[f]].z;
+      });
+      for (uint32_t f = 0; f < nf; ++f) {
+        place(pending_[free_[f]], untangle_z_[f]);
+        pending_[free_[f]].moved = true;
+      }
+      if (flips_ok(ci)) return collect_flips_ = false, true;
+    }
+    return collect_flips_ = false, false;
+  }
+  static constexpr int kUntangleRounds = 4;
+
+  // z_ = the new fan from v1 = r_0 unfolded isometrically around v1 (r_1 on
+  // the x axis, each face (v1, r_k, r_{k+1}) with its 3D angle at v1), radii
+  // scaled to at most 1; false if the fan's angle at v1 reaches 2π or a face
+  // is degenerate.
+  bool fan_layout() {
+    const size_t K = ring_.size();
+    const Vec3 c = pos_[0];
+    z_.assign(K, P2{0, 0});
+    double phi = 0, rmax = 0;
+    for (size_t k = 1; k < K; ++k) rmax = std::max(rmax, norm(pos_[k] - c));
+    if (!(rmax > 0)) return false;
+    for (size_t k = 1; k < K; ++k) {
+      const double r = norm(pos_[k] - c) / rmax;
+      z_[k] = P2{r * std::cos(phi), r * std::sin(phi)};
+      if (k + 1 == K) break;
+      const Vec3 a = pos_[k] - c, b = pos_[k + 1] - c;
+      const double theta = std::atan2(norm(cross(a, b)), dot(a, b));
+      if (!(theta > 0)) return false;
+      phi += theta;
+    }
+    return phi < 2 * M_PI - 1e-6;
+  }
+
   // Chart positions of the points around the star: ring vertices (z_k) and
   // points carried by the outer faces (each outer face unfolded across its
   // ring edge with its 3D shape).
-  void build_chart_lookup() {
+  // With affine (relocate_untangled), the outer face is unfolded across the
+  // ring edge against the new fan face on that edge and carried into the
+  // chart by that face's affine map (3D face -> its chart triangle), as the
+  // flip check's edge charts unfold the two faces (maps_orient.h rule 2);
+  // the outer faces' third vertices then have chart positions too.
+  void build_chart_lookup(bool affine = false) {
     const size_t K = ring_.size();
+    chart_affine_ = affine;
     MeshT& m = Base::mesh();
     if (cmark_.size() < state_->assign.size()) cmark_.resize(state_->assign.size(), 0), cslot_.resize(state_->assign.size(), 0);
     ++cstamp_;
@@ -465,8 +596,20 @@ class ModMapsT : public OpenMesh::Decimater::ModBaseT<MeshT> {
       const double t = l2 > 0 ? dot(ao, e) / l2 : 0.5, h = l2 > 0 ? norm(cross(e, ao)) / l2 : 0;
       outer_tri_[k] = {a, b, o};
       outer_z_[k] = {z_[k], z_[(k + 1) % K], z_[k] + t * d + h * right};
+      if (!affine || !(l2 > 0)) continue;
+      // The new fan face on the ring edge: (v1, r_k, r_{k+1}), or for the
+      // edges at v1 (r_0, r_1) and (r_{K-1}, r_0) the faces (v1, r_1, r_2)
+      // and (v1, r_{K-2}, r_{K-1}); c = its corner off the edge.
+      const size_t c = k == 0 ? 2 : k + 1 == K ? K - 2 : 0;
+      const Vec3 ac = pos_[c] - A;
+      const double tc = dot(ac, e) / l2, hc = norm(cross(e, ac)) / l2;
+      if (!(hc > 0)) continue;
+      // o = λc·c + λa·a + λb·b in the unfolding (a at 0, b at 1, c above, o below).
+      const double lc = -h / hc, lb = t - lc * tc, la = 1 - lc - lb;
+      outer_z_[k][2] = lc * z_[c] + la * z_[k] + lb * z_[(k + 1) % K];
     }
   }
+  bool chart_affine_ = false;  // build_chart_lookup(affine)
   bool chart_position(uint32_t w, P2& out) {
     if (pmark_[w] == stamp_) {
       out = pending_[pindex_[w]].z;
@@ -477,7 +620,15 @@ class ModMapsT : public OpenMesh::Decimater::ModBaseT<MeshT> {
       return true;
     }
     const Assignment& a = state_->assign[w];
-    if (a.face < 0) return false;
+    if (a.face < 0) {
+      if (chart_affine_)
+        for (size_t k = 0; k < outer_.size(); ++k)
+          if (outer_tri_[k][2] == w) {
+            out = outer_z_[k][2];
+            return true;
+          }
+      return false;
+    }
     for (size_t k = 0; k < outer_.size(); ++k) {
       if (outer_[k].idx() != a.face) continue;
       out = P2{0, 0};
@@ -703,7 +854,7 @@ class ModMapsT : public OpenMesh::Decimater::ModBaseT<MeshT> {
           ++tally().flip_kind[(o == 0 ? 2 : 0) + (moved ? 1 : 0)];
           flipped_.push_back(t);
           // Refusing needs one; mending, a few to know what to move.
-          if (state_->repair_rounds <= 0 || flipped_.size() >= 16) return false;
+          if ((state_->repair_rounds <= 0 && !collect_flips_) || flipped_.size() >= 16) return false;
         }
       }
     return flipped_.empty();
@@ -967,13 +1118,23 @@ class ModMapsT : public OpenMesh::Decimater::ModBaseT<MeshT> {
         flat = relocate_checked(ci);
         chart = i;
       }
-    record_chart(ci.v0v1, flat ? chart : first_chart);
+    // Still flipped after a stall (MapsState::untangle): the default chart
+    // with the carried points re-placed by a convex-combination solve.
+    bool untangled = false;
+    if (!flat && state_->untangle && !(state_->area_cap > 0) && chart_with_power(to_vec(ci.p0), first_chart) > 0) {
+      relocate_all(ci);
+      flat = untangled = relocate_untangled(ci);
+      chart = first_chart;
+    }
+    record_chart(ci.v0v1, flat ? chart + (untangled ? kUntangled : 0) : first_chart);
     if (state_->area_cap > 0 && !mass_ok()) return refuse(15);
     if (!flat) return refuse(14);
     if (state_->patch_check && !patches_ok()) return refuse(5);
     if (chart != first_chart) ++tally().other_charts;
+    if (untangled) ++tally().untangled;
     return true;
   }
+  static constexpr int kUntangled = 8;  // record_chart: chart + kUntangled = relocate_untangled's points
   // The chart legal() last accepted for a half-edge (-1: the default one).
   void record_chart(typename MeshT::HalfedgeHandle h, int chart) {
     const size_t i = size_t(h.idx());
@@ -1002,10 +1163,13 @@ class ModMapsT : public OpenMesh::Decimater::ModBaseT<MeshT> {
     size_t* flip_kind;
     size_t& inconsistent;
     size_t& other_charts;
+    size_t& untangled;
   };
   TallyRef tally() {
-    if (own_tally_) return {own_tally_->refused, own_tally_->flip_kind, own_tally_->inconsistent, own_tally_->other_charts};
-    return {state_->refused, state_->flip_kind, state_->inconsistent, state_->other_charts};
+    if (own_tally_)
+      return {own_tally_->refused, own_tally_->flip_kind, own_tally_->inconsistent, own_tally_->other_charts,
+              own_tally_->untangled};
+    return {state_->refused, state_->flip_kind, state_->inconsistent, state_->other_charts, state_->untangled};
   }
   struct Round {  // collapse_priority: the half-edges of v0 seen since the mesh last changed
     typename MeshT::VertexHandle v0;
@@ -1062,6 +1226,11 @@ class ModMapsT : public OpenMesh::Decimater::ModBaseT<MeshT> {
   unsigned stamp_ = 0;
   std::vector<Pending> pending_;
   std::vector<PendingFace> pending_faces_;
+  maps::ConvexCombination untangle_;  // relocate_untangled
+  std::vector<P2> untangle_z_;
+  std::vector<uint32_t> seeds_, free_;
+  std::vector<int> free_of_;
+  bool collect_flips_ = false;  // flips_ok: list up to 16 flips (relocate_untangled), not stop at the first
 };
 
 // The decimater's priority: OpenMesh's quadric error plus MAPS's area term

@@ -91,6 +91,16 @@ struct BaseDomainOptions {
   // with 8.5 s simplify CPU (20 s either way otherwise), but changed every
   // dev-set base and added flips (knot1 0 -> 2) and stalls (homer 40 -> 46).
   bool pass_unchartable = true;
+  // Once the simplification has stalled at its loosest thresholds with
+  // param_flip refusals (after pass_unchartable, if on), a collapse whose
+  // relocated points would flip input triangles re-places all of them by a
+  // convex-combination solve in the flat chart (Tutte / Floater, mean-value
+  // weights; maps_untangle.h), their input neighbours outside the star fixed
+  // at their chart positions, and is taken if the solve converges, every
+  // point lands inside the new fan and nothing flips. MAPS re-locates
+  // removed vertices likewise rather than freezing them. Runs that do not
+  // stall are unchanged.
+  bool untangle_after_stall = true;
   // Surface-area balance (MAPS, Lee et al. 1998, §3.2, whose priority mixes
   // area and curvature): the quadric error of a collapse gets
   // area_weight·A²·(S/A)^area_power added, A = the component's surface area
