@@ -93,14 +93,31 @@ struct BaseDomainOptions {
   bool pass_unchartable = true;
   // Once the simplification has stalled at its loosest thresholds with
   // param_flip refusals (after pass_unchartable, if on), a collapse whose
-  // relocated points would flip input triangles re-places all of them by a
-  // convex-combination solve in the flat chart (Tutte / Floater, mean-value
-  // weights; maps_untangle.h), their input neighbours outside the star fixed
-  // at their chart positions, and is taken if the solve converges, every
-  // point lands inside the new fan and nothing flips. MAPS re-locates
-  // removed vertices likewise rather than freezing them. Runs that do not
-  // stall are unchanged.
-  bool untangle_after_stall = true;
+  // relocated points would flip input triangles re-places the relocated
+  // points near the flipped triangles (up to 4 rounds, each a wider region)
+  // by a convex-combination solve (Tutte / Floater, mean-value weights;
+  // maps_untangle.h) in the new fan unfolded isometrically around v1, the
+  // other points and the outer faces fixed, and is taken if nothing flips.
+  // MAPS re-locates removed vertices likewise rather than freezing them.
+  // Runs that do not stall are unchanged. Measured (session 11,
+  // bench_base_domain --base 40; before -> after): armadillo 69 -> 40,
+  // camel 72 -> 54 (curve crossings 0 -> 1, from a plain collapse at 63 ->
+  // 62 after untangled ones), femur 108 -> 90 (curve failures 6 -> 5),
+  // elephant 42 -> 40; parameterization flips 0; bunny00, fandisk, knot1,
+  // homer byte-identical; simplify CPU armadillo 9.7 -> 20.4 s, camel 2.4 ->
+  // 6.2 s, femur 1.1 -> 3.0 s. The request is still not reached on camel and
+  // femur: most solves leave folds (femur at 40: 27 of 1132 tries succeed;
+  // in the one case examined the input triangles span the whole star, and a
+  // point with neighbours in the outer faces on both sides of a ring vertex
+  // cannot be placed inside the fan with both triangles positive), and the
+  // shape tests refuse the rest. Off by default: nmc
+  // bench --meshes camel,femur --no-meshopt (BD-rate vs draco-cl7) camel
+  // -51.5 -> -53.7 % (kept base 144 at 5 levels -> 216 at 4, no 75 dB
+  // point), femur -59.3 -> -51.8 % (108 -> 180); nmc remesh --levels 4
+  // (rms_rel / non-normal % / flipped faces) camel 6.14e-4 / 10.0 / 96 at
+  // 72 -> 8.44e-4 / 12.2 / 80 at 54, femur 6.48e-4 / 11.0 / 158 at 108 ->
+  // 1.18e-3 / 12.2 / 159 at 90.
+  bool untangle_after_stall = false;
   // Surface-area balance (MAPS, Lee et al. 1998, §3.2, whose priority mixes
   // area and curvature): the quadric error of a collapse gets
   // area_weight·A²·(S/A)^area_power added, A = the component's surface area
