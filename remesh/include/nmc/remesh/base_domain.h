@@ -113,7 +113,11 @@ struct BaseDomainOptions {
   // shape tests refuse the rest. Off by default: nmc
   // bench --meshes camel,femur --no-meshopt (BD-rate vs draco-cl7) camel
   // -51.5 -> -53.7 % (kept base 144 at 5 levels -> 216 at 4, no 75 dB
-  // point), femur -59.3 -> -51.8 % (108 -> 180); nmc remesh --levels 4
+  // point), femur -59.3 -> -51.8 % (108 -> 180: the search's ladder starts
+  // from the smaller base); with --base-search-steps 0 (the automatic base
+  // only) camel -54.4 -> -58.1 % (72 -> 54), femur -59.3 -> -63.2 % (108 ->
+  // 90), but the curves end lower (femur no longer reaches 60 dB, camel
+  // 65 dB), so those BD ranges differ; nmc remesh --levels 4
   // (rms_rel / non-normal % / flipped faces) camel 6.14e-4 / 10.0 / 96 at
   // 72 -> 8.44e-4 / 12.2 / 80 at 54, femur 6.48e-4 / 11.0 / 158 at 108 ->
   // 1.18e-3 / 12.2 / 159 at 90.
