@@ -23,8 +23,9 @@ class InputTree {
   // Parameters t of every intersection of the line s + t·d with the mesh.
   std::vector<double> line_hits(const Vec3& s, const Vec3& d) const;
 
+  struct Impl;  // public only for the search in input_tree.cpp
+
  private:
-  struct Impl;
   std::unique_ptr<Impl> impl_;
 };
 
