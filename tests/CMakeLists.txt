@@ -31,6 +31,8 @@ nmc_add_test(test_transform test_transform.cpp LIBS nmc_codec)
 nmc_add_test(test_metro test_metro.cpp LIBS nmc_remesh)
 nmc_add_test(test_self_intersections test_self_intersections.cpp LIBS nmc_remesh)
 nmc_add_test(test_surface_locator test_surface_locator.cpp LIBS nmc_remesh)
+# Closest-face search of the remesher (remesh/src/input_tree.cpp) against CGAL's.
+nmc_add_test(test_input_tree test_input_tree.cpp LIBS nmc_remesh)
 if(TARGET nmc_bench)  # benchmark code lives with the tool
   nmc_add_test(test_bdrate test_bdrate.cpp LIBS nmc_bench)
 endif()
