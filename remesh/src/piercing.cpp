@@ -8,6 +8,7 @@
 // it is accepted if |u(q) − u(v)| < κ·|u(a) − u(v)|.
 #include "piercing.h"
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <stdexcept>
@@ -52,13 +53,14 @@ ChartMap chart_map(const BaseCharts& ch, uint32_t f, uint32_t g) {
 }
 
 // Line s + t·d against triangle (v0, v1, v2): barycentrics and t (Möller–Trumbore, no t bound).
+// The degeneracy test (two square roots) comes after the barycentric ones,
+// which reject most pieces; a degenerate piece fails it whatever u and v are,
+// so the answer is the same.
 bool line_triangle(const Vec3& s, const Vec3& d, const Vec3& v0, const Vec3& v1, const Vec3& v2, double bary[3],
                    double* t) {
   Vec3 e1 = v1 - v0, e2 = v2 - v0;
   Vec3 p = cross(d, e2);
   double det = dot(e1, p);
-  double scale = norm(e1) * norm(e2);
-  if (!(std::fabs(det) > 1e-14 * scale) || scale == 0) return false;
   double inv = 1.0 / det;
   Vec3 tv = s - v0;
   double u = dot(tv, p) * inv;
@@ -66,6 +68,8 @@ bool line_triangle(const Vec3& s, const Vec3& d, const Vec3& v0, const Vec3& v1,
   Vec3 q = cross(tv, e1);
   double v = dot(d, q) * inv;
   if (v < -kBaryTol || u + v > 1 + kBaryTol) return false;
+  double scale = norm(e1) * norm(e2);
+  if (!(std::fabs(det) > 1e-14 * scale) || scale == 0) return false;
   *t = dot(e2, q) * inv;
   bary[0] = 1 - u - v;
   bary[1] = u;
@@ -121,6 +125,16 @@ bool inside(const Vec2& x, const Vec2 t[3]) {
   double h = std::sqrt(area);
   double tol = kInsideTol / std::max(h, 1e-12);
   return b[0] >= -tol && b[1] >= -tol && b[2] >= -tol;
+}
+
+// How far outside triangle t (chart units) inside() may accept a point: its
+// barycentric tolerance times the largest altitude, at most the diameter.
+double inside_slack(const Vec2 t[3]) {
+  const double area = signed_area2(t[0], t[1], t[2]);
+  if (!(area > 0)) return 0;  // inside() accepts nothing
+  const double tol = kInsideTol / std::max(std::sqrt(area), 1e-12);
+  const double diam = std::max({norm2(t[1] - t[0]), norm2(t[2] - t[1]), norm2(t[0] - t[2])});
+  return tol * diam;
 }
 
 BaryPoint local_to_bary(uint32_t g, const Vec2& uv) {
@@ -184,8 +198,22 @@ PierceResult pierce_edge(const PierceContext& ctx, uint32_t e, double kappa, boo
       }
       if (hi.x < 0 || lo.x > 1 || hi.y < 0 || lo.y > reference_corners()[2].y) continue;
       const Patch& pa = ctx.overlay->patches[g];
+      // A piece whose uv box misses [lo, hi] by more than `slack` cannot hold
+      // a point that inside() accepts (the grid cells only bound it to a
+      // cell): skipped before the 3D tests. The chart maps between a face and
+      // its flaps are isometries, so inside()'s tolerance (barycentric tol
+      // times at most the triangle's diameter) carries over; the margin on
+      // top is far above it and the pieces' own barycentric slack.
+      const double slack = 1e-6 + 4 * inside_slack(tri);
+      const Vec2 lo_s(lo.x - slack, lo.y - slack), hi_s(hi.x + slack, hi.y + slack);
       for_pieces_in_box(pa, lo, hi, [&](uint32_t t) {
         const auto& T = pa.tris[t];
+        {
+          const Vec2 &u0 = pa.uv[T[0]], &u1 = pa.uv[T[1]], &u2 = pa.uv[T[2]];
+          if (std::min({u0.x, u1.x, u2.x}) > hi_s.x || std::max({u0.x, u1.x, u2.x}) < lo_s.x ||
+              std::min({u0.y, u1.y, u2.y}) > hi_s.y || std::max({u0.y, u1.y, u2.y}) < lo_s.y)
+            return;
+        }
         double b[3], tt;
         if (closest_midpoint) {
           double nb[3];
