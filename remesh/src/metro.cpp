@@ -51,10 +51,13 @@ double unit(std::mt19937_64& rng) { return static_cast<double>(rng() >> 11) * 0x
 // best (as the sphere-box test there). No kd-tree hint is needed: the first
 // descent, nearest box first, reaches a near triangle at once. A bound known
 // to hold the answer (a little beyond a point of the surface) prunes from the
-// start; the answer is still the least projection.
+// start; the answer is still the least projection. The triangles' boxes are
+// computed once (`boxes`, indexed as the triangles) rather than per visit.
 class NearestFirst {
  public:
-  explicit NearestFirst(double bound_d2 = std::numeric_limits<double>::infinity()) : best_d2_(bound_d2) {}
+  NearestFirst(const Triangles& triangles, const std::vector<CGAL::Bbox_3>& boxes,
+               double bound_d2 = std::numeric_limits<double>::infinity())
+      : triangles_(&triangles), boxes_(&boxes), best_d2_(bound_d2) {}
 
   using Traits = TriangleTree::AABB_traits;
   using Node = CGAL::AABB_node<Traits>;
@@ -66,14 +69,15 @@ class NearestFirst {
   void intersection(const K::Point_3& q, const Primitive& pr) {
     // A leaf's two triangles come without a box test: a triangle wholly
     // farther than the best cannot replace it.
-    const K::Triangle_3& t = pr.datum();
-    if (box_d2(q, t.bbox()) > best_d2_) return;
-    const K::Point_3 c = K::Construct_projected_point_3()(t, q);
+    const size_t i = static_cast<size_t>(pr.id() - triangles_->cbegin());
+    if (box_d2(q, (*boxes_)[i]) > best_d2_) return;
+    const K::Point_3 c = K::Construct_projected_point_3()(pr.datum(), q);
     const double d2 = CGAL::squared_distance(q, c);
     if (d2 > best_d2_ || (found_ && c == best_)) return;
     found_ = true;
     best_ = c;
     best_d2_ = d2;
+    best_triangle_ = i;
   }
 
   bool do_intersect(const K::Point_3& q, const Node& node) const { return box_d2(q, node.bbox()) <= best_d2_; }
@@ -85,6 +89,7 @@ class NearestFirst {
 
   bool found() const { return found_; }
   const K::Point_3& closest() const { return best_; }
+  size_t closest_triangle() const { return best_triangle_; }
 
  private:
   static double box_d2(const K::Point_3& q, const CGAL::Bbox_3& b) {
@@ -98,36 +103,45 @@ class NearestFirst {
     return d2;
   }
 
+  const Triangles* triangles_;
+  const std::vector<CGAL::Bbox_3>* boxes_;
   bool found_ = false;
   K::Point_3 best_{0, 0, 0};
   double best_d2_;
+  size_t best_triangle_ = 0;
 };
 
 }  // namespace
 
 struct SurfaceDistance::Impl {
   Triangles triangles;
+  std::vector<CGAL::Bbox_3> boxes;  // triangles[i].bbox()
   Segments segments;  // exactly degenerate triangles, as their longest edge
   TriangleTree triangle_tree;
   SegmentTree segment_tree;
 
-  // Closest point to p. With `near` (a point of the triangles, such as the
+  // Closest point to p. With `near` (a triangle, such as the one holding the
   // previous query's answer), the triangle search is bounded by a little
-  // more than its distance (relative slack far above rounding); *near
-  // becomes this query's triangle answer.
-  Vec3 closest(const Vec3& p, std::optional<K::Point_3>* near = nullptr) const {
+  // more than the distance to its projection onto that triangle (relative
+  // slack far above rounding): the least projection, hence the distance, is
+  // the same, but samples that follow one another over the surface start
+  // from a bound close to their answer and project onto few triangles.
+  // *near becomes this query's triangle.
+  Vec3 closest(const Vec3& p, std::optional<size_t>* near = nullptr) const {
     const K::Point_3 q = to_cgal(p);
     std::optional<Vec3> best;
     double best_d2 = std::numeric_limits<double>::infinity();
     if (!triangles.empty()) {
-      NearestFirst search(near && *near ? CGAL::squared_distance(q, **near) * (1 + 1e-9)
-                                        : std::numeric_limits<double>::infinity());
+      double bound = std::numeric_limits<double>::infinity();
+      if (near && *near)
+        bound = CGAL::squared_distance(q, K::Construct_projected_point_3()(triangles[**near], q)) * (1 + 1e-9);
+      NearestFirst search(triangles, boxes, bound);
       triangle_tree.traversal_with_priority(q, search);
       if (!search.found()) {  // only if rounding beat the slack
-        search = NearestFirst();
+        search = NearestFirst(triangles, boxes);
         triangle_tree.traversal_with_priority(q, search);
       }
-      if (near) *near = search.closest();
+      if (near) *near = search.closest_triangle();
       best = from_cgal(search.closest());
       best_d2 = squared_norm(*best - p);
     }
@@ -169,6 +183,8 @@ SurfaceDistance::SurfaceDistance(const TriMesh& mesh) : impl_(std::make_unique<I
   // Build both trees, and the segments' distance-query kd-tree, now: CGAL
   // builds them lazily on the first query otherwise, which concurrent queries
   // must not race. The triangles' search (NearestFirst) needs no kd-tree.
+  impl_->boxes.reserve(impl_->triangles.size());
+  for (const K::Triangle_3& t : impl_->triangles) impl_->boxes.push_back(t.bbox());
   if (!impl_->triangles.empty()) {
     impl_->triangle_tree.insert(impl_->triangles.begin(), impl_->triangles.end());
     impl_->triangle_tree.build();
@@ -190,7 +206,7 @@ double SurfaceDistance::squared_distance(const Vec3& p) const { return squared_n
 double SurfaceDistance::distance(const Vec3& p) const { return std::sqrt(squared_distance(p)); }
 
 void SurfaceDistance::distances(const Vec3* samples, size_t n, double* out) const {
-  std::optional<K::Point_3> near;
+  std::optional<size_t> near;
   for (size_t i = 0; i < n; ++i) out[i] = std::sqrt(squared_norm(impl_->closest(samples[i], &near) - samples[i]));
 }
 
