@@ -83,6 +83,55 @@ TEST_CASE("the base search keeps the best-scoring base and reports every try", "
   CHECK(fixed->base_vertices == r->base_candidates[0].base_vertices);
 }
 
+TEST_CASE("the area cap reaches the encoder's base simplification", "[base_search]") {
+  // The dome of test_base_domain: without a cap the flat disc ends up in a
+  // few huge base faces, with cap 2 it does not, so the two bases differ.
+  TriMesh dome = test::icosphere(4);
+  for (Vec3& p : dome.points)
+    if (p.z < 0) p.z *= 0.05;
+  BaseDomainOptions capped;
+  capped.base_vertices = 60;
+  capped.area_cap = 2;
+  BaseDomainOptions uncapped = capped;
+  uncapped.area_cap = 0;
+  StatusOr<BaseDomain> expect_capped = build_base_domain(dome, capped), expect_uncapped = build_base_domain(dome, uncapped);
+  REQUIRE(expect_capped.is_ok());
+  REQUIRE(expect_uncapped.is_ok());
+  EncodeMeshOptions options;
+  options.rd_table = false;
+  options.trim_planes = false;
+  options.levels = 2;
+  auto base_of = [&](const BaseDomainOptions& domain) {
+    options.domain = domain;
+    StatusOr<EncodeMeshResult> r = encode_mesh(dome, options);
+    REQUIRE(r.is_ok());
+    return std::vector<Vec3>(r->normal_mesh.points.begin(), r->normal_mesh.points.begin() + r->base_vertices);
+  };
+  // Base vertices start as input vertices; the remesher's net stage may move
+  // a few, and the coder snaps them to its grid. So each encode's base
+  // shares more of its points with its own simplification's base than with
+  // the other one's.
+  const double tolerance = 1e-3 * bounding_box(dome.points).diagonal();
+  auto shared = [&](const std::vector<Vec3>& base, const BaseDomain& d) {
+    size_t n = 0;
+    for (const Vec3& p : base)
+      for (const Vec3& q : d.base.points)
+        if (norm(p - q) <= tolerance) {
+          ++n;
+          break;
+        }
+    return n;
+  };
+  const std::vector<Vec3> with_cap = base_of(capped), without_cap = base_of(uncapped);
+  const size_t cc = shared(with_cap, *expect_capped), cu = shared(with_cap, *expect_uncapped);
+  const size_t uu = shared(without_cap, *expect_uncapped), uc = shared(without_cap, *expect_capped);
+  INFO("capped encode: " << cc << " / " << cu << " shared; uncapped encode: " << uu << " / " << uc);
+  CHECK(cc > cu);
+  CHECK(uu > uc);
+  CHECK(cc >= with_cap.size() * 3 / 4);
+  CHECK(uu >= without_cap.size() * 3 / 4);
+}
+
 TEST_CASE("the base search's shortcuts change nothing it decides", "[base_search]") {
   // Shortcuts: candidates measured only as far as their score reads, their
   // base domains from one shared simplification. The reference way measures

@@ -247,6 +247,7 @@ std::string command_line(const BenchArgs& a) {
   if (a.nmc.levels != nmc_defaults.levels) s << " --levels " << a.nmc.levels;
   if (a.nmc.base_vertices != nmc_defaults.base_vertices) s << " --base-vertices " << a.nmc.base_vertices;
   if (a.nmc.base_search_steps != nmc_defaults.base_search_steps) s << " --base-search-steps " << a.nmc.base_search_steps;
+  if (a.nmc.area_cap != nmc_defaults.area_cap) s << " --area-cap " << a.nmc.area_cap;
   if (a.nmc.prefixes != nmc_defaults.prefixes) s << " --prefixes " << a.nmc.prefixes;
   if (a.nmc.past_max_prefixes != nmc_defaults.past_max_prefixes) s << " --past-max-prefixes " << a.nmc.past_max_prefixes;
   if (a.nmc.gamma_eighths != nmc_defaults.gamma_eighths) s << " --gamma " << a.nmc.gamma_eighths / 8.0;
@@ -624,6 +625,7 @@ void add_bench_command(CLI::App& root, Commands& commands) {
          "nmc: S of --tangential-weight, rounded to eighths (default: the encoder's)")
       ->check(CLI::Range(0.0, 4.0));
   add_finest_fit_options(app, args->nmc.finest_fit);
+  add_area_cap_option(app, args->nmc.area_cap);
   commands.push_back({app, [args] { return run_bench(*args); }});
 }
 

@@ -28,6 +28,7 @@ struct RemeshArgs {
   bool no_reposition = false;
   bool no_curve_smoothing = false;
   bool no_base_flips = false;
+  double area_cap = 0;  // BaseDomainOptions::area_cap
   std::string base_relocate;
   NormalRemeshOptions options;
 };
@@ -103,6 +104,7 @@ int run_remesh(RemeshArgs& args) {
 
   BaseDomainOptions bo;
   bo.base_vertices = args.base_vertices;
+  bo.area_cap = args.area_cap;
   bo.threads = args.options.threads;
   auto td = std::chrono::steady_clock::now();
   BaseDomain domain = value_or_throw(build_base_domain(input, bo), "base domain");
@@ -247,6 +249,7 @@ void add_remesh_command(CLI::App& root, Commands& commands) {
   app->add_flag("--finest-revert-must-help", args->options.finest_revert_must_help,
                 "on the finest level revert a normal vertex for a flipped face only if that leaves fewer flips");
   add_finest_fit_options(app, args->options.finest_fit);
+  add_area_cap_option(app, args->area_cap);
   app->add_flag("--finest-fold-check", args->options.finest_fold_check,
                 "on the finest level also revert vertices whose child faces fold in the parameter plane");
   app->add_flag("--naive", args->options.naive, "naive piercing against the whole mesh (no parameterization)");

@@ -24,6 +24,14 @@ void add_finest_fit_options(CLI::App* app, FinestFitOptions& o) {
                 "finest fit: also move the vertices adaptive refinement left at their Butterfly point");
 }
 
+void add_area_cap_option(CLI::App* app, double& area_cap) {
+  app->add_option("--area-cap", area_cap,
+                  "base simplification: refuse a collapse whose heaviest new face would carry more than X times the "
+                  "mean input area per requested base face (relaxed when nothing else is legal; 0: no cap)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 1e6));
+}
+
 TriMesh load_closed_mesh(const std::string& path, nlohmann::json* info) {
   MeshCleanReport clean;
   StatusOr<TriMesh> mesh = read_mesh(path, &clean);

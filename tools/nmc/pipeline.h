@@ -18,6 +18,11 @@ namespace nmc::cli {
 // shared by nmc remesh and nmc encode.
 void add_finest_fit_options(CLI::App* app, FinestFitOptions& options);
 
+// --area-cap (BaseDomainOptions::area_cap): the base simplification refuses a
+// collapse whose heaviest new face would carry more than X times the mean
+// input area per requested base face; shared by nmc remesh, encode and bench.
+void add_area_cap_option(CLI::App* app, double& area_cap);
+
 // read_mesh + validate_closed_manifold; throws InputError naming the problem.
 // Fills `info` (if given) with counts, genus, components and cleaning notes.
 TriMesh load_closed_mesh(const std::string& path, nlohmann::json* info = nullptr);

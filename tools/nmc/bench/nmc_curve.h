@@ -36,6 +36,7 @@ struct NmcCurveOptions {
   int levels = 4;             // quadrisection levels of the one encode
   size_t base_vertices = 0;   // base mesh size; 0: automatic (the encoder's base search)
   int base_search_steps = BaseSearchOptions().steps;  // 0: the remesher's automatic base only
+  double area_cap = BaseDomainOptions().area_cap;      // the base simplification's (0: none)
   int gamma_eighths = ZerotreeOptions().gamma_eighths;  // level weight exponent ×8
   bool tangential = true;  // code the tangential components of non-normal vertices
   int tangential_eighths = ZerotreeOptions().tangential_eighths;              // tangential weight 8τ_0
