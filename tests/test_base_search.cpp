@@ -46,6 +46,7 @@ TEST_CASE("the base search keeps the best-scoring base and reports every try", "
   options.rd_table = false;
   options.levels = 3;
   options.base_search.enough_psnr = 1000;  // always search
+  options.base_search.retry_area_cap = 0;  // its capped retry: the test below
   StatusOr<EncodeMeshResult> r = encode_mesh(input, options);
   REQUIRE(r.is_ok());
   REQUIRE(r->base_candidates.size() >= 2);
@@ -67,10 +68,31 @@ TEST_CASE("the base search keeps the best-scoring base and reports every try", "
       CHECK(c.score == best);
     }
   CHECK(kept == 1);
-  // The last try is one level finer, at half the best base of the others.
-  const BaseCandidate& finer = r->base_candidates.back();
-  CHECK(finer.levels == options.levels + 1);
-  for (size_t k = 0; k + 1 < r->base_candidates.size(); ++k) CHECK(r->base_candidates[k].levels == options.levels);
+  // Then one level finer: at half the best base of the others, and at that
+  // base itself (unless the half's simplification stalled there).
+  size_t coarse = 0;
+  while (coarse < r->base_candidates.size() && r->base_candidates[coarse].levels == options.levels) ++coarse;
+  REQUIRE(coarse >= 1);
+  REQUIRE(coarse < r->base_candidates.size());
+  size_t best_coarse = 0;
+  for (size_t k = 1; k < coarse; ++k)
+    if (r->base_candidates[k].ok && r->base_candidates[k].score > r->base_candidates[best_coarse].score) best_coarse = k;
+  const BaseCandidate& level_best = r->base_candidates[best_coarse];
+  const BaseCandidate& half = r->base_candidates[coarse];
+  CHECK(half.levels == options.levels + 1);
+  CHECK(half.requested == level_best.base_vertices / 2);
+  if (half.base_vertices == level_best.base_vertices) {
+    CHECK(r->base_candidates.size() == coarse + 1);
+  } else {
+    REQUIRE(r->base_candidates.size() == coarse + 2);
+    const BaseCandidate& same = r->base_candidates[coarse + 1];
+    CHECK(same.levels == options.levels + 1);
+    CHECK(same.requested == level_best.requested);
+    CHECK(same.base_vertices == level_best.base_vertices);
+    // One level finer over the same base: about four times the output, and
+    // the full stream comes closer to the input.
+    CHECK(same.full_psnr > level_best.full_psnr);
+  }
   // The kept stream is the one that was scored.
   CHECK(rd_window_score(r->plane_psnr, input.points.size(), options.base_search.score_min_bpv,
                         options.base_search.score_max_bpv) == Approx(best).margin(0.5));
@@ -81,6 +103,32 @@ TEST_CASE("the base search keeps the best-scoring base and reports every try", "
   REQUIRE(fixed.is_ok());
   CHECK(fixed->base_candidates.empty());
   CHECK(fixed->base_vertices == r->base_candidates[0].base_vertices);
+}
+
+TEST_CASE("finer_at_best_base off: one finer-level try, at half the best base", "[base_search]") {
+  const TriMesh input = test::bumpy_sphere(3, 0.08, 4.0);
+  EncodeMeshOptions options;
+  options.rd_table = false;
+  options.levels = 3;
+  options.base_search.enough_psnr = 1000;
+  options.base_search.retry_area_cap = 0;
+  StatusOr<EncodeMeshResult> with = encode_mesh(input, options);
+  options.base_search.finer_at_best_base = false;
+  StatusOr<EncodeMeshResult> without = encode_mesh(input, options);
+  REQUIRE(with.is_ok());
+  REQUIRE(without.is_ok());
+  auto finer_tries = [&](const EncodeMeshResult& r) {
+    size_t n = 0;
+    for (const BaseCandidate& c : r.base_candidates) n += c.levels == options.levels + 1;
+    return n;
+  };
+  CHECK(finer_tries(*without) == 1);
+  CHECK(finer_tries(*with) == 2);  // the fixture's half does not stall at the best base
+  // The tries both make are the same remeshes.
+  for (size_t k = 0; k < without->base_candidates.size(); ++k) {
+    CHECK(with->base_candidates[k].base_vertices == without->base_candidates[k].base_vertices);
+    CHECK(with->base_candidates[k].score == without->base_candidates[k].score);
+  }
 }
 
 TEST_CASE("the area cap reaches the encoder's base simplification", "[base_search]") {
@@ -130,6 +178,42 @@ TEST_CASE("the area cap reaches the encoder's base simplification", "[base_searc
   CHECK(uu > uc);
   CHECK(cc >= with_cap.size() * 3 / 4);
   CHECK(uu >= without_cap.size() * 3 / 4);
+}
+
+TEST_CASE("retry_area_cap: the kept base and levels once more with the cap, kept if it scores better", "[base_search]") {
+  TriMesh dome = test::icosphere(4);  // the dome above: the cap changes its base
+  for (Vec3& p : dome.points)
+    if (p.z < 0) p.z *= 0.05;
+  EncodeMeshOptions options;
+  options.rd_table = false;
+  options.levels = 2;
+  options.base_search.enough_psnr = 1000;  // always search
+  options.base_search.retry_area_cap = 2;
+  StatusOr<EncodeMeshResult> r = encode_mesh(dome, options);
+  REQUIRE(r.is_ok());
+  REQUIRE(r->base_candidates.size() >= 3);
+  const BaseCandidate& retry = r->base_candidates.back();
+  CHECK(retry.area_cap == 2);
+  size_t best_before = 0;  // the best of the uncapped tries
+  for (size_t k = 0; k + 1 < r->base_candidates.size(); ++k) {
+    const BaseCandidate& c = r->base_candidates[k];
+    CHECK(c.area_cap == 0);
+    if (c.ok && c.score > r->base_candidates[best_before].score) best_before = k;
+  }
+  CHECK(retry.requested == r->base_candidates[best_before].requested);
+  CHECK(retry.levels == r->base_candidates[best_before].levels);
+  REQUIRE(retry.ok);
+  // Kept: whichever of the two scores better, and the file is that one.
+  const bool retry_wins = retry.score > r->base_candidates[best_before].score;
+  CHECK(retry.kept == retry_wins);
+  CHECK(r->base_candidates[best_before].kept == !retry_wins);
+  CHECK(r->base_vertices == (retry_wins ? retry : r->base_candidates[best_before]).base_vertices);
+  // Off: no capped try.
+  options.base_search.retry_area_cap = 0;
+  StatusOr<EncodeMeshResult> off = encode_mesh(dome, options);
+  REQUIRE(off.is_ok());
+  CHECK(off->base_candidates.size() + 1 == r->base_candidates.size());
+  for (const BaseCandidate& c : off->base_candidates) CHECK(c.area_cap == 0);
 }
 
 TEST_CASE("the base search's shortcuts change nothing it decides", "[base_search]") {

@@ -128,7 +128,8 @@ struct PrebuiltDomains {
 
 StatusOr<Attempt> attempt_encode(const TriMesh& input, const EncodeMeshOptions& o, const EncodeInput& proto,
                                  size_t base_vertices, int levels, const MeshReference* ref,
-                                 uint64_t measure_upto_bytes, const PrebuiltDomains* prebuilt = nullptr) {
+                                 uint64_t measure_upto_bytes, const PrebuiltDomains* prebuilt = nullptr,
+                                 double area_cap = -1) {
   const auto t0 = std::chrono::steady_clock::now();
   Attempt a;
   a.in = proto;
@@ -148,6 +149,7 @@ StatusOr<Attempt> attempt_encode(const TriMesh& input, const EncodeMeshOptions& 
   } else {
     BaseDomainOptions domain = o.domain;
     domain.base_vertices = base_vertices;
+    if (area_cap >= 0) domain.area_cap = area_cap;  // else the options' own
     NormalRemeshOptions ro = o.remesh;
     ro.levels = levels;
     ro.base_bits = in.position_bits;
@@ -213,6 +215,8 @@ StatusOr<EncodeMeshResult> encode_mesh(const TriMesh& input, const EncodeMeshOpt
   // score_max_bpv; only the kept one is measured past it (below).
   const uint64_t score_bytes =
       search && !bs.measure_all_planes ? static_cast<uint64_t>(std::ceil(bs.score_max_bpv * static_cast<double>(proto.input_vertices) / 8.0)) : 0;
+  const uint64_t score_window_bytes =
+      static_cast<uint64_t>(std::floor(bs.score_max_bpv * static_cast<double>(proto.input_vertices) / 8.0));
   const auto ta = std::chrono::steady_clock::now();
   NMC_ASSIGN_OR_RETURN(Attempt best,
                        attempt_encode(input, o, proto, o.domain.base_vertices, o.levels, ref.get(), score_bytes));
@@ -225,11 +229,14 @@ StatusOr<EncodeMeshResult> encode_mesh(const TriMesh& input, const EncodeMeshOpt
     auto score = [&](const Attempt& a) { return rd_window_score(a.plane_psnr, proto.input_vertices, bs.score_min_bpv, bs.score_max_bpv); };
     double best_score = score(best);
     size_t kept = 0;  // index in res.base_candidates of `best`
+    size_t best_request = 0;  // BaseDomainOptions::base_vertices that made `best`
     // Remeshes and codes one candidate, records it, keeps it if it scores best.
-    auto try_candidate = [&](size_t base_size, int levels, const PrebuiltDomains* prebuilt) {
+    auto try_candidate = [&](size_t base_size, int levels, const PrebuiltDomains* prebuilt, double area_cap = -1) {
       const auto tc = std::chrono::steady_clock::now();
-      StatusOr<Attempt> next = attempt_encode(input, o, proto, base_size, levels, ref.get(), score_bytes, prebuilt);
-      BaseCandidate c{base_size, levels, next.is_ok() ? next->in.base.points.size() : 0, next.is_ok(), 0, 0, 0, {}, false};
+      StatusOr<Attempt> next =
+          attempt_encode(input, o, proto, base_size, levels, ref.get(), score_bytes, prebuilt, area_cap);
+      BaseCandidate c{base_size, levels, next.is_ok() ? next->in.base.points.size() : 0, area_cap >= 0 ? area_cap : o.domain.area_cap,
+                      next.is_ok(), 0, 0, 0, {}, false};
       if (next.is_ok()) c.full_psnr = full_psnr(*next), c.score = score(*next), c.plane_psnr = measured_planes(*next);
       c.seconds = seconds_since(tc);
       res.base_candidates.push_back(c);
@@ -237,10 +244,11 @@ StatusOr<EncodeMeshResult> encode_mesh(const TriMesh& input, const EncodeMeshOpt
         best_score = c.score;
         best = std::move(*next);
         kept = res.base_candidates.size() - 1;
+        best_request = base_size;
       }
       return c.ok;
     };
-    res.base_candidates.push_back({0, o.levels, best.in.base.points.size(), true, full_psnr(best), best_score,
+    res.base_candidates.push_back({0, o.levels, best.in.base.points.size(), o.domain.area_cap, true, full_psnr(best), best_score,
                                    seconds_since(ta), measured_planes(best), false});
     const size_t first = best.in.base.points.size();
     const bool finer = bs.try_finer_level && o.levels < kMaxSearchLevels;
@@ -264,6 +272,7 @@ StatusOr<EncodeMeshResult> encode_mesh(const TriMesh& input, const EncodeMeshOpt
         best_sizes.push_back(first);
         for (size_t b : best_sizes)
           if (finer_request(b) >= kMinFinerBase) requests.push_back(finer_request(b));
+        if (bs.finer_at_best_base) requests.push_back(0);  // the automatic base's own request
       }
       std::sort(requests.begin(), requests.end());
       requests.erase(std::unique(requests.begin(), requests.end()), requests.end());
@@ -277,8 +286,32 @@ StatusOr<EncodeMeshResult> encode_mesh(const TriMesh& input, const EncodeMeshOpt
       if (full_psnr(best) >= bs.enough_psnr) break;
       if (!try_candidate(size, o.levels, &prebuilt)) break;
     }
-    const size_t half = finer_request(best.in.base.points.size());
-    if (finer && full_psnr(best) < bs.enough_psnr && half >= kMinFinerBase) try_candidate(half, o.levels + 1, &prebuilt);
+    // One level more, at half the best base and (finer_at_best_base) at the
+    // best base itself, both when the best of `levels` stays below
+    // enough_psnr. A half whose simplification stalls at the best base's size
+    // is the same remesh, tried once.
+    const size_t best_base = best.in.base.points.size(), level_best_request = best_request;
+    const size_t half = finer_request(best_base);
+    if (finer && full_psnr(best) < bs.enough_psnr) {
+      bool tried_best_base = false;
+      if (half >= kMinFinerBase) {
+        try_candidate(half, o.levels + 1, &prebuilt);
+        tried_best_base = res.base_candidates.back().base_vertices == best_base;
+      }
+      if (bs.finer_at_best_base && !tried_best_base) try_candidate(level_best_request, o.levels + 1, &prebuilt);
+    }
+    // The kept base and levels with the area cap (its domain is simplified on
+    // its own: the cap depends on the request).
+    auto reaches_enough_within_window = [&](const Attempt& a) {
+      for (const auto& [bytes, psnr] : a.plane_psnr)
+        if (!std::isnan(psnr) && psnr >= bs.enough_psnr && bytes <= score_window_bytes) return true;
+      return false;
+    };
+    if (bs.retry_area_cap > 0 && o.domain.area_cap == 0 && !reaches_enough_within_window(best)) {
+      const size_t request = res.base_candidates[kept].requested;  // copied: try_candidate appends
+      const int levels = res.base_candidates[kept].levels;
+      try_candidate(request, levels, nullptr, bs.retry_area_cap);
+    }
     measure_planes(best, *ref);
     res.base_candidates[kept].kept = true;
     res.base_candidates[kept].plane_psnr = best.plane_psnr;

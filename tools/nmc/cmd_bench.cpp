@@ -203,7 +203,7 @@ Json base_search_json(const MeshResult& m) {
     Json at = Json::object();
     for (double p : kPsnrTargets) at[fmt(p, "%g")] = opt_json(bench::rate_at_psnr(cur, p));
     list.push_back({{"requested", c.requested}, {"levels", c.levels}, {"base_vertices", c.base_vertices},
-                    {"ok", c.ok}, {"full_psnr", c.full_psnr}, {"score", c.score}, {"seconds", c.seconds},
+                    {"area_cap", c.area_cap}, {"ok", c.ok}, {"full_psnr", c.full_psnr}, {"score", c.score}, {"seconds", c.seconds},
                     {"kept", c.kept},
                     {"bd_rate", opt_json(bench::bd_rate(ref, cur))}, {"bpv_at_psnr", at}});
   }
@@ -248,6 +248,7 @@ std::string command_line(const BenchArgs& a) {
   if (a.nmc.base_vertices != nmc_defaults.base_vertices) s << " --base-vertices " << a.nmc.base_vertices;
   if (a.nmc.base_search_steps != nmc_defaults.base_search_steps) s << " --base-search-steps " << a.nmc.base_search_steps;
   if (a.nmc.area_cap != nmc_defaults.area_cap) s << " --area-cap " << a.nmc.area_cap;
+  if (a.nmc.retry_area_cap != nmc_defaults.retry_area_cap) s << " --area-cap-retry " << a.nmc.retry_area_cap;
   if (a.nmc.prefixes != nmc_defaults.prefixes) s << " --prefixes " << a.nmc.prefixes;
   if (a.nmc.past_max_prefixes != nmc_defaults.past_max_prefixes) s << " --past-max-prefixes " << a.nmc.past_max_prefixes;
   if (a.nmc.gamma_eighths != nmc_defaults.gamma_eighths) s << " --gamma " << a.nmc.gamma_eighths / 8.0;
@@ -626,6 +627,7 @@ void add_bench_command(CLI::App& root, Commands& commands) {
       ->check(CLI::Range(0.0, 4.0));
   add_finest_fit_options(app, args->nmc.finest_fit);
   add_area_cap_option(app, args->nmc.area_cap);
+  add_area_cap_retry_option(app, args->nmc.retry_area_cap);
   commands.push_back({app, [args] { return run_bench(*args); }});
 }
 

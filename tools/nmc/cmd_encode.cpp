@@ -36,6 +36,7 @@ void add_encode_command(CLI::App& root, Commands& commands) {
       ->check(CLI::Range(0.0, 1.0));
   add_finest_fit_options(app, a->o.remesh.finest_fit);
   add_area_cap_option(app, a->o.domain.area_cap);
+  add_area_cap_retry_option(app, a->o.base_search.retry_area_cap);
   app->add_option("--base-bits", a->base_bits, "base position quantization bits")->capture_default_str()->check(CLI::Range(8, 24));
   app->add_option("--planes", a->planes, "coefficient bit-planes")->capture_default_str()->check(CLI::Range(1, 30));
   app->add_option("--gamma", a->gamma, "level weight exponent: level j is weighted 2^(-gamma*j)")->capture_default_str()->check(CLI::Range(0.0, 4.0));

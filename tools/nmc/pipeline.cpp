@@ -32,6 +32,14 @@ void add_area_cap_option(CLI::App* app, double& area_cap) {
       ->check(CLI::Range(0.0, 1e6));
 }
 
+void add_area_cap_retry_option(CLI::App* app, double& retry_area_cap) {
+  app->add_option("--area-cap-retry", retry_area_cap,
+                  "base search: last, remesh the kept base and levels with --area-cap X, kept if it scores better "
+                  "(0: no retry)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 1e6));
+}
+
 TriMesh load_closed_mesh(const std::string& path, nlohmann::json* info) {
   MeshCleanReport clean;
   StatusOr<TriMesh> mesh = read_mesh(path, &clean);

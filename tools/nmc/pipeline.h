@@ -22,6 +22,8 @@ void add_finest_fit_options(CLI::App* app, FinestFitOptions& options);
 // collapse whose heaviest new face would carry more than X times the mean
 // input area per requested base face; shared by nmc remesh, encode and bench.
 void add_area_cap_option(CLI::App* app, double& area_cap);
+// --area-cap-retry (BaseSearchOptions::retry_area_cap), nmc encode and bench.
+void add_area_cap_retry_option(CLI::App* app, double& retry_area_cap);
 
 // read_mesh + validate_closed_manifold; throws InputError naming the problem.
 // Fills `info` (if given) with counts, genus, components and cleaning notes.

@@ -37,6 +37,7 @@ struct NmcCurveOptions {
   size_t base_vertices = 0;   // base mesh size; 0: automatic (the encoder's base search)
   int base_search_steps = BaseSearchOptions().steps;  // 0: the remesher's automatic base only
   double area_cap = BaseDomainOptions().area_cap;      // the base simplification's (0: none)
+  double retry_area_cap = BaseSearchOptions().retry_area_cap;  // the search's capped retry (0: none)
   int gamma_eighths = ZerotreeOptions().gamma_eighths;  // level weight exponent ×8
   bool tangential = true;  // code the tangential components of non-normal vertices
   int tangential_eighths = ZerotreeOptions().tangential_eighths;              // tangential weight 8τ_0

@@ -74,6 +74,30 @@ struct BaseSearchOptions {
   // 75 dB (floor 72.6 -> 75.8 dB); on elephant it loses at every PSNR, and the
   // score keeps 4 levels. Costs about two more 4-level remeshes.
   bool try_finer_level = true;
+  // ... and also at the best base itself (unless the half stalled there).
+  // Measured (session 11, nmc bench --base-search-steps 0, bench metro,
+  // score = mean PSNR over 2-16 bpv): knot1 40 base vertices at 5 levels
+  // 67.67 dB against 4 levels' 67.06 (floor 72.3 -> 79.3 dB), homer 160 at
+  // 5 levels 65.23 against 80 at 5 levels' 64.72 (floor 75.5 -> 79.4 dB);
+  // the search did not try either.
+  bool finer_at_best_base = true;
+  // Last, when the kept stream does not reach enough_psnr within
+  // score_max_bpv (draco-cl7 reaches 75 dB at 9.5-17.6 bpv on the
+  // development set), the kept base and levels once more with
+  // BaseDomainOptions::area_cap = retry_area_cap (when the domain has no cap
+  // of its own), kept if it scores better; 0: no retry. Homer 160 base
+  // vertices at 5 levels: cap 4 raises the floor 79.4 -> 80.1 dB, 75 dB at
+  // 17.8 -> 15.3 bpv (draco-cl7 16.2), BD-rate -57.8 -> -58.9 %, score
+  // 65.23 -> 66.03: smaller than draco-cl7 at every PSNR from 50 to 75 dB.
+  // Measured (session 11, nmc bench
+  // --base-search-steps 0, BD-rate vs draco-cl7 / floor / score over 2-16
+  // bpv with the bench's metro): homer 80 base vertices at 5 levels -58.4 %
+  // / 75.5 dB / 64.72 -> cap 4 -62.7 % / 76.4 dB / 66.16 (21.9 bpv at 75 dB
+  // against 34.5); elephant 192 at 4 levels -37.0 -> -35.0 %, score 59.07 ->
+  // 58.42; femur 108 at 4 levels -59.3 % -> -52.0 % (cap 4), -55.4 % (2),
+  // -57.3 % (16), scores 59.81 -> 57.8, 56.7, 59.1; knot1 40 at 4 levels:
+  // the same base. The score ranks the capped tries as the BD-rate does.
+  double retry_area_cap = 4;
   // Candidates are measured only up to the first plane past score_max_bpv
   // (and at their last plane); the kept one is then measured in full. The
   // score and the file are the same either way (test_base_search); true
@@ -89,6 +113,7 @@ struct BaseCandidate {
   size_t requested = 0;      // BaseDomainOptions::base_vertices (0: automatic)
   int levels = 0;            // quadrisection levels of the attempt
   size_t base_vertices = 0;  // what the remesher made
+  double area_cap = 0;       // BaseDomainOptions::area_cap of the attempt
   bool ok = false;           // remeshed and coded
   double full_psnr = 0;      // PSNR of the full stream (the rd metric), when ok
   double score = 0;          // rd_window_score, when ok
