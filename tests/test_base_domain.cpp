@@ -675,22 +675,32 @@ TEST_CASE("half-edges: opposites and outgoing as a first-wins map gives them", "
   CHECK(none == 3);  // the lone face's
 }
 
+// Shapes whose simplification stalls and relaxes (thin torus), needs other
+// charts (torus, retry_charts) or has two components: for the tests that
+// compare two ways of running the same simplification.
+namespace {
+struct SimplificationCase {
+  TriMesh mesh;
+  size_t request;
+  int retry_charts;
+  const char* name;
+};
+std::vector<SimplificationCase> simplification_cases() {
+  std::vector<SimplificationCase> cases;
+  cases.push_back({test::torus(96, 12, 1.0, 0.06), 24, 0, "thin torus"});
+  cases.push_back({test::torus(64, 16, 1.0, 0.2), 10, 4, "torus, other charts"});
+  cases.push_back({test::two_components(3), 30, 0, "two components"});
+  return cases;
+}
+}  // namespace
+
 // MapsDecimater judges the vertices of a heap build on two threads
 // (BaseDomainOptions::threads): the same base as on one, on shapes whose
 // simplification stalls and relaxes (thin torus), needs other charts
 // (torus, retry_charts, whose choices the helper records for the collapse)
 // or has two components.
 TEST_CASE("the simplification gives the same base on one thread or two", "[base_domain]") {
-  struct Case {
-    TriMesh mesh;
-    size_t request;
-    int retry_charts;
-    const char* name;
-  };
-  const Case cases[] = {{test::torus(96, 12, 1.0, 0.06), 24, 0, "thin torus"},
-                        {test::torus(64, 16, 1.0, 0.2), 10, 4, "torus, other charts"},
-                        {test::two_components(3), 30, 0, "two components"}};
-  for (const Case& k : cases) {
+  for (const SimplificationCase& k : simplification_cases()) {
     INFO(k.name);
     BaseDomainOptions opt;
     opt.base_vertices = k.request;
@@ -713,16 +723,7 @@ TEST_CASE("the simplification gives the same base on one thread or two", "[base_
 // compares every kept value with a fresh one and fails the build on a
 // mismatch, so a missed invalidation fails here.
 TEST_CASE("the flip check's chart memo gives the same base as charting afresh", "[base_domain]") {
-  struct Case {
-    TriMesh mesh;
-    size_t request;
-    int retry_charts;
-    const char* name;
-  };
-  const Case cases[] = {{test::torus(96, 12, 1.0, 0.06), 24, 0, "thin torus"},
-                        {test::torus(64, 16, 1.0, 0.2), 10, 4, "torus, other charts"},
-                        {test::two_components(3), 30, 0, "two components"}};
-  for (const Case& k : cases) {
+  for (const SimplificationCase& k : simplification_cases()) {
     INFO(k.name);
     BaseDomainOptions opt;
     opt.base_vertices = k.request;

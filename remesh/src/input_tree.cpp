@@ -1,6 +1,8 @@
 // CGAL AABB_tree over the input triangles (see input_tree.h).
 #include "input_tree.h"
 
+#include "box_distance.h"
+
 #include <CGAL/AABB_traits.h>
 #include <CGAL/AABB_tree.h>
 #include <CGAL/AABB_triangle_primitive.h>
@@ -26,18 +28,6 @@ double squared_distance(const K::Point_3& p, const K::Point_3& q) {
   return dx * dx + dy * dy + dz * dz;
 }
 
-// Squared distance from p to box b, summed x, y, z as CGAL's sphere-box test
-// (do_intersect_sphere_box_3) sums it.
-double box_squared_distance(const K::Point_3& p, const CGAL::Bbox_3& b) {
-  double d2 = 0;
-  for (int i = 0; i < 3; ++i) {
-    double d = 0;
-    if (p[i] < b.min(i)) d = b.min(i) - p[i];
-    else if (p[i] > b.max(i)) d = p[i] - b.max(i);
-    d2 += d * d;
-  }
-  return d2;
-}
 }  // namespace
 
 struct InputTree::Impl {

@@ -1,7 +1,9 @@
 // Metro-style surface distance (Cignoni, Rocchini, Scopigno, "Metro:
 // measuring error on simplified surfaces", CGF 17(2), 1998) on top of CGAL's
-// AABB_tree. CGAL stays in this file: nothing else includes it.
+// AABB_tree.
 #include "nmc/remesh/metro.h"
+
+#include "box_distance.h"
 
 #include <CGAL/AABB_segment_primitive.h>
 #include <CGAL/AABB_traits.h>
@@ -70,7 +72,7 @@ class NearestFirst {
     // A leaf's two triangles come without a box test: a triangle wholly
     // farther than the best cannot replace it.
     const size_t i = static_cast<size_t>(pr.id() - triangles_->cbegin());
-    if (box_d2(q, (*boxes_)[i]) > best_d2_) return;
+    if (detail::box_squared_distance(q, (*boxes_)[i]) > best_d2_) return;
     const K::Point_3 c = K::Construct_projected_point_3()(pr.datum(), q);
     const double d2 = CGAL::squared_distance(q, c);
     if (d2 > best_d2_ || (found_ && c == best_)) return;
@@ -80,10 +82,10 @@ class NearestFirst {
     best_triangle_ = i;
   }
 
-  bool do_intersect(const K::Point_3& q, const Node& node) const { return box_d2(q, node.bbox()) <= best_d2_; }
+  bool do_intersect(const K::Point_3& q, const Node& node) const { return detail::box_squared_distance(q, node.bbox()) <= best_d2_; }
 
   std::pair<bool, Priority> do_intersect_with_priority(const K::Point_3& q, const Node& node) const {
-    const double d2 = box_d2(q, node.bbox());
+    const double d2 = detail::box_squared_distance(q, node.bbox());
     return {d2 <= best_d2_, -d2};
   }
 
@@ -92,16 +94,6 @@ class NearestFirst {
   size_t closest_triangle() const { return best_triangle_; }
 
  private:
-  static double box_d2(const K::Point_3& q, const CGAL::Bbox_3& b) {
-    double d2 = 0;
-    for (int i = 0; i < 3; ++i) {
-      double d = 0;
-      if (q[i] < b.min(i)) d = b.min(i) - q[i];
-      else if (q[i] > b.max(i)) d = q[i] - b.max(i);
-      d2 += d * d;
-    }
-    return d2;
-  }
 
   const Triangles* triangles_;
   const std::vector<CGAL::Bbox_3>* boxes_;
