@@ -88,6 +88,23 @@ TEST_CASE("remesh stage switches reach the remesher") {
   CHECK(nmc::test::slurp(dir.file("on.obj")) != nmc::test::slurp(dir.file("off.obj")));
 }
 
+// --untangle-after-stall reaches the base simplification: a bumpy sphere that
+// stalls above its request of 12 base vertices without it reaches 12 with it
+// (the invariants of that base are checked in test_base_domain).
+TEST_CASE("remesh --untangle-after-stall reaches the base simplification") {
+  TempDir dir("nmc-cli-untangle");
+  const std::string in = dir.file("bumpy.off");
+  REQUIRE(write_mesh(in, nmc::test::bumpy_sphere(5, 0.25, 12.0)).is_ok());
+  const nlohmann::json without = remesh(dir, in, dir.file("without.obj"), "--base-vertices 12");
+  const nlohmann::json with = remesh(dir, in, dir.file("with.obj"), "--base-vertices 12 --untangle-after-stall");
+  CHECK(without["options"]["untangle_after_stall"] == false);
+  CHECK(with["options"]["untangle_after_stall"] == true);
+  CHECK(without["base_vertices"].get<double>() > 1.05 * 12.0);
+  CHECK(std::abs(with["base_vertices"].get<double>() - 12.0) <= 0.05 * 12.0);
+  CHECK(with["genus"] == 0);
+  CHECK(with["output_vertices"].get<double>() < without["output_vertices"].get<double>());
+}
+
 // A report sent to a FIFO (or /dev/null) is written into it, not renamed over
 // it: the rename would replace the special file with a regular one.
 TEST_CASE("remesh report into a FIFO stays a FIFO") {

@@ -29,6 +29,7 @@ struct RemeshArgs {
   bool no_curve_smoothing = false;
   bool no_base_flips = false;
   double area_cap = 0;  // BaseDomainOptions::area_cap
+  bool untangle_after_stall = false;  // BaseDomainOptions::untangle_after_stall
   std::string base_relocate;
   NormalRemeshOptions options;
 };
@@ -105,6 +106,7 @@ int run_remesh(RemeshArgs& args) {
   BaseDomainOptions bo;
   bo.base_vertices = args.base_vertices;
   bo.area_cap = args.area_cap;
+  bo.untangle_after_stall = args.untangle_after_stall;
   bo.threads = args.options.threads;
   auto td = std::chrono::steady_clock::now();
   BaseDomain domain = value_or_throw(build_base_domain(input, bo), "base domain");
@@ -180,6 +182,7 @@ int run_remesh(RemeshArgs& args) {
                          {{"reposition", args.options.net.reposition},
                           {"smooth_curves", args.options.net.smooth_curves},
                           {"resolve_folded", args.options.net.resolve_folded},
+                          {"untangle_after_stall", args.untangle_after_stall},
                           {"floater", args.options.floater}}},
                         {"output_vertices", mesh.points.size()},
                         {"output_faces", mesh.faces.size()},
@@ -250,6 +253,9 @@ void add_remesh_command(CLI::App& root, Commands& commands) {
                 "on the finest level revert a normal vertex for a flipped face only if that leaves fewer flips");
   add_finest_fit_options(app, args->options.finest_fit);
   add_area_cap_option(app, args->area_cap);
+  app->add_flag("--untangle-after-stall", args->untangle_after_stall,
+                "base simplification: once it stalls, re-place the carried points of collapses refused for "
+                "parameter-domain flips instead of refusing them (reaches smaller bases; off: the encoder's bases score better)");
   app->add_flag("--finest-fold-check", args->options.finest_fold_check,
                 "on the finest level also revert vertices whose child faces fold in the parameter plane");
   app->add_flag("--naive", args->options.naive, "naive piercing against the whole mesh (no parameterization)");
