@@ -38,6 +38,18 @@ int euler(const TriMesh& m) {
   return int(m.points.size()) - int(edges.size()) + int(m.faces.size());
 }
 
+// Issue 3's invariants of a finished base domain: every input vertex in
+// range, no parameter-domain flip, every triangle checked, no crossing or
+// failed curve, the input's Euler characteristic.
+void check_param_invariants(const ParamCheck& c, const BaseDomain& d) {
+  CHECK(c.vertices_outside == 0);
+  CHECK(c.flipped_triangles == 0);
+  CHECK(c.unchecked_triangles == 0);
+  CHECK(c.crossing_curves == 0);
+  CHECK(d.curve_failures == 0);
+  CHECK(c.base_euler == c.input_euler);
+}
+
 void check_domain(const TriMesh& mesh, size_t request, const char* name, double min_quality = 0.2,
                   BaseDomainOptions opt = {}) {
   opt.base_vertices = request;
@@ -540,12 +552,7 @@ TEST_CASE("no base face is flipped against the input it carries", "[base_domain]
                 r->base.points.size(), c.base_flipped_faces, c.flipped_triangles, c.crossing_curves);
     INFO(k.name);
     CHECK(c.base_flipped_faces == 0);
-    CHECK(c.flipped_triangles == 0);
-    CHECK(c.unchecked_triangles == 0);
-    CHECK(c.crossing_curves == 0);
-    CHECK(c.vertices_outside == 0);
-    CHECK(r->curve_failures == 0);
-    CHECK(c.base_euler == c.input_euler);
+    check_param_invariants(c, *r);
     if (k.reaches) CHECK(std::abs(double(r->base.points.size()) - double(k.request)) <= 0.05 * double(k.request));
     // The same base on one thread (the check runs on the heap builds' helper too).
     opt.threads = 1;
@@ -579,12 +586,7 @@ TEST_CASE("triangles without a chart before a collapse do not stall the simplifi
               c.base_flipped_faces);
   CHECK(std::abs(double(r->base.points.size()) - 164.0) <= 0.05 * 164.0);
   CHECK(r->stall_refusals.empty());
-  CHECK(c.vertices_outside == 0);
-  CHECK(c.flipped_triangles == 0);
-  CHECK(c.unchecked_triangles == 0);
-  CHECK(c.crossing_curves == 0);
-  CHECK(r->curve_failures == 0);
-  CHECK(c.base_euler == c.input_euler);
+  check_param_invariants(c, *r);
   opt.threads = 1;
   auto one = build_base_domain(mesh, opt);
   REQUIRE(one.is_ok());
@@ -614,12 +616,7 @@ TEST_CASE("untangling the relocated points after a stall reaches the request", "
   CHECK(double(without->base.points.size()) > 1.05 * 12.0);
   CHECK(with->stall_refusals.empty());
   CHECK(std::abs(double(with->base.points.size()) - 12.0) <= 0.05 * 12.0);
-  CHECK(c.vertices_outside == 0);
-  CHECK(c.flipped_triangles == 0);
-  CHECK(c.unchecked_triangles == 0);
-  CHECK(c.crossing_curves == 0);
-  CHECK(with->curve_failures == 0);
-  CHECK(c.base_euler == c.input_euler);
+  check_param_invariants(c, *with);
   // Deterministic across threads (the helper's legal() records the untangled
   // collapses it accepts; preprocess_collapse repeats the solve).
   opt.threads = 1;
