@@ -10,7 +10,11 @@
 // isometric like the rhombus and the flip check's charts, so neighbouring
 // curves see the same geometry and do not cross where those charts agree).
 // Crossing points on input edges are computed once per input edge, so
-// curves that share a triangle are consistent.
+// curves that share a triangle are consistent. Where those charts disagree
+// near a (input triangles spread over several base faces around it), the
+// side can change more than once around a: each such way out is tried in
+// turn, then the walk from c, until one reaches the other end (session 12:
+// femur's 6 failed curves at the automatic base, 0 after).
 #include <algorithm>
 
 #include "maps_geometry.h"
@@ -137,32 +141,36 @@ struct EdgeTracer {
     return curve.where.back();
   }
 
-  bool trace(BaseDomain::Curve& curve) {
-    const uint32_t A = d.base_to_input[a], C = d.base_to_input[c];
-    curve.points.assign(1, input.points[A]);
-    curve.where.assign(1, {A, A, 0});
-    curve.faces.clear();
-    // Leave A through the triangle (A, p, q) where the side changes from −
-    // to + going counter-clockwise: that is the ray towards c (the opposite
-    // ray changes from + to −).
-    // Vertices of a's star first: there the sides come from one chart.
-    uint32_t start = HalfEdges::kNone;
+  // Every way out of A where the side changes from − to + going
+  // counter-clockwise (the ray towards c; the opposite ray changes from +
+  // to −): first those whose two vertices lie in a's star or the rhombus,
+  // where the sides come from one chart, then the others. Usually there is
+  // one; where the charts disagree near A there are more, and the first may
+  // lead the walk back to A or away from the edge.
+  void starts(uint32_t A, std::vector<uint32_t>& out) {
+    out.clear();
     const uint32_t h0 = ihe.out[A];
-    for (int pass = 0; pass < 2 && start == HalfEdges::kNone; ++pass) {
+    for (int pass = 0; pass < 2; ++pass) {
       uint32_t h = h0;
       size_t guard = 0;
       do {
         const uint32_t p = ihe.to(h), q = ihe.to(HalfEdges::next(h));
-        const bool near = pass == 1 || (home(p) != Chart::kUnfold && home(p) != Chart::kC &&
-                                        home(q) != Chart::kUnfold && home(q) != Chart::kC);
-        if (near && side(p) == -1 && side(q) == 1) {
-          start = h;
-          break;
-        }
+        const bool near = home(p) != Chart::kUnfold && home(p) != Chart::kC && home(q) != Chart::kUnfold &&
+                          home(q) != Chart::kC;
+        if (near == (pass == 0) && side(p) == -1 && side(q) == 1) out.push_back(h);
         h = ihe.ccw(h);
       } while (h != HalfEdges::kNone && h != h0 && ++guard < ihe.opp.size());
     }
-    if (start == HalfEdges::kNone) {
+  }
+
+  bool trace(BaseDomain::Curve& curve) {
+    const uint32_t A = d.base_to_input[a], C = d.base_to_input[c];
+    std::vector<uint32_t> from;
+    starts(A, from);
+    if (from.empty()) {
+      curve.points.assign(1, input.points[A]);
+      curve.where.assign(1, {A, A, 0});
+      curve.faces.clear();
       const uint32_t hc = ihe.find(A, C);
       if (hc == HalfEdges::kNone) return false;
       curve.points.push_back(input.points[C]);
@@ -170,6 +178,19 @@ struct EdgeTracer {
       curve.faces.push_back(HalfEdges::face(hc));
       return true;
     }
+    // The first start that reaches C.
+    for (uint32_t start : from)
+      if (walk(start, curve)) return true;
+    return false;
+  }
+
+  // The walk from A out through the triangle of half-edge `start` (A→p)
+  // across the input triangles the curve crosses, until C.
+  bool walk(uint32_t start, BaseDomain::Curve& curve) {
+    const uint32_t A = d.base_to_input[a], C = d.base_to_input[c];
+    curve.points.assign(1, input.points[A]);
+    curve.where.assign(1, {A, A, 0});
+    curve.faces.clear();
     uint32_t e = HalfEdges::next(start);  // p→q
     curve.faces.push_back(HalfEdges::face(start));
     point_on(e, curve);
@@ -210,7 +231,16 @@ void compute_curves(const TriMesh& input, const HalfEdges& ihe, BaseDomain& d) {
     BaseDomain::Curve curve;
     curve.a = a;
     curve.c = c;
-    if (!tracer.setup(a, c) || !tracer.trace(curve)) {
+    bool traced = tracer.setup(a, c) && tracer.trace(curve);
+    if (!traced && tracer.setup(c, a) && tracer.trace(curve)) {
+      // Traced from the other end (the charts near c agree where those near
+      // a did not): the same curve, reversed.
+      std::reverse(curve.points.begin(), curve.points.end());
+      std::reverse(curve.where.begin(), curve.where.end());
+      std::reverse(curve.faces.begin(), curve.faces.end());
+      traced = true;
+    }
+    if (!traced) {
       ++d.curve_failures;
       const uint32_t A = d.base_to_input[a], C = d.base_to_input[c];
       curve.points = {input.points[A], input.points[C]};
