@@ -7,7 +7,7 @@
 //   bench_base_domain [--base N] [--dot D] [--quality Q] [--no-flip-check] [--no-relax]
 //                     [--area-weight W] [--area-power P] [--area-cap C] [--repair ROUNDS] [--recheck|--no-recheck]
 //                     [--id-ties|--no-id-ties] [--narrow] [--retry-charts N]
-//                     [--refuse-base-flips] [--[no-]pass-unchartable] [--[no-]untangle] [--threads T]
+//                     [--refuse-base-flips] [--[no-]pass-unchartable] [--[no-]untangle] [--[no-]relax-folds] [--threads T]
 //                     [--chart-memo 0|1|2] [--vis PREFIX] mesh.obj ...
 // A base that stopped above its request prints the last pass's refusals by test.
 // "area max/med" is the max/median input surface area carried by a base face
@@ -113,6 +113,8 @@ int main(int argc, char** argv) {
     else if (a == "--no-pass-unchartable") g_opt.pass_unchartable = false;
     else if (a == "--untangle") g_opt.untangle_after_stall = true;
     else if (a == "--no-untangle") g_opt.untangle_after_stall = false;
+    else if (a == "--relax-folds") g_opt.relax_folds_after_stall = true;
+    else if (a == "--no-relax-folds") g_opt.relax_folds_after_stall = false;
     else if (a == "--threads" && i + 1 < argc) g_opt.threads = std::atoi(argv[++i]);
     else if (a == "--chart-memo" && i + 1 < argc) g_opt.chart_memo = std::atoi(argv[++i]);
     else files.push_back(a);

@@ -13,6 +13,7 @@
 #include <cstdio>
 #include <map>
 #include <set>
+#include <utility>
 
 #include "nmc/remesh/base_domain.h"
 #include "nmc/remesh/mesh_io.h"
@@ -48,6 +49,18 @@ void check_param_invariants(const ParamCheck& c, const BaseDomain& d) {
   CHECK(c.crossing_curves == 0);
   CHECK(d.curve_failures == 0);
   CHECK(c.base_euler == c.input_euler);
+}
+
+// The domains of `mesh` at `opt` with the boolean `option` off and on.
+std::pair<BaseDomain, BaseDomain> without_and_with(const TriMesh& mesh, BaseDomainOptions opt,
+                                                   bool BaseDomainOptions::*option) {
+  opt.*option = false;
+  auto without = build_base_domain(mesh, opt);
+  opt.*option = true;
+  auto with = build_base_domain(mesh, opt);
+  REQUIRE(without.is_ok());
+  REQUIRE(with.is_ok());
+  return {std::move(*without), std::move(*with)};
 }
 
 void check_domain(const TriMesh& mesh, size_t request, const char* name, double min_quality = 0.2,
@@ -603,26 +616,22 @@ TEST_CASE("untangling the relocated points after a stall reaches the request", "
   const TriMesh mesh = test::bumpy_sphere(5, 0.25, 12.0);
   BaseDomainOptions opt;
   opt.base_vertices = 12;
-  opt.untangle_after_stall = false;
-  auto without = build_base_domain(mesh, opt);
-  opt.untangle_after_stall = true;
-  auto with = build_base_domain(mesh, opt);
-  REQUIRE(without.is_ok());
-  REQUIRE(with.is_ok());
-  const ParamCheck c = check_parameterization(mesh, *with);
+  const auto [without, with] = without_and_with(mesh, opt, &BaseDomainOptions::untangle_after_stall);
+  const ParamCheck c = check_parameterization(mesh, with);
   std::printf("bumpy_sphere(5, 0.25, 12) request 12: base %zu without untangling, %zu with; flipped %zu crossings %zu\n",
-              without->base.points.size(), with->base.points.size(), c.flipped_triangles, c.crossing_curves);
-  CHECK(!without->stall_refusals.empty());  // the case stalls without it
-  CHECK(double(without->base.points.size()) > 1.05 * 12.0);
-  CHECK(with->stall_refusals.empty());
-  CHECK(std::abs(double(with->base.points.size()) - 12.0) <= 0.05 * 12.0);
-  check_param_invariants(c, *with);
+              without.base.points.size(), with.base.points.size(), c.flipped_triangles, c.crossing_curves);
+  CHECK(!without.stall_refusals.empty());  // the case stalls without it
+  CHECK(double(without.base.points.size()) > 1.05 * 12.0);
+  CHECK(with.stall_refusals.empty());
+  CHECK(std::abs(double(with.base.points.size()) - 12.0) <= 0.05 * 12.0);
+  check_param_invariants(c, with);
   // Deterministic across threads (the helper's legal() records the untangled
   // collapses it accepts; preprocess_collapse repeats the solve).
+  opt.untangle_after_stall = true;
   opt.threads = 1;
   auto one = build_base_domain(mesh, opt);
   REQUIRE(one.is_ok());
-  check_same_domain(*one, *with);
+  check_same_domain(*one, with);
 }
 
 // A run that does not stall never untangles: the same base either way.
@@ -630,14 +639,49 @@ TEST_CASE("untangling after a stall leaves runs that do not stall unchanged", "[
   const TriMesh mesh = test::bumpy_sphere(4, 0.25, 12.0);
   BaseDomainOptions opt;
   opt.base_vertices = 12;
-  opt.untangle_after_stall = false;
-  auto without = build_base_domain(mesh, opt);
+  const auto [without, with] = without_and_with(mesh, opt, &BaseDomainOptions::untangle_after_stall);
+  CHECK(without.stall_refusals.empty());
+  check_same_domain(without, with);
+}
+
+// BaseDomainOptions::relax_folds_after_stall: once the simplification has
+// stalled at its loosest thresholds (untangling included), one step without
+// the normal-dot tests, every collapse checked against flipping a base face
+// over the input it carries. Measured (session 12): this torus stalls at 9
+// base vertices for a request of 8 with untangling alone (refused by the
+// dot tests: outer_dot 1, right_dot 1) and reaches 8 with the step.
+TEST_CASE("one step beyond the loosest thresholds after a stall reaches the request", "[base_domain]") {
+  const TriMesh mesh = test::torus(48, 16);
+  BaseDomainOptions opt;
+  opt.base_vertices = 8;
   opt.untangle_after_stall = true;
-  auto with = build_base_domain(mesh, opt);
-  REQUIRE(without.is_ok());
-  REQUIRE(with.is_ok());
-  CHECK(without->stall_refusals.empty());
-  check_same_domain(*without, *with);
+  const auto [without, with] = without_and_with(mesh, opt, &BaseDomainOptions::relax_folds_after_stall);
+  const ParamCheck c = check_parameterization(mesh, with);
+  const ParamCheck c0 = check_parameterization(mesh, without);
+  std::printf("torus(48, 16) request 8: base %zu without the step, %zu with; flipped %zu crossings %zu base_flipped %zu -> %zu\n",
+              without.base.points.size(), with.base.points.size(), c.flipped_triangles, c.crossing_curves,
+              c0.base_flipped_faces, c.base_flipped_faces);
+  CHECK(!without.stall_refusals.empty());  // the case stalls without it
+  CHECK(double(without.base.points.size()) > 1.05 * 8.0);
+  CHECK(with.stall_refusals.empty());
+  CHECK(std::abs(double(with.base.points.size()) - 8.0) <= 0.05 * 8.0);
+  check_param_invariants(c, with);
+  CHECK(c.base_flipped_faces <= c0.base_flipped_faces);  // the step flips no base face over its patch
+  opt.relax_folds_after_stall = true;
+  opt.threads = 1;
+  auto one = build_base_domain(mesh, opt);
+  REQUIRE(one.is_ok());
+  check_same_domain(*one, with);
+}
+
+// A run that does not stall never takes the step: the same base either way.
+TEST_CASE("the step beyond the loosest thresholds leaves runs that do not stall unchanged", "[base_domain]") {
+  const TriMesh mesh = test::bumpy_sphere(4, 0.25, 12.0);
+  BaseDomainOptions opt;
+  opt.base_vertices = 8;
+  const auto [without, with] = without_and_with(mesh, opt, &BaseDomainOptions::relax_folds_after_stall);
+  CHECK(without.stall_refusals.empty());
+  check_same_domain(without, with);
 }
 
 // HalfEdges (maps_flatten.cpp): opp[h] is the least half-edge running the
@@ -740,4 +784,40 @@ TEST_CASE("the flip check's chart memo gives the same base as charting afresh", 
         check_same_domain(*fresh, *kept);
       }
   }
+}
+
+// compute_curves where the charts near a base vertex disagree: an input
+// neighbour q of base vertex a whose parameter is moved just across base
+// edge (a, c), onto the side of face F1 = (a, c, b), makes the side change
+// from − to + twice around a; the walk from the wrong one circles q and
+// comes back to a. The tracer tries the other ways out (and the walk from
+// c), so every curve is still traced (session 12: femur's 6 failed curves).
+TEST_CASE("curves are traced where the side changes more than once around a base vertex", "[base_domain]") {
+  const TriMesh mesh = test::icosphere(3);
+  BaseDomainOptions opt;
+  opt.base_vertices = 12;
+  auto r = build_base_domain(mesh, opt);
+  REQUIRE(r.is_ok());
+  REQUIRE(r->curve_failures == 0);
+  const BaseDomain& d = *r;
+  size_t tried = 0;
+  for (uint32_t f1 = 0; f1 < d.base.faces.size() && f1 < 4; ++f1) {
+    const Face& F = d.base.faces[f1];
+    const uint32_t A = d.base_to_input[F[0]];
+    // Input neighbours of A that are not base vertices.
+    std::set<uint32_t> nb;
+    for (const Face& G : mesh.faces)
+      for (int k = 0; k < 3; ++k)
+        if (G[k] == A) nb.insert({G[(k + 1) % 3], G[(k + 2) % 3]});
+    for (uint32_t q : nb) {
+      if (d.input_to_base[q] != BaseDomain::kNotBase) continue;
+      BaseDomain moved = d;
+      moved.input_param[q] = BaryPoint{f1, {0.9, 0.05, 0.05}};  // near a = F[0], inside F1
+      compute_curves(mesh, moved);
+      INFO("base face " << f1 << ", input vertex " << q);
+      CHECK(moved.curve_failures == 0);
+      ++tried;
+    }
+  }
+  CHECK(tried > 0);
 }

@@ -246,6 +246,10 @@ ComponentResult simplify_component(const TriMesh& input, const Component& comp, 
       std::fill(std::begin(st.flip_kind), std::end(st.flip_kind), 0);
       st.min_quality = opt.min_triangle_quality * std::pow(0.7, relax);
       st.min_dot = std::max(-0.95, opt.min_normal_dot - 0.3 * relax);
+      st.patch_check = opt.refuse_base_flips && opt.refuse_flips;
+      // Beyond the loosest step (BaseDomainOptions::relax_folds_after_stall):
+      // no normal-dot test, the base-flip test instead.
+      if (relax > opt.max_relax_steps) st.min_dot = -2, st.patch_check = opt.refuse_flips;
       st.area_cap = opt.area_cap * std::pow(opt.area_cap_relax, area_relax);
       const size_t n = dec.decimate(nv - target);
       if (n == 0) {
@@ -278,6 +282,13 @@ ComponentResult simplify_component(const TriMesh& input, const Component& comp, 
         // solve (BaseDomainOptions::untangle_after_stall).
         if (relax >= opt.max_relax_steps && opt.untangle_after_stall && !st.untangle && st.refused[14] > 0) {
           st.untangle = true;
+          continue;
+        }
+        // Still stalled there: one more step, only for collapses whose new
+        // faces do not oppose the input they carry
+        // (BaseDomainOptions::relax_folds_after_stall).
+        if (relax == opt.max_relax_steps && opt.relax_folds_after_stall && opt.refuse_flips) {
+          ++relax;
           continue;
         }
         if (relax >= opt.max_relax_steps) {

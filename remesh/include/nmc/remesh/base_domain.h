@@ -122,6 +122,29 @@ struct BaseDomainOptions {
   // 72 -> 8.44e-4 / 12.2 / 80 at 54, femur 6.48e-4 / 11.0 / 158 at 108 ->
   // 1.18e-3 / 12.2 / 159 at 90.
   bool untangle_after_stall = false;
+  // Once the simplification has stalled at its loosest thresholds (after
+  // pass_unchartable and untangle_after_stall have had their turn), one
+  // step beyond: quality ·0.7 once more and no normal-dot tests (the
+  // relaxed dots, −0.95 at the loosest step, refuse only near-folds), but
+  // every collapse must pass the base-flip test of refuse_base_flips (no
+  // new face opposes the input surface it carries). As for the other steps,
+  // a pass that collapsed something returns one step stricter. Needs
+  // refuse_flips. Runs that do not stall are unchanged. Measured (session
+  // 12, bench_base_domain, automatic request 40; base, simplify CPU s):
+  // camel 72 (2.0 s) -> 59 alone, 43 (17.4 s) with untangle_after_stall, 41
+  // (15.1 s) with untangle and retry_charts 4 (the only setting within 5 %
+  // of 40); femur 108 (0.8 s) -> 105, 88 (4.7 s), 86 (4.8 s). Flips,
+  // crossings and curve failures 0 in all of these; base_flipped camel 1
+  // -> 3, 2, 3, femur 3 -> 2, 3, 5. Femur stays far from 40: its base crowds
+  // around its two tiny tunnels (37 of 90 base vertices within 0.04 of one,
+  // around 315 input vertices; the mesh is 1 long), where the last pass is
+  // refused by param_flip (237) even with untangling. Off by default:
+  // downstream (nmc remesh --levels 4, rms_rel / non-normal % / flipped
+  // faces) camel 6.14e-4 / 10.0 / 96 at 72 -> 1.29e-3 / 16.8 / 155 at 43
+  // (with untangling), 1.05e-3 / 16.0 / 136 at 41 (and retry 4); femur
+  // 6.48e-4 / 11.0 / 158 at 108 -> 1.19e-3 / 12.8 / 191 at 88, 1.87e-3 /
+  // 13.3 / 196 at 86.
+  bool relax_folds_after_stall = false;
   // Surface-area balance (MAPS, Lee et al. 1998, §3.2, whose priority mixes
   // area and curvature): the quadric error of a collapse gets
   // area_weight·A²·(S/A)^area_power added, A = the component's surface area
