@@ -131,6 +131,45 @@ TEST_CASE("finer_at_best_base off: one finer-level try, at half the best base", 
   }
 }
 
+TEST_CASE("max_finer_output_vertices: no finer-level try above the cap", "[base_search]") {
+  const TriMesh input = test::bumpy_sphere(3, 0.08, 4.0);
+  EncodeMeshOptions options;
+  options.rd_table = false;
+  options.levels = 3;
+  options.base_search.enough_psnr = 1000;
+  options.base_search.retry_area_cap = 0;
+  options.base_search.max_finer_output_vertices = 0;  // no cap
+  StatusOr<EncodeMeshResult> uncapped = encode_mesh(input, options);
+  REQUIRE(uncapped.is_ok());
+  // The two finer tries: half the best base, then the best base (as above).
+  std::vector<size_t> finer;
+  for (const BaseCandidate& c : uncapped->base_candidates)
+    if (c.levels == options.levels + 1) finer.push_back(c.base_vertices);
+  REQUIRE(finer.size() == 2);
+  const size_t best_base = finer[1];
+  // A closed genus-0 base of B vertices has 3B − 6 edges; L levels add E0·(4^L − 1)/3
+  // vertices. A cap one below the best base's finer count leaves only the half.
+  auto output = [](size_t b, int levels) { return b + (3 * b - 6) * ((size_t{1} << (2 * levels)) - 1) / 3; };
+  options.base_search.max_finer_output_vertices = output(best_base, options.levels + 1) - 1;
+  StatusOr<EncodeMeshResult> capped = encode_mesh(input, options);
+  REQUIRE(capped.is_ok());
+  size_t capped_finer = 0;
+  for (const BaseCandidate& c : capped->base_candidates)
+    if (c.levels == options.levels + 1) {
+      ++capped_finer;
+      CHECK(c.base_vertices == finer[0]);
+    }
+  CHECK(capped_finer == 1);
+  // A cap below both: no finer try at all, and the coarse tries are the same.
+  options.base_search.max_finer_output_vertices = 1;
+  StatusOr<EncodeMeshResult> none = encode_mesh(input, options);
+  REQUIRE(none.is_ok());
+  for (const BaseCandidate& c : none->base_candidates) CHECK(c.levels == options.levels);
+  REQUIRE(none->base_candidates.size() + 2 == uncapped->base_candidates.size());
+  for (size_t k = 0; k < none->base_candidates.size(); ++k)
+    CHECK(none->base_candidates[k].score == uncapped->base_candidates[k].score);
+}
+
 TEST_CASE("the area cap reaches the encoder's base simplification", "[base_search]") {
   // The dome of test_base_domain: without a cap the flat disc ends up in a
   // few huge base faces, with cap 2 it does not, so the two bases differ.

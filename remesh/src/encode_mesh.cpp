@@ -292,13 +292,24 @@ StatusOr<EncodeMeshResult> encode_mesh(const TriMesh& input, const EncodeMeshOpt
     // is the same remesh, tried once.
     const size_t best_base = best.in.base.points.size(), level_best_request = best_request;
     const size_t half = finer_request(best_base);
+    // One more level over the best base has V_L + E_L = V_L + 3/2·F_L vertices
+    // (every vertex stays, every edge of the closed finest level gets one); a
+    // base of another size in proportion.
+    const double finer_at_best = static_cast<double>(best.in.finest_points.size()) +
+                                 1.5 * static_cast<double>(best.h.finest().faces.size());
+    auto within_cap = [&](size_t base_size) {
+      return bs.max_finer_output_vertices == 0 ||
+             finer_at_best * static_cast<double>(base_size) / static_cast<double>(best_base) <=
+                 static_cast<double>(bs.max_finer_output_vertices);
+    };
     if (finer && full_psnr(best) < bs.enough_psnr) {
       bool tried_best_base = false;
-      if (half >= kMinFinerBase) {
+      if (half >= kMinFinerBase && within_cap(half)) {
         try_candidate(half, o.levels + 1, &prebuilt);
         tried_best_base = res.base_candidates.back().base_vertices == best_base;
       }
-      if (bs.finer_at_best_base && !tried_best_base) try_candidate(level_best_request, o.levels + 1, &prebuilt);
+      if (bs.finer_at_best_base && !tried_best_base && within_cap(best_base))
+        try_candidate(level_best_request, o.levels + 1, &prebuilt);
     }
     // The kept base and levels with the area cap (its domain is simplified on
     // its own: the cap depends on the request).

@@ -81,6 +81,15 @@ struct BaseSearchOptions {
   // 5 levels 65.23 against 80 at 5 levels' 64.72 (floor 75.5 -> 79.4 dB);
   // the search did not try either.
   bool finer_at_best_base = true;
+  // No finer-level try whose finest level would have more vertices than
+  // this (predicted from the best base: V_L + 3/2·F_L at the same base, in
+  // proportion for the half base); 0: no cap. Its remesh and measurement
+  // cost grows with that count and no dev-set stream that large was kept:
+  // camel's 288-base 5-level try (292866 vertices, 57 of camel's 84 CPU s,
+  // session 11) scored 70.62 against the kept 144-base 5-level 70.88; the
+  // largest kept streams are homer's and fandisk's 160-base 5-level tries
+  // (161794 vertices).
+  size_t max_finer_output_vertices = size_t{1} << 18;
   // Last, when the kept stream does not reach enough_psnr within
   // score_max_bpv (draco-cl7 reaches 75 dB at 9.5-17.6 bpv on the
   // development set), the kept base and levels once more with
