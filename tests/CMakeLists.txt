@@ -71,6 +71,11 @@ find_package(CGAL REQUIRED)
 add_executable(bench_remesh_error bench_remesh_error.cpp)
 target_link_libraries(bench_remesh_error PRIVATE nmc_remesh CGAL::CGAL)
 nmc_target_defaults(bench_remesh_error)
+# Where a coded mesh's high-rate bits go, by level, symbol kind and component, and
+# each level's share of the error (not a test; issue 7): bench_coefficient_bits --base B --levels L mesh.off
+add_executable(bench_coefficient_bits bench_coefficient_bits.cpp)
+target_link_libraries(bench_coefficient_bits PRIVATE nmc_remesh)
+nmc_target_defaults(bench_coefficient_bits)
 # Decode-speed report against Draco (not a test; issue 6): bench_decode_speed FILE.nmc ORIGINAL [--repeats N]
 if(TARGET nmc_bench)
   add_executable(bench_decode_speed bench_decode_speed.cpp)
