@@ -13,6 +13,7 @@
 
 #include "nmc/remesh.h"
 #include "nmc/remesh/normal_remesh.h"
+#include "nmc/remesh/self_intersections.h"
 #include "shapes.h"
 
 namespace {
@@ -573,6 +574,61 @@ TEST_CASE("finest_revert_must_help keeps normal vertices whose revert would add 
   CHECK(after->rejected_fold_per_level.back() < before->rejected_fold_per_level.back());
   CHECK(na.back() < nb.back());
   CHECK(after->flipped_faces <= before->flipped_faces);
+  const Measured mb = check_result(s, *before, opt.levels), ma = check_result(s, *after, opt.levels);
+  WARN("rms " << mb.rms_rel << " -> " << ma.rms_rel);
+  CHECK(ma.rms_rel <= mb.rms_rel * 1.02);
+  opt.threads = 1;
+  auto one = remesh_normal(s.input, s.domain, opt);
+  REQUIRE(one.is_ok());
+  CHECK(one->finest_points == after->finest_points);
+}
+
+TEST_CASE("finest_line_tolerance makes finest fallback vertices normal on their lines near the input",
+          "[normal_remesh]") {
+  // Over a stretched parameterization (stages 3-5 off) many finest-level
+  // lines miss both patches or their hits are reverted, leaving non-normal
+  // vertices. With finest_line_tolerance such a vertex takes the point of its
+  // normal line nearest the input where that lies within the tolerance of the
+  // edge: it becomes normal (no tangential detail), stays that close to the
+  // input, adds no face facing against the input nor any intersecting face
+  // pair; coarser levels are untouched, the error does not grow, and the
+  // result does not depend on the thread count.
+  Synthetic s = warped_sphere(5);
+  NormalRemeshOptions opt = over_raw_domain_options();
+  NormalRemeshOptions old = opt;
+  old.finest_line_tolerance = 0;
+  opt.finest_line_tolerance = 0.05;
+  auto before = remesh_normal(s.input, s.domain, old);
+  auto after = remesh_normal(s.input, s.domain, opt);
+  REQUIRE(before.is_ok());
+  REQUIRE(after.is_ok());
+  const auto& nb = before->non_normal_per_level;
+  const auto& na = after->non_normal_per_level;
+  WARN("finest non-normal " << nb.back() << " -> " << na.back() << "; line fallbacks " << after->line_fallbacks
+                            << "; flipped " << before->flipped_faces << " -> " << after->flipped_faces);
+  CHECK(before->line_fallbacks == 0);
+  CHECK(after->line_fallbacks > 0);
+  for (int j = 0; j + 1 < opt.levels; ++j) CHECK(na[j] == nb[j]);
+  CHECK(na.back() + after->line_fallbacks == nb.back());
+  CHECK(after->flipped_faces <= before->flipped_faces);
+  CHECK(self_intersecting_face_pairs(after->finest_mesh()).size() <=
+        self_intersecting_face_pairs(before->finest_mesh()).size());
+  // The vertices made normal: no tangential detail, within the tolerance of the input.
+  auto h = build_hierarchy(after->mesh.base.faces, uint32_t(after->mesh.base.points.size()), opt.levels);
+  REQUIRE(h.is_ok());
+  const Level& lev = h->levels[opt.levels - 1];
+  size_t made_normal = 0;
+  for (uint32_t e = 0; e < lev.edge_count(); ++e) {
+    const uint32_t v = lev.vertex_count + e;
+    if (!before->non_normal[v] || after->non_normal[v]) continue;
+    ++made_normal;
+    const Vec3& d = after->mesh.details[opt.levels - 1][e];
+    CHECK(d.y == 0);
+    CHECK(d.z == 0);
+    const double len = norm(after->finest_points[lev.edges[e].a] - after->finest_points[lev.edges[e].c]);
+    CHECK(distance_to_mesh(after->finest_points[v], s.input) <= 0.05 * len * (1 + 1e-9));
+  }
+  CHECK(made_normal == after->line_fallbacks);
   const Measured mb = check_result(s, *before, opt.levels), ma = check_result(s, *after, opt.levels);
   WARN("rms " << mb.rms_rel << " -> " << ma.rms_rel);
   CHECK(ma.rms_rel <= mb.rms_rel * 1.02);

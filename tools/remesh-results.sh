@@ -141,6 +141,39 @@ EOF
   in the parameter plane (area below 1/10 of its share of the parent) or faces against the input
   at its closest point, its most off-centre normal midpoint reverts to the parametric midpoint
   (counted as `rejected_fold`), which always leaves a valid quadrisection.
+- **Finest-level line fallback** (`NormalRemeshOptions::finest_line_tolerance`, 0.05 by default,
+  `nmc remesh --finest-line-tolerance`; 0 turns it off): after the flip repair, a finest-level
+  vertex still non-normal moves to the point of its normal line nearest the input (alternating
+  projections) and becomes normal, if that point is within 0.05·|a − c| of the input, no more
+  faces around it face against the input, and no face pair comes to intersect. Where the
+  non-normal vertices come from (camel / femur, 4 levels, before it): per level j = 0..3
+  non-normal 149/321/566/751 and 240/499/929/1413 — so levels 0–2 alone are 5.8 % / 5.9 % of the
+  output vertices; on levels 0–2 mostly lines missing both patches (camel 57, 160, 359; femur 78,
+  207, 492) and aperture rejections (83, 139, 140; 153, 240, 256); on level 3 naive hits
+  reverted because a child faces against the input (camel 420 of 697, femur 614 of 1212), other
+  reverted hits (167; 441) and misses (164; 358). The misses lie over diamonds that are thin on
+  the surface but not in the plane (3D height/length, median: missed 0.12–0.15, hit 0.34–0.66 on
+  camel levels 2–3; in the chart both about 0.87, equilateral): the parameterization is
+  anisotropic there, and the line's hit lies beside the diamond (of camel's level-3 misses 599 of
+  861 land in a face of the 1-rings of the diamond's four corners, 136 are not placeable in the
+  left face's chart). The flipped faces are level-4 faces with 3 (camel 84 of 96, femur 130 of 158) or 2
+  non-normal corners, 7 / 15 of them over an inverted piece. Of the finest-level candidates the
+  line fallback finds near the input (camel 665, femur 1274), most (514, 945) are refused by the
+  facing test: over a thin diamond the line runs beside the child faces. The coder gains
+  nothing from it (`nmc bench --meshes knot1,femur,elephant --no-meshopt --draco-levels 7
+  --base-search-steps 0`, off -> on: BD-rate vs draco-cl7 knot1 -58.11 -> -58.11 %, femur -59.26
+  -> -59.21 %, elephant -32.72 -> -32.53 %; floor 72.27, 64.77 -> 64.75, 61.70 -> 61.74 dB): the
+  finest level's tangential steps are coarse, and the encoder's finest fit moves those vertices
+  off the surface along their normals anyway. Tried and dropped
+  (camel / femur non-normal % / flipped / RMS / self-int.): naive piercing on 2 finest levels
+  10.10/116/6.10e-4/472, 10.74/193/6.48e-4/803 (3 and 4 levels worse still); naive reach 1
+  9.95/95/6.07e-4/406, 10.79/151/6.48e-4/499; near-miss piercing on every level (a line passing
+  within g·|a − c| of a piece edge of the two patches takes its closest approach there, its
+  parameter inside the diamond) g = 0.05: 10.07/101/6.14e-4/444, 11.00/157/6.48e-4/526 (the
+  misses become aperture rejections and folds: the point is at the diamond's side); the line
+  fallback without the intersection guard: 9.17/91/6.12e-4/482, 9.81/149/6.50e-4/512
+  (self-intersections up on 6 of 8); with finest_revert_must_help too: 8.33/81/6.13e-4/577,
+  9.06/134/6.50e-4/823; three greedy rounds: 9.50/99/6.11e-4/420, 9.84/153/6.49e-4/447.
 - These tables use uniform refinement. Adaptive refinement exists (`nmc remesh --tolerance T`,
   `NormalRemeshOptions::adaptive_tolerance`; the encoder uses 1e-4): a face whose three new edge
   vertices land within T of their Butterfly points stops refining, and its descendants keep zero

@@ -19,7 +19,9 @@
 //    off-centre normal midpoint moved back to the parametric midpoint, which
 //    always leaves a valid quadrisection. A child face that still faces
 //    against the input gets other surface points for its non-normal corners
-//    (repair_flips).
+//    (repair_flips). On the finest level a vertex still non-normal then moves
+//    onto its normal line where that passes within a small fraction of the
+//    edge of the input (line_fallbacks): a normal vertex just off the surface.
 //  * Adaptive refinement (NormalRemeshOptions::adaptive_tolerance): a face
 //    whose three new edge vertices all fall within the tolerance of their
 //    Butterfly points stops refining; its descendants are not pierced and get
@@ -43,6 +45,7 @@
 #include "net_smoothing.h"
 #include "nmc/codec/base_mesh.h"
 #include "nmc/codec/transform.h"
+#include "nmc/remesh/self_intersections.h"
 #include "param_charts.h"
 #include "param_overlay.h"
 #include "parallel_for.h"
@@ -157,6 +160,96 @@ void repair_flips(const Level& next, uint32_t Vj, const Level& lev, const std::v
     }
     if (!changed) return;
   }
+}
+
+// NormalRemeshOptions::finest_line_tolerance, on the finest level after
+// repair_flips: a vertex still non-normal moves to the point x of its normal
+// line s + t·n nearest the input (alternating projections: x onto the line,
+// its closest input point, back onto the line; from its fallback point), and
+// becomes normal (not where the aperture rejected a hit: κ = 0 asks for a
+// parameterization remesh), if x lies within `tolerance`·|a − c| of the input and no
+// more child faces around it face against the input (count_against(e): the
+// child faces around e facing against the input). Then every pair of finest
+// faces that intersects only after these moves puts the moved corners of both
+// faces back, and a moved neighbour whose faces that turns against the input
+// goes back too if that helps them (up to 3 passes). The lines are searched in parallel and
+// the moves taken in edge order, so the result does not depend on the thread
+// count. Returns the number of vertices moved.
+template <typename CountAgainst, typename Position>
+size_t line_fallbacks(const Level& next, uint32_t Vj, const Level& lev, const std::vector<Vec3>& points,
+                      std::vector<detail::PierceResult>& pr, std::vector<uint8_t>& normal,
+                      const std::vector<Vec3>& place, CountAgainst count_against, Position position,
+                      const detail::InputTree& tree, int threads, double tolerance) {
+  const uint32_t E = lev.edge_count();
+  std::vector<Vec3> on_line(E);
+  std::vector<uint8_t> close(E, 0);
+  detail::parallel_for(E, threads, [&](size_t ei) {
+    const uint32_t e = uint32_t(ei);
+    const detail::PierceResult& r = pr[e];
+    if (normal[e] || (r.hit && !r.accepted)) return;  // the aperture's choice stands
+    Vec3 x = r.s + r.n * dot(place[e] - r.s, r.n);
+    for (int it = 0; it < 4; ++it) x = r.s + r.n * dot(tree.closest_point(x) - r.s, r.n);
+    const double len = norm(points[lev.edges[e].a] - points[lev.edges[e].c]);
+    close[e] = norm(tree.closest_point(x) - x) <= tolerance * len;
+    on_line[e] = x;
+  });
+  std::vector<uint32_t> moved;
+  std::vector<Vec3> was_q(E);  // to put a moved vertex's rejected hit back
+  for (uint32_t e = 0; e < E; ++e) {
+    if (!close[e]) continue;
+    const int before = count_against(e);
+    was_q[e] = pr[e].q;
+    pr[e].q = on_line[e];
+    normal[e] = 1;
+    if (count_against(e) > before) {
+      normal[e] = 0;
+      pr[e].q = was_q[e];
+      continue;
+    }
+    moved.push_back(e);
+  }
+  if (moved.empty()) return 0;
+  auto level_mesh = [&] {
+    TriMesh m{std::vector<Vec3>(next.vertex_count), next.faces};
+    for (uint32_t v = 0; v < next.vertex_count; ++v) m.points[v] = position(v);
+    return m;
+  };
+  for (uint32_t e : moved) normal[e] = 0;
+  const auto had = self_intersecting_face_pairs(level_mesh());
+  for (uint32_t e : moved) normal[e] = 1;
+  auto put_back = [&](uint32_t e) {
+    normal[e] = 0;
+    close[e] = 0;
+    pr[e].q = was_q[e];
+  };
+  for (int pass = 0; pass < 3; ++pass) {
+    const auto now = self_intersecting_face_pairs(level_mesh());
+    std::vector<std::pair<uint32_t, uint32_t>> fresh;
+    std::set_difference(now.begin(), now.end(), had.begin(), had.end(), std::back_inserter(fresh));
+    bool changed = false;
+    for (const auto& [f, g] : fresh)
+      for (uint32_t cf : {f, g})
+        for (uint32_t v : next.faces[cf])
+          if (v >= Vj && close[v - Vj] && normal[v - Vj]) put_back(v - Vj), changed = true;
+    if (!changed) break;
+    // A vertex put back may leave a moved neighbour's faces facing against
+    // the input: such a neighbour goes back too if that helps them.
+    for (uint32_t e : moved) {
+      if (!normal[e]) continue;
+      const int with = count_against(e);
+      normal[e] = 0;
+      const int without = count_against(e);
+      normal[e] = 1;
+      if (without < with) put_back(e);
+    }
+  }
+  size_t count = 0;
+  for (uint32_t e : moved) {
+    if (!normal[e]) continue;
+    pr[e].q_offset = dot(pr[e].q - pr[e].s, pr[e].n);
+    ++count;
+  }
+  return count;
 }
 
 }  // namespace
@@ -522,6 +615,9 @@ StatusOr<NormalRemeshResult> remesh_normal(const TriMesh& input, const BaseDomai
           }
         }
         repair_flips(next, Vj, lev, points, pr, normal, place, facing_against, tree, options.threads, around);
+        if (j == L - 1 && options.finest_line_tolerance > 0 && kappa > 0)
+          res.line_fallbacks = line_fallbacks(next, Vj, lev, points, pr, normal, place, count_against, position, tree,
+                                              options.threads, options.finest_line_tolerance);
         // Details in the edge frames; the points are then rebuilt exactly as
         // the decoder's synthesis does, so finer levels see what it will see.
         auto& det = res.mesh.details[j];

@@ -195,6 +195,8 @@ int run_remesh(RemeshArgs& args) {
                         {"rejected_aperture", r.rejected_aperture},
                         {"rejected_fold", r.rejected_fold},
                         {"naive_hits", r.naive_hits},
+                        {"line_fallbacks", r.line_fallbacks},
+                        {"finest_line_tolerance", args.options.finest_line_tolerance},
                         {"no_hit_per_level", r.no_hit_per_level},
                         {"rejected_aperture_per_level", r.rejected_aperture_per_level},
                         {"rejected_fold_per_level", r.rejected_fold_per_level},
@@ -245,6 +247,10 @@ void add_remesh_command(CLI::App& root, Commands& commands) {
       ->check(CLI::Range(0, 30));
   app->add_option("--naive-finest-levels", args->options.naive_finest_levels,
                   "on this many finest levels a miss takes the line's nearest hit on the whole input")
+      ->capture_default_str();
+  app->add_option("--finest-line-tolerance", args->options.finest_line_tolerance,
+                  "finest level: a non-normal vertex moves onto its normal line where that passes this close to the "
+                  "input (fraction of the edge; 0: off)")
       ->capture_default_str();
   app->add_option("--naive-reach", args->options.naive_reach,
                   "that hit at most this many edge lengths from the Butterfly point")

@@ -85,6 +85,22 @@ struct NormalRemeshOptions {
   // lies a few percent of the edge beside the two patches in the plane.
   int naive_finest_levels = 1;
   double naive_reach = 0.25;
+  // Stage 7 on the finest level: a vertex still non-normal after the checks
+  // and the flip repair (not one whose hit the aperture rejected; none where
+  // κ = 0) goes to the point of its normal line s + t·n nearest
+  // the input (alternating projections from its fallback point) — a normal
+  // vertex off the surface — if that point lies within
+  // finest_line_tolerance·|a − c| of the input and no more child faces
+  // around it face against the input; moves that make two finest faces
+  // intersect are put back. 0 = off. Measured at 4 levels (nmc remesh,
+  // 0 -> 0.05; non-normal % / flipped / RMS÷diag / self-intersecting pairs):
+  // armadillo 4.47/52/8.88e-4/189 -> 4.17/51/8.70e-4/189, camel
+  // 10.01/96/6.14e-4/415 -> 9.54/95/6.12e-4/401, femur 10.98/158/6.48e-4/483
+  // -> 10.02/155/6.50e-4/442, homer 4.61/17/7.16e-4/78 -> 4.28/17/7.12e-4/60,
+  // elephant 6.12 -> 5.87 %;
+  // 0.02 and 0.1 within 0.1 points of it. Most candidates are refused by the
+  // facing test: over thin diamonds the line runs beside the child faces.
+  double finest_line_tolerance = 0.05;
   // Stage 7 on the finest level: also revert a normal vertex whose child face
   // folds in the parameter plane. Off: nothing reads the finest level's
   // parameters, and the 3D check (a child facing against the input) stays.
@@ -135,6 +151,7 @@ struct NormalRemeshResult {
   size_t non_normal_count = 0;
   size_t flipped_faces = 0;  // level-L faces whose normal opposes the input's at the closest point
   size_t no_hit = 0, rejected_aperture = 0, rejected_fold = 0;  // why vertices are non-normal
+  size_t line_fallbacks = 0;  // finest vertices moved onto their normal line (finest_line_tolerance)
   size_t naive_hits = 0;  // misses pierced naively on the finest levels (naive_finest_levels), before stage-7 checks
   size_t net_moved_vertices = 0, net_reverted = 0;  // stage 3 moves; stage 3/4 regions put back
   std::vector<size_t> non_normal_per_level;  // [j]: non-normal vertices made on level-j edges
