@@ -105,6 +105,26 @@ TEST_CASE("remesh --untangle-after-stall reaches the base simplification") {
   CHECK(with["output_vertices"].get<double>() < without["output_vertices"].get<double>());
 }
 
+// --relax-folds-after-stall and --retry-charts reach the base simplification:
+// a torus that stalls above its request of 8 with untangling alone reaches it
+// with the extra step (its invariants are checked in test_base_domain).
+TEST_CASE("remesh --relax-folds-after-stall and --retry-charts reach the base simplification") {
+  TempDir dir("nmc-cli-relax");
+  const std::string in = dir.file("torus.off");
+  REQUIRE(write_mesh(in, nmc::test::torus(48, 16)).is_ok());
+  const std::string common = "--base-vertices 8 --untangle-after-stall";
+  const nlohmann::json without = remesh(dir, in, dir.file("without.obj"), common);
+  const nlohmann::json with =
+      remesh(dir, in, dir.file("with.obj"), common + " --relax-folds-after-stall --retry-charts 2");
+  CHECK(without["options"]["relax_folds_after_stall"] == false);
+  CHECK(without["options"]["retry_charts"] == 0);
+  CHECK(with["options"]["relax_folds_after_stall"] == true);
+  CHECK(with["options"]["retry_charts"] == 2);
+  CHECK(without["base_vertices"].get<double>() > 1.05 * 8.0);
+  CHECK(std::abs(with["base_vertices"].get<double>() - 8.0) <= 0.05 * 8.0);
+  CHECK(with["genus"] == 1);
+}
+
 // A report sent to a FIFO (or /dev/null) is written into it, not renamed over
 // it: the rename would replace the special file with a regular one.
 TEST_CASE("remesh report into a FIFO stays a FIFO") {

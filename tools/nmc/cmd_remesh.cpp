@@ -30,6 +30,8 @@ struct RemeshArgs {
   bool no_base_flips = false;
   double area_cap = 0;  // BaseDomainOptions::area_cap
   bool untangle_after_stall = false;  // BaseDomainOptions::untangle_after_stall
+  bool relax_folds_after_stall = false;  // BaseDomainOptions::relax_folds_after_stall
+  int retry_charts = 0;                  // BaseDomainOptions::retry_charts
   std::string base_relocate;
   NormalRemeshOptions options;
 };
@@ -107,6 +109,8 @@ int run_remesh(RemeshArgs& args) {
   bo.base_vertices = args.base_vertices;
   bo.area_cap = args.area_cap;
   bo.untangle_after_stall = args.untangle_after_stall;
+  bo.relax_folds_after_stall = args.relax_folds_after_stall;
+  bo.retry_charts = args.retry_charts;
   bo.threads = args.options.threads;
   auto td = std::chrono::steady_clock::now();
   BaseDomain domain = value_or_throw(build_base_domain(input, bo), "base domain");
@@ -183,6 +187,8 @@ int run_remesh(RemeshArgs& args) {
                           {"smooth_curves", args.options.net.smooth_curves},
                           {"resolve_folded", args.options.net.resolve_folded},
                           {"untangle_after_stall", args.untangle_after_stall},
+                          {"relax_folds_after_stall", args.relax_folds_after_stall},
+                          {"retry_charts", args.retry_charts},
                           {"floater", args.options.floater}}},
                         {"output_vertices", mesh.points.size()},
                         {"output_faces", mesh.faces.size()},
@@ -262,6 +268,14 @@ void add_remesh_command(CLI::App& root, Commands& commands) {
   app->add_flag("--untangle-after-stall", args->untangle_after_stall,
                 "base simplification: once it stalls, re-place the carried points of collapses refused for "
                 "parameter-domain flips instead of refusing them (reaches smaller bases; off: the encoder's bases score better)");
+  app->add_flag("--relax-folds-after-stall", args->relax_folds_after_stall,
+                "base simplification: once it stalls at its loosest thresholds, one more step without the normal-dot "
+                "tests, every collapse checked not to flip a base face over its patch (reaches smaller bases)");
+  app->add_option("--retry-charts", args->retry_charts,
+                  "base simplification: once it stalls, a collapse refused for parameter-domain flips also tries up "
+                  "to N other z^a chart powers")
+      ->check(CLI::Range(0, 4))
+      ->capture_default_str();
   app->add_flag("--finest-fold-check", args->options.finest_fold_check,
                 "on the finest level also revert vertices whose child faces fold in the parameter plane");
   app->add_flag("--naive", args->options.naive, "naive piercing against the whole mesh (no parameterization)");
