@@ -606,6 +606,36 @@ TEST_CASE("triangles without a chart before a collapse do not stall the simplifi
   CHECK(one->base.faces == r->base.faces);
 }
 
+namespace {
+
+// A case that stalls above its request (opt.base_vertices) without `option`
+// reaches it with it, every parameterization invariant holding, and the same
+// on 1 thread as on 2 (an accepted collapse's re-placement is repeated in
+// preprocess_collapse). Returns the checks without and with the option.
+std::pair<ParamCheck, ParamCheck> check_option_reaches_request(const TriMesh& mesh, BaseDomainOptions opt,
+                                                               bool BaseDomainOptions::*option, const char* what) {
+  const double request = double(opt.base_vertices);
+  const auto [without, with] = without_and_with(mesh, opt, option);
+  const ParamCheck c0 = check_parameterization(mesh, without);
+  const ParamCheck c = check_parameterization(mesh, with);
+  std::printf("%s, request %zu: base %zu without, %zu with; flipped %zu crossings %zu base_flipped %zu -> %zu\n", what,
+              opt.base_vertices, without.base.points.size(), with.base.points.size(), c.flipped_triangles,
+              c.crossing_curves, c0.base_flipped_faces, c.base_flipped_faces);
+  CHECK(!without.stall_refusals.empty());  // the case stalls without it
+  CHECK(double(without.base.points.size()) > 1.05 * request);
+  CHECK(with.stall_refusals.empty());
+  CHECK(std::abs(double(with.base.points.size()) - request) <= 0.05 * request);
+  check_param_invariants(c, with);
+  opt.*option = true;
+  opt.threads = 1;
+  auto one = build_base_domain(mesh, opt);
+  REQUIRE(one.is_ok());
+  check_same_domain(*one, with);
+  return {c0, c};
+}
+
+}  // namespace
+
 // BaseDomainOptions::untangle_after_stall: once the simplification has
 // stalled with collapses refused because their relocated points would flip
 // input triangles, those points are re-placed by a convex-combination solve
@@ -613,25 +643,10 @@ TEST_CASE("triangles without a chart before a collapse do not stall the simplifi
 // bumpy sphere stalls at 14 base vertices for a request of 12 without it and
 // reaches 12 with it, every parameterization invariant holding.
 TEST_CASE("untangling the relocated points after a stall reaches the request", "[base_domain]") {
-  const TriMesh mesh = test::bumpy_sphere(5, 0.25, 12.0);
   BaseDomainOptions opt;
   opt.base_vertices = 12;
-  const auto [without, with] = without_and_with(mesh, opt, &BaseDomainOptions::untangle_after_stall);
-  const ParamCheck c = check_parameterization(mesh, with);
-  std::printf("bumpy_sphere(5, 0.25, 12) request 12: base %zu without untangling, %zu with; flipped %zu crossings %zu\n",
-              without.base.points.size(), with.base.points.size(), c.flipped_triangles, c.crossing_curves);
-  CHECK(!without.stall_refusals.empty());  // the case stalls without it
-  CHECK(double(without.base.points.size()) > 1.05 * 12.0);
-  CHECK(with.stall_refusals.empty());
-  CHECK(std::abs(double(with.base.points.size()) - 12.0) <= 0.05 * 12.0);
-  check_param_invariants(c, with);
-  // Deterministic across threads (the helper's legal() records the untangled
-  // collapses it accepts; preprocess_collapse repeats the solve).
-  opt.untangle_after_stall = true;
-  opt.threads = 1;
-  auto one = build_base_domain(mesh, opt);
-  REQUIRE(one.is_ok());
-  check_same_domain(*one, with);
+  check_option_reaches_request(test::bumpy_sphere(5, 0.25, 12.0), opt, &BaseDomainOptions::untangle_after_stall,
+                               "bumpy_sphere(5, 0.25, 12), untangling");
 }
 
 // A run that does not stall never untangles: the same base either way.
@@ -651,27 +666,12 @@ TEST_CASE("untangling after a stall leaves runs that do not stall unchanged", "[
 // base vertices for a request of 8 with untangling alone (refused by the
 // dot tests: outer_dot 1, right_dot 1) and reaches 8 with the step.
 TEST_CASE("one step beyond the loosest thresholds after a stall reaches the request", "[base_domain]") {
-  const TriMesh mesh = test::torus(48, 16);
   BaseDomainOptions opt;
   opt.base_vertices = 8;
   opt.untangle_after_stall = true;
-  const auto [without, with] = without_and_with(mesh, opt, &BaseDomainOptions::relax_folds_after_stall);
-  const ParamCheck c = check_parameterization(mesh, with);
-  const ParamCheck c0 = check_parameterization(mesh, without);
-  std::printf("torus(48, 16) request 8: base %zu without the step, %zu with; flipped %zu crossings %zu base_flipped %zu -> %zu\n",
-              without.base.points.size(), with.base.points.size(), c.flipped_triangles, c.crossing_curves,
-              c0.base_flipped_faces, c.base_flipped_faces);
-  CHECK(!without.stall_refusals.empty());  // the case stalls without it
-  CHECK(double(without.base.points.size()) > 1.05 * 8.0);
-  CHECK(with.stall_refusals.empty());
-  CHECK(std::abs(double(with.base.points.size()) - 8.0) <= 0.05 * 8.0);
-  check_param_invariants(c, with);
+  const auto [c0, c] = check_option_reaches_request(test::torus(48, 16), opt,
+                                                    &BaseDomainOptions::relax_folds_after_stall, "torus(48, 16), the step");
   CHECK(c.base_flipped_faces <= c0.base_flipped_faces);  // the step flips no base face over its patch
-  opt.relax_folds_after_stall = true;
-  opt.threads = 1;
-  auto one = build_base_domain(mesh, opt);
-  REQUIRE(one.is_ok());
-  check_same_domain(*one, with);
 }
 
 // A run that does not stall never takes the step: the same base either way.

@@ -14,6 +14,17 @@ namespace {
 using Table = std::vector<std::pair<uint64_t, double>>;
 // 1000 input vertices: 125 bytes are 1 bit per vertex.
 constexpr uint64_t kV = 1000;
+
+// The finer-try tests' search: a small bumpy sphere at 3 levels that never
+// reaches the search's stopping PSNR, without the capped retry.
+EncodeMeshOptions finer_try_options() {
+  EncodeMeshOptions options;
+  options.rd_table = false;
+  options.levels = 3;
+  options.base_search.enough_psnr = 1000;
+  options.base_search.retry_area_cap = 0;
+  return options;
+}
 }  // namespace
 
 TEST_CASE("rd_window_score: a curve with fewer bytes at every PSNR scores higher", "[base_search]") {
@@ -107,11 +118,7 @@ TEST_CASE("the base search keeps the best-scoring base and reports every try", "
 
 TEST_CASE("finer_at_best_base off: one finer-level try, at half the best base", "[base_search]") {
   const TriMesh input = test::bumpy_sphere(3, 0.08, 4.0);
-  EncodeMeshOptions options;
-  options.rd_table = false;
-  options.levels = 3;
-  options.base_search.enough_psnr = 1000;
-  options.base_search.retry_area_cap = 0;
+  EncodeMeshOptions options = finer_try_options();
   StatusOr<EncodeMeshResult> with = encode_mesh(input, options);
   options.base_search.finer_at_best_base = false;
   StatusOr<EncodeMeshResult> without = encode_mesh(input, options);
@@ -133,11 +140,7 @@ TEST_CASE("finer_at_best_base off: one finer-level try, at half the best base", 
 
 TEST_CASE("max_finer_output_vertices: no finer-level try above the cap", "[base_search]") {
   const TriMesh input = test::bumpy_sphere(3, 0.08, 4.0);
-  EncodeMeshOptions options;
-  options.rd_table = false;
-  options.levels = 3;
-  options.base_search.enough_psnr = 1000;
-  options.base_search.retry_area_cap = 0;
+  EncodeMeshOptions options = finer_try_options();
   options.base_search.max_finer_output_vertices = 0;  // no cap
   StatusOr<EncodeMeshResult> uncapped = encode_mesh(input, options);
   REQUIRE(uncapped.is_ok());

@@ -174,6 +174,20 @@ Measured check_result(const Synthetic& s, const NormalRemeshResult& r, int L) {
   return {double(r.non_normal_count) / double(new_vertices), m.rms / diag, m.hausdorff / diag};
 }
 
+// For the finest-level options compared on one shape: the changed run's error
+// is at most 2 % above the old run's, and the result does not depend on the
+// thread count.
+void check_rms_kept_and_thread_independent(const Synthetic& s, const NormalRemeshResult& before,
+                                           const NormalRemeshResult& after, NormalRemeshOptions opt) {
+  const Measured mb = check_result(s, before, opt.levels), ma = check_result(s, after, opt.levels);
+  WARN("rms " << mb.rms_rel << " -> " << ma.rms_rel);
+  CHECK(ma.rms_rel <= mb.rms_rel * 1.02);
+  opt.threads = 1;
+  auto one = remesh_normal(s.input, s.domain, opt);
+  REQUIRE(one.is_ok());
+  CHECK(one->finest_points == after.finest_points);
+}
+
 }  // namespace
 
 TEST_CASE("normal remesh of a bumpy sphere over an icosahedron", "[normal_remesh]") {
@@ -537,17 +551,11 @@ TEST_CASE("on the finest level a miss is pierced naively and the plane fold chec
   CHECK(after->naive_hits > 0);
   CHECK(na.back() < nb.back());
   CHECK(after->flipped_faces <= before->flipped_faces);
-  const Measured mb = check_result(s, *before, opt.levels), ma = check_result(s, *after, opt.levels);
-  WARN("rms " << mb.rms_rel << " -> " << ma.rms_rel);
-  CHECK(ma.rms_rel <= mb.rms_rel * 1.02);
   const double diag = bounding_box(s.input.points).diagonal();
   double far = 0;
   for (const Vec3& p : after->finest_points) far = std::max(far, distance_to_mesh(p, s.input));
   CHECK(far < 1e-9 * diag);
-  opt.threads = 1;
-  auto one = remesh_normal(s.input, s.domain, opt);
-  REQUIRE(one.is_ok());
-  CHECK(one->finest_points == after->finest_points);
+  check_rms_kept_and_thread_independent(s, *before, *after, opt);
 }
 
 TEST_CASE("finest_revert_must_help keeps normal vertices whose revert would add flipped faces", "[normal_remesh]") {
@@ -574,13 +582,7 @@ TEST_CASE("finest_revert_must_help keeps normal vertices whose revert would add 
   CHECK(after->rejected_fold_per_level.back() < before->rejected_fold_per_level.back());
   CHECK(na.back() < nb.back());
   CHECK(after->flipped_faces <= before->flipped_faces);
-  const Measured mb = check_result(s, *before, opt.levels), ma = check_result(s, *after, opt.levels);
-  WARN("rms " << mb.rms_rel << " -> " << ma.rms_rel);
-  CHECK(ma.rms_rel <= mb.rms_rel * 1.02);
-  opt.threads = 1;
-  auto one = remesh_normal(s.input, s.domain, opt);
-  REQUIRE(one.is_ok());
-  CHECK(one->finest_points == after->finest_points);
+  check_rms_kept_and_thread_independent(s, *before, *after, opt);
 }
 
 TEST_CASE("finest_line_tolerance makes finest fallback vertices normal on their lines near the input",
@@ -629,11 +631,5 @@ TEST_CASE("finest_line_tolerance makes finest fallback vertices normal on their 
     CHECK(distance_to_mesh(after->finest_points[v], s.input) <= 0.05 * len * (1 + 1e-9));
   }
   CHECK(made_normal == after->line_fallbacks);
-  const Measured mb = check_result(s, *before, opt.levels), ma = check_result(s, *after, opt.levels);
-  WARN("rms " << mb.rms_rel << " -> " << ma.rms_rel);
-  CHECK(ma.rms_rel <= mb.rms_rel * 1.02);
-  opt.threads = 1;
-  auto one = remesh_normal(s.input, s.domain, opt);
-  REQUIRE(one.is_ok());
-  CHECK(one->finest_points == after->finest_points);
+  check_rms_kept_and_thread_independent(s, *before, *after, opt);
 }
