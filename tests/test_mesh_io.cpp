@@ -114,6 +114,47 @@ TEST_CASE("OBJ, OFF and PLY round trips keep positions exactly and connectivity"
   }
 }
 
+TEST_CASE("OBJ and OFF text is exactly printf's %.17g, whatever the values") {
+  // write_mesh formats with std::to_chars; the files must keep the bytes the
+  // printf writer gave (outputs are compared byte for byte across versions).
+  TempDir dir("nmc-test-mesh-text");
+  TriMesh m;
+  const double tricky[] = {0.0, -0.0, 1.0, -1.0, 0.1, 1.0 / 3.0, 2.0 / 3.0, 1e-300, -4.9406564584124654e-324,
+                           2.2250738585072014e-308, 1.7976931348623157e308, 123456789012345678.0, 1e16, 1e17,
+                           9.9999999999999995e-5, 1e-4, 0.5e-5, 100.0, 12345.678901234567, -3.0e21};
+  for (double a : tricky) m.points.push_back(Vec3(a, -a * 7.25, a / 3));
+  uint32_t state = 12345;  // plus pseudo-random doubles over many exponents
+  for (int i = 0; i < 20000; ++i) {  // over 1 MiB of text: several blocks
+    double v[3];
+    for (double& x : v) {
+      state = state * 1664525u + 1013904223u;
+      const double mant = double(state) / 4294967296.0 - 0.5;
+      state = state * 1664525u + 1013904223u;
+      x = std::ldexp(mant, int(state >> 24) % 120 - 60);
+    }
+    m.points.push_back(Vec3(v[0], v[1], v[2]));
+  }
+  for (uint32_t i = 0; i + 2 < m.points.size(); i += 3) m.faces.push_back({i, i + 1, i + 2});
+  std::string obj = "# " + std::to_string(m.points.size()) + " vertices, " + std::to_string(m.faces.size()) + " faces\n";
+  std::string off = "OFF\n" + std::to_string(m.points.size()) + " " + std::to_string(m.faces.size()) + " 0\n";
+  char line[128];
+  for (const Vec3& p : m.points) {
+    std::snprintf(line, sizeof line, "%.17g %.17g %.17g\n", p.x, p.y, p.z);
+    obj += std::string("v ") + line;
+    off += line;
+  }
+  for (const Face& f : m.faces) {
+    std::snprintf(line, sizeof line, "f %u %u %u\n", f[0] + 1, f[1] + 1, f[2] + 1);
+    obj += line;
+    std::snprintf(line, sizeof line, "3 %u %u %u\n", f[0], f[1], f[2]);
+    off += line;
+  }
+  REQUIRE(write_mesh(dir.file("m.obj"), m).is_ok());
+  REQUIRE(write_mesh(dir.file("m.off"), m).is_ok());
+  CHECK(slurp(dir.file("m.obj")) == obj);
+  CHECK(slurp(dir.file("m.off")) == off);
+}
+
 TEST_CASE("STL in (ASCII and binary): corners are merged back into shared vertices") {
   TempDir dir("nmc-test-mesh-io");
   for (const NamedShape& s : shapes()) {

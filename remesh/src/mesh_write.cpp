@@ -3,10 +3,17 @@
 // half the bits of every coordinate, so these three simple formats are
 // written here: %.17g for text (every double prints and reads back exactly),
 // IEEE doubles for binary PLY. Faces are written as given, manifold or not.
+// Text lines are formatted with std::to_chars (precision 17, general: the
+// same characters as printf's %.17g by the standard's definition, at a
+// fraction of glibc's cost, 2.7 % of a 5-level remesh) into a buffer written
+// in blocks.
+#include <charconv>
 #include <cerrno>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <memory>
+#include <string>
 
 #include "mesh_io_internal.h"
 #include "nmc/remesh/mesh_io.h"
@@ -39,6 +46,49 @@ bool write_ply_body(std::FILE* f, const TriMesh& mesh) {
   return true;
 }
 
+// Text lines, buffered: put() formats into the buffer, which goes to the
+// file in blocks of about 1 MiB.
+class TextWriter {
+ public:
+  explicit TextWriter(std::FILE* f) : f_(f) { buf_.reserve(kBlock + 256); }
+  bool ok() const { return ok_; }
+  void text(const char* s) { buf_.append(s); }
+  void number(uint64_t v) {
+    char tmp[24];
+    const auto r = std::to_chars(tmp, tmp + sizeof tmp, v);
+    buf_.append(tmp, r.ptr);
+  }
+  // %.17g; printf itself for a value that is not finite (its spelling).
+  void number(double v) {
+    char tmp[40];
+    if (std::isfinite(v)) {
+      const auto r = std::to_chars(tmp, tmp + sizeof tmp, v, std::chars_format::general, 17);
+      buf_.append(tmp, r.ptr);
+    } else {
+      std::snprintf(tmp, sizeof tmp, "%.17g", v);
+      buf_.append(tmp);
+    }
+  }
+  // A line: prefix, then three numbers separated by spaces.
+  template <class T>
+  void line(const char* prefix, T a, T b, T c) {
+    text(prefix);
+    number(a), text(" "), number(b), text(" "), number(c), text("\n");
+    if (buf_.size() >= kBlock) flush();
+  }
+  bool flush() {
+    if (ok_ && !buf_.empty()) ok_ = std::fwrite(buf_.data(), 1, buf_.size(), f_) == buf_.size();
+    buf_.clear();
+    return ok_;
+  }
+
+ private:
+  static constexpr size_t kBlock = size_t(1) << 20;
+  std::FILE* f_;
+  std::string buf_;
+  bool ok_ = true;
+};
+
 }  // namespace
 
 Status write_mesh(const std::string& path, const TriMesh& mesh) {
@@ -59,16 +109,19 @@ Status write_mesh(const std::string& path, const TriMesh& mesh) {
   bool ok = true;
   if (ext == "off") {
     ok = std::fprintf(f.get(), "OFF\n%zu %zu 0\n", mesh.points.size(), mesh.faces.size()) > 0;
-    for (size_t i = 0; ok && i < mesh.points.size(); ++i)
-      ok = std::fprintf(f.get(), "%.17g %.17g %.17g\n", mesh.points[i].x, mesh.points[i].y, mesh.points[i].z) > 0;
-    for (size_t i = 0; ok && i < mesh.faces.size(); ++i)
-      ok = std::fprintf(f.get(), "3 %u %u %u\n", mesh.faces[i][0], mesh.faces[i][1], mesh.faces[i][2]) > 0;
+    TextWriter w(f.get());
+    for (size_t i = 0; w.ok() && i < mesh.points.size(); ++i) w.line("", mesh.points[i].x, mesh.points[i].y, mesh.points[i].z);
+    for (size_t i = 0; w.ok() && i < mesh.faces.size(); ++i)
+      w.line<uint64_t>("3 ", mesh.faces[i][0], mesh.faces[i][1], mesh.faces[i][2]);
+    ok = ok && w.flush();
   } else if (ext == "obj") {
     ok = std::fprintf(f.get(), "# %zu vertices, %zu faces\n", mesh.points.size(), mesh.faces.size()) > 0;
-    for (size_t i = 0; ok && i < mesh.points.size(); ++i)
-      ok = std::fprintf(f.get(), "v %.17g %.17g %.17g\n", mesh.points[i].x, mesh.points[i].y, mesh.points[i].z) > 0;
-    for (size_t i = 0; ok && i < mesh.faces.size(); ++i)
-      ok = std::fprintf(f.get(), "f %u %u %u\n", mesh.faces[i][0] + 1, mesh.faces[i][1] + 1, mesh.faces[i][2] + 1) > 0;
+    TextWriter w(f.get());
+    for (size_t i = 0; w.ok() && i < mesh.points.size(); ++i)
+      w.line("v ", mesh.points[i].x, mesh.points[i].y, mesh.points[i].z);
+    for (size_t i = 0; w.ok() && i < mesh.faces.size(); ++i)
+      w.line<uint64_t>("f ", uint64_t(mesh.faces[i][0]) + 1, uint64_t(mesh.faces[i][1]) + 1, uint64_t(mesh.faces[i][2]) + 1);
+    ok = ok && w.flush();
   } else {
     ok = std::fprintf(f.get(),
                       "ply\nformat binary_little_endian 1.0\ncomment written by nmc\n"
