@@ -792,13 +792,21 @@ class ModMapsT : public OpenMesh::Decimater::ModBaseT<MeshT> {
       MeshT& m = Base::mesh();
       if (fmark_.size() < m.n_faces()) fmark_.resize(m.n_faces(), 0);
       for (int f : faces_) fmark_[size_t(f)] = stamp_;
+      // A corner's triangles are listed once: the ring vertices' above, any
+      // other corner's at its first face (a second scan would add nothing,
+      // so the order of first mention is the same).
+      if (vmark_.size() < st.assign.size()) vmark_.resize(st.assign.size(), 0);
       for (int r : ring_)
         for (auto f : m.vf_range(typename MeshT::VertexHandle(r))) {
           if (fmark_[size_t(f.idx())] == stamp_) continue;
           fmark_[size_t(f.idx())] = stamp_;
           for (uint32_t t : straddling(f.idx())) add(t);
-          for (auto v : m.fv_range(f))
-            for (uint32_t j = st.tri_begin[v.idx()]; j < st.tri_begin[v.idx() + 1]; ++j) add(st.tri_list[j]);
+          for (auto v : m.fv_range(f)) {
+            const size_t vi = size_t(v.idx());
+            if (smark_[vi] == stamp_ || vmark_[vi] == stamp_) continue;
+            vmark_[vi] = stamp_;
+            for (uint32_t j = st.tri_begin[vi]; j < st.tri_begin[vi + 1]; ++j) add(st.tri_list[j]);
+          }
         }
     }
     for (uint32_t t : check_) {
@@ -1204,6 +1212,7 @@ class ModMapsT : public OpenMesh::Decimater::ModBaseT<MeshT> {
   std::vector<LevelRing> rings_;
   size_t rings_used_ = 0;
   std::vector<unsigned> smark_;     // flips_ok: ring vertices of this collapse
+  std::vector<unsigned> vmark_;     // flips_ok: corners whose triangles the wide check listed
   std::vector<LevelRing> cur_rings_;  // current_ring: per vertex
   std::vector<uint32_t> check_ring_;  // current_ring with chart_memo 2
   std::vector<size_t> cur_epoch_;     // collapses + 1 when walked, 0 never
