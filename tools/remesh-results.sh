@@ -141,8 +141,12 @@ EOF
   in the parameter plane (area below 1/10 of its share of the parent) or faces against the input
   at its closest point, its most off-centre normal midpoint reverts to the parametric midpoint
   (counted as `rejected_fold`), which always leaves a valid quadrisection.
-- **Finest-level line fallback** (`NormalRemeshOptions::finest_line_tolerance`, 0.05 by default,
-  `nmc remesh --finest-line-tolerance`; 0 turns it off): after the flip repair, a finest-level
+- **Finest-level line fallback** (`NormalRemeshOptions::finest_line_tolerance`, off by default,
+  `nmc remesh --finest-line-tolerance 0.05` turns it on; not in the tables above): at 4 levels it
+  takes non-normal vertices camel 10.01 → 9.54 %, femur 10.98 → 10.02 %, armadillo 4.47 → 4.17 %,
+  homer 4.61 → 4.28 %, elephant 6.12 → 5.87 % with flips and RMS no worse, but its intersection
+  guard checks the whole finest level, so at 5 levels it costs more than it gains
+  (refined_elephant, 44.5k vertices: piercing 1.1 → 5.0 s, the run 9.7 → 14.1 s). After the flip repair, a finest-level
   vertex still non-normal moves to the point of its normal line nearest the input (alternating
   projections) and becomes normal, if that point is within 0.05·|a − c| of the input, no more
   faces around it face against the input, and no face pair comes to intersect. Where the

@@ -153,11 +153,11 @@ struct EncodeMeshOptions {
   // 0.05 dB below 3 bpv and up to +2.4 dB above; with --base-vertices 160
   // floor +1.2 to +1.7 dB, knot1 at 75 dB 28.5 -> 25.7 bpv.
   //
-  // The finest-level line fallback (NormalRemeshOptions::finest_line_tolerance)
-  // is off here: it makes a few more finest vertices normal, but the coder
-  // gains nothing from them (session 12, nmc bench --base-search-steps 0:
-  // BD-rate knot1 -58.11 -> -58.11 %, femur -59.26 -> -59.21 %, elephant
-  // -32.72 -> -32.53 %), and the finest fit moves those vertices anyway.
+  // The finest-level line fallback (NormalRemeshOptions::finest_line_tolerance,
+  // off by default) stays off here too: it makes a few more finest vertices
+  // normal, but the coder gains nothing from them (session 12, nmc bench
+  // --base-search-steps 0: BD-rate knot1 -58.11 -> -58.11 %, femur -59.26 ->
+  // -59.21 %, elephant -32.72 -> -32.53 %).
   NormalRemeshOptions remesh = [] {
     NormalRemeshOptions r;
     r.adaptive_tolerance = 1e-4;

@@ -100,7 +100,11 @@ struct NormalRemeshOptions {
   // elephant 6.12 -> 5.87 %;
   // 0.02 and 0.1 within 0.1 points of it. Most candidates are refused by the
   // facing test: over thin diamonds the line runs beside the child faces.
-  double finest_line_tolerance = 0.05;
+  // Off by default: its intersection guard checks the whole finest level,
+  // which at 5 levels costs more than the gain is worth (refined_elephant,
+  // 44.5k vertices, --levels 5: piercing 1.1 -> 5.0 s, the run 9.7 -> 14.1 s;
+  // the 10 s target for 50k inputs would fail). Use 0.05.
+  double finest_line_tolerance = 0;
   // Stage 7 on the finest level: also revert a normal vertex whose child face
   // folds in the parameter plane. Off: nothing reads the finest level's
   // parameters, and the 3D check (a child facing against the input) stays.
