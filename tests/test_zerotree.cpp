@@ -886,19 +886,28 @@ bool load_real_stream(const std::string& path, RealStream& s, const nmc::zt::Con
   if (!nmc::parse_container(file.data(), file.size(), nmc::DecodeLimits(), &pc).is_ok()) return false;
   auto params = nmc::read_coder_params(pc.header.coder_params.data(), pc.header.coder_params.size());
   if (!params.is_ok()) return false;
-  auto base = nmc::decode_base_mesh(pc.chunks[0].data, pc.chunks[0].size, nmc::position_grid(pc.header),
-                                    nmc::DecodeLimits());
+  auto base = nmc::decode_base_chunk(pc.chunks[0].data, pc.chunks[0].size, nmc::position_grid(pc.header),
+                                     nmc::DecodeLimits());
   if (!base.is_ok()) return false;
   s.name = path.substr(path.find_last_of('/') + 1);
-  s.e0 = static_cast<uint32_t>(base->faces.size() * 3 / 2);
+  s.e0 = static_cast<uint32_t>(base->mesh.faces.size() * 3 / 2);
   s.levels = pc.header.levels;
   s.input_vertices = pc.header.input_vertex_count;
   s.params = *params;
   s.fixed_bytes = pc.toc.size() > 1 ? pc.toc[1].offset : file.size();
+  // A bit-plane chunk starts with the base refinement bytes it carries (spec/02 §8,
+  // format 0.3 on): they count as fixed bytes, the rest are the plane's coefficients.
+  // Other chunk types (the rate–distortion table, metadata) are not planes.
+  const uint64_t v0 = base->mesh.points.size();
   std::vector<std::vector<uint8_t>> planes;
   for (size_t k = 1; k < pc.chunks.size(); ++k) {
-    planes.emplace_back(pc.chunks[k].data, pc.chunks[k].data + pc.chunks[k].size);
-    s.plane_bytes.push_back(pc.chunks[k].size);
+    if (pc.toc[k].type != nmc::ChunkType::kBitPlane) continue;
+    const int plane = static_cast<int>(planes.size());
+    const uint64_t skip = nmc::refinement_bytes_in_plane(base->refinement, v0, plane, s.params.plane_count);
+    if (skip > pc.chunks[k].size) return false;
+    planes.emplace_back(pc.chunks[k].data + skip, pc.chunks[k].data + pc.chunks[k].size);
+    s.plane_bytes.push_back(planes.back().size());
+    s.fixed_bytes += skip;
   }
   auto q = nmc::zt::decode_planes_with(s.e0, s.levels, s.params, planes, model);
   if (!q.is_ok()) return false;
