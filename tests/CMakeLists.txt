@@ -71,6 +71,11 @@ find_package(CGAL REQUIRED)
 add_executable(bench_remesh_error bench_remesh_error.cpp)
 target_link_libraries(bench_remesh_error PRIVATE nmc_remesh CGAL::CGAL)
 nmc_target_defaults(bench_remesh_error)
+# Per-sample attribution of the remesh error (not a test; issues 4, 7): worst faces and
+# samples, non-normal corners, flips, inverted pieces, patch area, level, base clusters.
+add_executable(bench_error_sources bench_error_sources.cpp)
+target_link_libraries(bench_error_sources PRIVATE nmc_remesh)
+nmc_target_defaults(bench_error_sources)
 # Where a coded mesh's high-rate bits go, by level, symbol kind and component, and
 # each level's share of the error (not a test; issue 7): bench_coefficient_bits --base B --levels L mesh.off
 add_executable(bench_coefficient_bits bench_coefficient_bits.cpp)
