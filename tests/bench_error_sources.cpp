@@ -26,7 +26,8 @@
 // non-normal flags, longest edge, flipped) and how far the nearest output
 // vertex is.
 //
-//   bench_error_sources [--levels L] [--base-vertices N] [--worst K] [--near-radius r] [--area-cap c] [--sharp-deg d] mesh.off ...
+//   bench_error_sources [--levels L] [--base-vertices N] [--worst K] [--near-radius r] [--area-cap c] [--sharp-deg d]
+//                       [--no-reposition] [--no-curve-smoothing] mesh.off ...
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -53,6 +54,7 @@ struct Args {
   double near_radius = 0.05;  // relative to the diagonal
   double area_cap = 0;        // BaseDomainOptions::area_cap
   double sharp_deg = 90;      // angle deficit of a spike tip
+  bool reposition = true, smooth_curves = true;  // stages 3 and 4 (NormalRemeshOptions::net)
   std::vector<std::string> files;
 };
 
@@ -185,6 +187,8 @@ int main(int argc, char** argv) {
     else if (s == "--near-radius" && i + 1 < argc) a.near_radius = std::atof(argv[++i]);
     else if (s == "--area-cap" && i + 1 < argc) a.area_cap = std::atof(argv[++i]);
     else if (s == "--sharp-deg" && i + 1 < argc) a.sharp_deg = std::atof(argv[++i]);
+    else if (s == "--no-reposition") a.reposition = false;
+    else if (s == "--no-curve-smoothing") a.smooth_curves = false;
     else a.files.push_back(s);
   }
   for (const std::string& path : a.files) {
@@ -196,6 +200,8 @@ int main(int argc, char** argv) {
     const TriMesh& input = *in;
     NormalRemeshOptions opt;
     opt.levels = a.levels;
+    opt.net.reposition = a.reposition;
+    opt.net.smooth_curves = a.smooth_curves;
     BaseDomainOptions bo;
     bo.base_vertices = a.base_vertices;
     bo.threads = opt.threads;
