@@ -634,6 +634,16 @@ std::pair<ParamCheck, ParamCheck> check_option_reaches_request(const TriMesh& me
   return {c0, c};
 }
 
+// A stall option leaves a run that does not stall (this bumpy sphere down to
+// `request`) unchanged: the same base with `option` off and on.
+void check_unchanged_without_stall(size_t request, bool BaseDomainOptions::*option) {
+  BaseDomainOptions opt;
+  opt.base_vertices = request;
+  const auto [without, with] = without_and_with(test::bumpy_sphere(4, 0.25, 12.0), opt, option);
+  CHECK(without.stall_refusals.empty());
+  check_same_domain(without, with);
+}
+
 }  // namespace
 
 // BaseDomainOptions::untangle_after_stall: once the simplification has
@@ -651,12 +661,7 @@ TEST_CASE("untangling the relocated points after a stall reaches the request", "
 
 // A run that does not stall never untangles: the same base either way.
 TEST_CASE("untangling after a stall leaves runs that do not stall unchanged", "[base_domain]") {
-  const TriMesh mesh = test::bumpy_sphere(4, 0.25, 12.0);
-  BaseDomainOptions opt;
-  opt.base_vertices = 12;
-  const auto [without, with] = without_and_with(mesh, opt, &BaseDomainOptions::untangle_after_stall);
-  CHECK(without.stall_refusals.empty());
-  check_same_domain(without, with);
+  check_unchanged_without_stall(12, &BaseDomainOptions::untangle_after_stall);
 }
 
 // BaseDomainOptions::relax_folds_after_stall: once the simplification has
@@ -676,12 +681,7 @@ TEST_CASE("one step beyond the loosest thresholds after a stall reaches the requ
 
 // A run that does not stall never takes the step: the same base either way.
 TEST_CASE("the step beyond the loosest thresholds leaves runs that do not stall unchanged", "[base_domain]") {
-  const TriMesh mesh = test::bumpy_sphere(4, 0.25, 12.0);
-  BaseDomainOptions opt;
-  opt.base_vertices = 8;
-  const auto [without, with] = without_and_with(mesh, opt, &BaseDomainOptions::relax_folds_after_stall);
-  CHECK(without.stall_refusals.empty());
-  check_same_domain(without, with);
+  check_unchanged_without_stall(8, &BaseDomainOptions::relax_folds_after_stall);
 }
 
 // HalfEdges (maps_flatten.cpp): opp[h] is the least half-edge running the
