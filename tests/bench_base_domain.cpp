@@ -8,6 +8,7 @@
 //                     [--area-weight W] [--area-power P] [--area-cap C] [--repair ROUNDS] [--recheck|--no-recheck]
 //                     [--id-ties|--no-id-ties] [--narrow] [--retry-charts N]
 //                     [--refuse-base-flips] [--[no-]pass-unchartable] [--[no-]untangle] [--[no-]relax-folds] [--threads T]
+//                     [--stall-flips] [--stall-flip-gain G]
 //                     [--chart-memo 0|1|2] [--vis PREFIX] mesh.obj ...
 // A base that stopped above its request prints the last pass's refusals by test.
 // "area max/med" is the max/median input surface area carried by a base face
@@ -69,10 +70,10 @@ static int run(const std::string& name, const TriMesh& mesh, size_t base, const 
               med > 0 ? areas[areas.size() * 9 / 10] / med : 0.0,
               sum > 0 ? areas.back() * double(areas.size()) / sum : 0.0);
   std::printf(" total=%.2fs (cpu %.2fs) check=%.2fs | outside=%zu flipped=%zu degenerate=%zu unchecked=%zu crossings=%zu "
-              "curve_failures=%zu base_flipped=%zu min_q=%.3f euler=%d/%d hash=%016llx\n",
+              "curve_failures=%zu base_flipped=%zu min_q=%.3f euler=%d/%d stall_flips=%zu hash=%016llx\n",
               total, cpu, check_s, c.vertices_outside, c.flipped_triangles, c.degenerate_triangles, c.unchecked_triangles,
               c.crossing_curves, r->curve_failures, c.base_flipped_faces, c.min_base_quality, c.base_euler,
-              c.input_euler, (unsigned long long)result_hash(*r));
+              c.input_euler, r->stall_flips, (unsigned long long)result_hash(*r));
   if (!r->stall_refusals.empty()) {  // why the request was not reached
     std::printf("  stalled, refusals in the last pass:");
     for (size_t i = 0; i < r->stall_refusals.size(); ++i)
@@ -115,6 +116,8 @@ int main(int argc, char** argv) {
     else if (a == "--no-untangle") g_opt.untangle_after_stall = false;
     else if (a == "--relax-folds") g_opt.relax_folds_after_stall = true;
     else if (a == "--no-relax-folds") g_opt.relax_folds_after_stall = false;
+    else if (a == "--stall-flips") g_opt.flip_after_stall = true;
+    else if (a == "--stall-flip-gain" && i + 1 < argc) g_opt.stall_flip_min_gain = std::strtod(argv[++i], nullptr);
     else if (a == "--threads" && i + 1 < argc) g_opt.threads = std::atoi(argv[++i]);
     else if (a == "--chart-memo" && i + 1 < argc) g_opt.chart_memo = std::atoi(argv[++i]);
     else files.push_back(a);

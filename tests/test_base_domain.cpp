@@ -684,6 +684,34 @@ TEST_CASE("the step beyond the loosest thresholds leaves runs that do not stall 
   check_unchanged_without_stall(8, &BaseDomainOptions::relax_folds_after_stall);
 }
 
+// BaseDomainOptions::flip_after_stall: once the simplification has stalled
+// for good, the base-flip pass of the remesher flips edges of the level mesh
+// (re-expressing the points of the two faces in the flipped pair) and the
+// collapses resume. Measured (session 13): this two-hole slab stalls at 16
+// base vertices without it (also for requests 12 and 14) and reaches 15 with
+// 5 flips, every parameterization invariant holding.
+TEST_CASE("edge flips after a stall let the simplification reach the request", "[base_domain]") {
+  BaseDomainOptions opt;
+  opt.base_vertices = 15;
+  const TriMesh mesh = test::genus_slab(2, 2);
+  const auto [c0, c] =
+      check_option_reaches_request(mesh, opt, &BaseDomainOptions::flip_after_stall, "genus_slab(2, 2), stall flips");
+  CHECK(c.base_flipped_faces <= c0.base_flipped_faces);
+  opt.flip_after_stall = true;
+  auto with = build_base_domain(mesh, opt);
+  REQUIRE(with.is_ok());
+  CHECK(with->stall_flips > 0);
+  // The base is a closed oriented manifold of the input's genus (the flips
+  // kept the link condition: no duplicate edge).
+  CHECK(validate_closed_manifold(with->base).is_ok());
+  CHECK(euler(with->base) == euler(mesh));
+}
+
+// A run that does not stall never flips: the same base either way.
+TEST_CASE("edge flips after a stall leave runs that do not stall unchanged", "[base_domain]") {
+  check_unchanged_without_stall(12, &BaseDomainOptions::flip_after_stall);
+}
+
 // HalfEdges (maps_flatten.cpp): opp[h] is the least half-edge running the
 // other way, out[v] the least half-edge from v, as a map of (from, to)
 // keeping each key's first half-edge gives, also where a directed edge

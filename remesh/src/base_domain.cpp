@@ -18,10 +18,12 @@
 #include <chrono>
 #include <functional>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <numeric>
 #include "nmc/remesh/base_domain.h"
+#include "nmc/remesh/base_flips.h"
 
 namespace nmc {
 namespace {
@@ -119,12 +121,92 @@ LevelExtract extract_level(const MapsMesh& m, const MapsState& st, const std::ve
   return out;
 }
 
+// BaseDomainOptions::flip_after_stall: flips edges of the level mesh `m`
+// with the remesher's base-flip pass (improve_base_shape) run on the level
+// as a base domain of the component (`local`: the component's mesh in its
+// own vertex numbering, which is m's), then replays the kept flips on m and
+// re-assigns the points of the faces they changed. Returns the flips made.
+template <class Module>
+size_t flip_level(const TriMesh& local, MapsMesh& m, MapsState& st, Module& maps, double min_gain) {
+  std::vector<uint32_t> identity(m.n_vertices());
+  std::iota(identity.begin(), identity.end(), 0u);
+  const LevelExtract e = extract_level(m, st, identity);
+  BaseDomain d;
+  for (uint32_t v : e.verts) d.base.points.push_back(local.points[v]);
+  d.base.faces = e.faces;
+  d.base_to_input = e.verts;
+  d.input_to_base.assign(local.points.size(), BaseDomain::kNotBase);
+  for (uint32_t b = 0; b < e.verts.size(); ++b) d.input_to_base[e.verts[b]] = b;
+  d.input_param = e.param;
+  BaseFlipOptions fo;
+  fo.min_gain = min_gain;
+  BaseFlipStats fs;
+  if (!improve_base_shape(local, d, fo, &fs).is_ok() || fs.kept.empty()) return 0;
+  for (const auto& [a, c] : fs.kept) {
+    const auto h = m.find_halfedge(MapsMesh::VertexHandle(int(e.verts[a])), MapsMesh::VertexHandle(int(e.verts[c])));
+    if (!h.is_valid() || !m.is_flip_ok(m.edge_handle(h))) {
+      ++st.inconsistent;
+      return 0;
+    }
+    m.flip(m.edge_handle(h));
+  }
+  // The level faces whose corners changed, and their faces in m now.
+  auto sorted = [&](const Face& F) {
+    std::array<uint32_t, 3> t{e.verts[F[0]], e.verts[F[1]], e.verts[F[2]]};
+    std::sort(t.begin(), t.end());
+    return t;
+  };
+  std::vector<std::pair<std::array<uint32_t, 3>, int>> faces_now;
+  for (auto f : m.faces()) {
+    if (m.status(f).deleted()) continue;
+    std::array<uint32_t, 3> t{};
+    int i = 0;
+    for (auto v : m.fv_range(f)) t[i++] = uint32_t(v.idx());
+    std::sort(t.begin(), t.end());
+    faces_now.push_back({t, f.idx()});
+  }
+  std::sort(faces_now.begin(), faces_now.end());
+  std::vector<int> handle_of(e.faces.size(), -1);  // level face -> m's face, for the changed ones
+  for (size_t f = 0; f < e.faces.size(); ++f) {
+    if (sorted(e.faces[f]) == sorted(d.base.faces[f])) continue;
+    const auto key = sorted(d.base.faces[f]);
+    const auto it = std::lower_bound(faces_now.begin(), faces_now.end(), std::make_pair(key, -1));
+    if (it == faces_now.end() || it->first != key) {
+      ++st.inconsistent;
+      return 0;
+    }
+    handle_of[f] = it->second;
+    st.carried[size_t(it->second)].clear();
+    st.face_mass[size_t(it->second)] = 0;
+  }
+  for (uint32_t v = 0; v < st.assign.size(); ++v) {
+    maps::Assignment& a = st.assign[v];
+    const BaryPoint& p = d.input_param[v];
+    if (a.face < 0 || handle_of[p.face] < 0) continue;
+    a.face = handle_of[p.face];
+    for (int k = 0; k < 3; ++k) a.tri[k] = e.verts[d.base.faces[p.face][k]], a.b[k] = p.b[k];
+    st.carried[size_t(a.face)].push_back(v);
+    st.face_mass[size_t(a.face)] += st.mass[v];
+  }
+  if (m.has_face_normals())
+    for (int f : handle_of)
+      if (f >= 0) m.set_normal(MapsMesh::FaceHandle(f), m.calc_face_normal(MapsMesh::FaceHandle(f)));
+  // Every ring around the flipped faces changed: as after a collapse.
+  ++st.collapses;
+  for (size_t f = 0; f < e.faces.size(); ++f)
+    if (handle_of[f] >= 0)
+      for (uint32_t c : d.base.faces[f]) st.changed[e.verts[c]] = st.collapses;
+  maps.forget();
+  return fs.kept.size();
+}
+
 struct ComponentResult {
   std::vector<LevelExtract> levels;  // after each pass; the last is the base
   int passes = 0;
   int max_relax = 0;  // most relaxed threshold step used
   size_t inconsistent = 0;
   bool stalled = false;                  // stopped above the target: no legal collapse left
+  size_t stall_flips = 0;                // BaseDomainOptions::flip_after_stall
   std::array<size_t, 16> stall_refusals{};  // refusals by test in that last pass
 };
 
@@ -236,6 +318,8 @@ ComponentResult simplify_component(const TriMesh& input, const Component& comp, 
       while (next_stop < stops.size() && stops[next_stop] >= nv) stop_here(0);
     }
     size_t pass_start = nv;
+    TriMesh local_mesh;  // flip_after_stall: the component in m's numbering, built at the first stall
+    size_t nv_at_flips = SIZE_MAX;
     dec.after_collapse = [&](size_t n) {
       while (stop_results && next_stop < stops.size() && pass_start - n == stops[next_stop]) stop_here(res.passes + 1);
     };
@@ -290,6 +374,21 @@ ComponentResult simplify_component(const TriMesh& input, const Component& comp, 
         if (relax == opt.max_relax_steps && opt.relax_folds_after_stall && opt.refuse_flips) {
           ++relax;
           continue;
+        }
+        // Stalled for good: flip base edges and resume, while the last
+        // flips let some collapse through (BaseDomainOptions::flip_after_stall).
+        if (relax >= opt.max_relax_steps && opt.flip_after_stall && nv < nv_at_flips) {
+          if (local_mesh.faces.empty()) {
+            local_mesh.points.assign(m.n_vertices(), Vec3{});
+            for (size_t i = 0; i < comp.verts.size(); ++i) local_mesh.points[i] = input.points[comp.verts[i]];
+            for (uint32_t f : comp.faces)
+              local_mesh.faces.push_back({local[input.faces[f][0]], local[input.faces[f][1]], local[input.faces[f][2]]});
+          }
+          nv_at_flips = nv;
+          const size_t flips = flip_level(local_mesh, m, st, dec.module(hm), opt.stall_flip_min_gain);
+          if (debug) std::fprintf(stderr, "stall flips at %zu: %zu\n", nv, flips);
+          res.stall_flips += flips;
+          if (flips) continue;
         }
         if (relax >= opt.max_relax_steps) {
           std::copy(std::begin(st.refused), std::end(st.refused), res.stall_refusals.begin());
@@ -357,6 +456,7 @@ StatusOr<BaseDomain> assemble(const TriMesh& input, const std::vector<Component>
     levels = std::max(levels, int(r.levels.size()));
     d.levels = std::max(d.levels, r.passes);
     inconsistent += r.inconsistent;
+    d.stall_flips += r.stall_flips;
     if (r.stalled) {
       d.stall_refusals.resize(r.stall_refusals.size());
       for (size_t i = 0; i < r.stall_refusals.size(); ++i) d.stall_refusals[i] += r.stall_refusals[i];

@@ -287,8 +287,9 @@ Status improve_base_shape(const TriMesh& input, BaseDomain& d, const BaseFlipOpt
     if (flips.empty()) break;
     ++st.rounds;
     st.candidates += flips.size();
+    std::vector<char> on(flips.size(), 0);
     const size_t kept_this_round = base_edit::keep_checked(
-        input, d, flips.size(), [&](size_t i, bool forward) { flipper.apply(flips[i], forward); },
+        input, d, flips.size(), [&](size_t i, bool forward) { flipper.apply(flips[i], forward), on[i] = forward; },
         [&](size_t i) {
           const Flip& f = flips[i];
           // (a, c, b, d) as plan() names them: new1 = (b, a, d), new2 = (d, c, b).
@@ -297,6 +298,8 @@ Status improve_base_shape(const TriMesh& input, BaseDomain& d, const BaseFlipOpt
         },
         best);
     st.flips += kept_this_round;
+    for (size_t i = 0; i < flips.size(); ++i)  // on disjoint faces: any order within a round
+      if (on[i]) st.kept.push_back({flips[i].new1[1], flips[i].new2[1]});
     if (!kept_this_round) break;
   }
   base_edit::finish(input, d);

@@ -211,6 +211,19 @@ class ModMapsT : public OpenMesh::Decimater::ModBaseT<MeshT> {
   void add_tally() const {
     if (own_tally_) own_tally_->add_to(*state_);
   }
+  // The mesh changed other than by a collapse (BaseDomainOptions::
+  // flip_after_stall flips base edges and re-assigns the points of their
+  // faces): every memo is dropped, so the next heap build asks afresh.
+  void forget() {
+    std::fill(cur_epoch_.begin(), cur_epoch_.end(), 0);
+    std::fill(tval_epoch_.begin(), tval_epoch_.end(), 0);
+    std::fill(tfaces_ok_.begin(), tfaces_ok_.end(), 0);
+    std::fill(vchart_time_.begin(), vchart_time_.end(), 0);
+    std::fill(straddle_ok_.begin(), straddle_ok_.end(), 0);
+    std::fill(chart_of_.begin(), chart_of_.end(), int8_t(-1));
+    round_.v0 = typename MeshT::VertexHandle();
+    round_.seen.clear();
+  }
   // MapsDecimater::judge: decimater_legal for v0's outgoing half-edges in
   // circulation order (asked_buffer()), valid until set_asked(v0, nullptr);
   // find_winner asks the same questions about the same mesh.

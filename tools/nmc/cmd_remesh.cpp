@@ -32,6 +32,7 @@ struct RemeshArgs {
   bool untangle_after_stall = false;  // BaseDomainOptions::untangle_after_stall
   bool relax_folds_after_stall = false;  // BaseDomainOptions::relax_folds_after_stall
   int retry_charts = 0;                  // BaseDomainOptions::retry_charts
+  bool flip_after_stall = false;         // BaseDomainOptions::flip_after_stall
   std::string base_relocate;
   NormalRemeshOptions options;
 };
@@ -111,6 +112,7 @@ int run_remesh(RemeshArgs& args) {
   bo.untangle_after_stall = args.untangle_after_stall;
   bo.relax_folds_after_stall = args.relax_folds_after_stall;
   bo.retry_charts = args.retry_charts;
+  bo.flip_after_stall = args.flip_after_stall;
   bo.threads = args.options.threads;
   auto td = std::chrono::steady_clock::now();
   BaseDomain domain = value_or_throw(build_base_domain(input, bo), "base domain");
@@ -169,6 +171,7 @@ int run_remesh(RemeshArgs& args) {
                         {"genus", topo.genus},
                         {"components", topo.components},
                         {"base_vertices", domain.base.points.size()},
+                        {"stall_flips", domain.stall_flips},
                         {"base_flips", {{"flips", flip_stats.flips},
                                         {"refused_by_check", flip_stats.refused_by_check},
                                         {"crease_edges", flip_stats.crease_edges},
@@ -189,6 +192,7 @@ int run_remesh(RemeshArgs& args) {
                           {"untangle_after_stall", args.untangle_after_stall},
                           {"relax_folds_after_stall", args.relax_folds_after_stall},
                           {"retry_charts", args.retry_charts},
+                          {"flip_after_stall", args.flip_after_stall},
                           {"floater", args.options.floater}}},
                         {"output_vertices", mesh.points.size()},
                         {"output_faces", mesh.faces.size()},
@@ -276,6 +280,9 @@ void add_remesh_command(CLI::App& root, Commands& commands) {
                   "to N other z^a chart powers")
       ->check(CLI::Range(0, 4))
       ->capture_default_str();
+  app->add_flag("--flip-after-stall", args->flip_after_stall,
+                "base simplification: once it stalls for good, flip base edges that round their two faces and "
+                "resume, while that lets collapses through (reaches smaller bases)");
   app->add_flag("--finest-fold-check", args->options.finest_fold_check,
                 "on the finest level also revert vertices whose child faces fold in the parameter plane");
   app->add_flag("--naive", args->options.naive, "naive piercing against the whole mesh (no parameterization)");

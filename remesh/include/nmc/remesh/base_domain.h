@@ -145,6 +145,40 @@ struct BaseDomainOptions {
   // 6.48e-4 / 11.0 / 158 at 108 -> 1.19e-3 / 12.8 / 191 at 88, 1.87e-3 /
   // 13.3 / 196 at 86.
   bool relax_folds_after_stall = false;
+  // Once the simplification has stalled for good (after the options above
+  // have had their turn), flip edges of the current base mesh: the
+  // post-simplification pass of the remesher (improve_base_shape, base_flips.h,
+  // with min_gain = stall_flip_min_gain): a flip must round the two faces,
+  // keep the link condition (no duplicate edge), the base normals and the
+  // level's parameterization (the points of the two faces re-expressed in
+  // the flipped pair, in the flat chart of their quad; a batch is kept only
+  // if check_parameterization of the level is no worse). Then the collapses
+  // resume; again at the next stall, as long as the last flips let some
+  // collapse through. Runs that do not stall are unchanged (on the dev set
+  // only camel and femur stall at the automatic request; the other six are
+  // byte-identical with it on). Measured (session 13, bench_base_domain,
+  // automatic request 40; base without -> with, simplify CPU s): alone camel
+  // 72 -> 62 (25 flips, 2.4 s), femur 108 -> 106 (9 flips, 1.0 s); with
+  // relax_folds_after_stall camel 59 -> 59, femur 105 -> 102; with
+  // untangle_after_stall and relax_folds camel 43 -> 43, femur 88 -> 83
+  // (crossings 0 -> 12); with those and retry_charts 4 camel 41 -> 40
+  // (base_flipped 3, 17.7 s), femur 86 -> 80 (crossings 0 -> 12,
+  // base_flipped 5, 12.8 s). Parameterization flips, out-of-range
+  // coordinates and curve failures 0 and the Euler characteristic kept in
+  // all. So the request is reached on camel (with the other stall options)
+  // but not on femur, whose last pass is still refused by param_flip (204 of
+  // 222) around its tunnels. stall_flip_min_gain 1.01: camel 63, femur 106;
+  // 0.9: 61, 106 (102 and 182 flips); 0.7 did not finish in 10 min on camel; without
+  // the crease guard: camel 67 (crossings 6), femur 105. Off by default:
+  // downstream (nmc remesh --levels 4, rms_rel / non-normal % / flipped
+  // faces / self-intersections) camel 6.14e-4 / 10.07 / 94 / 406 at 72 ->
+  // 6.18e-4 / 10.36 / 77 / 416 at 62 (alone), 1.05e-3 / 16.0 / 136 / 655 at
+  // 41 -> 1.23e-3 / 16.9 / 129 / 806 at 40 (with the other stall options);
+  // femur 6.48e-4 / 10.98 / 158 / 483 at 108 -> 6.49e-4 / 11.15 / 163 / 553
+  // at 106 (alone), 1.87e-3 / 13.3 / 196 / 959 at 86 -> 3.41e-3 / 15.9 / 242
+  // / 1195 at 80.
+  bool flip_after_stall = false;
+  double stall_flip_min_gain = 1.1;
   // Surface-area balance (MAPS, Lee et al. 1998, §3.2, whose priority mixes
   // area and curvature): the quadric error of a collapse gets
   // area_weight·A²·(S/A)^area_power added, A = the component's surface area
@@ -320,6 +354,7 @@ struct BaseDomain {
   std::vector<Snapshot> snapshots;
 
   int levels = 0;                     // simplification passes (max over components)
+  size_t stall_flips = 0;             // base edges flipped at stalls (BaseDomainOptions::flip_after_stall)
   // Why the simplification stopped above the request (empty if it did not):
   // refusals per legality test in the last, most relaxed pass that found no
   // legal collapse, summed over components; index = test, named by

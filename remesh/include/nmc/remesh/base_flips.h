@@ -76,6 +76,10 @@ struct BaseFlipStats {
   size_t crease_edges = 0;           // base edges the feature guard keeps
   int rounds = 0;
   double min_quality_before = 0, min_quality_after = 0;  // over base faces, 3D
+  // The kept flips in the order they were made, each as the base edge (a, c)
+  // it removed: replaying them with edge flips on a copy of the old base
+  // gives the new one (the simplification's stall flips, base_domain.cpp).
+  std::vector<std::pair<uint32_t, uint32_t>> kept;
 };
 
 // Flips base edges of `domain` (see BaseFlipOptions), re-expressing every
