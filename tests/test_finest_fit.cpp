@@ -18,7 +18,7 @@ namespace {
 
 using namespace nmc;
 
-NormalRemeshResult remesh(const TriMesh& input, bool fit, int threads = 2, double tolerance = 0) {
+NormalRemeshResult remesh(const TriMesh& input, bool fit, int threads = 2, double tolerance = 0, int fit_levels = 1) {
   BaseDomainOptions bo;
   bo.base_vertices = 30;
   NormalRemeshOptions opt;
@@ -26,6 +26,7 @@ NormalRemeshResult remesh(const TriMesh& input, bool fit, int threads = 2, doubl
   opt.threads = threads;
   opt.adaptive_tolerance = tolerance;
   opt.finest_fit.enabled = fit;
+  opt.finest_fit.levels = fit_levels;
   auto r = remesh_to_normal_mesh(input, bo, opt);
   REQUIRE(r.is_ok());
   return std::move(r).value();
@@ -136,4 +137,62 @@ TEST_CASE("the encoder fits the finest level by default", "[finest_fit]") {
                                  << decoded_on);
   CHECK(remesh_on < 0.7 * remesh_off);
   CHECK(decoded_on < 0.8 * decoded_off);
+}
+
+TEST_CASE("fitting the two finest levels jointly beats the finest-only fit on a faceted shape", "[finest_fit]") {
+  // 162 vertices: the output (3 levels over 30 base vertices) is finer than
+  // the input's flat facets, as on the low-poly corpus meshes.
+  const TriMesh facets = test::icosphere(2);
+  const NormalRemeshResult off = remesh(facets, false), one = remesh(facets, true, 2, 0, 1),
+                           two = remesh(facets, true, 2, 0, 2);
+  const double e_off = rms(facets, off), e_one = rms(facets, one), e_two = rms(facets, two);
+  WARN("faceted rms off " << e_off << " finest only " << e_one << " two levels " << e_two << " moved " << two.fit_moved
+                          << " reverted " << two.fit_reverted);
+  CHECK(e_one < e_off);
+  CHECK(e_two < e_one);
+  // Both fitted levels moved, along their normals only: tangential parts and
+  // the non-normal set as without the fit, so normal vertices stay exactly normal.
+  REQUIRE(two.mesh.levels == 3);
+  for (int j = 0; j < 3; ++j) {
+    const auto& d2 = two.mesh.details[j];
+    const auto& d0 = off.mesh.details[j];
+    REQUIRE(d2.size() == d0.size());
+    size_t moved = 0, tangential_changed = 0;
+    for (size_t e = 0; e < d2.size(); ++e) {
+      moved += d2[e].x != d0[e].x;
+      tangential_changed += d2[e].y != d0[e].y || d2[e].z != d0[e].z;
+    }
+    CHECK(tangential_changed == 0);
+    if (j == 0)
+      CHECK(moved == 0);
+    else
+      CHECK(moved > d2.size() / 4);
+  }
+  CHECK(two.non_normal == off.non_normal);
+  auto h = build_hierarchy(two.mesh.base.faces, uint32_t(two.mesh.base.points.size()), two.mesh.levels);
+  REQUIRE(h.is_ok());
+  CHECK(synthesize(two.mesh, *h, two.mesh.levels) == two.finest_points);
+  SurfaceTopology to;
+  CHECK(validate_closed_manifold(two.finest_mesh(), &to).is_ok());
+  CHECK(to.genus == 0);
+  CHECK(count_self_intersections(two.finest_mesh()) <= count_self_intersections(off.finest_mesh()));
+}
+
+TEST_CASE("the joint fit leaves stopped coarser vertices alone and does not depend on the thread count",
+          "[finest_fit]") {
+  const TriMesh sphere = test::bumpy_sphere(4);
+  const NormalRemeshResult one = remesh(sphere, true, 1, 1e-3, 2), two = remesh(sphere, true, 2, 1e-3, 2);
+  CHECK(one.fit_moved > 0);
+  CHECK(one.finest_points == two.finest_points);
+  CHECK(one.mesh.details == two.mesh.details);
+  const NormalRemeshResult off = remesh(sphere, false, 2, 1e-3);
+  size_t zeros = 0, kept = 0;
+  for (int j = 1; j < 3; ++j)
+    for (size_t e = 0; e < off.mesh.details[j].size(); ++e)
+      if (off.mesh.details[j][e] == Vec3()) {
+        ++zeros;
+        kept += one.mesh.details[j][e] == Vec3();
+      }
+  CHECK(zeros > 0);
+  CHECK(kept == zeros);
 }

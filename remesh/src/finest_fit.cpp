@@ -28,41 +28,13 @@
 #include <stdexcept>
 
 #include "nmc/remesh/self_intersections.h"
+#include "fit_terms.h"
+#include "multilevel_fit.h"
 #include "parallel_for.h"
 #include "piercing.h"
 
 namespace nmc::detail {
 namespace {
-
-// Sample points of an output face (barycentrics): its centroid and one point
-// towards each corner, each standing for a quarter of the face.
-constexpr std::array<std::array<double, 3>, 4> kFaceSamples = {{
-    {1.0 / 3, 1.0 / 3, 1.0 / 3}, {4.0 / 6, 1.0 / 6, 1.0 / 6}, {1.0 / 6, 4.0 / 6, 1.0 / 6}, {1.0 / 6, 1.0 / 6, 4.0 / 6}}};
-
-// A face must keep cos(60°) of its pre-fit orientation.
-constexpr double kMinTurnCos = 0.5;
-// Passes of FinestFitOptions::no_new_intersections.
-constexpr int kIntersectionPasses = 3;
-
-Vec3 unit_or_zero(const Vec3& v) {
-  const double n = norm(v);
-  return n > 0 ? v / n : Vec3();
-}
-
-// Barycentrics below this count as on the triangle's boundary.
-constexpr double kInsideBary = 1e-9;
-
-// The direction along which the distance from y to its closest point q of a
-// triangle grows: the triangle's unit normal `n` where q is inside it
-// (point-to-plane), else from q towards y (q on an edge or a corner, as at an
-// input crease, where the plane of either face would understate the distance).
-Vec3 distance_direction(const Vec3& y, const Vec3& q, const double bary[3], const Vec3& n) {
-  const bool inside = bary[0] > kInsideBary && bary[1] > kInsideBary && bary[2] > kInsideBary;
-  if (inside) return n;
-  const Vec3 u = unit_or_zero(y - q);
-  if (u == Vec3()) return n;
-  return dot(u, n) < 0 ? -u : u;  // signed like the normal, so both kinds of residual agree in sign
-}
 
 // One linearised residual r + Σ_k coef[k]·t(corner k) of an output face,
 // weighted by `weight`.
@@ -90,6 +62,8 @@ struct Block {
 FinestFitStats fit_finest_level(const TriMesh& input, const InputTree& input_tree, const Hierarchy& h,
                                 const std::vector<uint8_t>& frozen, const FinestFitOptions& options, int threads,
                                 NormalMesh& mesh, std::vector<Vec3>& finest_points) {
+  if (options.levels > 1)
+    return fit_finest_levels(input, input_tree, h, frozen, options, threads, mesh, finest_points);
   FinestFitStats stats;
   const int L = mesh.levels;
   if (!options.enabled || L < 1 || input.faces.empty()) return stats;
@@ -120,14 +94,11 @@ FinestFitStats fit_finest_level(const TriMesh& input, const InputTree& input_tre
   for (uint32_t e = 0; e < E; ++e)
     if (var[Vp + e] >= 0) var_edge[var[Vp + e]] = e;
 
-  auto face_normal = [](const std::vector<Vec3>& p, const Face& f) {
-    return cross(p[f[1]] - p[f[0]], p[f[2]] - p[f[0]]);
-  };
   std::vector<Vec3> input_normal(input.faces.size());
   std::vector<double> input_vertex_area(input.points.size(), 0);
   double input_area = 0;
   for (size_t f = 0; f < input.faces.size(); ++f) {
-    const Vec3 c = face_normal(input.points, input.faces[f]);
+    const Vec3 c = face_cross(input.points, input.faces[f]);
     input_normal[f] = unit_or_zero(c);
     const double a = 0.5 * norm(c);
     input_area += a;
@@ -143,7 +114,7 @@ FinestFitStats fit_finest_level(const TriMesh& input, const InputTree& input_tre
   std::vector<Vec3> before(nF);
   std::vector<uint8_t> against_before(nF);
   parallel_for(nF, threads, [&](size_t f) {
-    before[f] = face_normal(finest_points, faces[f]);
+    before[f] = face_cross(finest_points, faces[f]);
     against_before[f] = against_input(finest_points, faces[f], before[f]);
   }, 64);
 
@@ -179,7 +150,7 @@ FinestFitStats fit_finest_level(const TriMesh& input, const InputTree& input_tre
       return input.points[s];
     }
     const Face& f = input.faces[s - input.points.size()];
-    w = 0.5 * norm(face_normal(input.points, f));
+    w = 0.5 * norm(face_cross(input.points, f));
     return (input.points[f[0]] + input.points[f[1]] + input.points[f[2]]) / 3.0;
   };
 
@@ -188,13 +159,13 @@ FinestFitStats fit_finest_level(const TriMesh& input, const InputTree& input_tre
     // (a) output-face samples against the input's tangent plane at the
     // closest input face.
     std::vector<double> out_area(nF);
-    parallel_for(nF, threads, [&](size_t f) { out_area[f] = 0.5 * norm(face_normal(X, faces[f])); });
+    parallel_for(nF, threads, [&](size_t f) { out_area[f] = 0.5 * norm(face_cross(X, faces[f])); });
     double total_out = 0;
     for (double a : out_area) total_out += a;
     if (!(total_out > 0) || !(input_area > 0)) break;
     parallel_for(nF, threads, [&](size_t fi) {
       const Face& f = faces[fi];
-      for (const auto& b : kFaceSamples) {
+      for (const auto& b : kFitFaceSamples) {
         const Vec3 y = X[f[0]] * b[0] + X[f[1]] * b[1] + X[f[2]] * b[2];
         const uint32_t T = input_tree.closest_face(y);
         const Face& g = input.faces[T];
@@ -204,7 +175,7 @@ FinestFitStats fit_finest_level(const TriMesh& input, const InputTree& input_tre
         const Vec3 n = distance_direction(y, q, qb, input_normal[T]);
         Row row;
         row.face = uint32_t(fi);
-        row.weight = 0.5 * out_area[fi] / kFaceSamples.size() / total_out;
+        row.weight = (1 - options.input_weight) * out_area[fi] / kFitFaceSamples.size() / total_out;
         row.r = dot(n, y - q);
         coef_of(f, b.data(), n, row);
         blocks[fi].add(row);
@@ -222,10 +193,10 @@ FinestFitStats fit_finest_level(const TriMesh& input, const InputTree& input_tre
         double bary[3];
         closest_on_triangle(p, X[f[0]], X[f[1]], X[f[2]], bary);
         const Vec3 x = X[f[0]] * bary[0] + X[f[1]] * bary[1] + X[f[2]] * bary[2];
-        const Vec3 n = distance_direction(x, p, bary, unit_or_zero(face_normal(X, f)));
+        const Vec3 n = distance_direction(x, p, bary, unit_or_zero(face_cross(X, f)));
         Row& row = rows[s];
         row.face = fi;
-        row.weight = 0.5 * w / (2 * input_area);  // vertices and centroids each weigh the area once
+        row.weight = options.input_weight * w / (2 * input_area);  // vertices and centroids each weigh the area once
         row.r = dot(n, x - p);
         coef_of(f, bary, n, row);
       }, 64);
@@ -279,8 +250,8 @@ FinestFitStats fit_finest_level(const TriMesh& input, const InputTree& input_tre
       parallel_for(nF, threads, [&](size_t fi) {
         const Face& f = faces[fi];
         if (var[f[0]] < 0 && var[f[1]] < 0 && var[f[2]] < 0) return;
-        const Vec3 n = face_normal(X, f);
-        turned[fi] = !(dot(n, before[fi]) > kMinTurnCos * norm(n) * norm(before[fi])) ||
+        const Vec3 n = face_cross(X, f);
+        turned[fi] = !(dot(n, before[fi]) > kFitMinTurnCos * norm(n) * norm(before[fi])) ||
                      (!against_before[fi] && against_input(X, f, n));
       }, 64);
       bool changed = false;
@@ -293,7 +264,7 @@ FinestFitStats fit_finest_level(const TriMesh& input, const InputTree& input_tre
 
   if (options.no_new_intersections) {
     const auto had = self_intersecting_face_pairs(TriMesh{finest_points, faces});
-    for (int pass = 0; pass < kIntersectionPasses; ++pass) {
+    for (int pass = 0; pass < kFitIntersectionPasses; ++pass) {
       place();
       const auto now = self_intersecting_face_pairs(TriMesh{X, faces});
       std::vector<std::pair<uint32_t, uint32_t>> fresh;

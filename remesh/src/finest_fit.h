@@ -26,7 +26,8 @@ struct FinestFitStats {
 // their closest points, input samples to the output's closest faces) plus
 // lambda·t². `finest_points` (V_L points synthesized from `mesh`) are then
 // resynthesized from the new details with the decoder's arithmetic.
-// `input_tree` is the input's.
+// `input_tree` is the input's. With options.levels > 1, fit_finest_levels
+// (multilevel_fit.h) instead.
 FinestFitStats fit_finest_level(const TriMesh& input, const InputTree& input_tree, const Hierarchy& h,
                                 const std::vector<uint8_t>& frozen, const FinestFitOptions& options, int threads,
                                 NormalMesh& mesh, std::vector<Vec3>& finest_points);

@@ -260,6 +260,13 @@ std::string command_line(const BenchArgs& a) {
   if (a.nmc.tolerance != nmc_defaults.tolerance) s << " --tolerance " << a.nmc.tolerance;
   if (a.nmc.finest_fit.enabled != nmc_defaults.finest_fit.enabled)
     s << (a.nmc.finest_fit.enabled ? " --finest-fit" : " --no-finest-fit");
+  const FinestFitOptions& fit = a.nmc.finest_fit;
+  const FinestFitOptions& fit0 = nmc_defaults.finest_fit;
+  if (fit.lambda != fit0.lambda) s << " --fit-lambda " << fit.lambda;
+  if (fit.outer_iterations != fit0.outer_iterations) s << " --fit-iterations " << fit.outer_iterations;
+  if (fit.levels != fit0.levels) s << " --fit-levels " << fit.levels;
+  if (fit.coarser_lambda != fit0.coarser_lambda) s << " --fit-coarser-lambda " << fit.coarser_lambda;
+  if (fit.input_weight != fit0.input_weight) s << " --fit-input-weight " << fit.input_weight;
   if (!a.doc.empty()) s << " --doc " << a.doc;
   return s.str();
 }

@@ -20,6 +20,14 @@ void add_finest_fit_options(CLI::App* app, FinestFitOptions& o) {
       ->capture_default_str()->check(CLI::Range(1, 10));
   app->add_option("--fit-max-offset", o.max_offset, "finest fit: offset bound, relative to the vertex's edge length")
       ->capture_default_str()->check(CLI::Range(0.0, 1.0));
+  app->add_option("--fit-levels", o.levels, "finest fit: levels fitted jointly, the finest ones (1: the finest only)")
+      ->capture_default_str()->check(CLI::Range(1, 12));
+  app->add_option("--fit-coarser-lambda", o.coarser_lambda,
+                  "finest fit: Tikhonov weight of the coarser fitted levels (with --fit-levels 2 or more)")
+      ->capture_default_str()->check(CLI::Range(0.0, 1e6));
+  app->add_option("--fit-input-weight", o.input_weight,
+                  "finest fit: share of the input-to-output term in the symmetric distance")
+      ->capture_default_str()->check(CLI::Range(0.0, 1.0));
   app->add_flag("--fit-include-stopped", o.include_stopped,
                 "finest fit: also move the vertices adaptive refinement left at their Butterfly point");
 }

@@ -27,10 +27,11 @@
 
 namespace nmc {
 
-// After stage 7: the finest level fitted to the input in the least-squares
-// sense (remesh/src/finest_fit.h). Every finest-level vertex moves only along
-// its own frame normal, so its detail's normal part changes and nothing else:
-// the mesh stays a normal mesh, and no other vertex's prediction moves.
+// After stage 7: the finest level (or the finest `levels` levels jointly)
+// fitted to the input in the least-squares sense (remesh/src/finest_fit.h,
+// multilevel_fit.h). Every fitted vertex moves only along its own frame
+// normal, so its detail's normal part changes and nothing else: the mesh stays
+// a normal mesh (with one level, no other vertex's prediction moves).
 struct FinestFitOptions {
   bool enabled = false;
   // Tikhonov weight on the offsets, relative to each vertex's own data term
@@ -53,6 +54,18 @@ struct FinestFitOptions {
   // Offsets on faces that come to intersect another face (a pair the unfitted
   // mesh does not have) go back to 0 (up to 3 passes of the CGAL test).
   bool no_new_intersections = true;
+  // Levels fitted jointly, the finest ones (1: the finest only; more: the
+  // offsets of the finest `levels` levels solved together, each output
+  // position linear in all of them with the frames frozen, remesh/src/multilevel_fit.h).
+  int levels = 1;
+  // Tikhonov weight of the coarser fitted levels' offsets (like `lambda`).
+  // Measured at two levels (session 13, nmc bench --base-search-steps 0,
+  // knot1/femur/elephant): 0.5 against 2 raises the floors by 0.15/0.10/0.28
+  // dB and knot1 needs 7.34 instead of 7.65 bpv for 70 dB; 8 is worse than 2.
+  double coarser_lambda = 0.5;
+  // Share of the input-to-output term in the symmetric distance (the rest is
+  // output to input).
+  double input_weight = 0.5;
 };
 
 struct NormalRemeshOptions {
