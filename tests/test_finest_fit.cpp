@@ -137,6 +137,15 @@ TEST_CASE("the encoder fits the finest level by default", "[finest_fit]") {
                                  << decoded_on);
   CHECK(remesh_on < 0.7 * remesh_off);
   CHECK(decoded_on < 0.8 * decoded_off);
+  // Two levels jointly: the finest-but-one level's normal parts move too.
+  REQUIRE(o.remesh.finest_fit.levels == 2);
+  o.remesh.finest_fit.enabled = true;
+  o.remesh.finest_fit.levels = 1;
+  auto finest_only = encode_mesh(sphere, o);
+  REQUIRE(finest_only.is_ok());
+  const double remesh_finest_only = rms(sphere, finest_only->normal_mesh);
+  WARN("encoder remesh rms finest only " << remesh_finest_only << ", two levels " << remesh_on);
+  CHECK(remesh_on < remesh_finest_only);
 }
 
 TEST_CASE("fitting the two finest levels jointly beats the finest-only fit on a faceted shape", "[finest_fit]") {

@@ -151,7 +151,12 @@ struct EncodeMeshOptions {
   // Measured (session 10, nmc bench --base-search-steps 0 on fandisk, knot1,
   // homer, femur): remesh floor +1.3 to +2.6 dB, PSNR at equal rate within
   // 0.05 dB below 3 bpv and up to +2.4 dB above; with --base-vertices 160
-  // floor +1.2 to +1.7 dB, knot1 at 75 dB 28.5 -> 25.7 bpv.
+  // floor +1.2 to +1.7 dB, knot1 at 75 dB 28.5 -> 25.7 bpv. It fits the two
+  // finest levels jointly (FinestFitOptions::levels = 2). Measured (session 13,
+  // nmc bench --base-search-steps 0, development set, finest only -> two
+  // levels): floor +0.3 to +1.7 dB on every mesh (knot1 72.27 -> 73.01, femur
+  // 64.77 -> 65.03, elephant 61.70 -> 62.50); bpv at 60 dB equal or lower on
+  // all eight (fandisk 3.46 -> 2.66, elephant 9.57 -> 8.95).
   //
   // The finest-level line fallback (NormalRemeshOptions::finest_line_tolerance,
   // off by default) stays off here too: it makes a few more finest vertices
@@ -162,6 +167,7 @@ struct EncodeMeshOptions {
     NormalRemeshOptions r;
     r.adaptive_tolerance = 1e-4;
     r.finest_fit.enabled = true;
+    r.finest_fit.levels = 2;
     r.finest_line_tolerance = 0;
     return r;
   }();
