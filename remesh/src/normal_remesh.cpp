@@ -171,10 +171,12 @@ void repair_flips(const Level& next, uint32_t Vj, const Level& lev, const std::v
 // more child faces around it face against the input (count_against(e): the
 // child faces around e facing against the input). Then every pair of finest
 // faces that intersects only after these moves puts the moved corners of both
-// faces back, and a moved neighbour whose faces that turns against the input
-// goes back too if that helps them (up to 3 passes). The lines are searched in parallel and
-// the moves taken in edge order, so the result does not depend on the thread
-// count. Returns the number of vertices moved.
+// faces back (only pairs with a face around a moved vertex can be new, so
+// only those are tested), and a moved neighbour whose faces that turns
+// against the input goes back too if that helps them (up to 3 passes). The
+// lines are searched in parallel and the moves taken in edge order, so the
+// result does not depend on the thread count. Returns the number of vertices
+// moved.
 template <typename CountAgainst, typename Position>
 size_t line_fallbacks(const Level& next, uint32_t Vj, const Level& lev, const std::vector<Vec3>& points,
                       std::vector<detail::PierceResult>& pr, std::vector<uint8_t>& normal,
@@ -215,17 +217,18 @@ size_t line_fallbacks(const Level& next, uint32_t Vj, const Level& lev, const st
     return m;
   };
   for (uint32_t e : moved) normal[e] = 0;
-  const auto had = self_intersecting_face_pairs(level_mesh());
+  const TriMesh before = level_mesh();
   for (uint32_t e : moved) normal[e] = 1;
+  TriMesh now = level_mesh();
+  const NewIntersections guard(before, now);
   auto put_back = [&](uint32_t e) {
     normal[e] = 0;
     close[e] = 0;
     pr[e].q = was_q[e];
   };
   for (int pass = 0; pass < 3; ++pass) {
-    const auto now = self_intersecting_face_pairs(level_mesh());
-    std::vector<std::pair<uint32_t, uint32_t>> fresh;
-    std::set_difference(now.begin(), now.end(), had.begin(), had.end(), std::back_inserter(fresh));
+    for (uint32_t e : moved) now.points[Vj + e] = position(Vj + e);
+    const auto fresh = guard.fresh(now);
     bool changed = false;
     for (const auto& [f, g] : fresh)
       for (uint32_t cf : {f, g})

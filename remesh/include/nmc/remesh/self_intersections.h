@@ -20,4 +20,28 @@ size_t count_self_intersections(const TriMesh& mesh);
 // The same pairs as indices into mesh.faces, each (smaller, larger), sorted.
 std::vector<std::pair<uint32_t, uint32_t>> self_intersecting_face_pairs(const TriMesh& mesh);
 
+// The pairs of self_intersecting_face_pairs(mesh) with both faces in `subset`
+// (ascending, no repeats), testing only those faces.
+std::vector<std::pair<uint32_t, uint32_t>> self_intersecting_face_pairs_among(const TriMesh& mesh,
+                                                                              const std::vector<uint32_t>& subset);
+
+// The face pairs that come to intersect as some vertices of a mesh move,
+// without testing the whole mesh. Made from the mesh before the moves and
+// after all of them (the same faces; the points differ only at the moved
+// vertices); fresh(now), for `now` with every moved vertex at its position
+// before or after, gives the pairs of self_intersecting_face_pairs(now) not
+// in self_intersecting_face_pairs(before). Only a pair with a face around a
+// moved vertex can be new, and its other face's box meets that face's box
+// before or after: only such faces are tested. Exact when the mesh is an
+// oriented 2-manifold.
+class NewIntersections {
+ public:
+  NewIntersections(const TriMesh& before, const TriMesh& after);
+  std::vector<std::pair<uint32_t, uint32_t>> fresh(const TriMesh& now) const;
+
+ private:
+  std::vector<uint32_t> near_;  // the faces tested, ascending
+  std::vector<std::pair<uint32_t, uint32_t>> had_;
+};
+
 }  // namespace nmc
