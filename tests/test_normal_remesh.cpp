@@ -525,6 +525,31 @@ static NormalRemeshOptions over_raw_domain_options() {
   return opt;
 }
 
+namespace {
+
+// The warped sphere (warped_sphere(5)) remeshed with `old` and with `opt`,
+// which differ from over_raw_domain_options() in a finest-level option.
+struct WarpedBeforeAfter {
+  Synthetic s = warped_sphere(5);
+  NormalRemeshResult before, after;
+};
+
+WarpedBeforeAfter remesh_warped_before_after(const NormalRemeshOptions& old, const NormalRemeshOptions& opt) {
+  WarpedBeforeAfter w;
+  auto before = remesh_normal(w.s.input, w.s.domain, old);
+  auto after = remesh_normal(w.s.input, w.s.domain, opt);
+  REQUIRE(before.is_ok());
+  REQUIRE(after.is_ok());
+  w.before = std::move(*before);
+  w.after = std::move(*after);
+  // Only the finest level differs; the flipped faces do not grow.
+  for (int j = 0; j + 1 < opt.levels; ++j) CHECK(w.after.non_normal_per_level[j] == w.before.non_normal_per_level[j]);
+  CHECK(w.after.flipped_faces <= w.before.flipped_faces);
+  return w;
+}
+
+}  // namespace
+
 TEST_CASE("on the finest level a miss is pierced naively and the plane fold check is off", "[normal_remesh]") {
   // Over a stretched parameterization (stages 3-5 off) the level faces are
   // thin on the surface, so many lines miss both patches by a little. On the
@@ -534,28 +559,24 @@ TEST_CASE("on the finest level a miss is pierced naively and the plane fold chec
   // vertex. Coarser levels are untouched; the finest has fewer non-normal
   // vertices, every vertex stays on the input, the error and the flips do not
   // grow, and the result does not depend on the thread count.
-  Synthetic s = warped_sphere(5);
   NormalRemeshOptions opt = over_raw_domain_options();
   NormalRemeshOptions old = opt;
   old.naive_finest_levels = 0;
   old.finest_fold_check = true;
-  auto before = remesh_normal(s.input, s.domain, old);
-  auto after = remesh_normal(s.input, s.domain, opt);
-  REQUIRE(before.is_ok());
-  REQUIRE(after.is_ok());
-  const auto& nb = before->non_normal_per_level;
-  const auto& na = after->non_normal_per_level;
-  WARN("non-normal on the finest level " << nb.back() << " -> " << na.back() << "; naive hits " << after->naive_hits << "; flipped "
-                               << before->flipped_faces << " -> " << after->flipped_faces);
-  for (int j = 0; j + 1 < opt.levels; ++j) CHECK(na[j] == nb[j]);
-  CHECK(after->naive_hits > 0);
+  const WarpedBeforeAfter w = remesh_warped_before_after(old, opt);
+  const Synthetic& s = w.s;
+  const auto& nb = w.before.non_normal_per_level;
+  const auto& na = w.after.non_normal_per_level;
+  WARN("non-normal on the finest level " << nb.back() << " -> " << na.back() << "; naive hits "
+                                          << w.after.naive_hits << "; flipped " << w.before.flipped_faces << " -> "
+                                          << w.after.flipped_faces);
+  CHECK(w.after.naive_hits > 0);
   CHECK(na.back() < nb.back());
-  CHECK(after->flipped_faces <= before->flipped_faces);
   const double diag = bounding_box(s.input.points).diagonal();
   double far = 0;
-  for (const Vec3& p : after->finest_points) far = std::max(far, distance_to_mesh(p, s.input));
+  for (const Vec3& p : w.after.finest_points) far = std::max(far, distance_to_mesh(p, s.input));
   CHECK(far < 1e-9 * diag);
-  check_rms_kept_and_thread_independent(s, *before, *after, opt);
+  check_rms_kept_and_thread_independent(s, w.before, w.after, opt);
 }
 
 TEST_CASE("finest_revert_must_help keeps normal vertices whose revert would add flipped faces", "[normal_remesh]") {
@@ -565,24 +586,19 @@ TEST_CASE("finest_revert_must_help keeps normal vertices whose revert would add 
   // the vertex is not made: coarser levels are untouched, fewer vertices are
   // reverted on the finest level, the flipped faces do not grow, the error
   // does not grow, and the result does not depend on the thread count.
-  Synthetic s = warped_sphere(5);
   NormalRemeshOptions opt = over_raw_domain_options();
   NormalRemeshOptions old = opt;
   opt.finest_revert_must_help = true;
-  auto before = remesh_normal(s.input, s.domain, old);
-  auto after = remesh_normal(s.input, s.domain, opt);
-  REQUIRE(before.is_ok());
-  REQUIRE(after.is_ok());
-  const auto& nb = before->non_normal_per_level;
-  const auto& na = after->non_normal_per_level;
-  WARN("finest: reverted " << before->rejected_fold_per_level.back() << " -> "
-                           << after->rejected_fold_per_level.back() << ", non-normal " << nb.back() << " -> "
-                           << na.back() << "; flipped " << before->flipped_faces << " -> " << after->flipped_faces);
-  for (int j = 0; j + 1 < opt.levels; ++j) CHECK(na[j] == nb[j]);
-  CHECK(after->rejected_fold_per_level.back() < before->rejected_fold_per_level.back());
+  const WarpedBeforeAfter w = remesh_warped_before_after(old, opt);
+  const Synthetic& s = w.s;
+  const auto& nb = w.before.non_normal_per_level;
+  const auto& na = w.after.non_normal_per_level;
+  WARN("finest: reverted " << w.before.rejected_fold_per_level.back() << " -> "
+                           << w.after.rejected_fold_per_level.back() << ", non-normal " << nb.back() << " -> "
+                           << na.back() << "; flipped " << w.before.flipped_faces << " -> " << w.after.flipped_faces);
+  CHECK(w.after.rejected_fold_per_level.back() < w.before.rejected_fold_per_level.back());
   CHECK(na.back() < nb.back());
-  CHECK(after->flipped_faces <= before->flipped_faces);
-  check_rms_kept_and_thread_independent(s, *before, *after, opt);
+  check_rms_kept_and_thread_independent(s, w.before, w.after, opt);
 }
 
 TEST_CASE("finest_line_tolerance makes finest fallback vertices normal on their lines near the input",
@@ -595,41 +611,36 @@ TEST_CASE("finest_line_tolerance makes finest fallback vertices normal on their 
   // input, adds no face facing against the input nor any intersecting face
   // pair; coarser levels are untouched, the error does not grow, and the
   // result does not depend on the thread count.
-  Synthetic s = warped_sphere(5);
   NormalRemeshOptions opt = over_raw_domain_options();
   NormalRemeshOptions old = opt;
   old.finest_line_tolerance = 0;
   opt.finest_line_tolerance = 0.05;
-  auto before = remesh_normal(s.input, s.domain, old);
-  auto after = remesh_normal(s.input, s.domain, opt);
-  REQUIRE(before.is_ok());
-  REQUIRE(after.is_ok());
-  const auto& nb = before->non_normal_per_level;
-  const auto& na = after->non_normal_per_level;
-  WARN("finest non-normal " << nb.back() << " -> " << na.back() << "; line fallbacks " << after->line_fallbacks
-                            << "; flipped " << before->flipped_faces << " -> " << after->flipped_faces);
-  CHECK(before->line_fallbacks == 0);
-  CHECK(after->line_fallbacks > 0);
-  for (int j = 0; j + 1 < opt.levels; ++j) CHECK(na[j] == nb[j]);
-  CHECK(na.back() + after->line_fallbacks == nb.back());
-  CHECK(after->flipped_faces <= before->flipped_faces);
-  CHECK(self_intersecting_face_pairs(after->finest_mesh()).size() <=
-        self_intersecting_face_pairs(before->finest_mesh()).size());
+  const WarpedBeforeAfter w = remesh_warped_before_after(old, opt);
+  const Synthetic& s = w.s;
+  const auto& nb = w.before.non_normal_per_level;
+  const auto& na = w.after.non_normal_per_level;
+  WARN("finest non-normal " << nb.back() << " -> " << na.back() << "; line fallbacks " << w.after.line_fallbacks
+                            << "; flipped " << w.before.flipped_faces << " -> " << w.after.flipped_faces);
+  CHECK(w.before.line_fallbacks == 0);
+  CHECK(w.after.line_fallbacks > 0);
+  CHECK(na.back() + w.after.line_fallbacks == nb.back());
+  CHECK(self_intersecting_face_pairs(w.after.finest_mesh()).size() <=
+        self_intersecting_face_pairs(w.before.finest_mesh()).size());
   // The vertices made normal: no tangential detail, within the tolerance of the input.
-  auto h = build_hierarchy(after->mesh.base.faces, uint32_t(after->mesh.base.points.size()), opt.levels);
+  auto h = build_hierarchy(w.after.mesh.base.faces, uint32_t(w.after.mesh.base.points.size()), opt.levels);
   REQUIRE(h.is_ok());
   const Level& lev = h->levels[opt.levels - 1];
   size_t made_normal = 0;
   for (uint32_t e = 0; e < lev.edge_count(); ++e) {
     const uint32_t v = lev.vertex_count + e;
-    if (!before->non_normal[v] || after->non_normal[v]) continue;
+    if (!w.before.non_normal[v] || w.after.non_normal[v]) continue;
     ++made_normal;
-    const Vec3& d = after->mesh.details[opt.levels - 1][e];
+    const Vec3& d = w.after.mesh.details[opt.levels - 1][e];
     CHECK(d.y == 0);
     CHECK(d.z == 0);
-    const double len = norm(after->finest_points[lev.edges[e].a] - after->finest_points[lev.edges[e].c]);
-    CHECK(distance_to_mesh(after->finest_points[v], s.input) <= 0.05 * len * (1 + 1e-9));
+    const double len = norm(w.after.finest_points[lev.edges[e].a] - w.after.finest_points[lev.edges[e].c]);
+    CHECK(distance_to_mesh(w.after.finest_points[v], s.input) <= 0.05 * len * (1 + 1e-9));
   }
-  CHECK(made_normal == after->line_fallbacks);
-  check_rms_kept_and_thread_independent(s, *before, *after, opt);
+  CHECK(made_normal == w.after.line_fallbacks);
+  check_rms_kept_and_thread_independent(s, w.before, w.after, opt);
 }
