@@ -113,10 +113,11 @@ struct NormalRemeshOptions {
   // elephant 6.12 -> 5.87 %;
   // 0.02 and 0.1 within 0.1 points of it. Most candidates are refused by the
   // facing test: over thin diamonds the line runs beside the child faces.
-  // Off by default: its intersection guard checks the whole finest level,
-  // which at 5 levels costs more than the gain is worth (refined_elephant,
-  // 44.5k vertices, --levels 5: piercing 1.1 -> 5.0 s, the run 9.7 -> 14.1 s;
-  // the 10 s target for 50k inputs would fail). Use 0.05.
+  // Off by default: femur's RMS grows 6.483e-4 -> 6.495e-4 (+0.17 %; 0.02:
+  // 6.492e-4, 0.01: 6.490e-4). The intersection guard tests only faces near
+  // the moved vertices (NewIntersections): at --levels 5 0.17 s CPU on
+  // refined_elephant (44.5k vertices), 0.11 s on bear_loop (55k; testing the
+  // whole finest level took 3.1 / 3.5 s). Use 0.05.
   double finest_line_tolerance = 0;
   // Stage 7 on the finest level: also revert a normal vertex whose child face
   // folds in the parameter plane. Off: nothing reads the finest level's
