@@ -159,7 +159,7 @@ struct EncodeMeshOptions {
   // all eight (fandisk 3.46 -> 2.66, elephant 9.57 -> 8.95).
   //
   // The finest-level line fallback (NormalRemeshOptions::finest_line_tolerance,
-  // off by default) stays off here too: it makes a few more finest vertices
+  // on by default in nmc remesh) is off here: it makes a few more finest vertices
   // normal, but the coder gains nothing from them (session 12, nmc bench
   // --base-search-steps 0: BD-rate knot1 -58.11 -> -58.11 %, femur -59.26 ->
   // -59.21 %, elephant -32.72 -> -32.53 %).
