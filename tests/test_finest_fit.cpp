@@ -19,7 +19,7 @@ namespace {
 using namespace nmc;
 
 NormalRemeshResult remesh(const TriMesh& input, bool fit, int threads = 2, double tolerance = 0, int fit_levels = 1,
-                          double coarser_lambda = FinestFitOptions().coarser_lambda) {
+                          double coarser_lambda = FinestFitOptions().coarser_lambda, int joint_max_levels = 0) {
   BaseDomainOptions bo;
   bo.base_vertices = 30;
   NormalRemeshOptions opt;
@@ -29,6 +29,7 @@ NormalRemeshResult remesh(const TriMesh& input, bool fit, int threads = 2, doubl
   opt.finest_fit.enabled = fit;
   opt.finest_fit.levels = fit_levels;
   opt.finest_fit.coarser_lambda = coarser_lambda;
+  opt.finest_fit.joint_max_levels = joint_max_levels;
   auto r = remesh_to_normal_mesh(input, bo, opt);
   REQUIRE(r.is_ok());
   return std::move(r).value();
@@ -210,4 +211,20 @@ TEST_CASE("the joint fit leaves stopped coarser vertices alone and does not depe
       }
   CHECK(zeros > 0);
   CHECK(kept == zeros);
+}
+
+TEST_CASE("joint_max_levels fits several levels only on normal meshes that shallow", "[finest_fit]") {
+  // These remeshes have 3 levels: a limit of 3 keeps the joint fit, a limit
+  // of 2 makes it the finest-only fit, bit for bit.
+  const TriMesh facets = test::icosphere(2);
+  const double lambda = 2.0;
+  const NormalRemeshResult one = remesh(facets, true, 2, 0, 1), two = remesh(facets, true, 2, 0, 2, lambda),
+                           within = remesh(facets, true, 2, 0, 2, lambda, 3),
+                           deeper = remesh(facets, true, 2, 0, 2, lambda, 2);
+  REQUIRE(one.mesh.levels == 3);
+  CHECK(one.finest_points != two.finest_points);
+  CHECK(within.finest_points == two.finest_points);
+  CHECK(within.mesh.details == two.mesh.details);
+  CHECK(deeper.finest_points == one.finest_points);
+  CHECK(deeper.mesh.details == one.mesh.details);
 }

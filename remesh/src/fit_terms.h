@@ -1,5 +1,5 @@
-// Pieces both least-squares fits of a normal mesh's finest levels share
-// (finest_fit.cpp, multilevel_fit.cpp): where an output face is sampled and
+// Pieces of the least-squares fit of a normal mesh's finest levels
+// (multilevel_fit.cpp): where an output face is sampled and
 // along which direction a sample's distance to a triangle grows. Internal to
 // nmc_remesh.
 #pragma once

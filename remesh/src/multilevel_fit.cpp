@@ -1,8 +1,9 @@
 // Joint least-squares fit of the finest levels of a normal mesh (after stage 7
 // of Guskov, Vidimče, Sweldens, Schröder, "Normal Meshes", SIGGRAPH 2000).
 //
-// finest_fit.cpp moves only the finest vertices; on a low-poly input the
-// finest level has few vertices per input feature, and the coarser level's
+// The finest level alone (K = 1, finest_fit.cpp's default) moves only the
+// finest vertices; on a low-poly input the finest level has few vertices per
+// input feature, and the coarser level's
 // vertices, which still interpolate the input, fix where the finest faces can
 // go. Here the normal offsets of the finest K levels are unknowns together.
 // With every frame frozen at its current value, each output position is
@@ -13,7 +14,8 @@
 // its prediction plus its detail in the frame of the decoded coarser level,
 // so a normal vertex stays exactly normal) and the problem re-linearised.
 // The data term, the Tikhonov term, the bound and the guards (turned faces,
-// faces against the input, new self-intersections) are finest_fit.cpp's.
+// faces against the input, new self-intersections) are described in
+// finest_fit.cpp.
 #include "multilevel_fit.h"
 
 #include <Eigen/IterativeLinearSolvers>

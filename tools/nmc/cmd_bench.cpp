@@ -266,6 +266,7 @@ std::string command_line(const BenchArgs& a) {
   if (fit.outer_iterations != fit0.outer_iterations) s << " --fit-iterations " << fit.outer_iterations;
   if (fit.levels != fit0.levels) s << " --fit-levels " << fit.levels;
   if (fit.coarser_lambda != fit0.coarser_lambda) s << " --fit-coarser-lambda " << fit.coarser_lambda;
+  if (fit.joint_max_levels != fit0.joint_max_levels) s << " --fit-joint-max-levels " << fit.joint_max_levels;
   if (fit.input_weight != fit0.input_weight) s << " --fit-input-weight " << fit.input_weight;
   if (!a.doc.empty()) s << " --doc " << a.doc;
   return s.str();

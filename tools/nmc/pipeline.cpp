@@ -25,6 +25,10 @@ void add_finest_fit_options(CLI::App* app, FinestFitOptions& o) {
   app->add_option("--fit-coarser-lambda", o.coarser_lambda,
                   "finest fit: Tikhonov weight of the coarser fitted levels (with --fit-levels 2 or more)")
       ->capture_default_str()->check(CLI::Range(0.0, 1e6));
+  app->add_option("--fit-joint-max-levels", o.joint_max_levels,
+                  "finest fit: fit several levels jointly only on normal meshes of at most this many levels, the "
+                  "finest level alone on deeper ones (0: no limit)")
+      ->capture_default_str()->check(CLI::Range(0, 12));
   app->add_option("--fit-input-weight", o.input_weight,
                   "finest fit: share of the input-to-output term in the symmetric distance")
       ->capture_default_str()->check(CLI::Range(0.0, 1.0));

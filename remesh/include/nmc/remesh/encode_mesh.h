@@ -156,7 +156,9 @@ struct EncodeMeshOptions {
   // nmc bench --base-search-steps 0, development set, finest only -> two
   // levels): floor +0.3 to +1.7 dB on every mesh (knot1 72.27 -> 73.01, femur
   // 64.77 -> 65.03, elephant 61.70 -> 62.50); bpv at 60 dB equal or lower on
-  // all eight (fandisk 3.46 -> 2.66, elephant 9.57 -> 8.95).
+  // all eight (fandisk 3.46 -> 2.66, elephant 9.57 -> 8.95). Only on tries
+  // of at most 4 levels (FinestFitOptions::joint_max_levels): with the
+  // search's own bases the 5-level streams got larger at high rates.
   //
   // The finest-level line fallback (NormalRemeshOptions::finest_line_tolerance,
   // on by default in nmc remesh) is off here: it makes a few more finest vertices
@@ -168,6 +170,7 @@ struct EncodeMeshOptions {
     r.adaptive_tolerance = 1e-4;
     r.finest_fit.enabled = true;
     r.finest_fit.levels = 2;
+    r.finest_fit.joint_max_levels = 4;
     r.finest_line_tolerance = 0;
     return r;
   }();

@@ -63,6 +63,13 @@ struct FinestFitOptions {
   // knot1/femur/elephant): 0.5 against 2 raises the floors by 0.15/0.10/0.28
   // dB and knot1 needs 7.34 instead of 7.65 bpv for 70 dB; 8 is worse than 2.
   double coarser_lambda = 0.5;
+  // The joint fit (levels > 1) only on normal meshes of at most this many
+  // levels; a deeper one fits its finest level alone (0: no limit). The
+  // encoder uses 4: its 5-level streams got larger at high rates with two
+  // levels fitted (session 13, nmc bench, full development set: bpv at 75 dB
+  // homer 15.37 -> 16.36, knot1 18.45 -> 18.87; fandisk BD-rate -53.7 ->
+  // -53.3 %), its 4-level ones smaller (elephant 35.52 -> 34.30).
+  int joint_max_levels = 0;
   // Share of the input-to-output term in the symmetric distance (the rest is
   // output to input).
   double input_weight = 0.5;
