@@ -161,7 +161,7 @@ struct EncodeMeshOptions {
   // search's own bases the 5-level streams got larger at high rates.
   //
   // The finest-level line fallback (NormalRemeshOptions::finest_line_tolerance,
-  // on by default in nmc remesh) is off here: it makes a few more finest vertices
+  // off by default) stays off here too: it makes a few more finest vertices
   // normal, but the coder gains nothing from them (session 12, nmc bench
   // --base-search-steps 0: BD-rate knot1 -58.11 -> -58.11 %, femur -59.26 ->
   // -59.21 %, elephant -32.72 -> -32.53 %).

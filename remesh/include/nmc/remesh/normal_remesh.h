@@ -120,13 +120,15 @@ struct NormalRemeshOptions {
   // elephant 6.12 -> 5.87 %;
   // 0.02 and 0.1 within 0.1 points of it. Most candidates are refused by the
   // facing test: over thin diamonds the line runs beside the child faces.
-  // On by default (session 13): the only cost is femur's RMS, 6.483e-4 ->
-  // 6.495e-4 (+0.17 %; 0.02: 6.492e-4, 0.01: 6.490e-4), the other seven are
-  // equal or lower. The intersection guard tests only faces near the moved
-  // vertices (NewIntersections): at --levels 5 0.17 s CPU on refined_elephant
-  // (44.5k vertices), 0.11 s on bear_loop (55k; testing the whole finest
-  // level took 3.1 / 3.5 s, which kept it off in session 12).
-  double finest_line_tolerance = 0.05;
+  // Off by default: at 4 levels it costs femur's RMS 6.483e-4 -> 6.495e-4
+  // (+0.17 %; 0.02: 6.492e-4, 0.01: 6.490e-4), and at 5 levels homer's
+  // 2.502e-4 -> 2.841e-4 (+13.5 %, Hausdorff 7.18e-3 -> 9.78e-3; 0.02 the
+  // same: 88 vertices moved either way) for non-normal 2.67 -> 2.45 %. Time
+  // is no longer the reason: the intersection guard tests only faces near
+  // the moved vertices (NewIntersections), at --levels 5 0.17 s CPU on
+  // refined_elephant (44.5k vertices), 0.11 s on bear_loop (55k; testing the
+  // whole finest level took 3.1 / 3.5 s).
+  double finest_line_tolerance = 0;
   // Stage 7 on the finest level: also revert a normal vertex whose child face
   // folds in the parameter plane. Off: nothing reads the finest level's
   // parameters, and the 3D check (a child facing against the input) stays.
