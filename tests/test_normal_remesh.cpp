@@ -112,20 +112,24 @@ Vec3 on_torus(const Vec3& x) {
   return c + d / norm(d) * r;
 }
 
-// A sphere over an icosahedron whose input is warped tangentially around one
-// base vertex: the exact parameterization stretches there.
-Synthetic warped_sphere(int k) {
+// A sphere over an icosahedron whose input is warped tangentially (by `amp`)
+// around one base vertex: the exact parameterization stretches there. Then
+// z is scaled by `flat` (< 1: an oblate ellipsoid, two sheets joined at a rim).
+Synthetic warped_ellipsoid(int k, double amp, double flat) {
   const TriMesh base = test::icosahedron();
   const Vec3 pole = base.points[0] / norm(base.points[0]);
   const Vec3 dir = cross(pole, Vec3(0.3, 0.5, 0.8));
   auto warp = [&](const Vec3& x) {
     Vec3 u = x / norm(x);
     Vec3 t = dir - u * dot(u, dir);
-    Vec3 y = u + t * (0.9 * std::exp(-4 * squared_norm(u - pole)));
-    return y / norm(y);
+    Vec3 y = u + t * (amp * std::exp(-4 * squared_norm(u - pole)));
+    y = y / norm(y);
+    return Vec3(y.x, y.y, flat * y.z);
   };
   return make_synthetic(base, k, warp);
 }
+
+Synthetic warped_sphere(int k) { return warped_ellipsoid(k, 0.9, 1); }
 
 uint64_t expected_vertices(const TriMesh& base, int L) {
   uint64_t E0 = base.faces.size() * 3 / 2;
@@ -643,4 +647,63 @@ TEST_CASE("finest_line_tolerance makes finest fallback vertices normal on their 
   }
   CHECK(made_normal == w.after.line_fallbacks);
   check_rms_kept_and_thread_independent(s, w.before, w.after, opt);
+}
+
+
+TEST_CASE("finest_line_max_shift keeps line fallbacks near their fallback points on a thin slab",
+          "[normal_remesh]") {
+  // A flattened, strongly warped sphere (an oblate ellipsoid of thickness 0.6
+  // over a stretched parameterization, stages 3-5 off, 5 levels): its top and
+  // bottom sheets meet at a sharp rim. Without the bound
+  // (finest_line_max_shift = 0) the alternating projections of a finest vertex
+  // by the rim end more than |a - c| from its fallback point, round the rim
+  // from it. With the default bound (1) every vertex the line fallback makes
+  // normal stays within |a - c| of its fallback point; some are still made
+  // normal, coarser levels are untouched, the error does not grow and the
+  // result does not depend on the thread count.
+  const Synthetic s = warped_ellipsoid(5, 1.5, 0.3);
+  NormalRemeshOptions off = over_raw_domain_options();
+  off.levels = 5;
+  off.finest_line_tolerance = 0;
+  NormalRemeshOptions bounded = off, unbounded = off;
+  bounded.finest_line_tolerance = unbounded.finest_line_tolerance = 0.05;
+  unbounded.finest_line_max_shift = 0;
+  REQUIRE(bounded.finest_line_max_shift == 1);  // the default
+  auto r_off = remesh_normal(s.input, s.domain, off);
+  auto r_b = remesh_normal(s.input, s.domain, bounded);
+  auto r_u = remesh_normal(s.input, s.domain, unbounded);
+  REQUIRE(r_off.is_ok());
+  REQUIRE(r_b.is_ok());
+  REQUIRE(r_u.is_ok());
+  auto h = build_hierarchy(r_off->mesh.base.faces, uint32_t(r_off->mesh.base.points.size()), off.levels);
+  REQUIRE(h.is_ok());
+  const Level& lev = h->levels[off.levels - 1];
+  // Vertices made normal by the fallback, and those of them farther than
+  // |a - c| from their fallback point (the off run's position).
+  struct Moves {
+    size_t made_normal = 0, far = 0;
+  };
+  auto moves = [&](const NormalRemeshResult& r) {
+    Moves m;
+    for (uint32_t e = 0; e < lev.edge_count(); ++e) {
+      const uint32_t v = lev.vertex_count + e;
+      if (!r_off->non_normal[v] || r.non_normal[v]) continue;
+      ++m.made_normal;
+      const Vec3 p = r.finest_points[v], fallback = r_off->finest_points[v];
+      const double len = norm(r.finest_points[lev.edges[e].a] - r.finest_points[lev.edges[e].c]);
+      m.far += norm(p - fallback) > len;
+    }
+    return m;
+  };
+  const Moves mu = moves(*r_u), mb = moves(*r_b);
+  WARN("made normal (farther than |a - c| from the fallback): unbounded " << mu.made_normal << " (" << mu.far
+                                                                          << "), bounded " << mb.made_normal << " ("
+                                                                          << mb.far << ")");
+  CHECK(mu.far > 0);  // the shape needs the bound
+  CHECK(mb.made_normal > 0);
+  CHECK(mb.made_normal == r_b->line_fallbacks);
+  CHECK(mb.far == 0);
+  for (int j = 0; j + 1 < off.levels; ++j) CHECK(r_b->non_normal_per_level[j] == r_off->non_normal_per_level[j]);
+  CHECK(r_b->flipped_faces <= r_off->flipped_faces);
+  check_rms_kept_and_thread_independent(s, *r_off, *r_b, bounded);
 }

@@ -167,7 +167,8 @@ void repair_flips(const Level& next, uint32_t Vj, const Level& lev, const std::v
 // line s + t·n nearest the input (alternating projections: x onto the line,
 // its closest input point, back onto the line; from its fallback point), and
 // becomes normal (not where the aperture rejected a hit: κ = 0 asks for a
-// parameterization remesh), if x lies within `tolerance`·|a − c| of the input and no
+// parameterization remesh), if x lies within `tolerance`·|a − c| of the input
+// and within `max_shift`·|a − c| of the fallback point (if max_shift > 0) and no
 // more child faces around it face against the input (count_against(e): the
 // child faces around e facing against the input). Then every pair of finest
 // faces that intersects only after these moves puts the moved corners of both
@@ -181,7 +182,7 @@ template <typename CountAgainst, typename Position>
 size_t line_fallbacks(const Level& next, uint32_t Vj, const Level& lev, const std::vector<Vec3>& points,
                       std::vector<detail::PierceResult>& pr, std::vector<uint8_t>& normal,
                       const std::vector<Vec3>& place, CountAgainst count_against, Position position,
-                      const detail::InputTree& tree, int threads, double tolerance) {
+                      const detail::InputTree& tree, int threads, double tolerance, double max_shift) {
   const uint32_t E = lev.edge_count();
   std::vector<Vec3> on_line(E);
   std::vector<uint8_t> close(E, 0);
@@ -192,7 +193,8 @@ size_t line_fallbacks(const Level& next, uint32_t Vj, const Level& lev, const st
     Vec3 x = r.s + r.n * dot(place[e] - r.s, r.n);
     for (int it = 0; it < 4; ++it) x = r.s + r.n * dot(tree.closest_point(x) - r.s, r.n);
     const double len = norm(points[lev.edges[e].a] - points[lev.edges[e].c]);
-    close[e] = norm(tree.closest_point(x) - x) <= tolerance * len;
+    close[e] = norm(tree.closest_point(x) - x) <= tolerance * len &&
+               (max_shift <= 0 || norm(x - place[e]) <= max_shift * len);
     on_line[e] = x;
   });
   std::vector<uint32_t> moved;
@@ -620,7 +622,8 @@ StatusOr<NormalRemeshResult> remesh_normal(const TriMesh& input, const BaseDomai
         repair_flips(next, Vj, lev, points, pr, normal, place, facing_against, tree, options.threads, around);
         if (j == L - 1 && options.finest_line_tolerance > 0 && kappa > 0)
           res.line_fallbacks = line_fallbacks(next, Vj, lev, points, pr, normal, place, count_against, position, tree,
-                                              options.threads, options.finest_line_tolerance);
+                                              options.threads, options.finest_line_tolerance,
+                                              options.finest_line_max_shift);
         // Details in the edge frames; the points are then rebuilt exactly as
         // the decoder's synthesis does, so finer levels see what it will see.
         auto& det = res.mesh.details[j];

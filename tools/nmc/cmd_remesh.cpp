@@ -207,6 +207,7 @@ int run_remesh(RemeshArgs& args) {
                         {"naive_hits", r.naive_hits},
                         {"line_fallbacks", r.line_fallbacks},
                         {"finest_line_tolerance", args.options.finest_line_tolerance},
+                        {"finest_line_max_shift", args.options.finest_line_max_shift},
                         {"no_hit_per_level", r.no_hit_per_level},
                         {"rejected_aperture_per_level", r.rejected_aperture_per_level},
                         {"rejected_fold_per_level", r.rejected_fold_per_level},
@@ -262,6 +263,11 @@ void add_remesh_command(CLI::App& root, Commands& commands) {
                   "finest level: a non-normal vertex moves onto its normal line where that passes this close to the "
                   "input (fraction of the edge; 0: off)")
       ->capture_default_str();
+  app->add_option("--finest-line-max-shift", args->options.finest_line_max_shift,
+                  "with --finest-line-tolerance: only where that point is within this many edge lengths of the "
+                  "vertex's fallback position (0: no bound)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
   app->add_option("--naive-reach", args->options.naive_reach,
                   "that hit at most this many edge lengths from the Butterfly point")
       ->capture_default_str();

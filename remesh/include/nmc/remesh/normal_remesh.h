@@ -112,23 +112,33 @@ struct NormalRemeshOptions {
   // vertex off the surface — if that point lies within
   // finest_line_tolerance·|a − c| of the input and no more child faces
   // around it face against the input; moves that make two finest faces
-  // intersect are put back. 0 = off. Measured at 4 levels (nmc remesh,
-  // 0 -> 0.05; non-normal % / flipped / RMS÷diag / self-intersecting pairs):
-  // armadillo 4.47/52/8.88e-4/189 -> 4.17/51/8.70e-4/189, camel
-  // 10.01/96/6.14e-4/415 -> 9.54/95/6.12e-4/401, femur 10.98/158/6.48e-4/483
-  // -> 10.02/155/6.50e-4/442, homer 4.61/17/7.16e-4/78 -> 4.28/17/7.12e-4/60,
-  // elephant 6.12 -> 5.87 %;
-  // 0.02 and 0.1 within 0.1 points of it. Most candidates are refused by the
+  // intersect are put back. 0 = off. Most candidates are refused by the
   // facing test: over thin diamonds the line runs beside the child faces.
-  // Off by default: at 4 levels it costs femur's RMS 6.483e-4 -> 6.495e-4
-  // (+0.17 %; 0.02: 6.492e-4, 0.01: 6.490e-4), and at 5 levels homer's
-  // 2.502e-4 -> 2.841e-4 (+13.5 %, Hausdorff 7.18e-3 -> 9.78e-3; 0.02 the
-  // same: 88 vertices moved either way) for non-normal 2.67 -> 2.45 %. Time
+  // Measured (session 14, nmc remesh, development set at 4 and 5 levels,
+  // 0 -> 0.05 with finest_line_max_shift 1): non-normal % lower on 15 of the
+  // 16 (camel 4 levels 10.07 -> 9.57, femur 5 levels 7.11 -> 6.45), flipped
+  // faces and self-intersecting pairs never more; RMS÷diag lower on 8, at
+  // most +0.17 % (femur 4 levels 6.483e-4 -> 6.495e-4, homer 5 levels
+  // 2.502e-4 -> 2.506e-4, camel 5 levels +0.10 %; armadillo 4 levels -1.9 %,
+  // femur 5 levels -1.2 %); 0.02: at most +0.15 % (homer 5 levels), femur
+  // 5 levels -0.57 %, a few more non-normal. Off by default all the same:
+  // armadillo's Hausdorff at 4 levels grows 1.078e-2 -> 1.083e-2 (+0.44 %,
+  // output -> input; input -> output falls 22 %), with any
+  // finest_line_max_shift (0.25, 0.5, 1 or none), and 0.02 the same. Time
   // is no longer the reason: the intersection guard tests only faces near
   // the moved vertices (NewIntersections), at --levels 5 0.17 s CPU on
   // refined_elephant (44.5k vertices), 0.11 s on bear_loop (55k; testing the
   // whole finest level took 3.1 / 3.5 s).
   double finest_line_tolerance = 0;
+  // With finest_line_tolerance: the point found must also lie within
+  // finest_line_max_shift·|a − c| of the vertex's fallback position (0 = no
+  // bound). Without it the projections can end several edges away, where the
+  // line passes a part of the input far from the vertex's own, and the faces
+  // around the vertex then span the gap: at 5 levels homer's RMS÷diag
+  // 2.502e-4 (off) -> 2.841e-4 (+13.5 %, Hausdorff 7.18e-3 -> 9.78e-3; the
+  // harm from 3 vertices moved 3.3 to 4.6 |a − c|), with the bound 2.506e-4
+  // (Hausdorff 7.18e-3); 2, 1.5 and 1 the same, 0.5 2.504e-4 with fewer moves.
+  double finest_line_max_shift = 1;
   // Stage 7 on the finest level: also revert a normal vertex whose child face
   // folds in the parameter plane. Off: nothing reads the finest level's
   // parameters, and the 3D check (a child facing against the input) stays.
