@@ -40,6 +40,7 @@
 #include "../remesh/src/floater.h"
 #include "../remesh/src/input_tree.h"
 #include "../remesh/src/net_smoothing.h"
+#include "../remesh/src/param_charts.h"
 #include "../remesh/src/param_overlay.h"
 #include "nmc/remesh.h"
 
@@ -78,18 +79,10 @@ ParamStats param_stats(const TriMesh& input, const BaseDomain& domain, const Nor
   std::vector<uint32_t> b2i = domain.base_to_input;
   std::vector<BaryPoint> P = domain.input_param;
   detail::BaseCharts charts(domain.base);
-  auto corners = [&] {
-    for (uint32_t v = 0; v < base.points.size(); ++v) {
-      const uint32_t f = charts.vertex_faces(v).at(0);
-      BaryPoint c{f, {0, 0, 0}};
-      c.b[charts.corner(f, v)] = 1;
-      P.at(b2i[v]) = c;
-    }
-  };
-  corners();
+  detail::put_base_at_corners(charts, b2i, P);
   detail::Overlay ov;
   detail::smooth_net(input, charts, base, b2i, P, opt.net, opt.threads, &ov);
-  corners();
+  detail::put_base_at_corners(charts, b2i, P);
   detail::update_overlay(ov, P, opt.threads);
   for (auto& pa : ov.patches) detail::floater_solve(pa, detail::FloaterOptions(), nullptr);
   ParamStats st;

@@ -311,18 +311,10 @@ StatusOr<NormalRemeshResult> remesh_normal(const TriMesh& input, const BaseDomai
     std::vector<uint32_t> base_to_input = domain.base_to_input;
     std::vector<BaryPoint> P = domain.input_param;
     detail::BaseCharts charts(domain.base);  // topology only: base positions may move (stage 3)
-    auto put_base_at_corners = [&] {
-      for (uint32_t v = 0; v < base.points.size(); ++v) {
-        const uint32_t f = charts.vertex_faces(v).at(0);
-        BaryPoint corner{f, {0, 0, 0}};
-        corner.b[charts.corner(f, v)] = 1;
-        P.at(base_to_input[v]) = corner;
-      }
-    };
     const NormalRemeshOptions::Net& net_opt = options.net;
     std::unique_ptr<detail::Overlay> net_overlay;  // the cut stages 3-4 ended with
     if (!options.naive && (net_opt.reposition || net_opt.smooth_curves)) {
-      put_base_at_corners();
+      detail::put_base_at_corners(charts, base_to_input, P);
       net_overlay = std::make_unique<detail::Overlay>();
       auto st = detail::smooth_net(input, charts, base, base_to_input, P, net_opt, options.threads, net_overlay.get());
       res.net_moved_vertices = st.moved_vertices;
@@ -378,7 +370,7 @@ StatusOr<NormalRemeshResult> remesh_normal(const TriMesh& input, const BaseDomai
       res.stage_seconds.emplace_back("piercing", seconds_since(t0));
     } else {
       t0 = Clock::now();
-      put_base_at_corners();
+      detail::put_base_at_corners(charts, base_to_input, P);
       detail::Overlay ov;
       if (net_overlay) {
         ov = std::move(*net_overlay);
@@ -404,11 +396,7 @@ StatusOr<NormalRemeshResult> remesh_normal(const TriMesh& input, const BaseDomai
       const detail::InputTree& tree = *tree_owner;
       // Parameter point of every semi-regular vertex; base vertices at corners.
       std::vector<BaryPoint> params(V0);
-      for (uint32_t v = 0; v < V0; ++v) {
-        const uint32_t f = charts.vertex_faces(v).at(0);
-        params[v] = BaryPoint{f, {0, 0, 0}};
-        params[v].b[charts.corner(f, v)] = 1;
-      }
+      for (uint32_t v = 0; v < V0; ++v) params[v] = charts.vertex_param(v);
       // Adaptive refinement: stopped[f] for the faces of the current level.
       const double stop_distance = options.adaptive_tolerance > 0
                                        ? options.adaptive_tolerance * bounding_box(input.points).diagonal()

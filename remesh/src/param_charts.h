@@ -82,12 +82,26 @@ class BaseCharts {
     const Face& F = base_->faces[f];
     return F[0] == v ? 0 : F[1] == v ? 1 : F[2] == v ? 2 : -1;
   }
+  // The parameter point of base vertex v: the corner of its first face.
+  BaryPoint vertex_param(uint32_t v) const {
+    const uint32_t f = vfaces_[v].at(0);
+    BaryPoint p{f, {0, 0, 0}};
+    p.b[corner(f, v)] = 1;
+    return p;
+  }
 
  private:
   const TriMesh* base_;
   std::vector<std::array<uint32_t, 3>> nbr_;
   std::vector<std::vector<uint32_t>> vfaces_;
 };
+
+// Puts the parameter of every base vertex's input vertex (param[base_to_input[v]])
+// at its corner (vertex_param): where stages 3-5 of the remesh start.
+inline void put_base_at_corners(const BaseCharts& charts, const std::vector<uint32_t>& base_to_input,
+                                std::vector<BaryPoint>& param) {
+  for (uint32_t v = 0; v < base_to_input.size(); ++v) param.at(base_to_input[v]) = charts.vertex_param(v);
+}
 
 // Cleans barycentrics: clamps tiny negatives and renormalises.
 BaryPoint normalized(BaryPoint p);
