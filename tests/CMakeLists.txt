@@ -66,13 +66,9 @@ nmc_add_test(test_base_mesh test_base_mesh.cpp LIBS nmc_decoder)
 add_executable(bench_base_domain bench_base_domain.cpp)
 target_link_libraries(bench_base_domain PRIVATE nmc_remesh nmc_test_support)
 nmc_target_defaults(bench_base_domain)
-# Where the normal remesh's error comes from (not a test; issue 4): bench_remesh_error [--levels L] meshes...
-find_package(CGAL REQUIRED)
-add_executable(bench_remesh_error bench_remesh_error.cpp)
-target_link_libraries(bench_remesh_error PRIVATE nmc_remesh CGAL::CGAL)
-nmc_target_defaults(bench_remesh_error)
-# Per-sample attribution of the remesh error (not a test; issues 4, 7): worst faces and
-# samples, non-normal corners, flips, inverted pieces, patch area, level, base clusters.
+# Where the normal remesh's error comes from, per sample (not a test; issues 4, 7): worst
+# faces and samples, non-normal corners, flips, inverted pieces, patch area, level, base
+# clusters, output-face categories (self-intersecting, long, crease, wild), worst patches.
 add_executable(bench_error_sources bench_error_sources.cpp)
 target_link_libraries(bench_error_sources PRIVATE nmc_remesh)
 nmc_target_defaults(bench_error_sources)

@@ -18,22 +18,44 @@
 //   - at spike tips: input faces with a corner of angle deficit > --sharp-deg
 //     (default 90) and their 2-ring;
 //   - near the densest cluster(s) of base vertices (where a genus > 0 base
-//     crowds around the tunnels): within --near-radius of the cluster centre.
+//     crowds around the tunnels): within --near-radius of the cluster centre;
+//   - by output-face category (a face may be in several):
+//       NN     touches a non-normal vertex
+//       FLIP   faces against the input at its centroid's closest point
+//       FLIP1  shares a vertex with a FLIP face (FLIP included)
+//       SI     in a self-intersecting pair of output faces
+//       BASE   has a base vertex as corner
+//       LONG   longest edge > 2x the median longest edge
+//       CREASE the sample's input face has an edge with dihedral > 40 deg
+//       WILD   a corner more than 0.75 |a - c| from the midpoint of the edge
+//              it was made on (WILDNN: such a corner that is non-normal)
+//       REST   none of NN, FLIP1, SI, LONG;
+//   - by the face's RMS distance over its longest edge, and by its longest
+//     edge over the median;
+//   - the worst 5 % of base patches by summed d² against their share of the
+//     input surface, and the patches of more than 3x the median area.
 // A rough estimate of what balancing the patches' output densities to their
 // error would give at the same output size (chord error ∝ area per face).
 // Then the worst --worst samples each way: where they are, and what the
 // output face there is (patch and its area ratio, corner levels and
 // non-normal flags, longest edge, flipped) and how far the nearest output
-// vertex is.
+// vertex is. --patches also lists the 8 worst patches each way and
+// describes the named ones (flipped, self-intersecting, non-normal and wild
+// faces, edge lengths).
 //
 //   bench_error_sources [--levels L] [--base-vertices N] [--worst K] [--near-radius r] [--area-cap c] [--sharp-deg d]
-//                       [--no-reposition] [--no-curve-smoothing] mesh.off ...
+//                       [--kappa k0,k1,..] [--closest-midpoint] [--no-base-flips] [--base-relocate]
+//                       [--patches f0,f1,..] [--no-reposition] [--no-curve-smoothing] mesh.off ...
+// The base is the remesher's (improve_base): after the edge flips
+// (--no-base-flips: without) and, with --base-relocate, the relocation.
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <map>
 #include <numeric>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -43,6 +65,7 @@
 #include "../remesh/src/param_charts.h"
 #include "../remesh/src/param_overlay.h"
 #include "nmc/remesh.h"
+#include "nmc/remesh/self_intersections.h"
 
 using namespace nmc;
 
@@ -56,6 +79,10 @@ struct Args {
   double area_cap = 0;        // BaseDomainOptions::area_cap
   double sharp_deg = 90;      // angle deficit of a spike tip
   bool reposition = true, smooth_curves = true;  // stages 3 and 4 (NormalRemeshOptions::net)
+  std::vector<double> kappa;                     // NormalRemeshOptions::kappa (empty: the default)
+  bool closest_midpoint = false, base_flips = true, base_relocate = false;
+  std::vector<uint32_t> patches;  // --patches: base faces to describe
+  bool list_patches = false;
   std::vector<std::string> files;
 };
 
@@ -151,6 +178,31 @@ std::array<double, 3> bary3(const Vec3& p, const Vec3& a, const Vec3& b, const V
   return {1 - v - w, v, w};
 }
 
+// Per input face: 1 if one of its edges has a dihedral angle above `deg`.
+std::vector<uint8_t> crease_faces(const TriMesh& m, double deg) {
+  std::map<std::pair<uint32_t, uint32_t>, uint32_t> first;
+  std::vector<uint8_t> c(m.faces.size(), 0);
+  auto normal = [&](uint32_t t) {
+    const Face& f = m.faces[t];
+    const Vec3 n = cross(m.points[f[1]] - m.points[f[0]], m.points[f[2]] - m.points[f[0]]);
+    return n / std::max(norm(n), 1e-300);
+  };
+  const double cmax = std::cos(deg * M_PI / 180);
+  for (uint32_t t = 0; t < m.faces.size(); ++t)
+    for (int k = 0; k < 3; ++k) {
+      const uint32_t u = m.faces[t][k], w = m.faces[t][(k + 1) % 3];
+      const auto key = std::make_pair(std::min(u, w), std::max(u, w));
+      const auto it = first.find(key);
+      if (it == first.end()) first.emplace(key, t);
+      else if (dot(normal(t), normal(it->second)) < cmax) c[t] = c[it->second] = 1;
+    }
+  return c;
+}
+
+// Output-face categories (bits of a mask; a face may be in several).
+enum { NN, FLIP, FLIP1, SI, BASE, LONG, CREASE, WILD, WILDNN, REST, NCAT };
+const char* const kCategory[NCAT] = {"NN", "FLIP", "FLIP1", "SI", "BASE", "LONG", "CREASE", "WILD", "WILDNN", "REST"};
+
 struct Sample {
   double d2;
   uint32_t out_face;  // output face (sampled, or closest to the input sample)
@@ -168,6 +220,29 @@ void print_share(const char* name, const Share& s, double n, double d2) {
   std::printf(" %s %.1f/%.1f", name, 100 * s.n / n, 100 * s.d2 / d2);
 }
 
+// d² by the output face's RMS distance over its own longest edge (the chord
+// error of a sound face is small against its size; a face spanning the wrong
+// way is not) and by its longest edge over the median.
+void print_bins(const std::vector<double>& fd2, const std::vector<double>& fn, double n, double tot,
+                const std::vector<double>& longest, double med_long) {
+  const double rb[4] = {0.01, 0.03, 0.1, 1e300}, lb[4] = {1, 2, 4, 1e300};
+  Share rel[4], len[4];
+  for (size_t f = 0; f < longest.size(); ++f) {
+    if (fn[f] == 0) continue;
+    const double r = std::sqrt(fd2[f] / fn[f]) / std::max(longest[f], 1e-300), l = longest[f] / med_long;
+    int i = 0, k = 0;
+    while (r > rb[i]) ++i;
+    while (l > lb[k]) ++k;
+    rel[i].n += fn[f], rel[i].d2 += fd2[f];
+    len[k].n += fn[f], len[k].d2 += fd2[f];
+  }
+  std::printf("    by face RMS / longest edge (<.01, <.03, <.1, >.1):");
+  for (const Share& x : rel) print_share("", x, n, tot);
+  std::printf(" | by longest edge / median (<1, <2, <4, >4):");
+  for (const Share& x : len) print_share("", x, n, tot);
+  std::printf("\n");
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -182,7 +257,17 @@ int main(int argc, char** argv) {
     else if (s == "--sharp-deg" && i + 1 < argc) a.sharp_deg = std::atof(argv[++i]);
     else if (s == "--no-reposition") a.reposition = false;
     else if (s == "--no-curve-smoothing") a.smooth_curves = false;
-    else a.files.push_back(s);
+    else if (s == "--closest-midpoint") a.closest_midpoint = true;
+    else if (s == "--no-base-flips") a.base_flips = false;
+    else if (s == "--base-relocate") a.base_relocate = true;
+    else if ((s == "--kappa" || s == "--patches") && i + 1 < argc) {
+      std::stringstream ss(argv[++i]);
+      std::string item;
+      while (std::getline(ss, item, ','))
+        if (s == "--kappa") a.kappa.push_back(std::stod(item));
+        else a.patches.push_back(uint32_t(std::stoul(item)));
+      a.list_patches |= s == "--patches";
+    } else a.files.push_back(s);
   }
   for (const std::string& path : a.files) {
     auto in = read_mesh(path);
@@ -195,6 +280,10 @@ int main(int argc, char** argv) {
     opt.levels = a.levels;
     opt.net.reposition = a.reposition;
     opt.net.smooth_curves = a.smooth_curves;
+    if (!a.kappa.empty()) opt.kappa = a.kappa;
+    opt.closest_midpoint = a.closest_midpoint;
+    opt.base_flips.enabled = a.base_flips;
+    opt.base_relocate.enabled = a.base_relocate;
     BaseDomainOptions bo;
     bo.base_vertices = a.base_vertices;
     bo.threads = opt.threads;
@@ -244,6 +333,59 @@ int main(int argc, char** argv) {
       longest[i] = std::max({norm(out.points[f[0]] - out.points[f[1]]), norm(out.points[f[1]] - out.points[f[2]]),
                              norm(out.points[f[2]] - out.points[f[0]])});
     }
+    std::vector<double> sorted_long = longest;
+    std::nth_element(sorted_long.begin(), sorted_long.begin() + nF / 2, sorted_long.end());
+    const double med_long = sorted_long[nF / 2];
+    std::vector<uint8_t> si(nF, 0);
+    for (const auto& [f, g] : self_intersecting_face_pairs(out)) si[f] = si[g] = 1;
+    const std::vector<uint8_t> crease = crease_faces(input, 40);
+    // A vertex is wild if it lies farther than 0.75 |a - c| from the midpoint of its edge {a, c}.
+    std::vector<uint8_t> wild(out.points.size(), 0);
+    {
+      size_t wn[2] = {0, 0}, cnt[2] = {0, 0};
+      for (int j = 0; j < L; ++j) {
+        const Level& lev = hh->levels[j];
+        for (uint32_t e = 0; e < lev.edge_count(); ++e) {
+          const uint32_t v = lev.vertex_count + e;
+          const Vec3 p = out.points[lev.edges[e].a], q = out.points[lev.edges[e].c];
+          wild[v] = norm(out.points[v] - (p + q) * 0.5) > 0.75 * norm(p - q);
+          ++cnt[r.non_normal[v]];
+          wn[r.non_normal[v]] += wild[v];
+        }
+      }
+      std::printf("  wild vertices (> 0.75 |a-c| from the edge midpoint): normal %zu of %zu, non-normal %zu of %zu\n",
+                  wn[0], cnt[0], wn[1], cnt[1]);
+    }
+    // Per output face: its categories but CREASE (that is the sample's input face).
+    std::vector<uint32_t> cats(nF, 0);
+    for (size_t i = 0; i < nF; ++i) {
+      uint32_t m = 0;
+      for (uint32_t v : out.faces[i]) {
+        if (r.non_normal[v]) m |= 1u << NN;
+        if (v < V0) m |= 1u << BASE;
+        if (wild[v]) m |= 1u << WILD;
+        if (wild[v] && r.non_normal[v]) m |= 1u << WILDNN;
+      }
+      if (flip[i]) m |= 1u << FLIP;
+      if (flip1[i]) m |= 1u << FLIP1;
+      if (si[i]) m |= 1u << SI;
+      if (longest[i] > 2 * med_long) m |= 1u << LONG;
+      if (!(m & ((1u << NN) | (1u << FLIP1) | (1u << SI) | (1u << LONG)))) m |= 1u << REST;
+      cats[i] = m;
+    }
+    for (uint32_t pf : a.patches) {
+      if (pf >= nB) continue;
+      size_t fl = 0, sif = 0, nn = 0, wl = 0;
+      double lmax = 0, lsum = 0;
+      const size_t first = size_t(pf) << (2 * L), end = size_t(pf + 1) << (2 * L);
+      for (size_t i = first; i < end; ++i) {
+        fl += flip[i], sif += si[i], nn += (cats[i] >> NN) & 1, wl += (cats[i] >> WILD) & 1;
+        lmax = std::max(lmax, longest[i]), lsum += longest[i];
+      }
+      std::printf("  patch %u: flipped %zu, self-int %zu, NN faces %zu, WILD faces %zu, longest edge max %.3g mean %.3g "
+                  "(/diag)\n",
+                  pf, fl, sif, nn, wl, lmax / diag, lsum / double(end - first) / diag);
+    }
     // Patch areas on the input, binned by ratio to the median.
     std::vector<double> parea = base_face_surface_areas(input, *dom);
     parea.resize(nB, 0);
@@ -289,6 +431,10 @@ int main(int argc, char** argv) {
                 path.c_str(), input.points.size(), V0, L, out.points.size(),
                 100.0 * double(r.non_normal_count) / double(out.points.size() - V0), r.flipped_faces,
                 size_t(std::accumulate(inv_in.begin(), inv_in.end(), size_t(0))));
+    std::printf("  per level non-normal:");
+    for (size_t x : r.non_normal_per_level) std::printf(" %zu", x);
+    std::printf(" (no_hit %zu, aperture %zu, fold %zu); self-intersecting faces %zu\n", r.no_hit,
+                r.rejected_aperture, r.rejected_fold, size_t(std::accumulate(si.begin(), si.end(), size_t(0))));
     std::printf("  patch area / median patch area: max %.1f; patches per bin (<=1, 1-3, 3-10, 10-100, >100):", sorted.back() / med_area);
     {
       int cnt[5] = {};
@@ -344,9 +490,32 @@ int main(int argc, char** argv) {
       // number of output faces, Σ A·c²/ρ² is least for ρ ∝ c^(2/3): the RMS
       // an error-balanced allocation over the same patches would give
       // (adaptive refinement, or a base whose patch areas follow the error).
+      std::vector<double> pn(nB, 0), pd2(nB, 0);
+      for (const Sample& s : S) pn[s.out_face >> (2 * L)] += 1, pd2[s.out_face >> (2 * L)] += s.d2;
       {
-        std::vector<double> pn(nB, 0), pd2(nB, 0);
-        for (const Sample& s : S) pn[s.out_face >> (2 * L)] += 1, pd2[s.out_face >> (2 * L)] += s.d2;
+        // The worst 5 % of patches by d², against their share of the input
+        // surface; the patches of more than 3x the median area.
+        std::vector<uint32_t> po(nB);
+        std::iota(po.begin(), po.end(), 0u);
+        std::sort(po.begin(), po.end(), [&](uint32_t x, uint32_t y) { return pd2[x] > pd2[y]; });
+        const double area_total = std::accumulate(parea.begin(), parea.end(), 0.0);
+        double d = 0, ai = 0;
+        for (size_t i = 0; i < std::max<size_t>(1, nB / 20); ++i) d += pd2[po[i]], ai += parea[po[i]];
+        std::printf("    worst 5%% patches: %.1f%% d2, %.1f%% input area", 100 * d / tot, 100 * ai / area_total);
+        double bd = 0, ba = 0;
+        size_t bn = 0;
+        for (uint32_t f = 0; f < nB; ++f)
+          if (parea[f] > 3 * med_area) bd += pd2[f], ba += parea[f], ++bn;
+        std::printf(" | %zu patches > 3x median area: %.1f%% d2, %.1f%% input area\n", bn, 100 * bd / tot,
+                    100 * ba / area_total);
+        if (a.list_patches) {
+          std::printf("    top patches (d2 %%, input area %%):");
+          for (size_t i = 0; i < std::min<size_t>(8, nB); ++i)
+            std::printf(" #%u %.1f/%.1f", po[i], 100 * pd2[po[i]] / tot, 100 * parea[po[i]] / area_total);
+          std::printf("\n");
+        }
+      }
+      {
         double budget = 0, norm_c = 0;
         std::vector<double> c2(nB, 0);
         for (uint32_t f = 0; f < nB; ++f) {
@@ -366,7 +535,7 @@ int main(int argc, char** argv) {
                     std::sqrt(mse / n) / diag);
       }
       // Categories.
-      Share nn[4], fl, fl1, iv, iv2, bins[5], lev[16], near, dens[5], str[5], sh, sh2;
+      Share nn[4], fl, fl1, iv, iv2, bins[5], lev[16], near, dens[5], str[5], sh, sh2, cat[NCAT];
       const double dbins[5] = {0.1, 0.3, 1, 3, 1e300};
       auto dbin = [&](double x) {
         int k = 0;
@@ -390,7 +559,14 @@ int main(int argc, char** argv) {
         if (sharp[s.in_face]) add(sh);
         if (sharp2[s.in_face]) add(sh2);
         add(str[dbin(ps.stretch[s.in_face])]);
+        const uint32_t m = cats[s.out_face] | uint32_t(crease[s.in_face]) << CREASE;
+        for (int c = 0; c < NCAT; ++c)
+          if (m >> c & 1) add(cat[c]);
       }
+      std::printf("    by output-face category (samples/d2 %%):");
+      for (int c = 0; c < NCAT; ++c) print_share(kCategory[c], cat[c], n, tot);
+      std::printf("\n");
+      print_bins(fd2, fn, n, tot, longest, med_long);
       std::printf("    by non-normal corners (samples/d2 %%):");
       for (int k = 0; k < 4; ++k) print_share(std::to_string(k).c_str(), nn[k], n, tot);
       std::printf(" | flipped");
