@@ -267,7 +267,7 @@ void add_remesh_command(CLI::App& root, Commands& commands) {
                   "with --finest-line-tolerance: only where that point is within this many edge lengths of the "
                   "vertex's fallback position (0: no bound)")
       ->capture_default_str()
-      ->check(CLI::NonNegativeNumber);
+      ->check(CLI::Range(0.0, 100.0));
   app->add_option("--naive-reach", args->options.naive_reach,
                   "that hit at most this many edge lengths from the Butterfly point")
       ->capture_default_str();
