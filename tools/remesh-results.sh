@@ -141,13 +141,15 @@ EOF
   in the parameter plane (area below 1/10 of its share of the parent) or faces against the input
   at its closest point, its most off-centre normal midpoint reverts to the parametric midpoint
   (counted as `rejected_fold`), which always leaves a valid quadrisection.
-- **Finest-level line fallback** (`NormalRemeshOptions::finest_line_tolerance`, off by default,
-  `nmc remesh --finest-line-tolerance 0.05` turns it on; not in the tables above): at 4 levels it
-  takes non-normal vertices camel 10.01 → 9.54 %, femur 10.98 → 10.02 %, armadillo 4.47 → 4.17 %,
-  homer 4.61 → 4.28 %, elephant 6.12 → 5.87 % with flips no worse and RMS lower on five meshes,
-  but femur's RMS grows 6.483e-4 → 6.495e-4 (+0.17 %; tolerance 0.02: 6.492e-4, 0.01:
-  6.490e-4), and at 5 levels homer's 2.502e-4 → 2.841e-4 (+13.5 %, Hausdorff 7.18e-3 → 9.78e-3) for
-  non-normal 2.67 → 2.45 %, so it stays off. Its intersection guard tests only the faces whose boxes meet those
+- **Finest-level line fallback** (`NormalRemeshOptions::finest_line_tolerance`, on by default at
+  0.05 since session 14, in the tables above; `--finest-line-tolerance 0` turns it off). Unbounded,
+  at 5 levels it raised homer's RMS 2.502e-4 → 2.841e-4 (+13.5 %, Hausdorff 7.18e-3 → 9.78e-3):
+  the alternating projections of 3 vertices ended 3.3–4.6 edge lengths from their fallback points,
+  so `finest_line_max_shift` (default 1) bounds the shift, and homer's RMS is 2.506e-4. Bounded,
+  over the development set at 4 and 5 levels against off: non-normal share lower on 15 of 16
+  mesh/level pairs (camel 4 levels 10.07 → 9.57 %, femur 5 levels 7.11 → 6.45 %), flipped faces
+  and self-intersecting pairs never more, RMS at most +0.17 % (femur 4 levels), armadillo 4 levels
+  −1.9 %; armadillo's 4-level Hausdorff grows 0.44 %. Its intersection guard tests only the faces whose boxes meet those
   around a moved vertex: at 5 levels 0.17 s CPU on refined_elephant, 0.11 s on bear_loop (testing
   the whole finest level took 3.1 / 3.5 s). After the flip repair, a finest-level
   vertex still non-normal moves to the point of its normal line nearest the input (alternating

@@ -121,15 +121,17 @@ struct NormalRemeshOptions {
   // most +0.17 % (femur 4 levels 6.483e-4 -> 6.495e-4, homer 5 levels
   // 2.502e-4 -> 2.506e-4, camel 5 levels +0.10 %; armadillo 4 levels -1.9 %,
   // femur 5 levels -1.2 %); 0.02: at most +0.15 % (homer 5 levels), femur
-  // 5 levels -0.57 %, a few more non-normal. Off by default all the same:
-  // armadillo's Hausdorff at 4 levels grows 1.078e-2 -> 1.083e-2 (+0.44 %,
-  // output -> input; input -> output falls 22 %), with any
-  // finest_line_max_shift (0.25, 0.5, 1 or none), and 0.02 the same. Time
+  // 5 levels -0.57 %, a few more non-normal. On by default (0.05) since
+  // session 14 for these gains; its one cost: armadillo's Hausdorff at 4
+  // levels grows 1.078e-2 -> 1.083e-2 (+0.44 %, output -> input; input ->
+  // output falls 22 %), with any finest_line_max_shift (0.25, 0.5, 1 or
+  // none), and 0.02 the same. The encoder turns it off for its tries
+  // (encode_mesh.h: the coder gained nothing from it). Time
   // is no longer the reason: the intersection guard tests only faces near
   // the moved vertices (NewIntersections), at --levels 5 0.17 s CPU on
   // refined_elephant (44.5k vertices), 0.11 s on bear_loop (55k; testing the
   // whole finest level took 3.1 / 3.5 s).
-  double finest_line_tolerance = 0;
+  double finest_line_tolerance = 0.05;
   // With finest_line_tolerance: the point found must also lie within
   // finest_line_max_shift·|a − c| of the vertex's fallback position (0 = no
   // bound). Without it the projections can end several edges away, where the
