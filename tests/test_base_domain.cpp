@@ -712,6 +712,54 @@ TEST_CASE("edge flips after a stall leave runs that do not stall unchanged", "[b
   check_unchanged_without_stall(12, &BaseDomainOptions::flip_after_stall);
 }
 
+// BaseDomainOptions::fan_chart_after_stall: once the simplification has
+// stalled with collapses refused because the z^a chart of the star would
+// flip input triangles, such a collapse also tries the new fan unfolded
+// isometrically around v1 (the level charts that check the relocated points
+// unfold the same faces so) with v0 at the centroid of its ring. Measured
+// (session 14): this three-hole slab stalls at 26 base vertices for a
+// request of 24 without it and reaches 24 with it, every parameterization
+// invariant holding.
+TEST_CASE("the fan chart after a stall reaches the request", "[base_domain]") {
+  BaseDomainOptions opt;
+  opt.base_vertices = 24;
+  check_option_reaches_request(test::genus_slab(3, 3), opt, &BaseDomainOptions::fan_chart_after_stall,
+                               "genus_slab(3, 3), fan chart");
+}
+
+// A run that does not stall never tries the fan chart: the same base either way.
+TEST_CASE("the fan chart after a stall leaves runs that do not stall unchanged", "[base_domain]") {
+  check_unchanged_without_stall(12, &BaseDomainOptions::fan_chart_after_stall);
+}
+
+// BaseDomainOptions::lag_relax: a star whose faces are much smaller than
+// the level's mean face (a region the strict thresholds left behind) is
+// judged with relaxed thresholds before the whole mesh stalls. Measured
+// (session 14): this two-hole slab stalls at 16 base vertices for a request
+// of 15 without it and reaches 15 with lag_relax 3, every parameterization
+// invariant holding, the same on 1 thread as on 2.
+TEST_CASE("relaxing lagging stars early reaches the request", "[base_domain]") {
+  const TriMesh mesh = test::genus_slab(2, 2);
+  BaseDomainOptions opt;
+  opt.base_vertices = 15;
+  auto without = build_base_domain(mesh, opt);
+  opt.lag_relax = 3;
+  auto with = build_base_domain(mesh, opt);
+  REQUIRE(without.is_ok());
+  REQUIRE(with.is_ok());
+  std::printf("genus_slab(2, 2), request 15: base %zu without lag relaxation, %zu with\n", without->base.points.size(),
+              with->base.points.size());
+  CHECK(!without->stall_refusals.empty());
+  CHECK(double(without->base.points.size()) > 1.05 * 15);
+  CHECK(with->stall_refusals.empty());
+  CHECK(std::abs(double(with->base.points.size()) - 15.0) <= 0.05 * 15);
+  check_param_invariants(check_parameterization(mesh, *with), *with);
+  opt.threads = 1;
+  auto one = build_base_domain(mesh, opt);
+  REQUIRE(one.is_ok());
+  check_same_domain(*one, *with);
+}
+
 // HalfEdges (maps_flatten.cpp): opp[h] is the least half-edge running the
 // other way, out[v] the least half-edge from v, as a map of (from, to)
 // keeping each key's first half-edge gives, also where a directed edge

@@ -259,6 +259,11 @@ ComponentResult simplify_component(const TriMesh& input, const Component& comp, 
   st.pass_unchartable = false;  // from the first stall on (pass_unchartable)
   st.retry_charts = 0;  // from the first stall on (retry_charts)
   st.chart_memo = opt.chart_memo;
+  st.lag_relax = opt.lag_relax;
+  st.fan_chart = false;  // from the first stall on (fan_chart_after_stall)
+  st.max_lag_relax = opt.max_relax_steps;
+  st.quality0 = opt.min_triangle_quality;
+  st.dot0 = opt.min_normal_dot;
   // The component's triangles, for the per-collapse flip check.
   if (opt.refuse_flips) {
     st.tri_begin.assign(comp.verts.size() + 1, 0);
@@ -335,6 +340,19 @@ ComponentResult simplify_component(const TriMesh& input, const Component& comp, 
       // no normal-dot test, the base-flip test instead.
       if (relax > opt.max_relax_steps) st.min_dot = -2, st.patch_check = opt.refuse_flips;
       st.area_cap = opt.area_cap * std::pow(opt.area_cap_relax, area_relax);
+      st.relax = relax;
+      if (st.lag_relax > 1) {
+        double sum = 0;
+        size_t nf = 0;
+        for (auto f : m.faces()) {
+          if (m.status(f).deleted()) continue;
+          auto fv = m.fv_iter(f);
+          const Vec3 a = maps::to_vec(m.point(*fv)), b = maps::to_vec(m.point(*++fv)), c = maps::to_vec(m.point(*++fv));
+          sum += 0.5 * norm(cross(b - a, c - a));
+          ++nf;
+        }
+        st.mean_face_area = nf ? sum / double(nf) : 0;
+      }
       const size_t n = dec.decimate(nv - target);
       if (n == 0) {
         if (debug) {
@@ -353,6 +371,13 @@ ComponentResult simplify_component(const TriMesh& input, const Component& comp, 
         // whose z^a chart flips input triangles (BaseDomainOptions::retry_charts).
         if (relax >= opt.max_relax_steps && opt.retry_charts > 0 && st.retry_charts == 0 && st.refused[14] > 0) {
           st.retry_charts = opt.retry_charts;
+          continue;
+        }
+        // Stalled there with param_flip refusals: such a collapse also tries
+        // the new fan unfolded isometrically as its chart
+        // (BaseDomainOptions::fan_chart_after_stall).
+        if (relax >= opt.max_relax_steps && opt.fan_chart_after_stall && !st.fan_chart && st.refused[14] > 0) {
+          st.fan_chart = true;
           continue;
         }
         // Stalled there with param_flip refusals: triangles that had no chart

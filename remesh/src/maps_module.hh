@@ -57,6 +57,12 @@ struct MapsState {
   std::vector<Assignment> assign;              // per mesh vertex
   std::vector<std::vector<uint32_t>> carried;  // per face: removed vertices inside it
   double min_quality = 0.2, min_dot = 0.2, fan_epsilon = 1e-10;
+  // BaseDomainOptions::lag_relax: a star whose faces are on average
+  // lag_relax^r times smaller (3D area) than the level's mean face gets
+  // the thresholds of relax step r (at most max_lag_relax) when the pass's
+  // own step is lower. quality0 / dot0: the unrelaxed thresholds.
+  double lag_relax = 0, mean_face_area = 0, quality0 = 0.2, dot0 = 0.2;
+  int relax = 0, max_lag_relax = 5;
   int repair_rounds = 0;  // BaseDomainOptions::flip_repair_rounds
   bool id_ties = true;    // BaseDomainOptions::id_ties
   bool wide_check = true; // BaseDomainOptions::wide_flip_check
@@ -64,6 +70,7 @@ struct MapsState {
   bool pass_unchartable = false;  // BaseDomainOptions::pass_unchartable
   int retry_charts = 0;     // BaseDomainOptions::retry_charts, once the simplification stalled
   bool untangle = false;    // BaseDomainOptions::untangle_after_stall, once the simplification stalled
+  bool fan_chart = false;   // BaseDomainOptions::fan_chart_after_stall, once the simplification stalled
   size_t untangled = 0;     // collapses accepted with untangled points
   size_t other_charts = 0;  // collapses accepted in a chart other than the default
   size_t inconsistent = 0;  // bookkeeping mismatches (should stay 0)
@@ -995,6 +1002,7 @@ class ModMapsT : public OpenMesh::Decimater::ModBaseT<MeshT> {
   // fan from z_0 is valid, 0 if not, -1 if a scaled angle is ≥ π.
   int chart_with_power(const Vec3& p0, int i) {
     const size_t K = ring_.size();
+    if (i == kFanChart) return fan_chart();
     if (!flatten_ring(p0, pos_, z_, nullptr, chart_powers_[i])) return -1;
     double scale2 = 0;
     for (const P2& z : z_) scale2 = std::max(scale2, dot2(z, z));
@@ -1003,6 +1011,34 @@ class ModMapsT : public OpenMesh::Decimater::ModBaseT<MeshT> {
     return 1;
   }
   static constexpr double chart_powers_[5] = {1.0, 0.75, 0.5, 0.25, 0.0};
+  // BaseDomainOptions::fan_chart_after_stall: the new fan from v1 unfolded
+  // isometrically around v1 (fan_layout), v0 at the area centroid of the
+  // ring polygon there. The level charts that check the relocated points
+  // (maps_orient.h rules 2–3 around v1 and the ring vertices) unfold the
+  // same faces isometrically, so the new side adds no distortion; the old
+  // star's faces take it all. 1 if the old faces (v0, r_k, r_{k+1}) and the
+  // fan are counter-clockwise there, else 0.
+  static constexpr int kFanChart = 5;
+  int fan_chart() {
+    const size_t K = ring_.size();
+    if (!fan_layout()) return 0;
+    double a2 = 0, cx = 0, cy = 0;
+    for (size_t k = 0; k < K; ++k) {
+      const P2 &p = z_[k], &q = z_[(k + 1) % K];
+      const double w = p.x * q.y - q.x * p.y;
+      a2 += w, cx += (p.x + q.x) * w, cy += (p.y + q.y) * w;
+    }
+    if (!(a2 > 0)) return 0;
+    const P2 c{cx / (3 * a2), cy / (3 * a2)};
+    double scale2 = 0;
+    for (P2& z : z_) z = z - c, scale2 = std::max(scale2, dot2(z, z));
+    const double eps = 2 * state_->fan_epsilon * scale2;
+    for (size_t k = 0; k < K; ++k)
+      if (!(orient2(P2{0, 0}, z_[k], z_[(k + 1) % K]) > eps)) return 0;
+    for (size_t k = 1; k + 1 < K; ++k)
+      if (!(orient2(z_[0], z_[k], z_[k + 1]) > eps)) return 0;
+    return 1;
+  }
 
   // No new fan face may point against the input surface it will carry
   // (BaseDomainOptions::refuse_base_flips): the input triangles whose three
@@ -1109,8 +1145,10 @@ class ModMapsT : public OpenMesh::Decimater::ModBaseT<MeshT> {
     }
     for (size_t k = 0; k < K; ++k)
       old_d = std::min({old_d, dot(old_n_[k], old_n_[(k + 1) % K]), dot(old_n_[k], outer_n_[k])});
-    const double thr_q = std::min(state_->min_quality, old_q);
-    const double thr_d = std::min(state_->min_dot, old_d);
+    double min_q = state_->min_quality, min_d = state_->min_dot;
+    lag_thresholds(p0, min_q, min_d);
+    const double thr_q = std::min(min_q, old_q);
+    const double thr_d = std::min(min_d, old_d);
     Vec3 prev_n;
     for (size_t k = 1; k + 1 < K; ++k) {
       const Vec3& a = pos_[k];
@@ -1118,7 +1156,7 @@ class ModMapsT : public OpenMesh::Decimater::ModBaseT<MeshT> {
       if (triangle_quality(p1, a, b) < thr_q) return refuse(7);
       const Vec3 n = unit_normal(p1, a, b);
       if (squared_norm(n) == 0) return refuse(8);
-      if (dot(n, old_n_[k]) < state_->min_dot) return refuse(9);  // no flip against itself
+      if (dot(n, old_n_[k]) < min_d) return refuse(9);  // no flip against itself
       if (dot(n, outer_n_[k]) < thr_d) return refuse(10);
       if (k == 1 && dot(n, outer_n_[0]) < thr_d) return refuse(11);          // across (v1, vl)
       if (k + 2 == K && dot(n, outer_n_[K - 1]) < thr_d) return refuse(12);  // across (vr, v1)
@@ -1139,6 +1177,11 @@ class ModMapsT : public OpenMesh::Decimater::ModBaseT<MeshT> {
         flat = relocate_checked(ci);
         chart = i;
       }
+    if (!flat && state_->fan_chart && !(state_->area_cap > 0) && chart_with_power(to_vec(ci.p0), kFanChart) > 0) {
+      flat = relocate_checked(ci);
+      if (flat) chart = kFanChart;
+      else chart_with_power(to_vec(ci.p0), first_chart);  // z_ back to the default chart
+    }
     // Still flipped after a stall (MapsState::untangle): the default chart
     // with the carried points re-placed by a convex-combination solve.
     bool untangled = false;
@@ -1154,6 +1197,22 @@ class ModMapsT : public OpenMesh::Decimater::ModBaseT<MeshT> {
     if (chart != first_chart) ++tally().other_charts;
     if (untangled) ++tally().untangled;
     return true;
+  }
+  // BaseDomainOptions::lag_relax: the relax step of a star that lags
+  // behind the level's resolution (pos_ gathered around p0).
+  void lag_thresholds(const Vec3& p0, double& min_q, double& min_d) const {
+    const MapsState& st = *state_;
+    if (!(st.lag_relax > 1) || !(st.mean_face_area > 0)) return;
+    const size_t K = ring_.size();
+    double star = 0;
+    for (size_t k = 0; k < K; ++k) star += 0.5 * norm(cross(pos_[k] - p0, pos_[(k + 1) % K] - p0));
+    if (!(star > 0)) return;
+    const double lag = double(K) * st.mean_face_area / star;
+    if (!(lag > st.lag_relax)) return;
+    const int r = std::min(st.max_lag_relax, int(std::floor(std::log(lag) / std::log(st.lag_relax))));
+    if (r <= st.relax) return;
+    min_q = st.quality0 * std::pow(0.7, r);
+    min_d = std::max(-0.95, st.dot0 - 0.3 * r);
   }
   static constexpr int kUntangled = 8;  // record_chart: chart + kUntangled = relocate_untangled's points
   // The chart legal() last accepted for a half-edge (-1: the default one).

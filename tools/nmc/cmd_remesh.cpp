@@ -33,6 +33,8 @@ struct RemeshArgs {
   bool relax_folds_after_stall = false;  // BaseDomainOptions::relax_folds_after_stall
   int retry_charts = 0;                  // BaseDomainOptions::retry_charts
   bool flip_after_stall = false;         // BaseDomainOptions::flip_after_stall
+  double lag_relax = BaseDomainOptions().lag_relax;  // BaseDomainOptions::lag_relax
+  bool fan_chart_after_stall = false;                // BaseDomainOptions::fan_chart_after_stall
   std::string base_relocate;
   NormalRemeshOptions options;
 };
@@ -113,6 +115,8 @@ int run_remesh(RemeshArgs& args) {
   bo.relax_folds_after_stall = args.relax_folds_after_stall;
   bo.retry_charts = args.retry_charts;
   bo.flip_after_stall = args.flip_after_stall;
+  bo.lag_relax = args.lag_relax;
+  bo.fan_chart_after_stall = args.fan_chart_after_stall;
   bo.threads = args.options.threads;
   auto td = std::chrono::steady_clock::now();
   BaseDomain domain = value_or_throw(build_base_domain(input, bo), "base domain");
@@ -193,6 +197,8 @@ int run_remesh(RemeshArgs& args) {
                           {"relax_folds_after_stall", args.relax_folds_after_stall},
                           {"retry_charts", args.retry_charts},
                           {"flip_after_stall", args.flip_after_stall},
+                          {"lag_relax", args.lag_relax},
+                          {"fan_chart_after_stall", args.fan_chart_after_stall},
                           {"floater", args.options.floater}}},
                         {"output_vertices", mesh.points.size()},
                         {"output_faces", mesh.faces.size()},
@@ -289,6 +295,13 @@ void add_remesh_command(CLI::App& root, Commands& commands) {
   app->add_flag("--flip-after-stall", args->flip_after_stall,
                 "base simplification: once it stalls for good, flip base edges that round their two faces and "
                 "resume, while that lets collapses through (reaches smaller bases)");
+  app->add_option("--lag-relax", args->lag_relax,
+                  "base simplification: a star whose faces are L^r times smaller than the level's mean face gets "
+                  "relax step r's thresholds (0 = off)")
+      ->capture_default_str();
+  app->add_flag("--fan-chart-after-stall", args->fan_chart_after_stall,
+                "base simplification: once it stalls, a collapse refused for parameter-domain flips also tries the "
+                "new fan unfolded isometrically as its chart (reaches smaller bases)");
   app->add_flag("--finest-fold-check", args->options.finest_fold_check,
                 "on the finest level also revert vertices whose child faces fold in the parameter plane");
   app->add_flag("--naive", args->options.naive, "naive piercing against the whole mesh (no parameterization)");

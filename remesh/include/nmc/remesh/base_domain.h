@@ -179,6 +179,76 @@ struct BaseDomainOptions {
   // / 1195 at 80.
   bool flip_after_stall = false;
   double stall_flip_min_gain = 1.1;
+  // Why femur's tunnels keep their clusters (session 14, automatic request
+  // 40; traced with the dumps on branch h3-diagnostics): the level
+  // vertices within 0.04 of the main cluster's centre (a handle: the input
+  // there holds an angle deficit of -1.07·4π within 0.06) go 240 -> 145 in
+  // the first 8 passes and then stay at 145 from pass 8 to 22 (nv 881 ->
+  // 398), all at relax step 0: the region is more curved than the strict
+  // shape tests allow (per pass there about 320 outer_dot, 160 self_flip,
+  // 120 left_dot, 80 quality refusals), and the thresholds relax only when
+  // the whole mesh is stuck. When they do, the region's stars are small next
+  // to huge neighbours and are refused by param_flip. Over all of femur's
+  // 22,929 collapse checks that reach the flip test, the refusal rate
+  // follows the angle sum Σθ at v0: 25 % for Σθ in [0.9, 1.1)·2π, 77 % in
+  // [1.1, 1.3), 94 % in [1.3, 1.5), 97 % above; 59 % in [0.7, 0.9), 83 %
+  // below (the last pass's cluster stars range from 0.26·2π, needle tips
+  // on the thin bridge, to 1.58·2π, saddles); and the number of points
+  // relocated: 25 % below 5, 94 % from 200. The flipped triangles are well
+  // shaped (median quality 0.74), mostly with one relocated vertex, charted
+  // by a run of faces around a level vertex (maps_orient.h rule 3): the z^a
+  // chart scales every angle at v0 by 2π/Σθ while the check's charts are
+  // isometric, so the shear between the two across the new fan's edges grows
+  // with |Σθ - 2π|. The two options below address the two halves; neither
+  // empties the main cluster (base vertices within 0.04 of a point: 45, 17,
+  // 10, 9 at 108; 43, 17, 12, 5 at 98 with lag_relax 3; 35, 14, 12, 5 at 86
+  // with both).
+  //
+  // Local relaxation: a collapse whose star's faces are on average
+  // lag_relax^r times smaller (3D area) than the level's mean face is judged
+  // with the thresholds of relax step r (at most max_relax_steps) when the
+  // pass's own step is lower, so regions the strict thresholds leave behind
+  // coarsen with the rest (femur's cluster region: 41 level vertices at nv
+  // 149 with lag_relax 2, against 58 at 150 without). 0 = off. Measured
+  // (bench_base_domain, automatic request; base without -> with 3): camel
+  // 72 -> 69, femur 108 -> 98, elephant 48 -> 52 (now stalls), bunny00,
+  // armadillo, fandisk, knot1, homer the same size but every base changes
+  // (homer base_flipped 1 -> 2, bunny00 min quality 0.201 -> 0.150); flips
+  // and crossings 0 on the dev set, but genus_slab(3, 3) at 24 ends at 32
+  // with 4 parameterization flips (collapses on stale answers, as with
+  // recheck off; not traced). lag_relax 2: femur 107 (1 flip, 1 curve
+  // failure); 1.5: femur 110 (6 flips, 6 crossings), camel 52; 4: femur 105
+  // (9 crossings); 8: femur 124. Off by default: downstream (nmc remesh
+  // --levels 4, rms_rel / non-normal % / flipped faces / self-intersections)
+  // camel 6.14e-4 / 10.07 / 94 / 406 at 72 -> 5.71e-4 / 7.02 / 53 / 168 at
+  // 69, but femur 6.48e-4 / 10.98 / 158 / 483 at 108 -> 8.50e-4 / 15.46 /
+  // 346 / 2194 at 98 (lag_relax 2: camel 9.43e-4 / 7.48 / 72 / 122 at 67,
+  // femur 7.90e-4 / 12.39 / 236 / 1018 at 107).
+  double lag_relax = 0;
+  // Once the simplification has stalled at its loosest thresholds with
+  // param_flip refusals (after retry_charts, before pass_unchartable), a
+  // collapse whose z^a chart flips input triangles also tries the new fan
+  // from v1 unfolded isometrically around v1, v0 at the area centroid of
+  // the ring polygon there (if every old face (v0, r_k, r_{k+1}) and new
+  // face is counter-clockwise): the level charts that check the relocated
+  // points unfold the same faces isometrically, so the new side adds no
+  // shear and the old star's faces take all the distortion. Runs that do
+  // not stall are unchanged. Measured (bench_base_domain, automatic
+  // request): femur 108 -> 102 (flips and crossings 0, base_flipped 3 ->
+  // 4), camel 72 (byte-identical), the other six byte-identical;
+  // genus_slab(3, 3) at 24: 26 -> 24; with lag_relax 3: camel 69 -> 63,
+  // femur 98 -> 86, elephant 52 -> 48 (flips, crossings 0; base_flipped
+  // camel 2, femur 2), armadillo another base of the same size, the rest as
+  // with lag_relax alone; with the other stall options
+  // (untangle_after_stall, relax_folds_after_stall, flip_after_stall,
+  // retry_charts 4) femur 80 -> 74 (crossings 12 -> 7), camel 40. Tried
+  // from the first pass on (whenever the z^a chart flips): camel 52 but 2
+  // crossings and 1 curve failure, femur 104 with 13 crossings. Off by
+  // default: downstream (as above) femur 6.48e-4 / 10.98 / 158 / 483 at 108
+  // -> 7.09e-4 / 12.66 / 170 / 662 at 102; with lag_relax 3 camel 5.98e-4 /
+  // 9.10 / 76 / 232 at 63 (better than at 72), femur 8.59e-4 / 15.79 / 262
+  // / 861 at 86.
+  bool fan_chart_after_stall = false;
   // Surface-area balance (MAPS, Lee et al. 1998, §3.2, whose priority mixes
   // area and curvature): the quadric error of a collapse gets
   // area_weight·A²·(S/A)^area_power added, A = the component's surface area
