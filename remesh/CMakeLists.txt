@@ -24,6 +24,7 @@ add_library(nmc_remesh STATIC
   src/base_edit.cpp
   src/base_flips.cpp
   src/base_relocate.cpp
+  src/base_split.cpp
   src/param_visualize.cpp
   src/param_charts.cpp
   src/param_overlay.cpp

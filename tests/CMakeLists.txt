@@ -60,6 +60,8 @@ target_compile_definitions(test_base_domain PRIVATE _USE_MATH_DEFINES)
 nmc_add_test(test_base_flips test_base_flips.cpp LIBS nmc_remesh)
 # Base-vertex relocation (remesh/src/base_relocate.cpp).
 nmc_add_test(test_base_relocate test_base_relocate.cpp LIBS nmc_remesh)
+# Base edge splits (remesh/src/base_split.cpp).
+nmc_add_test(test_base_split test_base_split.cpp LIBS nmc_remesh)
 nmc_add_test(test_container test_container.cpp LIBS nmc_format)
 nmc_add_test(test_base_mesh test_base_mesh.cpp LIBS nmc_decoder)
 # Report tool for the MAPS base domain (not a test): bench_base_domain [--base N] [--vis PREFIX] meshes...

@@ -45,9 +45,11 @@
 //
 //   bench_error_sources [--levels L] [--base-vertices N] [--worst K] [--near-radius r] [--area-cap c] [--sharp-deg d]
 //                       [--kappa k0,k1,..] [--closest-midpoint] [--no-base-flips] [--base-relocate]
-//                       [--patches f0,f1,..] [--no-reposition] [--no-curve-smoothing] mesh.off ...
+//                       [--patches f0,f1,..] [--no-reposition] [--no-curve-smoothing]
+//                       [--base-split | --base-split-chord] mesh.off ...
 // The base is the remesher's (improve_base): after the edge flips
-// (--no-base-flips: without) and, with --base-relocate, the relocation.
+// (--no-base-flips: without) and, with --base-relocate, the relocation;
+// --base-split(-chord): with the base edge splits (base_split.h).
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -83,6 +85,7 @@ struct Args {
   bool closest_midpoint = false, base_flips = true, base_relocate = false;
   std::vector<uint32_t> patches;  // --patches: base faces to describe
   bool list_patches = false;
+  int base_split = 0;  // 1: --base-split (area measure), 2: --base-split-chord
   std::vector<std::string> files;
 };
 
@@ -267,7 +270,9 @@ int main(int argc, char** argv) {
         if (s == "--kappa") a.kappa.push_back(std::stod(item));
         else a.patches.push_back(uint32_t(std::stoul(item)));
       a.list_patches |= s == "--patches";
-    } else a.files.push_back(s);
+    } else if (s == "--base-split") a.base_split = 1;
+    else if (s == "--base-split-chord") a.base_split = 2;
+    else a.files.push_back(s);
   }
   for (const std::string& path : a.files) {
     auto in = read_mesh(path);
@@ -284,6 +289,8 @@ int main(int argc, char** argv) {
     opt.closest_midpoint = a.closest_midpoint;
     opt.base_flips.enabled = a.base_flips;
     opt.base_relocate.enabled = a.base_relocate;
+    opt.base_split.enabled = a.base_split > 0;
+    if (a.base_split == 2) opt.base_split.measure = BaseSplitOptions::Measure::kChord;
     BaseDomainOptions bo;
     bo.base_vertices = a.base_vertices;
     bo.threads = opt.threads;

@@ -17,6 +17,15 @@ bool barycentric(maps::P2 p, maps::P2 a, maps::P2 b, maps::P2 c, double out[3]) 
   return true;
 }
 
+maps::P2 place(const Vec3& P0, const Vec3& P1, const Vec3& P2v, bool up) {
+  const Vec3 e = P1 - P0;
+  const double l = norm(e);
+  if (!(l > 0)) return {0, 0};
+  const double x = dot(P2v - P0, e) / l;
+  const double y = norm(cross(e, P2v - P0)) / l;
+  return {x, up ? y : -y};
+}
+
 bool Score::no_worse_than(const Score& s) const {
   return outside <= s.outside && flipped <= s.flipped && degenerate <= s.degenerate && unchecked <= s.unchecked &&
          crossing <= s.crossing && base_flipped <= s.base_flipped && failures <= s.failures;

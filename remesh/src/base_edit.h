@@ -19,6 +19,11 @@ namespace nmc::base_edit {
 // positive area.
 bool barycentric(maps::P2 p, maps::P2 a, maps::P2 b, maps::P2 c, double out[3]);
 
+// Third corner of a triangle placed isometrically on p0 = (0,0), p1 =
+// (|P1 - P0|, 0), above the x axis if up, else below (the quad chart of two
+// base faces beside an edge).
+maps::P2 place(const Vec3& P0, const Vec3& P1, const Vec3& P2v, bool up);
+
 // The counts check_parameterization reports that an edit must not raise.
 struct Score {
   size_t outside = 0, flipped = 0, degenerate = 0, unchecked = 0, crossing = 0, base_flipped = 0, failures = 0;

@@ -21,21 +21,11 @@ namespace nmc {
 namespace {
 
 using base_edit::barycentric;
+using base_edit::place;
 using maps::P2;
 
 using EdgeKey = std::pair<uint32_t, uint32_t>;
 EdgeKey key(uint32_t u, uint32_t v) { return std::minmax(u, v); }
-
-// Third corner of a triangle placed isometrically on p0 = (0,0), p1 = (|P1 - P0|, 0),
-// above the x axis if up, else below.
-P2 place(const Vec3& P0, const Vec3& P1, const Vec3& P2v, bool up) {
-  const Vec3 e = P1 - P0;
-  const double l = norm(e);
-  if (!(l > 0)) return {0, 0};
-  const double x = dot(P2v - P0, e) / l;
-  const double y = norm(cross(e, P2v - P0)) / l;
-  return {x, up ? y : -y};
-}
 
 struct Flip {
   uint32_t f1 = 0, f2 = 0;

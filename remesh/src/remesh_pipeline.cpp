@@ -1,5 +1,5 @@
-// The whole remesher: stages 1–2 (build_base_domain, then the base edge flips
-// of base_flips.h and the relocation of base_relocate.h) then 3–7 (remesh_normal), Guskov et al., "Normal Meshes",
+// The whole remesher: stages 1–2 (build_base_domain, then the base edge splits
+// of base_split.h, the flips of base_flips.h and the relocation of base_relocate.h) then 3–7 (remesh_normal), Guskov et al., "Normal Meshes",
 // SIGGRAPH 2000. Kept in its own translation unit so users of remesh_normal
 // alone do not pull in the base-domain code.
 #include <chrono>
@@ -9,8 +9,10 @@
 namespace nmc {
 
 Status improve_base(const TriMesh& input, BaseDomain& domain, const NormalRemeshOptions& options,
-                    BaseFlipStats* flip_stats, BaseRelocateStats* relocate_stats) {
+                    BaseFlipStats* flip_stats, BaseRelocateStats* relocate_stats, BaseSplitStats* split_stats) {
+  if (!options.base_split.after_flips) NMC_RETURN_IF_ERROR(split_base_edges(input, domain, options.base_split, split_stats));
   NMC_RETURN_IF_ERROR(improve_base_shape(input, domain, options.base_flips, flip_stats));
+  if (options.base_split.after_flips) NMC_RETURN_IF_ERROR(split_base_edges(input, domain, options.base_split, split_stats));
   return relocate_base_vertices(input, domain, options.base_relocate, relocate_stats);
 }
 

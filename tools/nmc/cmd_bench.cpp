@@ -258,6 +258,8 @@ std::string command_line(const BenchArgs& a) {
   if (a.nmc.tangential_slope_eighths != nmc_defaults.tangential_slope_eighths)
     s << " --tangential-slope " << a.nmc.tangential_slope_eighths / 8.0;
   if (a.nmc.tolerance != nmc_defaults.tolerance) s << " --tolerance " << a.nmc.tolerance;
+  if (a.nmc.base_split.enabled != nmc_defaults.base_split.enabled && a.nmc.base_split.enabled)
+    s << " --base-split" << (a.nmc.base_split.measure == BaseSplitOptions::Measure::kChord ? " --base-split-measure chord" : "");
   if (a.nmc.finest_fit.enabled != nmc_defaults.finest_fit.enabled)
     s << (a.nmc.finest_fit.enabled ? " --finest-fit" : " --no-finest-fit");
   const FinestFitOptions& fit = a.nmc.finest_fit;
@@ -636,6 +638,7 @@ void add_bench_command(CLI::App& root, Commands& commands) {
   add_finest_fit_options(app, args->nmc.finest_fit);
   add_area_cap_option(app, args->nmc.area_cap);
   add_area_cap_retry_option(app, args->nmc.retry_area_cap);
+  add_base_split_options(app, args->nmc.base_split);
   commands.push_back({app, [args] { return run_bench(*args); }});
 }
 

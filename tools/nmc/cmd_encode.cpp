@@ -37,6 +37,7 @@ void add_encode_command(CLI::App& root, Commands& commands) {
   add_finest_fit_options(app, a->o.remesh.finest_fit);
   add_area_cap_option(app, a->o.domain.area_cap);
   add_area_cap_retry_option(app, a->o.base_search.retry_area_cap);
+  add_base_split_options(app, a->o.remesh.base_split);
   app->add_option("--base-bits", a->base_bits, "base position quantization bits")->capture_default_str()->check(CLI::Range(8, 24));
   app->add_option("--planes", a->planes, "coefficient bit-planes")->capture_default_str()->check(CLI::Range(1, 30));
   app->add_option("--gamma", a->gamma, "level weight exponent: level j is weighted 2^(-gamma*j)")->capture_default_str()->check(CLI::Range(0.0, 4.0));

@@ -124,7 +124,8 @@ int run_remesh(RemeshArgs& args) {
   BaseFlipStats flip_stats;
   const auto tf = std::chrono::steady_clock::now();
   BaseRelocateStats relocate_stats;
-  check(improve_base(input, domain, args.options, &flip_stats, &relocate_stats), "base shape");
+  BaseSplitStats split_stats;
+  check(improve_base(input, domain, args.options, &flip_stats, &relocate_stats, &split_stats), "base shape");
   const double t_flips = std::chrono::duration<double>(std::chrono::steady_clock::now() - tf).count();
 
   if (args.stage == "param") {
@@ -182,6 +183,13 @@ int run_remesh(RemeshArgs& args) {
                                         {"rounds", flip_stats.rounds},
                                         {"min_quality_before", flip_stats.min_quality_before},
                                         {"min_quality_after", flip_stats.min_quality_after}}},
+                        {"base_split", {{"enabled", args.options.base_split.enabled},
+                                        {"splits", split_stats.splits},
+                                        {"candidates", split_stats.candidates},
+                                        {"refused_by_check", split_stats.refused_by_check},
+                                        {"rounds", split_stats.rounds},
+                                        {"ratio_before", split_stats.ratio_before},
+                                        {"ratio_after", split_stats.ratio_after}}},
                         {"base_relocate", {{"moves", relocate_stats.moves},
                                            {"refused_by_check", relocate_stats.refused_by_check},
                                            {"rounds", relocate_stats.rounds}}},
@@ -317,6 +325,7 @@ void add_remesh_command(CLI::App& root, Commands& commands) {
                   "base flips: keep a base edge whose curve runs along input creases for more than this share "
                   "of its length (0: no test)")
       ->capture_default_str();
+  add_base_split_options(app, args->options.base_split);
   app->add_option("--base-relocate", args->base_relocate,
                   "relocate base vertices after the flips (off by default), optimising the fan's smallest face "
                   "quality, its largest patch area, or the patches' distance to their base planes")

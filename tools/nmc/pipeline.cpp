@@ -44,6 +44,27 @@ void add_area_cap_option(CLI::App* app, double& area_cap) {
       ->check(CLI::Range(0.0, 1e6));
 }
 
+void add_base_split_options(CLI::App* app, BaseSplitOptions& o) {
+  app->add_flag("--base-split", o.enabled,
+                "split base edges at their parametric midpoint while a base face carries more than "
+                "--base-split-ratio times the median face's measure (off by default)");
+  app->add_option("--base-split-ratio", o.max_ratio,
+                  "base splits: split while the heaviest face exceeds this multiple of the median")
+      ->capture_default_str();
+  app->add_option("--base-split-max-added", o.max_added_fraction,
+                  "base splits: add at most this share of the base's vertex count")
+      ->capture_default_str();
+  app->add_option_function<std::string>(
+         "--base-split-measure",
+         [&o](const std::string& m) {
+           o.measure = m == "chord" ? BaseSplitOptions::Measure::kChord : BaseSplitOptions::Measure::kArea;
+         },
+         "base splits: judge faces by the input area they carry (area), or by that times the mean squared "
+         "distance of their input vertices to the face's plane (chord)")
+      ->check(CLI::IsMember({"area", "chord"}));
+  app->add_flag("--base-split-after-flips", o.after_flips, "base splits: after the edge flips instead of before");
+}
+
 void add_area_cap_retry_option(CLI::App* app, double& retry_area_cap) {
   app->add_option("--area-cap-retry", retry_area_cap,
                   "base search: last, remesh the kept base and levels with --area-cap X, kept if it scores better "

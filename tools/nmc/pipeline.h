@@ -24,6 +24,9 @@ void add_finest_fit_options(CLI::App* app, FinestFitOptions& options);
 void add_area_cap_option(CLI::App* app, double& area_cap);
 // --area-cap-retry (BaseSearchOptions::retry_area_cap), nmc encode and bench.
 void add_area_cap_retry_option(CLI::App* app, double& retry_area_cap);
+// --base-split and its --base-split-* settings (BaseSplitOptions), shared by
+// nmc remesh, encode and bench.
+void add_base_split_options(CLI::App* app, BaseSplitOptions& options);
 
 // read_mesh + validate_closed_manifold; throws InputError naming the problem.
 // Fills `info` (if given) with counts, genus, components and cleaning notes.

@@ -24,6 +24,7 @@ NmcCurve nmc_curve(const TriMesh& original, const NmcCurveOptions& curve_options
   options.levels = curve_options.levels;
   options.remesh.adaptive_tolerance = curve_options.tolerance;
   options.remesh.finest_fit = curve_options.finest_fit;
+  options.remesh.base_split = curve_options.base_split;
   options.domain.base_vertices = curve_options.base_vertices;
   options.domain.area_cap = curve_options.area_cap;
   options.base_search.retry_area_cap = curve_options.retry_area_cap;

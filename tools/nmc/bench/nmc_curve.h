@@ -44,6 +44,7 @@ struct NmcCurveOptions {
   int tangential_slope_eighths = ZerotreeOptions().tangential_slope_eighths;  // 8τ_1
   double tolerance = EncodeMeshOptions().remesh.adaptive_tolerance;  // adaptive refinement (0: uniform)
   FinestFitOptions finest_fit = EncodeMeshOptions().remesh.finest_fit;  // least-squares finest level
+  BaseSplitOptions base_split = EncodeMeshOptions().remesh.base_split;  // base edge splits
   // 27: every 2^(6/26) ≈ 1.17× in rate, the 14 of sessions 1–9 and one between each pair
   // (denser sampling moved camel's rate at 75 dB from 9.97 to 9.70 bpv: the sparse
   // curve's interpolation, not the file).

@@ -24,6 +24,7 @@
 #include "nmc/remesh/base_domain.h"
 #include "nmc/remesh/base_flips.h"
 #include "nmc/remesh/base_relocate.h"
+#include "nmc/remesh/base_split.h"
 
 namespace nmc {
 
@@ -165,8 +166,11 @@ struct NormalRemeshOptions {
   double adaptive_tolerance = 0;
   FinestFitOptions finest_fit;  // after stage 7
   int threads = 2;      // OpenMP threads (the output does not depend on it)
-  // Before stage 3, in remesh_over_base_domain (and nmc remesh): edge flips of
-  // the base mesh that make its faces rounder (nmc/remesh/base_flips.h).
+  // Before stage 3, in remesh_over_base_domain (and nmc remesh): base edge
+  // splits where a face carries too much of the input (nmc/remesh/base_split.h;
+  // off by default; before the flips unless base_split.after_flips),
+  BaseSplitOptions base_split;
+  // edge flips of the base mesh that make its faces rounder (nmc/remesh/base_flips.h).
   BaseFlipOptions base_flips;
   // Then base-vertex relocation (nmc/remesh/base_relocate.h; off by default).
   BaseRelocateOptions base_relocate;
@@ -214,12 +218,14 @@ double aperture_for_level(const NormalRemeshOptions& options, int j);
 StatusOr<NormalRemeshResult> remesh_normal(const TriMesh& input, const BaseDomain& domain,
                                            const NormalRemeshOptions& options);
 
-// The base mesh's shape before stage 3: the edge flips (options.base_flips)
-// then the base-vertex relocation (options.base_relocate). Every user of the
+// The base mesh's shape before stage 3: the edge splits (options.base_split),
+// the edge flips (options.base_flips) and the base-vertex relocation
+// (options.base_relocate). Every user of the
 // remesher's base (remesh_over_base_domain, nmc remesh, the report tools)
 // goes through this one call, so they all see the same base.
 Status improve_base(const TriMesh& input, BaseDomain& domain, const NormalRemeshOptions& options,
-                    BaseFlipStats* flip_stats = nullptr, BaseRelocateStats* relocate_stats = nullptr);
+                    BaseFlipStats* flip_stats = nullptr, BaseRelocateStats* relocate_stats = nullptr,
+                    BaseSplitStats* split_stats = nullptr);
 
 // improve_base then remesh_normal, over a domain
 // built beforehand (build_base_domains: the encoder's base search makes

@@ -1,0 +1,85 @@
+// Density post-pass on a finished base domain (between stages 2 and 3 of
+// Guskov, Vidimče, Sweldens, Schröder, "Normal Meshes", SIGGRAPH 2000, §3):
+// base edges split at their parametric midpoint where a base face carries
+// far more of the input surface than the others. Uniform quadrisection gives
+// every base face the same number of output vertices, so a patch holding a
+// large share of the input is sampled coarsely and carries most of the
+// remesh error (issues 4 and 7: on femur 25 of 220 patches hold 80 % of the
+// surface, since the simplification stalls around the tunnels and leaves
+// most base vertices there).
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <utility>
+#include <vector>
+
+#include "nmc/format/status.h"
+#include "nmc/remesh/base_domain.h"
+
+namespace nmc {
+
+struct BaseSplitOptions {
+  bool enabled = false;
+  // What a base face is judged by: the input surface area it carries
+  // (base_face_surface_areas), or that area times the mean squared distance
+  // of its input vertices to the base face's plane (the chord error uniform
+  // refinement starts from: about area · h², h the chord height).
+  enum class Measure { kArea, kChord };
+  Measure measure = Measure::kArea;
+  // Split while the heaviest face's measure exceeds max_ratio × the median
+  // face's measure.
+  double max_ratio = 4;
+  // At most this share of the base's vertex count is added (rounded down,
+  // at least 1 when enabled).
+  double max_added_fraction = 0.5;
+  // The new base vertex is the input vertex of the two patches nearest the
+  // edge's parametric midpoint in their quad's isometric chart, within
+  // max_offset × the edge's chart length of it.
+  double max_offset = 0.25;
+  // Each of the four new faces keeps at least this share of the quad's
+  // planar area in that chart (the re-expression is affine per new face).
+  double min_area_share = 0.02;
+  // New faces keep normal dot > 0 with the old face they came from, and
+  // adjacent new faces dot >= min_normal_dot. Not the old pair's dot, as for
+  // the flips: m lies on the input, off the old faces where the patch
+  // bulges, so the four new faces tent up along the surface (on a
+  // hemisphere's big faces the pairs across m–a, m–c come to dot 0.05–0.3
+  // from an old 0.8–0.98); the global check's base_flipped_faces guards the
+  // rest.
+  double min_normal_dot = 0;
+  int max_rounds = 20;  // rounds of splits on disjoint face pairs
+  // In improve_base: after the edge flips (base_flips.h) instead of before.
+  bool after_flips = false;
+};
+
+struct BaseSplitStats {
+  size_t splits = 0;
+  size_t candidates = 0;        // splits that passed the local tests
+  size_t refused_by_check = 0;  // then undone: the global check got worse
+  int rounds = 0;
+  double ratio_before = 0, ratio_after = 0;  // max / median face measure
+  // The kept splits in the order they were made, each as the base edge (a, c)
+  // it removed; the i-th made base vertex (number of base vertices before + i).
+  std::vector<std::pair<uint32_t, uint32_t>> kept;
+};
+
+// Splits base edges of `domain` (see BaseSplitOptions): edge (a, c) of faces
+// (a,c,b), (c,a,d) becomes the faces (a,m,b), (m,c,b), (c,m,d), (m,a,d)
+// around a new base vertex m, an input vertex. Every input vertex of the two
+// patches keeps its point of the quad's isometric chart and is written in
+// barycentrics of the new face holding it there, so Π stays a bijection onto
+// the base (piecewise affine between the old pair and the new four). A
+// round of splits is kept only if check_parameterization counts no more
+// flipped, degenerate or unchecked input triangles, crossing curves, flipped
+// base faces or curve failures than before (bisected otherwise), as for the
+// flips (base_flips.h). The curves are re-traced and the last snapshot (the
+// base) follows.
+Status split_base_edges(const TriMesh& input, BaseDomain& domain, const BaseSplitOptions& options,
+                        BaseSplitStats* stats = nullptr);
+
+// The measure of each base face (BaseSplitOptions::measure).
+std::vector<double> base_split_measure(const TriMesh& input, const BaseDomain& domain,
+                                       BaseSplitOptions::Measure measure);
+
+}  // namespace nmc
