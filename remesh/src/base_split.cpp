@@ -14,6 +14,7 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <numeric>
 #include <set>
 #include <unordered_map>
 #include <utility>
@@ -54,7 +55,9 @@ class Splitter {
     by_face_.assign(B.faces.size(), {});
     for (uint32_t v = 0; v < d_.input_param.size(); ++v) by_face_[d_.input_param[v].face].push_back(v);
     const std::vector<double> w = base_split_measure(in_, d_, o_.measure);
-    const double threshold = o_.max_ratio * median(w);
+    const double reference =
+        o_.relative_to_mean ? std::accumulate(w.begin(), w.end(), 0.0) / double(std::max<size_t>(1, w.size())) : median(w);
+    const double threshold = o_.max_ratio * reference;
     std::map<EdgeKey, std::vector<uint32_t>> edge_faces;
     for (uint32_t f = 0; f < B.faces.size(); ++f)
       for (int k = 0; k < 3; ++k) edge_faces[key(B.faces[f][k], B.faces[f][(k + 1) % 3])].push_back(f);

@@ -62,6 +62,8 @@ void add_base_split_options(CLI::App* app, BaseSplitOptions& o) {
          "base splits: judge faces by the input area they carry (area), or by that times the mean squared "
          "distance of their input vertices to the face's plane (chord)")
       ->check(CLI::IsMember({"area", "chord"}));
+  app->add_flag("--base-split-mean", o.relative_to_mean,
+                "base splits: --base-split-ratio is relative to the mean face measure instead of the median");
   app->add_flag("--base-split-after-flips", o.after_flips, "base splits: after the edge flips instead of before");
 }
 

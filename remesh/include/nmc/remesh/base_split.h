@@ -20,6 +20,36 @@
 namespace nmc {
 
 struct BaseSplitOptions {
+  // Off by default (nmc remesh/encode/bench --base-split). Measured (session
+  // 14, before = 7b651ac, nmc remesh --levels L [--base-split
+  // --base-split-measure chord], ratio 4, max_added_fraction 0.5, before
+  // the flips; rms_rel ×1e-4, automatic base -> split base, then the old
+  // binary at --base-vertices of the split base's size, i.e. the same
+  // output size):
+  //   L4  bunny00   1.11 -> 0.891 (151 -> 226), at 226: 0.703
+  //       armadillo 8.87 -> 4.08  (104 -> 155), at 155: 6.32
+  //       fandisk   11.2 -> 6.28  (40 -> 60),   at 60:  5.94
+  //       knot1     3.13 -> 2.46  (40 -> 60),   at 60:  2.40
+  //       camel     6.14 -> 4.57  (72 -> 108),  at 108: 6.49
+  //       homer     7.16 -> 6.08  (40 -> 60),   at 60:  6.87
+  //       femur     6.48 -> 4.16  (108 -> 162), at 162: 5.55
+  //       elephant  9.87 -> 9.28  (48 -> 72),   at 72:  5.91
+  //   L5  bunny00 0.355 -> 0.287 (0.240), armadillo 3.93 -> 1.64 (2.59),
+  //       fandisk 4.35 -> 2.53 (2.44), knot1 1.27 -> 1.04 (0.981), camel
+  //       2.37 -> 2.32 (2.02), homer 2.50 -> 2.30 (2.96), femur 3.43 ->
+  //       2.06 (2.75), elephant 4.27 -> 5.02 (2.10).
+  // So most of the gain is the added vertices: at the same output size it
+  // wins where the simplification crowds its vertices (femur -25 %,
+  // armadillo -35 %, homer -12/-22 %, camel -30 % at L4 but +15 % at L5)
+  // and loses where it places them well (bunny00 +27 %, elephant +57 % at
+  // L4, +139 % at L5); flipped faces and self-intersections grow with it
+  // (femur L4 158 -> 219, 483 -> 821; elephant L5 113 -> 136, 502 -> 1131).
+  // bench_error_sources --levels 4 on femur: patch max/median area 599 ->
+  // 98, no patch above 100x (25 before, 80 % of the area), input area under
+  // 0.3 of the mean output density 76 % -> 47 %, rms 6.48e-4 -> 4.16e-4
+  // against the balanced estimate 1.52e-4 -> 1.33e-4. The area measure
+  // (femur 6.09e-4 at 162) and splitting after the flips (camel 6.14e-4 ->
+  // 1.99e-3) came out worse.
   bool enabled = false;
   // What a base face is judged by: the input surface area it carries
   // (base_face_surface_areas), or that area times the mean squared distance
@@ -28,8 +58,9 @@ struct BaseSplitOptions {
   enum class Measure { kArea, kChord };
   Measure measure = Measure::kArea;
   // Split while the heaviest face's measure exceeds max_ratio × the median
-  // face's measure.
+  // face's measure (the mean with relative_to_mean).
   double max_ratio = 4;
+  bool relative_to_mean = false;
   // At most this share of the base's vertex count is added (rounded down,
   // at least 1 when enabled).
   double max_added_fraction = 0.5;
