@@ -49,7 +49,16 @@ struct BaseSplitOptions {
   // 0.3 of the mean output density 76 % -> 47 %, rms 6.48e-4 -> 4.16e-4
   // against the balanced estimate 1.52e-4 -> 1.33e-4. The area measure
   // (femur 6.09e-4 at 162) and splitting after the flips (camel 6.14e-4 ->
-  // 1.99e-3) came out worse.
+  // 1.99e-3) came out worse. The encoder's base search runs the pass on
+  // every try (improve_base), so a request of N gives up to 1.5N base
+  // vertices; nmc bench --meshes femur,elephant,camel,knot1 --no-meshopt
+  // --timing-repeats 1 [--base-split --base-split-measure chord] (BD-rate vs
+  // draco-cl7, floor dB, kept base): femur -59.2 -> -52.3 %, 65.0 -> 74.5,
+  // 108 at 4 levels -> 162 at 5; elephant -37.6 -> -38.7 %, 78.1 -> 80.1;
+  // camel -52.4 -> -51.1 %, 79.7 -> 81.8; knot1 -55.9 -> -54.5 %, 79.3 ->
+  // 74.6 (40 at 5 levels -> 60 at 4); smaller than Draco from 50 to 75 dB
+  // on camel only, as before (femur now from 66.5 dB, elephant 68.1, knot1
+  // 72.6 not smaller). bear_loop (55k) --levels 5: 16.2 s CPU off, 17.4 s on.
   bool enabled = false;
   // What a base face is judged by: the input surface area it carries
   // (base_face_surface_areas), or that area times the mean squared distance
