@@ -160,15 +160,10 @@ std::vector<uint8_t> grow(const TriMesh& m, std::vector<uint8_t> mark, int rings
 // face angles) exceeds `deg`: spike and needle tips, which a parameterization
 // squeezes into a tiny parameter area.
 std::vector<uint8_t> sharp_faces(const TriMesh& m, double deg) {
-  std::vector<double> angle(m.points.size(), 0);
-  for (const Face& f : m.faces)
-    for (int k = 0; k < 3; ++k) {
-      const Vec3 u = m.points[f[(k + 1) % 3]] - m.points[f[k]], w = m.points[f[(k + 2) % 3]] - m.points[f[k]];
-      angle[f[k]] += std::atan2(norm(cross(u, w)), dot(u, w));
-    }
+  const std::vector<double> deficit = angle_deficits(m);
   std::vector<uint8_t> mark(m.faces.size(), 0);
   for (size_t t = 0; t < m.faces.size(); ++t)
-    for (uint32_t v : m.faces[t]) mark[t] |= 2 * M_PI - angle[v] > deg * M_PI / 180;
+    for (uint32_t v : m.faces[t]) mark[t] |= deficit[v] > deg * M_PI / 180;
   return mark;
 }
 

@@ -897,3 +897,44 @@ TEST_CASE("curves are traced where the side changes more than once around a base
   }
   CHECK(tried > 0);
 }
+
+// Angle deficits: the icosahedron's are all 2π − 5·π/3; on any closed
+// genus-0 surface they sum to 4π (Gauss–Bonnet), spike or not.
+TEST_CASE("angle deficits of an icosahedron and of a sphere with a spike", "[base_domain]") {
+  for (double d : angle_deficits(test::icosahedron())) CHECK(d == Approx(M_PI / 3));
+  TriMesh spiky = test::icosphere(3);
+  spiky.points[7] = spiky.points[7] * 3.0;
+  const std::vector<double> deficit = angle_deficits(spiky);
+  double sum = 0;
+  for (double d : deficit) sum += d;
+  CHECK(sum == Approx(4 * M_PI));
+  CHECK(deficit[7] > 300 * M_PI / 180);
+}
+
+// BaseDomainOptions::keep_spike_deficit_deg: a sphere with one vertex pulled
+// far out. The simplification removes the tip (and the normal mesh, which
+// interpolates base vertices, would cut the spike off); with the option the
+// tip is a base vertex, the request is still met and no level flips.
+TEST_CASE("spike tips stay base vertices with keep_spike_deficit_deg", "[base_domain]") {
+  TriMesh spiky = test::icosphere(3);
+  const uint32_t tip = 7;
+  spiky.points[tip] = spiky.points[tip] * 3.0;
+  const double deficit_deg = angle_deficits(spiky)[tip] * 180 / M_PI;
+  REQUIRE(deficit_deg > 240);
+  BaseDomainOptions opt;
+  opt.base_vertices = 12;
+  auto without = build_base_domain(spiky, opt);
+  REQUIRE(without.is_ok());
+  CHECK(without->input_to_base[tip] == BaseDomain::kNotBase);
+  opt.keep_spike_deficit_deg = 180;
+  auto with = build_base_domain(spiky, opt);
+  REQUIRE(with.is_ok());
+  CHECK(with->input_to_base[tip] != BaseDomain::kNotBase);
+  CHECK(with->base.points.size() == 12);
+  CHECK(check_parameterization(spiky, *with).flipped_triangles == 0);
+  // A threshold above the tip's deficit changes nothing.
+  opt.keep_spike_deficit_deg = deficit_deg + 1;
+  auto above = build_base_domain(spiky, opt);
+  REQUIRE(above.is_ok());
+  check_same_domain(*without, *above);
+}

@@ -281,6 +281,14 @@ ComponentResult simplify_component(const TriMesh& input, const Component& comp, 
       for (uint32_t v : st.tris[t]) st.tri_list[fill[v]++] = t;
   }
 
+  // BaseDomainOptions::keep_spike_deficit_deg: the spike tips, locked in every pass.
+  std::vector<uint32_t> spikes;
+  if (opt.keep_spike_deficit_deg > 0) {
+    const std::vector<double> deficit = angle_deficits(input);
+    for (uint32_t i = 0; i < comp.verts.size(); ++i)
+      if (deficit[comp.verts[i]] > opt.keep_spike_deficit_deg * M_PI / 180) spikes.push_back(i);
+  }
+
   ComponentResult res;
   // MapsDecimater runs OpenMesh's DecimaterT passes (asking again before
   // each collapse with BaseDomainOptions::recheck).
@@ -331,6 +339,8 @@ ComponentResult simplify_component(const TriMesh& input, const Component& comp, 
     while (nv > target) {
       pass_start = nv;
       for (auto v : m.vertices()) m.status(v).set_locked(false);
+      // A locked vertex is never v0 (OpenMesh's is_collapse_legal, maps::legal).
+      for (uint32_t v : spikes) m.status(vh[v]).set_locked(true);
       std::fill(std::begin(st.refused), std::end(st.refused), 0);
       std::fill(std::begin(st.flip_kind), std::end(st.flip_kind), 0);
       st.min_quality = opt.min_triangle_quality * std::pow(0.7, relax);
@@ -545,6 +555,16 @@ StatusOr<BaseDomain> assemble(const TriMesh& input, const std::vector<Component>
 }
 
 }  // namespace
+
+std::vector<double> angle_deficits(const TriMesh& mesh) {
+  std::vector<double> deficit(mesh.points.size(), 2 * M_PI);
+  for (const Face& f : mesh.faces)
+    for (int k = 0; k < 3; ++k) {
+      const Vec3 u = mesh.points[f[(k + 1) % 3]] - mesh.points[f[k]], w = mesh.points[f[(k + 2) % 3]] - mesh.points[f[k]];
+      deficit[f[k]] -= std::atan2(norm(cross(u, w)), dot(u, w));
+    }
+  return deficit;
+}
 
 StatusOr<BaseDomain> build_base_domain(const TriMesh& input, const BaseDomainOptions& opt) {
   const auto t0 = std::chrono::steady_clock::now();

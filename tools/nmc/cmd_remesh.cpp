@@ -35,6 +35,7 @@ struct RemeshArgs {
   bool flip_after_stall = false;         // BaseDomainOptions::flip_after_stall
   double lag_relax = BaseDomainOptions().lag_relax;  // BaseDomainOptions::lag_relax
   bool fan_chart_after_stall = false;                // BaseDomainOptions::fan_chart_after_stall
+  double keep_spike_deficit_deg = BaseDomainOptions().keep_spike_deficit_deg;
   std::string base_relocate;
   NormalRemeshOptions options;
 };
@@ -117,6 +118,7 @@ int run_remesh(RemeshArgs& args) {
   bo.flip_after_stall = args.flip_after_stall;
   bo.lag_relax = args.lag_relax;
   bo.fan_chart_after_stall = args.fan_chart_after_stall;
+  bo.keep_spike_deficit_deg = args.keep_spike_deficit_deg;
   bo.threads = args.options.threads;
   auto td = std::chrono::steady_clock::now();
   BaseDomain domain = value_or_throw(build_base_domain(input, bo), "base domain");
@@ -207,6 +209,7 @@ int run_remesh(RemeshArgs& args) {
                           {"flip_after_stall", args.flip_after_stall},
                           {"lag_relax", args.lag_relax},
                           {"fan_chart_after_stall", args.fan_chart_after_stall},
+                          {"keep_spike_deficit_deg", args.keep_spike_deficit_deg},
                           {"floater", args.options.floater}}},
                         {"output_vertices", mesh.points.size()},
                         {"output_faces", mesh.faces.size()},
@@ -303,6 +306,11 @@ void add_remesh_command(CLI::App& root, Commands& commands) {
   app->add_flag("--flip-after-stall", args->flip_after_stall,
                 "base simplification: once it stalls for good, flip base edges that round their two faces and "
                 "resume, while that lets collapses through (reaches smaller bases)");
+  app->add_option("--keep-spike-deficit", args->keep_spike_deficit_deg,
+                  "base simplification: input vertices with an angle deficit above this many degrees stay base "
+                  "vertices (spike tips; 0 = off)")
+      ->check(CLI::Range(0.0, 360.0))
+      ->capture_default_str();
   app->add_option("--lag-relax", args->lag_relax,
                   "base simplification: a star whose faces are L^r times smaller than the level's mean face gets "
                   "relax step r's thresholds (0 = off)")

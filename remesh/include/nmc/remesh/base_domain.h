@@ -376,6 +376,31 @@ struct BaseDomainOptions {
   // vertex per snapshot).
   bool keep_snapshots = true;
   double snapshot_shrink = 0.5;
+  // An input vertex whose angle deficit (2π minus the sum of its face
+  // angles, angle_deficits) exceeds this many degrees is never the removed
+  // vertex of a collapse (it can be the kept one), so spike tips stay base
+  // vertices: the normal mesh interpolates base vertices, and without them
+  // it cuts the tip off at every level (femur: input vertex 428, valence 3,
+  // deficit 269°, is femur's Hausdorff). 0 = off. Measured (session 14,
+  // bench_base_domain, automatic request): only camel (1 vertex above 180°,
+  // none above 240°) and femur (17 above 180°, 3 above 240°, 2 above 260°)
+  // have such vertices; the other six are byte-identical at 180 and 240.
+  // Base camel 72 -> 71 at 180; femur 108 -> 144 (180), 112 (240), 111
+  // (260), 115 (265: vertex 428 alone). Locking changes the collapse order
+  // everywhere, so the base changes far from the tips. Off by default:
+  // downstream (nmc remesh --levels 4, base / rms_rel / hausdorff_rel /
+  // non-normal % / flipped faces) femur 108 / 6.49e-4 / 9.02e-3 / 10.05 /
+  // 157 -> 144 / 6.91e-4 / 1.63e-2 / 9.57 / 208 (180), 112 / 7.75e-4 /
+  // 1.47e-2 / 10.38 / 166 (240: the tip's error is gone, but the worst
+  // point is now at wild non-normal vertices by a tunnel cluster, and a
+  // patch of 970x the median area), 111 / 7.78e-4 / 9.95e-3 / 10.22 / 173
+  // (260), 115 / 6.44e-4 / 8.46e-3 / 10.26 / 197 (265; self-intersections
+  // 445 -> 644); at 5 levels 108 / 3.39e-4 / 9.02e-3 / 6.45 / 623 -> 144 /
+  // 4.95e-4 / 1.54e-2 / 6.39 / 833 (180), 115 / 3.29e-4 / 7.95e-3 / 6.78 /
+  // 755 (265); camel at 180, 4 levels 6.12e-4 / 8.77e-3 / 9.57 / 93 ->
+  // 6.73e-4 / 1.15e-2 / 10.33 / 91, 5 levels 2.38e-4 / 7.09e-3 / 5.25 /
+  // 256 -> 2.75e-4 / 6.89e-3 / 5.69 / 259.
+  double keep_spike_deficit_deg = 0;
 };
 
 struct BaseDomain {
@@ -495,6 +520,9 @@ std::vector<double> base_face_surface_areas(const TriMesh& input, const BaseDoma
 // neighbours ring[k] (counter-clockwise) to z_k = (|r_k - c|/max)^a ·
 // exp(i·a·Σ_{l<k} θ_l), a = 2π/Σθ. Returns false if a scaled angle a·θ_k
 // is ≥ π or a ring edge is degenerate. xy gets 2·K coordinates.
+// Per input vertex: 2π minus the sum of its face angles (radians).
+std::vector<double> angle_deficits(const TriMesh& mesh);
+
 bool flatten_one_ring(const Vec3& centre, const std::vector<Vec3>& ring, std::vector<double>& xy,
                       std::vector<double>* scaled_angles = nullptr);
 
