@@ -8,6 +8,13 @@
 
 namespace nmc::base_edit {
 
+std::map<EdgeKey, std::vector<uint32_t>> faces_by_edge(const TriMesh& mesh) {
+  std::map<EdgeKey, std::vector<uint32_t>> out;
+  for (uint32_t f = 0; f < mesh.faces.size(); ++f)
+    for (int k = 0; k < 3; ++k) out[edge_key(mesh.faces[f][k], mesh.faces[f][(k + 1) % 3])].push_back(f);
+  return out;
+}
+
 bool barycentric(maps::P2 p, maps::P2 a, maps::P2 b, maps::P2 c, double out[3]) {
   const double area = maps::orient2(a, b, c);
   if (!(area > 0)) return false;

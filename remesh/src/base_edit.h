@@ -5,15 +5,25 @@
 // batch of such edits only if the global parameterization check is no worse.
 #pragma once
 
+#include <algorithm>
 #include <cstddef>
 #include <cstdint>
 #include <functional>
+#include <map>
+#include <utility>
 #include <vector>
 
 #include "maps_geometry.h"
 #include "nmc/remesh/base_domain.h"
 
 namespace nmc::base_edit {
+
+// An undirected base edge, smaller vertex first.
+using EdgeKey = std::pair<uint32_t, uint32_t>;
+inline EdgeKey edge_key(uint32_t u, uint32_t v) { return std::minmax(u, v); }
+
+// The faces beside each edge of `mesh`, in face order.
+std::map<EdgeKey, std::vector<uint32_t>> faces_by_edge(const TriMesh& mesh);
 
 // Barycentrics of p in the planar triangle (a, b, c); false if it has no
 // positive area.

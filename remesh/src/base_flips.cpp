@@ -24,8 +24,8 @@ using base_edit::barycentric;
 using base_edit::place;
 using maps::P2;
 
-using EdgeKey = std::pair<uint32_t, uint32_t>;
-EdgeKey key(uint32_t u, uint32_t v) { return std::minmax(u, v); }
+using base_edit::EdgeKey;
+using base_edit::edge_key;
 
 struct Flip {
   uint32_t f1 = 0, f2 = 0;
@@ -47,10 +47,8 @@ class Flipper {
     const TriMesh& B = d_.base;
     by_face_.assign(B.faces.size(), {});
     for (uint32_t v = 0; v < d_.input_param.size(); ++v) by_face_[d_.input_param[v].face].push_back(v);
-    std::map<EdgeKey, std::vector<uint32_t>> edge_faces;
+    const std::map<EdgeKey, std::vector<uint32_t>> edge_faces = base_edit::faces_by_edge(B);
     valence_.assign(B.points.size(), 0);
-    for (uint32_t f = 0; f < B.faces.size(); ++f)
-      for (int k = 0; k < 3; ++k) edge_faces[key(B.faces[f][k], B.faces[f][(k + 1) % 3])].push_back(f);
     edges_.clear();
     for (const auto& [e, fs] : edge_faces) {
       edges_.insert(e);
@@ -74,13 +72,13 @@ class Flipper {
     std::vector<char> used(B.faces.size(), 0);
     std::vector<Flip> out;
     for (const Cand& c : order) {
-      const std::vector<uint32_t>& fs = edge_faces[c.e];
+      const std::vector<uint32_t>& fs = edge_faces.at(c.e);
       if (used[fs[0]] || used[fs[1]]) continue;
       Flip f;
       if (!plan(c.e, fs[0], fs[1], refused, f)) continue;
       used[fs[0]] = used[fs[1]] = 1;
       edges_.erase(c.e);
-      edges_.insert(key(f.new1[0], f.new1[2]));  // (b, d)
+      edges_.insert(edge_key(f.new1[0], f.new1[2]));  // (b, d)
       --valence_[c.e.first];
       --valence_[c.e.second];
       out.push_back(std::move(f));
@@ -116,7 +114,7 @@ class Flipper {
     const uint32_t dd = F2[(corner(F2, a) + 1) % 3];
     if (F2[(corner(F2, c) + 1) % 3] != a || b == dd) return false;
     if (refused.count({a, c, b, dd}) || crease_edges_.count(e)) return false;
-    if (valence_[a] <= 3 || valence_[c] <= 3 || edges_.count(key(b, dd))) return false;
+    if (valence_[a] <= 3 || valence_[c] <= 3 || edges_.count(edge_key(b, dd))) return false;
     const Vec3 &Pa = B.points[a], &Pb = B.points[b], &Pc = B.points[c], &Pd = B.points[dd];
     const Face G1 = {b, a, dd}, G2 = {dd, c, b};
     const double q_old = std::min(quality(F1), quality(F2));
@@ -233,7 +231,7 @@ std::vector<std::pair<uint32_t, uint32_t>> crease_base_edges(const TriMesh& inpu
   };
   for (uint32_t f = 0; f < input.faces.size(); ++f)
     for (int k = 0; k < 3; ++k) {
-      const EdgeKey e = key(input.faces[f][k], input.faces[f][(k + 1) % 3]);
+      const EdgeKey e = edge_key(input.faces[f][k], input.faces[f][(k + 1) % 3]);
       const auto [it, fresh] = first_face.emplace(e, f);
       if (!fresh && dot(normal(it->second), normal(f)) < o.crease_dot) sharp[e.first] = sharp[e.second] = 1;
     }
@@ -246,7 +244,7 @@ std::vector<std::pair<uint32_t, uint32_t>> crease_base_edges(const TriMesh& inpu
       total += l;
       if (at_sharp(cv.where[i]) && at_sharp(cv.where[i + 1])) on += l;
     }
-    if (total > 0 && on > o.max_crease_share * total) out.push_back(key(cv.a, cv.c));
+    if (total > 0 && on > o.max_crease_share * total) out.push_back(edge_key(cv.a, cv.c));
   }
   return out;
 }

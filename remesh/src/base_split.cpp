@@ -29,8 +29,8 @@ using base_edit::barycentric;
 using base_edit::place;
 using maps::P2;
 
-using EdgeKey = std::pair<uint32_t, uint32_t>;
-EdgeKey key(uint32_t u, uint32_t v) { return std::minmax(u, v); }
+using base_edit::EdgeKey;
+using base_edit::edge_key;
 
 // A planned split. The new faces are named by slot: 0 = (a,m,b) (replaces
 // f1), 1 = (m,c,b), 2 = (c,m,d) (appended), 3 = (m,a,d) (replaces f2); m and
@@ -58,14 +58,12 @@ class Splitter {
     const double reference =
         o_.relative_to_mean ? std::accumulate(w.begin(), w.end(), 0.0) / double(std::max<size_t>(1, w.size())) : median(w);
     const double threshold = o_.max_ratio * reference;
-    std::map<EdgeKey, std::vector<uint32_t>> edge_faces;
-    for (uint32_t f = 0; f < B.faces.size(); ++f)
-      for (int k = 0; k < 3; ++k) edge_faces[key(B.faces[f][k], B.faces[f][(k + 1) % 3])].push_back(f);
+    const std::map<EdgeKey, std::vector<uint32_t>> edge_faces = base_edit::faces_by_edge(B);
     std::map<EdgeKey, double> length;
     for (const BaseDomain::Curve& cv : d_.curves) {
       double l = 0;
       for (size_t i = 0; i + 1 < cv.points.size(); ++i) l += norm(cv.points[i + 1] - cv.points[i]);
-      length[key(cv.a, cv.c)] = l;
+      length[edge_key(cv.a, cv.c)] = l;
     }
     std::vector<std::pair<double, uint32_t>> order;
     for (uint32_t f = 0; f < B.faces.size(); ++f)
@@ -80,7 +78,7 @@ class Splitter {
       if (used[f]) continue;
       std::vector<std::pair<double, EdgeKey>> edges;
       for (int k = 0; k < 3; ++k) {
-        const EdgeKey e = key(B.faces[f][k], B.faces[f][(k + 1) % 3]);
+        const EdgeKey e = edge_key(B.faces[f][k], B.faces[f][(k + 1) % 3]);
         const auto it = length.find(e);
         const double l = it != length.end() ? it->second : norm(B.points[e.first] - B.points[e.second]);
         edges.push_back({l, e});
@@ -89,7 +87,7 @@ class Splitter {
         return x.first != y.first ? x.first > y.first : x.second < y.second;
       });
       for (const auto& [l, e] : edges) {
-        const std::vector<uint32_t>& fs = edge_faces[e];
+        const std::vector<uint32_t>& fs = edge_faces.at(e);
         if (fs.size() != 2 || used[fs[0]] || used[fs[1]] || refused.count(e)) continue;
         Split s;
         if (!plan(e, fs[0], fs[1], s)) continue;
@@ -331,7 +329,7 @@ Status split_base_edges(const TriMesh& input, BaseDomain& d, const BaseSplitOpti
         input, d, splits.size(),
         [&](size_t i, bool forward) { splitter.apply(splits[i], forward), on[i] = forward; },
         [&](size_t i) {
-          refused.insert(key(splits[i].a, splits[i].c));
+          refused.insert(edge_key(splits[i].a, splits[i].c));
           ++st.refused_by_check;
         },
         best);
