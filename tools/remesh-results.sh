@@ -209,6 +209,25 @@ EOF
   the diagonal); the error is chord error of those long faces (armadillo: longest level-4 face
   5.5e-2 of the diagonal, median 5e-3). At 4 levels the RMS
   target needs base faces of even surface area (the base domain) or adaptive refinement.
+- **Base edge splits** (`nmc remesh --base-split --base-split-measure chord`, off by default;
+  remesh/src/base_split.cpp): after the simplification, the longest edge of each base face carrying
+  more than 4× the median face's chord measure (input area × mean squared distance to the face's
+  plane) is split at the input vertex nearest its parametric midpoint, up to 1.5× the base. At 4
+  levels RMS/diag falls on all eight meshes (femur 6.48e-4 → 4.16e-4 at 162 base vertices,
+  armadillo 8.87e-4 → 4.08e-4 at 155, camel 6.14e-4 → 4.57e-4 at 108), but mostly by the added
+  vertices: against the unsplit remesher at the same base size it wins where the simplification
+  crowds its vertices (femur −25 %, armadillo −35 %, camel −30 %) and loses where it places them
+  well (bunny00 +27 %, elephant +57 %; at 5 levels elephant 4.27e-4 → 5.02e-4), with more flipped
+  faces and self-intersections (femur 158 → 219, 483 → 821). Femur's patch area max/median
+  goes 599 → 98, which is still far from the balanced spread (`tests/bench_error_sources`).
+- **Why femur's base crowds around its tunnels** (session 14, measured in the simplification): the
+  vertices near the main tunnel stop coarsening after 8 passes (240 → 145 level vertices within
+  0.04 of it, then 145 until pass 22 while the mesh goes 881 → 398) under the strict shape tests,
+  and when the thresholds finally relax the parameter-domain flip check refuses the stars there:
+  the z^a chart scales every angle at the removed vertex by 2π/Σθ, and the refusal rate grows
+  with |Σθ − 2π| (25 % near 2π, 83 % below 0.7·2π, 97 % above 1.5·2π). `--lag-relax 3` and
+  `--fan-chart-after-stall` (off by default) take femur 108 → 86 and camel 72 → 63 base vertices,
+  but the cluster still holds 35 of them and femur's remesh gets worse (4 levels 6.48e-4 → 8.59e-4).
 EOF
 } > "$OUT.tmp"
 mv "$OUT.tmp" "$OUT"
