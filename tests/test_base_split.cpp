@@ -192,6 +192,21 @@ TEST_CASE("base splits: the cap on added vertices", "[base_split]") {
   CHECK(st.splits <= size_t(0.25 * double(n)));
 }
 
+TEST_CASE("base splits refuse a negative ratio or added share, and leave the domain alone", "[base_split]") {
+  const TriMesh mesh = capped_sphere();
+  BaseDomain d = base_of(mesh, 24);
+  const TriMesh before = d.base;
+  for (const auto& [ratio, added] : {std::pair{-1.0, 0.5}, std::pair{4.0, -0.5}, std::pair{4.0, double(NAN)}}) {
+    BaseSplitOptions o;
+    o.enabled = true;
+    o.max_ratio = ratio;
+    o.max_added_fraction = added;
+    CHECK_FALSE(split_base_edges(mesh, d, o).is_ok());
+    CHECK(d.base.points.size() == before.points.size());
+    CHECK(d.base.faces == before.faces);
+  }
+}
+
 TEST_CASE("base splits are a no-op when off, and refuse a bad domain", "[base_split]") {
   test::check_base_pass_off_and_refusal([](const TriMesh& mesh, BaseDomain& d, bool enabled, size_t* splits) {
     BaseSplitOptions o;

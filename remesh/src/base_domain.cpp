@@ -343,8 +343,7 @@ ComponentResult simplify_component(const TriMesh& input, const Component& comp, 
       for (uint32_t v : spikes) m.status(vh[v]).set_locked(true);
       std::fill(std::begin(st.refused), std::end(st.refused), 0);
       std::fill(std::begin(st.flip_kind), std::end(st.flip_kind), 0);
-      st.min_quality = opt.min_triangle_quality * std::pow(0.7, relax);
-      st.min_dot = std::max(-0.95, opt.min_normal_dot - 0.3 * relax);
+      st.relaxed_thresholds(relax, st.min_quality, st.min_dot);
       st.patch_check = opt.refuse_base_flips && opt.refuse_flips;
       // Beyond the loosest step (BaseDomainOptions::relax_folds_after_stall):
       // no normal-dot test, the base-flip test instead.

@@ -114,6 +114,7 @@ void finish(const TriMesh& input, BaseDomain& d) {
   compute_curves(input, d);
   if (!d.snapshots.empty()) {
     d.snapshots.back().mesh = d.base;
+    d.snapshots.back().to_input = d.base_to_input;
     d.snapshots.back().input_param = d.input_param;
   }
 }

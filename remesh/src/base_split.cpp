@@ -44,6 +44,12 @@ struct Split {
   uint32_t m = 0, f3 = 0;  // set by apply
 };
 
+double median(std::vector<double> w) {
+  if (w.empty()) return 0;
+  std::nth_element(w.begin(), w.begin() + w.size() / 2, w.end());
+  return w[w.size() / 2];
+}
+
 class Splitter {
  public:
   Splitter(const TriMesh& input, BaseDomain& d, const BaseSplitOptions& o) : in_(input), d_(d), o_(o), incidence_(input) {}
@@ -134,12 +140,6 @@ class Splitter {
   }
 
  private:
-  static double median(std::vector<double> w) {
-    if (w.empty()) return 0;
-    std::nth_element(w.begin(), w.begin() + w.size() / 2, w.end());
-    return w[w.size() / 2];
-  }
-
   bool plan(EdgeKey e, uint32_t fa, uint32_t fb, Split& s) const {
     const TriMesh& B = d_.base;
     uint32_t a = e.first, c = e.second;
@@ -274,11 +274,10 @@ class Splitter {
   std::vector<std::vector<uint32_t>> by_face_;
 };
 
-double max_over_median(std::vector<double> w) {
+double max_over_median(const std::vector<double>& w) {
   if (w.empty()) return 0;
-  const double mx = *std::max_element(w.begin(), w.end());
-  std::nth_element(w.begin(), w.begin() + w.size() / 2, w.end());
-  return w[w.size() / 2] > 0 ? mx / w[w.size() / 2] : 0;
+  const double mid = median(w);
+  return mid > 0 ? *std::max_element(w.begin(), w.end()) / mid : 0;
 }
 
 }  // namespace
@@ -310,6 +309,9 @@ Status split_base_edges(const TriMesh& input, BaseDomain& d, const BaseSplitOpti
                        input.points.size());
   if (d.base_to_input.size() != d.base.points.size() || d.input_to_base.size() != input.points.size())
     return NMC_FAILURE(kInvalidArgument, "base splits: base/input vertex maps do not match the meshes");
+  if (!(o.max_ratio >= 0) || !(o.max_added_fraction >= 0) || !(o.max_added_fraction <= 1e6))
+    return NMC_FAILURE(kInvalidArgument, "base splits: ratio %g and added fraction %g must be non-negative", o.max_ratio,
+                       o.max_added_fraction);
   st.ratio_before = st.ratio_after = max_over_median(base_split_measure(input, d, o.measure));
   if (!o.enabled) {
     if (stats) *stats = st;
@@ -320,6 +322,9 @@ Status split_base_edges(const TriMesh& input, BaseDomain& d, const BaseSplitOpti
   Splitter splitter(input, d, o);
   std::set<EdgeKey> refused;
   for (int round = 0; round < o.max_rounds && st.splits < cap; ++round) {
+    // keep_checked's last score may have been of a batch it undid: this
+    // round's edge lengths read the curves of the kept state.
+    if (round > 0) compute_curves(input, d);
     std::vector<Split> splits = splitter.candidates(refused, cap - st.splits);
     if (splits.empty()) break;
     ++st.rounds;
@@ -341,12 +346,8 @@ Status split_base_edges(const TriMesh& input, BaseDomain& d, const BaseSplitOpti
       if (on[i]) made.push_back({splits[i].m, i});
     std::sort(made.begin(), made.end());
     for (const auto& [m, i] : made) st.kept.push_back({splits[i].a, splits[i].c});
-    // keep_checked's last score may have been of a batch it undid: the
-    // next round's edge lengths read the curves of the kept state.
-    compute_curves(input, d);
   }
   base_edit::finish(input, d);
-  if (!d.snapshots.empty()) d.snapshots.back().to_input = d.base_to_input;
   st.ratio_after = max_over_median(base_split_measure(input, d, o.measure));
   if (stats) *stats = st;
   return Status::ok();

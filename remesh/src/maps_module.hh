@@ -63,6 +63,11 @@ struct MapsState {
   // own step is lower. quality0 / dot0: the unrelaxed thresholds.
   double lag_relax = 0, mean_face_area = 0, quality0 = 0.2, dot0 = 0.2;
   int relax = 0, max_lag_relax = 5;
+  // The shape thresholds of relax step r (BaseDomainOptions::max_relax_steps).
+  void relaxed_thresholds(int r, double& quality, double& dot) const {
+    quality = quality0 * std::pow(0.7, r);
+    dot = std::max(-0.95, dot0 - 0.3 * r);
+  }
   int repair_rounds = 0;  // BaseDomainOptions::flip_repair_rounds
   bool id_ties = true;    // BaseDomainOptions::id_ties
   bool wide_check = true; // BaseDomainOptions::wide_flip_check
@@ -1211,8 +1216,7 @@ class ModMapsT : public OpenMesh::Decimater::ModBaseT<MeshT> {
     if (!(lag > st.lag_relax)) return;
     const int r = std::min(st.max_lag_relax, int(std::floor(std::log(lag) / std::log(st.lag_relax))));
     if (r <= st.relax) return;
-    min_q = st.quality0 * std::pow(0.7, r);
-    min_d = std::max(-0.95, st.dot0 - 0.3 * r);
+    st.relaxed_thresholds(r, min_q, min_d);
   }
   static constexpr int kUntangled = 8;  // record_chart: chart + kUntangled = relocate_untangled's points
   // The chart legal() last accepted for a half-edge (-1: the default one).

@@ -50,10 +50,10 @@ void add_base_split_options(CLI::App* app, BaseSplitOptions& o) {
                 "--base-split-ratio times the median face's measure (off by default)");
   app->add_option("--base-split-ratio", o.max_ratio,
                   "base splits: split while the heaviest face exceeds this multiple of the median")
-      ->capture_default_str();
+      ->capture_default_str()->check(CLI::Range(0.0, 1e6));
   app->add_option("--base-split-max-added", o.max_added_fraction,
                   "base splits: add at most this share of the base's vertex count")
-      ->capture_default_str();
+      ->capture_default_str()->check(CLI::Range(0.0, 100.0));
   app->add_option_function<std::string>(
          "--base-split-measure",
          [&o](const std::string& m) {
