@@ -8,7 +8,8 @@
 //                     [--area-weight W] [--area-power P] [--area-cap C] [--repair ROUNDS] [--recheck|--no-recheck]
 //                     [--id-ties|--no-id-ties] [--narrow] [--retry-charts N]
 //                     [--refuse-base-flips] [--[no-]pass-unchartable] [--[no-]untangle] [--[no-]relax-folds] [--threads T]
-//                     [--stall-flips] [--stall-flip-gain G] [--lag-relax L] [--fan-chart] [--keep-spike DEG]
+//                     [--stall-flips] [--stall-flip-gain G] [--lag-relax L] [--fan-chart] [--harmonic-fan-chart]
+//                     [--weighted-chart] [--keep-spike DEG]
 //                     [--chart-memo 0|1|2] [--vis PREFIX] mesh.obj ...
 // A base that stopped above its request prints the last pass's refusals by test.
 // "area max/med" is the max/median input surface area carried by a base face
@@ -119,6 +120,8 @@ int main(int argc, char** argv) {
     else if (a == "--stall-flips") g_opt.flip_after_stall = true;
     else if (a == "--stall-flip-gain" && i + 1 < argc) g_opt.stall_flip_min_gain = std::strtod(argv[++i], nullptr);
     else if (a == "--fan-chart") g_opt.fan_chart_after_stall = true;
+    else if (a == "--harmonic-fan-chart") g_opt.harmonic_fan_chart_after_stall = true;
+    else if (a == "--weighted-chart") g_opt.weighted_chart_after_stall = true;
     else if (a == "--keep-spike" && i + 1 < argc) g_opt.keep_spike_deficit_deg = std::strtod(argv[++i], nullptr);
     else if (a == "--lag-relax" && i + 1 < argc) g_opt.lag_relax = std::strtod(argv[++i], nullptr);
     else if (a == "--threads" && i + 1 < argc) g_opt.threads = std::atoi(argv[++i]);

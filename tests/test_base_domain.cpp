@@ -732,6 +732,70 @@ TEST_CASE("the fan chart after a stall leaves runs that do not stall unchanged",
   check_unchanged_without_stall(12, &BaseDomainOptions::fan_chart_after_stall);
 }
 
+// BaseDomainOptions::harmonic_fan_chart_after_stall: once the simplification
+// has stalled with collapses refused because the z^a chart of the star would
+// flip input triangles, such a collapse also tries the fan chart with v0 at
+// the cotangent-weighted mean of its ring (the place that distorts the old
+// faces least). Measured (session 15): this two-hole slab stalls at 16 base
+// vertices for a request of 15 without it (and with the weighted chart
+// alone) and reaches 15 with it, every parameterization invariant holding.
+TEST_CASE("the harmonic fan chart after a stall reaches the request", "[base_domain]") {
+  BaseDomainOptions opt;
+  opt.base_vertices = 15;
+  check_option_reaches_request(test::genus_slab(2, 2), opt, &BaseDomainOptions::harmonic_fan_chart_after_stall,
+                               "genus_slab(2, 2), harmonic fan chart");
+}
+
+// A run that does not stall never tries it: the same base either way.
+TEST_CASE("the harmonic fan chart after a stall leaves runs that do not stall unchanged", "[base_domain]") {
+  check_unchanged_without_stall(12, &BaseDomainOptions::harmonic_fan_chart_after_stall);
+}
+
+// BaseDomainOptions::weighted_chart_after_stall: the z^a angles at v0 scaled
+// unevenly, the faces that carry removed vertices keeping nearly their 3D
+// shape. Measured (session 15): this three-hole slab stalls at 26 base
+// vertices for a request of 24 without it and reaches 24 with it, every
+// parameterization invariant holding.
+TEST_CASE("the weighted chart after a stall reaches the request", "[base_domain]") {
+  BaseDomainOptions opt;
+  opt.base_vertices = 24;
+  check_option_reaches_request(test::genus_slab(3, 3), opt, &BaseDomainOptions::weighted_chart_after_stall,
+                               "genus_slab(3, 3), weighted chart");
+}
+
+// A run that does not stall never tries it: the same base either way.
+TEST_CASE("the weighted chart after a stall leaves runs that do not stall unchanged", "[base_domain]") {
+  check_unchanged_without_stall(12, &BaseDomainOptions::weighted_chart_after_stall);
+}
+
+// flatten_ring_weighted: the angles sum to 2π, equal weights give the z^a
+// angles, and a face with a much smaller weight keeps its 3D angle more
+// nearly than under the z^a map.
+TEST_CASE("the weighted flattening spreads the cone angle by weight", "[base_domain]") {
+  const Vec3 c{0, 0, 0.4};  // a cone: the angles at c sum to less than 2π
+  std::vector<Vec3> ring;
+  for (int k = 0; k < 6; ++k) ring.push_back(Vec3{std::cos(k * M_PI / 3), std::sin(k * M_PI / 3), 0});
+  std::vector<maps::P2> za, zw;
+  std::vector<double> scaled;
+  REQUIRE(maps::flatten_ring(c, ring, za, &scaled));
+  auto angle_at = [](const std::vector<maps::P2>& z, size_t k) {
+    const maps::P2 a = z[k], b = z[(k + 1) % z.size()];
+    double t = std::atan2(b.y, b.x) - std::atan2(a.y, a.x);
+    while (t <= 0) t += 2 * M_PI;
+    return t;
+  };
+  REQUIRE(maps::flatten_ring_weighted(c, ring, std::vector<double>(6, 1.0), zw));
+  for (size_t k = 0; k < 6; ++k) CHECK(std::abs(angle_at(zw, k) - scaled[k]) < 1e-9);
+  std::vector<double> g(6, 1.0);
+  g[2] = 0.01;
+  REQUIRE(maps::flatten_ring_weighted(c, ring, g, zw));
+  double sum = 0;
+  for (size_t k = 0; k < 6; ++k) sum += angle_at(zw, k);
+  CHECK(std::abs(sum - 2 * M_PI) < 1e-9);
+  const double theta2 = std::atan2(norm(cross(ring[2] - c, ring[3] - c)), dot(ring[2] - c, ring[3] - c));
+  CHECK(std::abs(angle_at(zw, 2) - theta2) < 0.05 * std::abs(scaled[2] - theta2));
+}
+
 // BaseDomainOptions::lag_relax: a star whose faces are much smaller than
 // the level's mean face (a region the strict thresholds left behind) is
 // judged with relaxed thresholds before the whole mesh stalls. Measured

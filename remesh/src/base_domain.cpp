@@ -261,6 +261,7 @@ ComponentResult simplify_component(const TriMesh& input, const Component& comp, 
   st.chart_memo = opt.chart_memo;
   st.lag_relax = opt.lag_relax;
   st.fan_chart = false;  // from the first stall on (fan_chart_after_stall)
+  st.harmonic_fan_chart = st.weighted_chart = false;  // likewise
   st.max_lag_relax = opt.max_relax_steps;
   st.quality0 = opt.min_triangle_quality;
   st.dot0 = opt.min_normal_dot;
@@ -387,6 +388,15 @@ ComponentResult simplify_component(const TriMesh& input, const Component& comp, 
         // (BaseDomainOptions::fan_chart_after_stall).
         if (relax >= opt.max_relax_steps && opt.fan_chart_after_stall && !st.fan_chart && st.refused[14] > 0) {
           st.fan_chart = true;
+          continue;
+        }
+        if (relax >= opt.max_relax_steps && opt.harmonic_fan_chart_after_stall && !st.harmonic_fan_chart &&
+            st.refused[14] > 0) {
+          st.harmonic_fan_chart = true;
+          continue;
+        }
+        if (relax >= opt.max_relax_steps && opt.weighted_chart_after_stall && !st.weighted_chart && st.refused[14] > 0) {
+          st.weighted_chart = true;
           continue;
         }
         // Stalled there with param_flip refusals: triangles that had no chart

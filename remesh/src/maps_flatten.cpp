@@ -44,6 +44,57 @@ bool flatten_ring(const Vec3& centre, const std::vector<Vec3>& ring, std::vector
   return ok;
 }
 
+bool flatten_ring_weighted(const Vec3& centre, const std::vector<Vec3>& ring, const std::vector<double>& g,
+                           std::vector<P2>& z) {
+  const size_t K = ring.size();
+  z.assign(K, P2{});
+  if (K < 3 || g.size() != K) return false;
+  double rmax = 0, total = 0;
+  static thread_local std::vector<double> theta, radius;
+  theta.resize(K);
+  radius.resize(K);
+  for (size_t k = 0; k < K; ++k) {
+    const Vec3 e1 = ring[k] - centre, e2 = ring[(k + 1) % K] - centre;
+    radius[k] = norm(e1);
+    if (!(radius[k] > 0) || !(g[k] > 0)) return false;
+    theta[k] = std::atan2(norm(cross(e1, e2)), dot(e1, e2));
+    rmax = std::max(rmax, radius[k]);
+    total += theta[k];
+  }
+  if (!(total > 0) || !std::isfinite(total)) return false;
+  // Σ θ_k·exp(λ·g_k) increases with λ: bracket 2π, then bisect (a fixed
+  // number of steps, so the result is the same on every run).
+  auto sum_at = [&](double lambda) {
+    double s = 0;
+    for (size_t k = 0; k < K; ++k) s += theta[k] * std::exp(lambda * g[k]);
+    return s;
+  };
+  double lo = 0, hi = 0;
+  if (total < 2 * M_PI) {
+    hi = 1;
+    while (sum_at(hi) < 2 * M_PI)
+      if ((hi *= 2) > 1e6) return false;
+  } else {
+    lo = -1;
+    while (sum_at(lo) > 2 * M_PI)
+      if ((lo *= 2) < -1e6) return false;
+  }
+  for (int i = 0; i < 100; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    (sum_at(mid) < 2 * M_PI ? lo : hi) = mid;
+  }
+  const double lambda = 0.5 * (lo + hi), norm_to_2pi = 2 * M_PI / sum_at(lambda);
+  double phi = 0;
+  for (size_t k = 0; k < K; ++k) {
+    const double r = radius[k] / rmax;
+    z[k] = P2{r * std::cos(phi), r * std::sin(phi)};
+    const double s = theta[k] * std::exp(lambda * g[k]) * norm_to_2pi;
+    if (!(s < M_PI - 1e-9)) return false;  // inverts its flat triangle
+    phi += s;
+  }
+  return true;
+}
+
 HalfEdges::HalfEdges(const TriMesh& m) : mesh(&m) {
   // Opposite of u→v: the least half-edge v→u (what a map from (from, to)
   // keeping each key's first half-edge gives), found by a binary search in

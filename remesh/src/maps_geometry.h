@@ -128,4 +128,13 @@ struct Unfolding {
 bool flatten_ring(const Vec3& centre, const std::vector<Vec3>& ring, std::vector<P2>& z,
                   std::vector<double>* scaled_angles = nullptr, double radius_power = 1.0);
 
+// The ring's angles at the centre scaled unevenly, θ_k·exp(λ·g_k) with λ
+// such that they sum to 2π (g ≡ 1 gives the z^a angles), and the radii
+// linear (|r_k − c| / max): a face with g_k small keeps nearly its 3D shape
+// (it is congruent to it, scaled, where θ_k·exp(λ·g_k) = θ_k) and the faces
+// with larger g_k absorb the cone angle 2π − Σθ. g_k > 0. False if a scaled
+// angle is ≥ π or a ring edge is degenerate.
+bool flatten_ring_weighted(const Vec3& centre, const std::vector<Vec3>& ring, const std::vector<double>& g,
+                           std::vector<P2>& z);
+
 }  // namespace nmc::maps

@@ -76,6 +76,8 @@ struct MapsState {
   int retry_charts = 0;     // BaseDomainOptions::retry_charts, once the simplification stalled
   bool untangle = false;    // BaseDomainOptions::untangle_after_stall, once the simplification stalled
   bool fan_chart = false;   // BaseDomainOptions::fan_chart_after_stall, once the simplification stalled
+  bool harmonic_fan_chart = false;  // BaseDomainOptions::harmonic_fan_chart_after_stall, likewise
+  bool weighted_chart = false;      // BaseDomainOptions::weighted_chart_after_stall, likewise
   size_t untangled = 0;     // collapses accepted with untangled points
   size_t other_charts = 0;  // collapses accepted in a chart other than the default
   size_t inconsistent = 0;  // bookkeeping mismatches (should stay 0)
@@ -1007,7 +1009,9 @@ class ModMapsT : public OpenMesh::Decimater::ModBaseT<MeshT> {
   // fan from z_0 is valid, 0 if not, -1 if a scaled angle is ≥ π.
   int chart_with_power(const Vec3& p0, int i) {
     const size_t K = ring_.size();
-    if (i == kFanChart) return fan_chart();
+    if (i == kFanChart) return fan_chart(nullptr);
+    if (i == kHarmonicFanChart) return fan_chart(&p0);
+    if (i == kWeightedChart) return weighted_chart(p0);
     if (!flatten_ring(p0, pos_, z_, nullptr, chart_powers_[i])) return -1;
     double scale2 = 0;
     for (const P2& z : z_) scale2 = std::max(scale2, dot2(z, z));
@@ -1023,18 +1027,28 @@ class ModMapsT : public OpenMesh::Decimater::ModBaseT<MeshT> {
   // same faces isometrically, so the new side adds no distortion; the old
   // star's faces take it all. 1 if the old faces (v0, r_k, r_{k+1}) and the
   // fan are counter-clockwise there, else 0.
-  static constexpr int kFanChart = 5;
-  int fan_chart() {
+  // With p0 (BaseDomainOptions::harmonic_fan_chart_after_stall), v0 goes
+  // instead where the old faces are least distorted: the cotangent-weighted
+  // mean of the ring (the weights of v0's 3D star), which minimises their
+  // Dirichlet energy, 3D face -> chart, over v0's place; the mean-value
+  // weights (positive) if the cotangent ones do not sum to a positive number.
+  static constexpr int kFanChart = 5, kHarmonicFanChart = 6;
+  int fan_chart(const Vec3* p0) {
     const size_t K = ring_.size();
     if (!fan_layout()) return 0;
-    double a2 = 0, cx = 0, cy = 0;
-    for (size_t k = 0; k < K; ++k) {
-      const P2 &p = z_[k], &q = z_[(k + 1) % K];
-      const double w = p.x * q.y - q.x * p.y;
-      a2 += w, cx += (p.x + q.x) * w, cy += (p.y + q.y) * w;
+    P2 c{0, 0};
+    if (p0) {
+      if (!fan_centre(*p0, c)) return 0;
+    } else {
+      double a2 = 0, cx = 0, cy = 0;
+      for (size_t k = 0; k < K; ++k) {
+        const P2 &p = z_[k], &q = z_[(k + 1) % K];
+        const double w = p.x * q.y - q.x * p.y;
+        a2 += w, cx += (p.x + q.x) * w, cy += (p.y + q.y) * w;
+      }
+      if (!(a2 > 0)) return 0;
+      c = P2{cx / (3 * a2), cy / (3 * a2)};
     }
-    if (!(a2 > 0)) return 0;
-    const P2 c{cx / (3 * a2), cy / (3 * a2)};
     double scale2 = 0;
     for (P2& z : z_) z = z - c, scale2 = std::max(scale2, dot2(z, z));
     const double eps = 2 * state_->fan_epsilon * scale2;
@@ -1042,6 +1056,50 @@ class ModMapsT : public OpenMesh::Decimater::ModBaseT<MeshT> {
       if (!(orient2(P2{0, 0}, z_[k], z_[(k + 1) % K]) > eps)) return 0;
     for (size_t k = 1; k + 1 < K; ++k)
       if (!(orient2(z_[0], z_[k], z_[k + 1]) > eps)) return 0;
+    return 1;
+  }
+
+  // fan_chart's harmonic place of v0 (at p0 in 3D) among z_ (the fan layout).
+  bool fan_centre(const Vec3& p0, P2& c) const {
+    const size_t K = ring_.size();
+    auto cot = [](const Vec3& a, const Vec3& b) {  // cotangent of the angle between a and b
+      const double s = norm(cross(a, b));
+      return s > 0 ? dot(a, b) / s : 0.0;
+    };
+    for (int kind = 0; kind < 2; ++kind) {
+      double sw = 0;
+      P2 sum{0, 0};
+      for (size_t k = 0; k < K; ++k) {
+        const Vec3 &r = pos_[k], &next = pos_[(k + 1) % K], &prev = pos_[(k + K - 1) % K];
+        // Edge (v0, r_k): opposite angles at r_{k+1} and r_{k-1}; or tan(α/2) at v0.
+        const double w = kind == 0 ? cot(p0 - next, r - next) + cot(p0 - prev, r - prev)
+                                   : maps::mean_value_half_weight(p0, r, next) + maps::mean_value_half_weight(p0, r, prev);
+        sw += w;
+        sum = sum + w * z_[k];
+      }
+      if (sw > 0 && std::isfinite(sw)) {
+        c = (1.0 / sw) * sum;
+        return true;
+      }
+    }
+    return false;
+  }
+
+  // BaseDomainOptions::weighted_chart_after_stall: the angles at v0 scaled
+  // unevenly (flatten_ring_weighted), g_k = 1 / (1 + n_k) for old face f_k
+  // carrying n_k removed vertices, so the faces that carry points keep
+  // nearly their 3D shape and the empty ones absorb the cone angle 2π − Σθ.
+  // 1 if the fan from z_0 is valid, else 0.
+  static constexpr int kWeightedChart = 7;
+  int weighted_chart(const Vec3& p0) {
+    const size_t K = ring_.size();
+    weights_.resize(K);
+    for (size_t k = 0; k < K; ++k) weights_[k] = 1.0 / (1.0 + double(state_->carried[faces_[k]].size()));
+    if (!flatten_ring_weighted(p0, pos_, weights_, z_)) return 0;
+    double scale2 = 0;
+    for (const P2& z : z_) scale2 = std::max(scale2, dot2(z, z));
+    for (size_t k = 1; k + 1 < K; ++k)
+      if (!(orient2(z_[0], z_[k], z_[k + 1]) > 2 * state_->fan_epsilon * scale2)) return 0;
     return 1;
   }
 
@@ -1182,9 +1240,13 @@ class ModMapsT : public OpenMesh::Decimater::ModBaseT<MeshT> {
         flat = relocate_checked(ci);
         chart = i;
       }
-    if (!flat && state_->fan_chart && !(state_->area_cap > 0) && chart_with_power(to_vec(ci.p0), kFanChart) > 0) {
-      flat = relocate_checked(ci);
-      if (flat) chart = kFanChart;
+    // Charts closer to the level charts' isometric unfoldings
+    // (BaseDomainOptions::fan_chart_after_stall and the two after it).
+    const bool other_chart[3] = {state_->fan_chart, state_->harmonic_fan_chart, state_->weighted_chart};
+    for (int i = 0; i < 3 && !flat; ++i) {
+      if (!other_chart[i] || state_->area_cap > 0) continue;
+      const int which = kFanChart + i;
+      if (chart_with_power(to_vec(ci.p0), which) > 0 && (flat = relocate_checked(ci))) chart = which;
       else chart_with_power(to_vec(ci.p0), first_chart);  // z_ back to the default chart
     }
     // Still flipped after a stall (MapsState::untangle): the default chart
@@ -1269,6 +1331,7 @@ class ModMapsT : public OpenMesh::Decimater::ModBaseT<MeshT> {
   };
   std::vector<Candidate> candidates_;
   std::vector<int8_t> chart_of_;  // record_chart: per half-edge
+  std::vector<double> weights_;   // weighted_chart's g_k
   std::vector<int> ring_, faces_;
   std::vector<typename MeshT::FaceHandle> outer_;
   std::vector<Vec3> pos_, old_n_, outer_n_, patch_;

@@ -35,6 +35,8 @@ struct RemeshArgs {
   bool flip_after_stall = false;         // BaseDomainOptions::flip_after_stall
   double lag_relax = BaseDomainOptions().lag_relax;  // BaseDomainOptions::lag_relax
   bool fan_chart_after_stall = false;                // BaseDomainOptions::fan_chart_after_stall
+  bool harmonic_fan_chart_after_stall = false;       // BaseDomainOptions::harmonic_fan_chart_after_stall
+  bool weighted_chart_after_stall = false;           // BaseDomainOptions::weighted_chart_after_stall
   double keep_spike_deficit_deg = BaseDomainOptions().keep_spike_deficit_deg;
   std::string base_relocate;
   NormalRemeshOptions options;
@@ -118,6 +120,8 @@ int run_remesh(RemeshArgs& args) {
   bo.flip_after_stall = args.flip_after_stall;
   bo.lag_relax = args.lag_relax;
   bo.fan_chart_after_stall = args.fan_chart_after_stall;
+  bo.harmonic_fan_chart_after_stall = args.harmonic_fan_chart_after_stall;
+  bo.weighted_chart_after_stall = args.weighted_chart_after_stall;
   bo.keep_spike_deficit_deg = args.keep_spike_deficit_deg;
   bo.threads = args.options.threads;
   auto td = std::chrono::steady_clock::now();
@@ -209,6 +213,8 @@ int run_remesh(RemeshArgs& args) {
                           {"flip_after_stall", args.flip_after_stall},
                           {"lag_relax", args.lag_relax},
                           {"fan_chart_after_stall", args.fan_chart_after_stall},
+                          {"harmonic_fan_chart_after_stall", args.harmonic_fan_chart_after_stall},
+                          {"weighted_chart_after_stall", args.weighted_chart_after_stall},
                           {"keep_spike_deficit_deg", args.keep_spike_deficit_deg},
                           {"floater", args.options.floater}}},
                         {"output_vertices", mesh.points.size()},
@@ -318,6 +324,12 @@ void add_remesh_command(CLI::App& root, Commands& commands) {
   app->add_flag("--fan-chart-after-stall", args->fan_chart_after_stall,
                 "base simplification: once it stalls, a collapse refused for parameter-domain flips also tries the "
                 "new fan unfolded isometrically as its chart (reaches smaller bases)");
+  app->add_flag("--harmonic-fan-chart-after-stall", args->harmonic_fan_chart_after_stall,
+                "base simplification: once it stalls, such a collapse also tries the fan chart with the removed "
+                "vertex at the cotangent-weighted mean of its ring");
+  app->add_flag("--weighted-chart-after-stall", args->weighted_chart_after_stall,
+                "base simplification: once it stalls, such a collapse also tries the z^a chart with the cone angle "
+                "taken up by the faces that carry the fewest points");
   app->add_flag("--finest-fold-check", args->options.finest_fold_check,
                 "on the finest level also revert vertices whose child faces fold in the parameter plane");
   app->add_flag("--naive", args->options.naive, "naive piercing against the whole mesh (no parameterization)");

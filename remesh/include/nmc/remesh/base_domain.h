@@ -249,6 +249,61 @@ struct BaseDomainOptions {
   // 9.10 / 76 / 232 at 63 (better than at 72), femur 8.59e-4 / 15.79 / 262
   // / 861 at 86.
   bool fan_chart_after_stall = false;
+  // Two more charts for a stalled collapse whose z^a chart (and fan chart,
+  // if on) flips input triangles, tried in this order once the
+  // simplification has stalled again with param_flip refusals. Why the z^a
+  // chart flips there: the flip check must stay as it is (it is the final
+  // check's definition, maps_orient.h, so check_parameterization counts
+  // what it lets through), but the chart the points are relocated in is
+  // free: any chart with counter-clockwise old faces and a valid fan maps
+  // the old star onto the new fan bijectively. The closer the chart is to
+  // the check's isometric unfoldings, the fewer flips it shows.
+  // harmonic_fan_chart_after_stall: the fan chart with v0 at the
+  // cotangent-weighted mean of its ring (the place that distorts the old
+  // faces least, in the Dirichlet sense) instead of the ring's centroid.
+  // weighted_chart_after_stall: the z^a angles at v0 scaled unevenly
+  // (θ_k·exp(λ/(1 + n_k)), n_k the removed vertices old face k carries,
+  // radii linear), so the faces that carry points keep nearly their 3D
+  // shape and the empty ones absorb the cone angle.
+  // Which refusals bijectivity needs (session 15): every one the check
+  // makes. In the z^a chart itself a collapse moves no point of the star
+  // (the relocation is the identity there), so a check in that chart would
+  // refuse almost nothing, and nothing refusing is what --no-flip-check
+  // measures: femur and camel then reach 40, with 314 and 500 flipped
+  // triangles, 42 and 31 curve crossings and 32 and 11 curve failures in
+  // check_parameterization, whose charts are the isometric unfoldings
+  // across base faces. So the mismatch is not an artefact of the check:
+  // it is the relocation chart's shear, and only the chart can change.
+  // Runs that never stall at the loosest thresholds are unchanged
+  // (bench_base_domain, automatic request: bunny00, armadillo, fandisk,
+  // knot1, homer, elephant byte-identical; so are icosphere6, torus, slab3,
+  // two_comp5; bumpy6 stalls for a while, still reaches 164, another base:
+  // base_flipped 1 -> 0, min quality 0.088 -> 0.103, simplify CPU 17.7 ->
+  // 19.4 s). Measured (base 29571e0 -> both options; base vertices, all
+  // with parameterization flips, out-of-range coordinates, crossings and
+  // curve failures 0 and the Euler characteristic kept; simplify CPU femur
+  // 0.90 -> 0.96 s, camel 2.00 -> 2.00 s): femur 108 -> 103 harmonic alone,
+  // 102 weighted alone, 93 both, 90 with fan_chart_after_stall too; camel
+  // 72 -> 69, 70, 69, 69; with lag_relax 3 and fan_chart_after_stall femur
+  // 86 -> 81, camel 63 -> 54; with those and retry_charts 4 femur 85 -> 84,
+  // camel 52 -> 45 (the closest to 40 with every invariant holding; with
+  // untangle_after_stall and relax_folds_after_stall as well camel 40 but
+  // 1 crossing, femur 66 with 8). g_k = 1 / (1 + n_k)^2 instead: femur 103
+  // alone, 82 with the others; camel 69, 54. Femur's last pass is still
+  // refused mostly by param_flip (136 with both, 94 with all), almost all
+  // of them triangles with a relocated point. Off by default: downstream
+  // (nmc remesh --levels 4; base / rms_rel / hausdorff_rel / non-normal % /
+  // flipped faces / self-intersections) femur 108 / 6.49e-4 / 9.02e-3 /
+  // 10.05 / 157 / 445 -> 93 / 8.38e-4 / 1.13e-2 / 11.04 / 177 / 578 (both),
+  // camel 72 / 6.12e-4 / 8.77e-3 / 9.57 / 93 / 392 -> 69 / 6.59e-4 / 8.77e-3
+  // / 10.20 / 82 / 264; with lag_relax 3 and fan_chart_after_stall femur 86
+  // / 8.54e-4 / 1.45e-2 / 14.48 / 258 / 840 -> 81 / 8.86e-4 / 1.27e-2 /
+  // 17.11 / 338 / 1615, camel 63 / 5.97e-4 / 8.70e-3 / 8.42 / 73 / 205 ->
+  // 54 / 8.06e-4 / 1.13e-2 / 12.27 / 130 / 689; with retry_charts 4 too
+  // camel 52 / 9.29e-4 / 1.65e-2 / 8.43 / 72 / 236 -> 45 / 1.04e-3 /
+  // 1.44e-2 / 10.60 / 73 / 337: the smaller bases remesh worse.
+  bool harmonic_fan_chart_after_stall = false;
+  bool weighted_chart_after_stall = false;
   // Surface-area balance (MAPS, Lee et al. 1998, §3.2, whose priority mixes
   // area and curvature): the quadric error of a collapse gets
   // area_weight·A²·(S/A)^area_power added, A = the component's surface area
