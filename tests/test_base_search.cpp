@@ -258,6 +258,52 @@ TEST_CASE("retry_area_cap: the kept base and levels once more with the cap, kept
   for (const BaseCandidate& c : off->base_candidates) CHECK(c.area_cap == 0);
 }
 
+TEST_CASE("retry_base_split: the kept base and levels once more with base splits, kept if it scores better", "[base_search]") {
+  TriMesh dome = test::icosphere(4);  // the dome above: its flat bottom and round top carry unequal chord error
+  for (Vec3& p : dome.points)
+    if (p.z < 0) p.z *= 0.05;
+  EncodeMeshOptions options;
+  options.rd_table = false;
+  options.levels = 2;
+  options.base_search.enough_psnr = 1000;  // always search
+  options.base_search.retry_area_cap = 0;
+  options.base_search.retry_base_split = true;
+  StatusOr<EncodeMeshResult> r = encode_mesh(dome, options);
+  REQUIRE(r.is_ok());
+  REQUIRE(r->base_candidates.size() >= 3);
+  const BaseCandidate& retry = r->base_candidates.back();
+  CHECK(retry.base_split);
+  size_t best_before = 0;  // the best of the tries without splits
+  for (size_t k = 0; k + 1 < r->base_candidates.size(); ++k) {
+    const BaseCandidate& c = r->base_candidates[k];
+    CHECK_FALSE(c.base_split);
+    if (c.ok && c.score > r->base_candidates[best_before].score) best_before = k;
+  }
+  const BaseCandidate& before = r->base_candidates[best_before];
+  CHECK(retry.requested == before.requested);
+  CHECK(retry.levels == before.levels);
+  REQUIRE(retry.ok);
+  CHECK(retry.base_vertices > before.base_vertices);  // the splits added base vertices
+  // Kept: whichever of the two scores better, and the file is that one.
+  const bool retry_wins = retry.score > before.score;
+  CHECK(retry.kept == retry_wins);
+  CHECK(before.kept == !retry_wins);
+  CHECK(r->base_vertices == (retry_wins ? retry : before).base_vertices);
+  // The same bytes on one thread.
+  options.remesh.threads = 1;
+  StatusOr<EncodeMeshResult> one = encode_mesh(dome, options);
+  REQUIRE(one.is_ok());
+  CHECK(one->file == r->file);
+  // Off: no split try, and where the retry was not kept the same file.
+  options.remesh.threads = 2;
+  options.base_search.retry_base_split = false;
+  StatusOr<EncodeMeshResult> off = encode_mesh(dome, options);
+  REQUIRE(off.is_ok());
+  CHECK(off->base_candidates.size() + 1 == r->base_candidates.size());
+  for (const BaseCandidate& c : off->base_candidates) CHECK_FALSE(c.base_split);
+  CHECK((off->file == r->file) == !retry_wins);
+}
+
 TEST_CASE("the base search's shortcuts change nothing it decides", "[base_search]") {
   // Shortcuts: candidates measured only as far as their score reads, their
   // base domains from one shared simplification. The reference way measures

@@ -118,6 +118,13 @@ std::vector<std::pair<uint64_t, double>> measured_planes(const Attempt& a) {
   return out;
 }
 
+// How a search try differs from the options: another area cap (< 0: the
+// options' own) and base splits on.
+struct TryVariant {
+  double area_cap = -1;
+  bool base_split = false;
+};
+
 // Base domains simplified ahead for the search's candidates, by request:
 // build_base_domains gives them all from one simplification, each equal to
 // what build_base_domain would make for its request.
@@ -129,7 +136,7 @@ struct PrebuiltDomains {
 StatusOr<Attempt> attempt_encode(const TriMesh& input, const EncodeMeshOptions& o, const EncodeInput& proto,
                                  size_t base_vertices, int levels, const MeshReference* ref,
                                  uint64_t measure_upto_bytes, const PrebuiltDomains* prebuilt = nullptr,
-                                 double area_cap = -1) {
+                                 const TryVariant& variant = TryVariant()) {
   const auto t0 = std::chrono::steady_clock::now();
   Attempt a;
   a.in = proto;
@@ -149,8 +156,12 @@ StatusOr<Attempt> attempt_encode(const TriMesh& input, const EncodeMeshOptions& 
   } else {
     BaseDomainOptions domain = o.domain;
     domain.base_vertices = base_vertices;
-    if (area_cap >= 0) domain.area_cap = area_cap;  // else the options' own
+    if (variant.area_cap >= 0) domain.area_cap = variant.area_cap;  // else the options' own
     NormalRemeshOptions ro = o.remesh;
+    if (variant.base_split) {
+      ro.base_split.enabled = true;
+      ro.base_split.measure = BaseSplitOptions::Measure::kChord;  // session 14: area came out worse
+    }
     ro.levels = levels;
     ro.base_bits = in.position_bits;
     const auto it = prebuilt ? prebuilt->by_request.find(base_vertices) : std::map<size_t, BaseDomain>::const_iterator();
@@ -231,12 +242,14 @@ StatusOr<EncodeMeshResult> encode_mesh(const TriMesh& input, const EncodeMeshOpt
     size_t kept = 0;  // index in res.base_candidates of `best`
     size_t best_request = 0;  // BaseDomainOptions::base_vertices that made `best`
     // Remeshes and codes one candidate, records it, keeps it if it scores best.
-    auto try_candidate = [&](size_t base_size, int levels, const PrebuiltDomains* prebuilt, double area_cap = -1) {
+    auto try_candidate = [&](size_t base_size, int levels, const PrebuiltDomains* prebuilt,
+                             const TryVariant& variant = TryVariant()) {
       const auto tc = std::chrono::steady_clock::now();
       StatusOr<Attempt> next =
-          attempt_encode(input, o, proto, base_size, levels, ref.get(), score_bytes, prebuilt, area_cap);
-      BaseCandidate c{base_size, levels, next.is_ok() ? next->in.base.points.size() : 0, area_cap >= 0 ? area_cap : o.domain.area_cap,
-                      next.is_ok(), 0, 0, 0, {}, false};
+          attempt_encode(input, o, proto, base_size, levels, ref.get(), score_bytes, prebuilt, variant);
+      BaseCandidate c{base_size, levels, next.is_ok() ? next->in.base.points.size() : 0,
+                      variant.area_cap >= 0 ? variant.area_cap : o.domain.area_cap,
+                      variant.base_split || o.remesh.base_split.enabled, next.is_ok(), 0, 0, 0, {}, false};
       if (next.is_ok()) c.full_psnr = full_psnr(*next), c.score = score(*next), c.plane_psnr = measured_planes(*next);
       c.seconds = seconds_since(tc);
       res.base_candidates.push_back(c);
@@ -248,7 +261,8 @@ StatusOr<EncodeMeshResult> encode_mesh(const TriMesh& input, const EncodeMeshOpt
       }
       return c.ok;
     };
-    res.base_candidates.push_back({0, o.levels, best.in.base.points.size(), o.domain.area_cap, true, full_psnr(best), best_score,
+    res.base_candidates.push_back({0, o.levels, best.in.base.points.size(), o.domain.area_cap, o.remesh.base_split.enabled, true,
+                                   full_psnr(best), best_score,
                                    seconds_since(ta), measured_planes(best), false});
     const size_t first = best.in.base.points.size();
     const bool finer = bs.try_finer_level && o.levels < kMaxSearchLevels;
@@ -321,7 +335,19 @@ StatusOr<EncodeMeshResult> encode_mesh(const TriMesh& input, const EncodeMeshOpt
     if (bs.retry_area_cap > 0 && o.domain.area_cap == 0 && !reaches_enough_within_window(best)) {
       const size_t request = res.base_candidates[kept].requested;  // copied: try_candidate appends
       const int levels = res.base_candidates[kept].levels;
-      try_candidate(request, levels, nullptr, bs.retry_area_cap);
+      TryVariant capped;
+      capped.area_cap = bs.retry_area_cap;
+      try_candidate(request, levels, nullptr, capped);
+    }
+    // Then the kept base and levels (and cap) with base splits: they even out
+    // a base the simplification crowded (femur's tunnels, BaseSplitOptions).
+    // The kept request's domain is the prebuilt one unless the cap made it.
+    if (bs.retry_base_split && !o.remesh.base_split.enabled && !reaches_enough_within_window(best)) {
+      const BaseCandidate k = res.base_candidates[kept];  // copied: try_candidate appends
+      TryVariant split;
+      split.area_cap = k.area_cap;
+      split.base_split = true;
+      try_candidate(k.requested, k.levels, k.area_cap == o.domain.area_cap ? &prebuilt : nullptr, split);
     }
     measure_planes(best, *ref);
     res.base_candidates[kept].kept = true;

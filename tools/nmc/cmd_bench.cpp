@@ -203,7 +203,7 @@ Json base_search_json(const MeshResult& m) {
     Json at = Json::object();
     for (double p : kPsnrTargets) at[fmt(p, "%g")] = opt_json(bench::rate_at_psnr(cur, p));
     list.push_back({{"requested", c.requested}, {"levels", c.levels}, {"base_vertices", c.base_vertices},
-                    {"area_cap", c.area_cap}, {"ok", c.ok}, {"full_psnr", c.full_psnr}, {"score", c.score}, {"seconds", c.seconds},
+                    {"area_cap", c.area_cap}, {"base_split", c.base_split}, {"ok", c.ok}, {"full_psnr", c.full_psnr}, {"score", c.score}, {"seconds", c.seconds},
                     {"kept", c.kept},
                     {"bd_rate", opt_json(bench::bd_rate(ref, cur))}, {"bpv_at_psnr", at}});
   }
@@ -249,6 +249,8 @@ std::string command_line(const BenchArgs& a) {
   if (a.nmc.base_search_steps != nmc_defaults.base_search_steps) s << " --base-search-steps " << a.nmc.base_search_steps;
   if (a.nmc.area_cap != nmc_defaults.area_cap) s << " --area-cap " << a.nmc.area_cap;
   if (a.nmc.retry_area_cap != nmc_defaults.retry_area_cap) s << " --area-cap-retry " << a.nmc.retry_area_cap;
+  if (a.nmc.retry_base_split != nmc_defaults.retry_base_split)
+    s << (a.nmc.retry_base_split ? " --base-split-retry" : " --no-base-split-retry");
   if (a.nmc.prefixes != nmc_defaults.prefixes) s << " --prefixes " << a.nmc.prefixes;
   if (a.nmc.past_max_prefixes != nmc_defaults.past_max_prefixes) s << " --past-max-prefixes " << a.nmc.past_max_prefixes;
   if (a.nmc.gamma_eighths != nmc_defaults.gamma_eighths) s << " --gamma " << a.nmc.gamma_eighths / 8.0;
@@ -638,6 +640,7 @@ void add_bench_command(CLI::App& root, Commands& commands) {
   add_finest_fit_options(app, args->nmc.finest_fit);
   add_area_cap_option(app, args->nmc.area_cap);
   add_area_cap_retry_option(app, args->nmc.retry_area_cap);
+  add_base_split_retry_option(app, args->nmc.retry_base_split);
   add_base_split_options(app, args->nmc.base_split);
   commands.push_back({app, [args] { return run_bench(*args); }});
 }

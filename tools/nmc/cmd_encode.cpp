@@ -37,6 +37,7 @@ void add_encode_command(CLI::App& root, Commands& commands) {
   add_finest_fit_options(app, a->o.remesh.finest_fit);
   add_area_cap_option(app, a->o.domain.area_cap);
   add_area_cap_retry_option(app, a->o.base_search.retry_area_cap);
+  add_base_split_retry_option(app, a->o.base_search.retry_base_split);
   add_base_split_options(app, a->o.remesh.base_split);
   app->add_option("--base-bits", a->base_bits, "base position quantization bits")->capture_default_str()->check(CLI::Range(8, 24));
   app->add_option("--planes", a->planes, "coefficient bit-planes")->capture_default_str()->check(CLI::Range(1, 30));
@@ -73,7 +74,8 @@ void add_encode_command(CLI::App& root, Commands& commands) {
     write_file_atomic(a->out, r->file);
     info.update(encode_report(*r, input.points.size()));
     for (const BaseCandidate& c : r->base_candidates)
-      info["base_search"].push_back({{"requested", c.requested}, {"levels", c.levels}, {"base_vertices", c.base_vertices}, {"ok", c.ok},
+      info["base_search"].push_back({{"requested", c.requested}, {"levels", c.levels}, {"base_vertices", c.base_vertices},
+                                     {"area_cap", c.area_cap}, {"base_split", c.base_split}, {"ok", c.ok},
                                      {"full_psnr", c.full_psnr}, {"score", c.score}, {"seconds", c.seconds}, {"kept", c.kept}});
     if (!a->report.empty()) write_json_atomic(a->report, info);
     if (a->out != "-")

@@ -75,6 +75,13 @@ void add_area_cap_retry_option(CLI::App* app, double& retry_area_cap) {
       ->check(CLI::Range(0.0, 1e6));
 }
 
+void add_base_split_retry_option(CLI::App* app, bool& retry_base_split) {
+  app->add_flag("--base-split-retry,!--no-base-split-retry", retry_base_split,
+                "base search: after the capped retry, remesh the kept base and levels with base edge splits "
+                "(chord measure), kept if it scores better")
+      ->capture_default_str();
+}
+
 TriMesh load_closed_mesh(const std::string& path, nlohmann::json* info) {
   MeshCleanReport clean;
   StatusOr<TriMesh> mesh = read_mesh(path, &clean);

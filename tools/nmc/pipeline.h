@@ -24,6 +24,8 @@ void add_finest_fit_options(CLI::App* app, FinestFitOptions& options);
 void add_area_cap_option(CLI::App* app, double& area_cap);
 // --area-cap-retry (BaseSearchOptions::retry_area_cap), nmc encode and bench.
 void add_area_cap_retry_option(CLI::App* app, double& retry_area_cap);
+// --base-split-retry / --no-base-split-retry (BaseSearchOptions::retry_base_split), nmc encode and bench.
+void add_base_split_retry_option(CLI::App* app, bool& retry_base_split);
 // --base-split and its --base-split-* settings (BaseSplitOptions), shared by
 // nmc remesh, encode and bench.
 void add_base_split_options(CLI::App* app, BaseSplitOptions& options);

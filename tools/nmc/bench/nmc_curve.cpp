@@ -28,6 +28,7 @@ NmcCurve nmc_curve(const TriMesh& original, const NmcCurveOptions& curve_options
   options.domain.base_vertices = curve_options.base_vertices;
   options.domain.area_cap = curve_options.area_cap;
   options.base_search.retry_area_cap = curve_options.retry_area_cap;
+  options.base_search.retry_base_split = curve_options.retry_base_split;
   options.base_search.steps = curve_options.base_search_steps;
   options.coder.gamma_eighths = curve_options.gamma_eighths;
   options.coder.code_tangential = curve_options.tangential;

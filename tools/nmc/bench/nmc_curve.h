@@ -38,6 +38,7 @@ struct NmcCurveOptions {
   int base_search_steps = BaseSearchOptions().steps;  // 0: the remesher's automatic base only
   double area_cap = BaseDomainOptions().area_cap;      // the base simplification's (0: none)
   double retry_area_cap = BaseSearchOptions().retry_area_cap;  // the search's capped retry (0: none)
+  bool retry_base_split = BaseSearchOptions().retry_base_split;  // the search's split retry
   int gamma_eighths = ZerotreeOptions().gamma_eighths;  // level weight exponent ×8
   bool tangential = true;  // code the tangential components of non-normal vertices
   int tangential_eighths = ZerotreeOptions().tangential_eighths;              // tangential weight 8τ_0

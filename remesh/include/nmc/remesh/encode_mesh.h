@@ -107,6 +107,21 @@ struct BaseSearchOptions {
   // -57.3 % (16), scores 59.81 -> 57.8, 56.7, 59.1; knot1 40 at 4 levels:
   // the same base. The score ranks the capped tries as the BD-rate does.
   double retry_area_cap = 4;
+  // Then, under the same condition, the kept base and levels once more with
+  // base edge splits (NormalRemeshOptions::base_split enabled, chord measure,
+  // when the options do not split already), kept if it scores better. Where
+  // no base face is crowded the pass adds nothing: the same stream, the same
+  // score, not kept. Off by default (nmc encode/bench --base-split-retry):
+  // measured (session 15, nmc bench --no-meshopt --draco-levels 7, base
+  // 29571e0 vs on, docs/benchmark/split-retry.md) it is kept on femur only
+  // (108 -> 162 base vertices at 4 levels, score 60.20 -> 60.50, floor 65.0
+  // -> 68.6 dB, 65 dB at 26.1 -> 10.3 bpv, draco-cl7 12.7), but femur's
+  // BD-rate vs draco-cl7 goes -59.2 -> -54.7 % (its curve now reaches 67 dB,
+  // where the overlap with draco-cl7 costs more), so the dev set's average
+  // -60.69 -> -60.11 %; tried and not kept on knot1, homer, elephant (the
+  // same bytes, +5 to +23 CPU s); camel, armadillo, bunny00, fandisk reach
+  // 75 dB within 16 bpv and do not try it.
+  bool retry_base_split = false;
   // Candidates are measured only up to the first plane past score_max_bpv
   // (and at their last plane); the kept one is then measured in full. The
   // score and the file are the same either way (test_base_search); true
@@ -123,6 +138,7 @@ struct BaseCandidate {
   int levels = 0;            // quadrisection levels of the attempt
   size_t base_vertices = 0;  // what the remesher made
   double area_cap = 0;       // BaseDomainOptions::area_cap of the attempt
+  bool base_split = false;   // NormalRemeshOptions::base_split.enabled of the attempt
   bool ok = false;           // remeshed and coded
   double full_psnr = 0;      // PSNR of the full stream (the rd metric), when ok
   double score = 0;          // rd_window_score, when ok
