@@ -12,6 +12,7 @@
 #include <iterator>
 #include <numeric>
 #include <unordered_map>
+#include <unordered_set>
 #include <utility>
 #include <vector>
 
@@ -32,13 +33,18 @@ FacePairs pairs_among(const TriMesh& mesh, const std::vector<uint32_t>& subset, 
   using VertexIndex = SurfaceMesh::Vertex_index;
   using FaceIndex = SurfaceMesh::Face_index;
   SurfaceMesh sm;
-  std::vector<VertexIndex> v(mesh.points.size(), SurfaceMesh::null_vertex());
+  // A few faces of a large mesh (PairsNear) look their vertices up in a hash
+  // map rather than clear a table of every vertex.
+  const bool few = subset.size() * 24 < mesh.points.size();
+  std::vector<VertexIndex> v(few ? 0 : mesh.points.size(), SurfaceMesh::null_vertex());
+  std::unordered_map<uint32_t, VertexIndex> v_few;
   auto vertex = [&](uint32_t i) {
-    if (v[i] == SurfaceMesh::null_vertex()) {
+    VertexIndex& x = few ? v_few.emplace(i, SurfaceMesh::null_vertex()).first->second : v[i];
+    if (x == SurfaceMesh::null_vertex()) {
       const Vec3& p = mesh.points[i];
-      v[i] = sm.add_vertex(K::Point_3(p.x, p.y, p.z));
+      x = sm.add_vertex(K::Point_3(p.x, p.y, p.z));
     }
-    return v[i];
+    return x;
   };
   std::vector<uint32_t> face_of;  // Surface_mesh face index -> mesh.faces index
   refused = 0;
@@ -108,6 +114,36 @@ bool boxes_meet(const BoundingBox& a, const BoundingBox& b) {  // closed boxes
   return true;
 }
 
+// The integer coordinates of the cells (`h` wide) b lies in, grown by
+// `margin` cells on every side; false if they are more than `max_cells`.
+bool cell_range(const BoundingBox& b, double h, int64_t margin, double max_cells, int64_t lo[3], int64_t hi[3]) {
+  double span = 1;
+  for (int i = 0; i < 3; ++i) {
+    const double l = std::floor(b.min[i] / h) - double(margin), u = std::floor(b.max[i] / h) + double(margin);
+    span *= u - l + 1;
+    if (!(span <= max_cells)) return false;
+    lo[i] = int64_t(l);
+    hi[i] = int64_t(u);
+  }
+  return true;
+}
+
+uint64_t cell_key(int64_t x, int64_t y, int64_t z) {
+  return (uint64_t(x) * 73856093u) ^ (uint64_t(y) * 19349663u) ^ (uint64_t(z) * 83492791u);
+}
+
+// Calls f on every cell (`h` wide, by a hash of its integer coordinates) b
+// lies in, grown by `margin`, unless they are more than 64 (or max_cells): false then.
+template <typename F>
+bool visit_cells(const BoundingBox& b, double h, F f, int64_t margin = 0, double max_cells = 64) {
+  int64_t lo[3], hi[3];
+  if (!cell_range(b, h, margin, max_cells, lo, hi)) return false;
+  for (int64_t x = lo[0]; x <= hi[0]; ++x)
+    for (int64_t y = lo[1]; y <= hi[1]; ++y)
+      for (int64_t z = lo[2]; z <= hi[2]; ++z) f(cell_key(x, y, z));
+  return true;
+}
+
 // Which of `faces` meet one of `boxes`: a hash grid of the boxes, cells as
 // wide as the widest box, so each box lies in at most 8 cells and a face
 // small beside the cells looks in a few. (The moved faces are few and small:
@@ -141,23 +177,9 @@ class BoxGrid {
   }
 
  private:
-  // Calls f on every cell b lies in, unless they are more than 64: false then.
   template <typename F>
   bool visit(const BoundingBox& b, F f) const {
-    double span = 1;
-    int64_t lo[3], hi[3];
-    for (int i = 0; i < 3; ++i) {
-      const double l = std::floor(b.min[i] / h_), u = std::floor(b.max[i] / h_);
-      span *= u - l + 1;
-      if (!(span <= 64)) return false;
-      lo[i] = int64_t(l);
-      hi[i] = int64_t(u);
-    }
-    for (int64_t x = lo[0]; x <= hi[0]; ++x)
-      for (int64_t y = lo[1]; y <= hi[1]; ++y)
-        for (int64_t z = lo[2]; z <= hi[2]; ++z)
-          f((uint64_t(x) * 73856093u) ^ (uint64_t(y) * 19349663u) ^ (uint64_t(z) * 83492791u));
-    return true;
+    return visit_cells(b, h_, f);
   }
 
   std::vector<BoundingBox> boxes_;
@@ -194,6 +216,76 @@ NewIntersections::NewIntersections(const TriMesh& before, const TriMesh& after) 
     if (in[f]) near_.push_back(f);
   }
   had_ = self_intersecting_face_pairs_among(before, near_);
+}
+
+PairsNear::PairsNear(const TriMesh& mesh, double cell, const std::vector<uint32_t>& focus, int margin)
+    : mesh_(mesh), h_(cell > 0 ? cell : 1) {
+  // Cells within `margin` of a focus face are covered; a face is indexed if it
+  // lies in one. A face narrower than a cell lies in the cells next to its
+  // first corner's, so that cell's distance to the covered ones (at most
+  // margin + 1) settles most faces with one look-up.
+  std::unordered_set<uint64_t> near_covered;
+  for (uint32_t f : focus) {
+    const BoundingBox b = box_of(mesh, mesh.faces[f]);
+    if (!visit_cells(b, h_, [&](uint64_t c) { covered_.insert(c); }, margin, 1e6) ||
+        !visit_cells(b, h_, [&](uint64_t c) { near_covered.insert(c); }, margin + 1, 1e6))
+      everywhere_ = true;
+  }
+  if (everywhere_) return;
+  for (uint32_t f = 0; f < mesh.faces.size(); ++f) {
+    const BoundingBox b = box_of(mesh, mesh.faces[f]);
+    bool narrow = true;
+    for (int i = 0; i < 3; ++i) narrow &= b.max[i] - b.min[i] < h_;
+    if (narrow) {
+      const Vec3& p = mesh.points[mesh.faces[f][0]];
+      if (!near_covered.count(cell_key(int64_t(std::floor(p.x / h_)), int64_t(std::floor(p.y / h_)),
+                                       int64_t(std::floor(p.z / h_)))))
+        continue;
+    }
+    bool in = false;
+    if (!visit_cells(b, h_, [&](uint64_t c) { in = in || covered_.count(c) > 0; })) in = true;
+    if (!in) continue;
+    if (!visit_cells(b, h_, [&](uint64_t c) { sorted_.emplace_back(c, f); })) wide_.push_back(f);
+  }
+  std::sort(sorted_.begin(), sorted_.end());
+}
+
+void PairsNear::moved(uint32_t f) {
+  if (!visit_cells(box_of(mesh_, mesh_.faces[f]), h_, [&](uint64_t c) { added_[c].push_back(f); }))
+    wide_.push_back(f);
+}
+
+// A face of a stretched region may span many cells: looking them up costs
+// less than testing the whole mesh.
+constexpr double kMaxQueryCells = 4096;
+
+FacePairs PairsNear::pairs(const std::vector<uint32_t>& faces) const {
+  // The faces in a cell one of `faces` lies in (a superset of those whose
+  // box meets one of theirs), and `faces`.
+  std::vector<uint32_t> near = wide_;
+  bool few = true, inside = true;
+  for (uint32_t g : faces) {
+    near.push_back(g);
+    few = few && visit_cells(box_of(mesh_, mesh_.faces[g]), h_, [&](uint64_t c) {
+      for (auto it = std::lower_bound(sorted_.begin(), sorted_.end(), std::make_pair(c, uint32_t(0)));
+           it != sorted_.end() && it->first == c; ++it)
+        near.push_back(it->second);
+      const auto it = added_.find(c);
+      if (it != added_.end()) near.insert(near.end(), it->second.begin(), it->second.end());
+      inside = inside && covered_.count(c) > 0;
+    }, 0, kMaxQueryCells);
+  }
+  // A face wider than many cells, or one outside the covered cells: every face.
+  if (!few || !inside || everywhere_) near = all_faces(mesh_);
+  std::sort(near.begin(), near.end());
+  near.erase(std::unique(near.begin(), near.end()), near.end());
+  std::vector<uint32_t> mine(faces);
+  std::sort(mine.begin(), mine.end());
+  FacePairs out;
+  for (const auto& p : self_intersecting_face_pairs_among(mesh_, near))
+    if (std::binary_search(mine.begin(), mine.end(), p.first) || std::binary_search(mine.begin(), mine.end(), p.second))
+      out.push_back(p);
+  return out;
 }
 
 FacePairs NewIntersections::fresh(const TriMesh& now) const {

@@ -4,6 +4,8 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <unordered_map>
+#include <unordered_set>
 #include <utility>
 #include <vector>
 
@@ -42,6 +44,30 @@ class NewIntersections {
  private:
   std::vector<uint32_t> near_;  // the faces tested, ascending
   std::vector<std::pair<uint32_t, uint32_t>> had_;
+};
+
+// Intersecting pairs near a few faces of a mesh whose vertices move one at a
+// time (the remesher's finest-level untangling, remesh/src/finest_untangle.h):
+// the faces lying in the grid cells (`cell` wide) within `margin` cells of a
+// `focus` face are indexed by the cells their boxes meet; after moving a
+// vertex, call moved(f) for each face around it. pairs(faces) gives the pairs
+// of self_intersecting_face_pairs(mesh) with a face in `faces` (sorted),
+// testing only the faces in the cells of theirs (all faces if one of those
+// cells is not covered). `mesh` is read where it stands (it must outlive this).
+class PairsNear {
+ public:
+  PairsNear(const TriMesh& mesh, double cell, const std::vector<uint32_t>& focus, int margin);
+  void moved(uint32_t face);
+  std::vector<std::pair<uint32_t, uint32_t>> pairs(const std::vector<uint32_t>& faces) const;
+
+ private:
+  const TriMesh& mesh_;
+  double h_;
+  std::vector<std::pair<uint64_t, uint32_t>> sorted_;  // (cell, face), sorted
+  std::unordered_map<uint64_t, std::vector<uint32_t>> added_;  // cell -> faces added by moved()
+  std::vector<uint32_t> wide_;                                 // faces in more than 64 cells
+  std::unordered_set<uint64_t> covered_;
+  bool everywhere_ = false;  // a focus face too wide: every face is tested
 };
 
 }  // namespace nmc
