@@ -35,6 +35,7 @@ add_library(nmc_remesh STATIC
   src/input_tree.cpp
   src/normal_remesh.cpp
   src/finest_fit.cpp
+  src/finest_untangle.cpp
   src/multilevel_fit.cpp
   src/remesh_pipeline.cpp
   src/encode_mesh.cpp

@@ -707,3 +707,41 @@ TEST_CASE("finest_line_max_shift keeps line fallbacks near their fallback points
   CHECK(r_b->flipped_faces <= r_off->flipped_faces);
   check_rms_kept_and_thread_independent(s, *r_off, *r_b, bounded);
 }
+
+TEST_CASE("finest_untangle moves finest vertices off faces facing against the input", "[normal_remesh]") {
+  // Over a stretched parameterization (stages 3-5 off) the finest level has
+  // faces facing against the input after stage 7. The untangling pass moves
+  // the finest vertices beside them to other points of the input: coarser
+  // levels are untouched, the flipped faces drop, no intersecting face pair
+  // is added, every finest vertex stays on the input, the output stays a
+  // closed manifold of the input's genus (check_result), the error does not
+  // grow, and the result does not depend on the thread count.
+  NormalRemeshOptions opt = over_raw_domain_options();
+  NormalRemeshOptions old = opt;
+  opt.finest_untangle.sweeps = 4;
+  opt.finest_untangle.max_shift = 0;
+  const WarpedBeforeAfter w = remesh_warped_before_after(old, opt);
+  const Synthetic& s = w.s;
+  const size_t pairs_before = self_intersecting_face_pairs(w.before.finest_mesh()).size();
+  const size_t pairs_after = self_intersecting_face_pairs(w.after.finest_mesh()).size();
+  WARN("flipped " << w.before.flipped_faces << " -> " << w.after.flipped_faces << "; pairs " << pairs_before
+                  << " -> " << pairs_after << "; moved " << w.after.untangle_moved << "; flipped with a flipped parent "
+                  << w.after.untangle_parent_flipped << " of " << w.after.untangle_flipped_before);
+  CHECK(w.before.flipped_faces > 0);
+  CHECK(w.after.untangle_flipped_before > 0);
+  CHECK(w.after.flipped_faces < w.before.flipped_faces);
+  CHECK(w.after.untangle_moved > 0);
+  CHECK(pairs_after <= pairs_before);
+  const double diag = bounding_box(s.input.points).diagonal();
+  double far = 0;
+  size_t differ = 0;
+  for (size_t v = 0; v < w.after.finest_points.size(); ++v) {
+    if (w.after.finest_points[v] == w.before.finest_points[v]) continue;
+    ++differ;
+    CHECK(w.after.non_normal[v] == 1);
+    far = std::max(far, distance_to_mesh(w.after.finest_points[v], s.input));
+  }
+  CHECK(differ == w.after.untangle_moved);
+  CHECK(far < 1e-9 * diag);
+  check_rms_kept_and_thread_independent(s, w.before, w.after, opt);
+}

@@ -40,6 +40,7 @@
 #include <stdexcept>
 
 #include "finest_fit.h"
+#include "finest_untangle.h"
 #include "floater.h"
 #include "input_tree.h"
 #include "net_smoothing.h"
@@ -276,11 +277,7 @@ size_t count_flipped(const TriMesh& mesh, const TriMesh& reference, const detail
   detail::parallel_for(mesh.faces.size(), threads, [&](size_t i) {
     const Face& f = mesh.faces[i];
     const Vec3 &a = mesh.points[f[0]], &b = mesh.points[f[1]], &c = mesh.points[f[2]];
-    Vec3 n = cross(b - a, c - a);
-    if (!(squared_norm(n) > 0)) return;
-    const Face& g = reference.faces[tree.closest_face((a + b + c) / 3.0)];
-    const Vec3 &p = reference.points[g[0]], &q = reference.points[g[1]], &r = reference.points[g[2]];
-    flipped[i] = dot(n, cross(q - p, r - p)) < 0;
+    flipped[i] = detail::faces_against_input(reference, tree, a, b, c);
   });
   size_t count = 0;
   for (uint8_t x : flipped) count += x;
@@ -612,6 +609,17 @@ StatusOr<NormalRemeshResult> remesh_normal(const TriMesh& input, const BaseDomai
           res.line_fallbacks = line_fallbacks(next, Vj, lev, points, pr, normal, place, count_against, position, tree,
                                               options.threads, options.finest_line_tolerance,
                                               options.finest_line_max_shift);
+        if (j == L - 1 && options.finest_untangle.sweeps > 0) {
+          std::vector<uint8_t> against(next.face_count());
+          detail::parallel_for(next.face_count(), options.threads,
+                               [&](size_t cf) { against[cf] = facing_against(uint32_t(cf)); });
+          const detail::FinestUntangleStats us =
+              detail::untangle_finest_level(input, tree, lev, next, points, pr, normal, place, std::move(against),
+                                            options.finest_untangle, options.threads);
+          res.untangle_moved = us.moved;
+          res.untangle_flipped_before = us.against_before;
+          res.untangle_parent_flipped = us.against_parent_against;
+        }
         // Details in the edge frames; the points are then rebuilt exactly as
         // the decoder's synthesis does, so finer levels see what it will see.
         auto& det = res.mesh.details[j];

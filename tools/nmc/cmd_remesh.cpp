@@ -238,6 +238,13 @@ int run_remesh(RemeshArgs& args) {
                         {"naive_finest_levels", args.options.naive_finest_levels},
                         {"finest_fold_check", args.options.finest_fold_check},
                         {"finest_revert_must_help", args.options.finest_revert_must_help},
+                        {"finest_untangle", {{"sweeps", args.options.finest_untangle.sweeps},
+                                             {"intersections", args.options.finest_untangle.intersections},
+                                             {"cluster_rounds", args.options.finest_untangle.cluster_rounds},
+                                             {"max_shift", args.options.finest_untangle.max_shift},
+                                             {"moved", r.untangle_moved},
+                                             {"flipped_before", r.untangle_flipped_before},
+                                             {"flipped_with_flipped_parent", r.untangle_parent_flipped}}},
                         {"finest_fit", {{"enabled", args.options.finest_fit.enabled},
                                         {"moved", r.fit_moved},
                                         {"clamped", r.fit_clamped},
@@ -296,6 +303,22 @@ void add_remesh_command(CLI::App& root, Commands& commands) {
       ->capture_default_str();
   app->add_flag("--finest-revert-must-help", args->options.finest_revert_must_help,
                 "on the finest level revert a normal vertex for a flipped face only if that leaves fewer flips");
+  app->add_option("--untangle-sweeps", args->options.finest_untangle.sweeps,
+                  "finest level: sweeps moving vertices beside flipped or intersecting faces to other input points "
+                  "(0: off)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 100));
+  app->add_option("--untangle-cluster-rounds", args->options.finest_untangle.cluster_rounds,
+                  "with --untangle-sweeps: joint smoothing rounds of the regions still flipped (0: none)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 100));
+  app->add_option("--untangle-max-shift", args->options.finest_untangle.max_shift,
+                  "with --untangle-sweeps: a vertex moves at most this many parent-edge lengths (0: no bound)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 100.0));
+  app->add_flag("--untangle-intersections", args->options.finest_untangle.intersections,
+                "with --untangle-sweeps: also move vertices beside intersecting face pairs (slower: one test of the "
+                "whole finest level)");
   add_finest_fit_options(app, args->options.finest_fit);
   add_area_cap_option(app, args->area_cap);
   app->add_flag("--untangle-after-stall", args->untangle_after_stall,

@@ -76,6 +76,36 @@ struct FinestFitOptions {
   double input_weight = 0.5;
 };
 
+// After stage 7, on the finest level: finest vertices beside faces facing
+// against the input (or in intersecting pairs) moved to other points of the
+// input (remesh/src/finest_untangle.h). Measured (session 15, nmc remesh
+// --report, development set, base = off, --untangle-sweeps 4, max_shift
+// 0.25): flipped faces at 4 levels armadillo 51 -> 46, camel 93 -> 85, homer
+// 17 -> 15, femur 157 -> 137, elephant 43 -> 39, fandisk 2 -> 2; at 5 levels
+// armadillo 159 -> 146, fandisk 13 -> 8, camel 256 -> 246, homer 78 -> 74,
+// femur 623 -> 577, elephant 112 -> 103, bunny00 5 -> 4; self-intersecting
+// pairs never more (5 levels fandisk 77 -> 66, elephant 497 -> 457);
+// Hausdorff unchanged on all 16; RMS÷diag within +0.02 % at 4 levels, but at
+// 5 levels femur 3.390e-4 -> 3.501e-4 (+3.3 %; without max_shift 3.456e-4,
+// and 623 -> 557 flips), homer +0.18 %, camel +0.15 %. About a third of the
+// flipped faces have a flipped level-(L−1) parent (4 levels: 14 of 51, 24 of
+// 93, 41 of 155; 5 levels 177 of 623 on femur): a finest-level pass cannot
+// reach 0. Time: bear_loop 5 levels unchanged within noise (15.2 s CPU both,
+// 56 -> 51 flips); femur 5 levels 3.1 -> about 4.5 s CPU. Off by default for
+// femur's RMS; with intersections (below) pairs fall further (4 levels femur
+// 445 -> 282, camel 392 -> 338; 5 levels armadillo 887 -> 704, bunny00 12 ->
+// 0) at +2.6 s CPU on bear_loop.
+struct FinestUntangleOptions {
+  int sweeps = 0;              // 0 = off (nmc remesh --untangle-sweeps 4)
+  // Also vertices beside intersecting pairs (one CGAL test of the whole finest
+  // level first; measured without max_shift).
+  bool intersections = false;
+  int cluster_rounds = 3;      // joint smoothing rounds of the clusters still facing against it (0: none)
+  // A single vertex's move ends within max_shift·|a − c| of where stage 7 put
+  // it (0: no bound).
+  double max_shift = 0.25;
+};
+
 struct NormalRemeshOptions {
   int levels = 4;  // uniform quadrisection levels L (>= 0)
   // Aperture κ per level j (the vertices made on level-j edges); a value >= 1
@@ -164,6 +194,7 @@ struct NormalRemeshOptions {
   // so the codec needs nothing new: a stopped region costs it only the
   // zerotree's insignificance symbols.
   double adaptive_tolerance = 0;
+  FinestUntangleOptions finest_untangle;  // stage 7's last step, before finest_fit
   FinestFitOptions finest_fit;  // after stage 7
   int threads = 2;      // OpenMP threads (the output does not depend on it)
   // Before stage 3, in remesh_over_base_domain (and nmc remesh): base edge
@@ -195,6 +226,9 @@ struct NormalRemeshResult {
   size_t non_normal_count = 0;
   size_t flipped_faces = 0;  // level-L faces whose normal opposes the input's at the closest point
   size_t no_hit = 0, rejected_aperture = 0, rejected_fold = 0;  // why vertices are non-normal
+  // FinestUntangleOptions: finest vertices moved; flipped finest faces
+  // before it and how many of them have a flipped level-(L−1) parent.
+  size_t untangle_moved = 0, untangle_flipped_before = 0, untangle_parent_flipped = 0;
   size_t line_fallbacks = 0;  // finest vertices moved onto their normal line (finest_line_tolerance)
   size_t naive_hits = 0;  // misses pierced naively on the finest levels (naive_finest_levels), before stage-7 checks
   size_t net_moved_vertices = 0, net_reverted = 0;  // stage 3 moves; stage 3/4 regions put back

@@ -1,0 +1,272 @@
+// The finest-level untangling pass after stage 7 (finest_untangle.h). Guskov,
+// Vidimče, Sweldens, Schröder, "Normal Meshes" (SIGGRAPH 2000), §3, relax
+// normality where needed ("we relax the definition of normal meshes some and
+// allow a small number of cases where the new points do not lie in the normal
+// direction"); which vertices give it up here and where they go — tangential
+// Laplacian smoothing projected onto the input, singly and by clusters, the
+// parametric midpoint, the Butterfly point's and the edge midpoint's closest
+// points, kept only where fewer faces flip and no intersecting pair is new —
+// is ours.
+#include "finest_untangle.h"
+
+#include <algorithm>
+#include <cstdint>
+#include <iterator>
+#include <utility>
+
+#include "nmc/remesh/self_intersections.h"
+#include "parallel_for.h"
+
+namespace nmc::detail {
+
+bool faces_against_input(const TriMesh& input, const InputTree& tree, const Vec3& a, const Vec3& b, const Vec3& c) {
+  const Vec3 n = cross(b - a, c - a);
+  if (!(squared_norm(n) > 0)) return false;
+  const Face& g = input.faces[tree.closest_face((a + b + c) / 3.0)];
+  const Vec3 &p = input.points[g[0]], &q = input.points[g[1]], &r = input.points[g[2]];
+  return dot(n, cross(q - p, r - p)) < 0;
+}
+
+namespace {
+
+using FacePairs = std::vector<std::pair<uint32_t, uint32_t>>;
+
+constexpr uint32_t kNoCluster = UINT32_MAX;
+
+// The surface points a vertex tries: the closest to its 1-ring's centroid, the
+// parametric midpoint's, the closest to the Butterfly point and (as
+// repair_flips in normal_remesh.cpp) the closest to its parent edge's midpoint.
+// Measured at 4 levels (flipped faces, intersections off): the fourth takes
+// armadillo 45 -> 44, femur 132 -> 131; the centroid itself (off the surface)
+// as a fifth femur 131 -> 119, armadillo 43, not taken (the repair_flips
+// comment: off-surface points cost RMS and Hausdorff elsewhere).
+constexpr int kCandidates = 4;
+
+// PairsNear indexes the faces within this many cells (two mean edges each)
+// of the faces around the first targets; a test reaching past them tests the
+// whole level (correct, slow).
+constexpr int kFocusMargin = 3;
+
+bool same_point(const Vec3& p, const Vec3& q) { return p.x == q.x && p.y == q.y && p.z == q.z; }
+
+}  // namespace
+
+FinestUntangleStats untangle_finest_level(const TriMesh& input, const InputTree& tree, const Level& lev,
+                                          const Level& next, const std::vector<Vec3>& points,
+                                          const std::vector<PierceResult>& pr, std::vector<uint8_t>& normal,
+                                          std::vector<Vec3>& place, std::vector<uint8_t> against,
+                                          const FinestUntangleOptions& options, int threads) {
+  FinestUntangleStats st;
+  const uint32_t Vj = lev.vertex_count, E = lev.edge_count(), nF = next.face_count();
+  TriMesh mesh{std::vector<Vec3>(next.vertex_count), next.faces};
+  for (uint32_t v = 0; v < next.vertex_count; ++v)
+    mesh.points[v] = v < Vj ? points[v] : normal[v - Vj] ? pr[v - Vj].q : place[v - Vj];
+  const std::vector<Vec3> original = mesh.points;
+  auto face_against = [&](uint32_t f) {
+    const Face& F = mesh.faces[f];
+    return faces_against_input(input, tree, mesh.points[F[0]], mesh.points[F[1]], mesh.points[F[2]]);
+  };
+  for (uint32_t f = 0; f < nF; ++f) {
+    if (!against[f]) continue;
+    ++st.against_before;
+    const Face& P = lev.faces[f >> 2];
+    st.against_parent_against += faces_against_input(input, tree, points[P[0]], points[P[1]], points[P[2]]);
+  }
+  // pair_count[f]: the intersecting pairs face f is in.
+  std::vector<uint32_t> pair_count(nF, 0);
+  if (options.intersections) {
+    const FacePairs all = self_intersecting_face_pairs(mesh);
+    st.pairs_before = st.pairs_after = all.size();
+    for (const auto& [f, g] : all) ++pair_count[f], ++pair_count[g];
+  }
+  // The faces around every finest vertex made on a level edge:
+  // items[start[e]] .. items[start[e + 1] - 1].
+  std::vector<uint32_t> start(E + 1, 0), items;
+  for (const Face& F : next.faces)
+    for (uint32_t v : F)
+      if (v >= Vj) ++start[v - Vj + 1];
+  for (uint32_t e = 0; e < E; ++e) start[e + 1] += start[e];
+  items.resize(start[E]);
+  {
+    std::vector<uint32_t> fill(start.begin(), start.end() - 1);
+    for (uint32_t f = 0; f < nF; ++f)
+      for (uint32_t v : next.faces[f])
+        if (v >= Vj) items[fill[v - Vj]++] = f;
+  }
+  // Cells twice the mean edge: a face box meets at most 8 of them.
+  double edge_sum = 0;
+  for (const Face& F : mesh.faces) edge_sum += norm(mesh.points[F[1]] - mesh.points[F[0]]);
+  std::vector<uint32_t> focus;  // the faces around the vertices the sweeps may move first
+  {
+    std::vector<uint8_t> in(nF, 0);
+    for (uint32_t f = 0; f < nF; ++f)
+      if (against[f] || pair_count[f] > 0)
+        for (uint32_t v : next.faces[f])
+          if (v >= Vj)
+            for (uint32_t i = start[v - Vj]; i < start[v - Vj + 1]; ++i) in[items[i]] = 1;
+    for (uint32_t f = 0; f < nF; ++f)
+      if (in[f]) focus.push_back(f);
+  }
+  if (focus.empty()) {
+    st.against_after = st.against_before;
+    return st;
+  }
+  PairsNear near(mesh, 2 * edge_sum / double(std::max<uint32_t>(nF, 1)), focus, kFocusMargin);
+  auto count_against = [&](const std::vector<uint32_t>& faces) {
+    int n = 0;
+    for (uint32_t f : faces) n += face_against(f);
+    return n;
+  };
+  // tried[e]: the vertex found no move and nothing around it moved since.
+  std::vector<uint8_t> tried(E, 0), cluster_tried(E, 0);  // the same for the joint smoothing
+  // A move of the vertices around `faces` from `was` is kept only if it adds
+  // no intersecting pair; then the records follow it.
+  auto keep = [&](const std::vector<uint32_t>& faces, const FacePairs& was, const FacePairs& now) {
+    for (const auto& [f, g] : was) --pair_count[f], --pair_count[g];
+    for (const auto& [f, g] : now) ++pair_count[f], ++pair_count[g];
+    st.pairs_after = st.pairs_after + now.size() - was.size();
+    for (uint32_t f : faces) {
+      against[f] = face_against(f);
+      near.moved(f);
+      for (uint32_t u : next.faces[f])
+        if (u >= Vj) tried[u - Vj] = cluster_tried[u - Vj] = 0;
+    }
+  };
+  std::vector<uint32_t> ring;
+  for (int sweep = 0; sweep < options.sweeps; ++sweep) {
+    bool any_move = false;
+    // One vertex at a time, in index order.
+    for (uint32_t e = 0; e < E; ++e) {
+      ring.assign(items.begin() + start[e], items.begin() + start[e + 1]);
+      bool target = false;
+      for (uint32_t f : ring) target |= against[f] || pair_count[f] > 0;
+      if (!target || tried[e]) continue;
+      tried[e] = 1;
+      const uint32_t v = Vj + e;
+      const int now = count_against(ring);
+      bool beside_pair = false;
+      for (uint32_t f : ring) beside_pair |= pair_count[f] > 0;
+      if (now == 0 && !beside_pair) continue;
+      FacePairs was_pairs;
+      bool was_known = false;
+      Vec3 centroid(0, 0, 0);
+      for (uint32_t k = 0; k < next.valence(v); ++k) centroid += mesh.points[next.ring_of(v)[k]];
+      const Vec3 cands[kCandidates] = {tree.closest_point(centroid / double(next.valence(v))), pr[e].mid,
+                                       tree.closest_point(pr[e].s),
+                                       tree.closest_point((points[lev.edges[e].a] + points[lev.edges[e].c]) * 0.5)};
+      const Vec3 was = mesh.points[v];
+      int best = now, pick = -1;
+      size_t best_pairs = SIZE_MAX;  // the pairs now once known
+      FacePairs pick_pairs;
+      const double reach = options.max_shift * norm(points[lev.edges[e].a] - points[lev.edges[e].c]);
+      for (int k = 0; k < kCandidates; ++k) {
+        if (same_point(cands[k], was) || (options.max_shift > 0 && !(norm(cands[k] - original[v]) <= reach))) continue;
+        mesh.points[v] = cands[k];
+        const int n = count_against(ring);
+        if (n > best || (n == best && !beside_pair)) continue;
+        if (!was_known) {
+          mesh.points[v] = was;
+          was_pairs = near.pairs(ring);
+          mesh.points[v] = cands[k];
+          was_known = true;
+        }
+        FacePairs p = near.pairs(ring);
+        if (!std::includes(was_pairs.begin(), was_pairs.end(), p.begin(), p.end())) continue;  // a new pair
+        if (best_pairs == SIZE_MAX) best_pairs = was_pairs.size();
+        if (n < best || p.size() < best_pairs) best = n, best_pairs = p.size(), pick = k, pick_pairs = std::move(p);
+      }
+      mesh.points[v] = pick < 0 ? was : cands[pick];
+      if (pick < 0) continue;
+      keep(ring, was_pairs, pick_pairs);
+      any_move = true;
+    }
+    // Where faces still face against the input, the finest vertices around
+    // them and their finest neighbours are smoothed jointly (Jacobi rounds of
+    // the tangential Laplacian step above): a fold needs its vertices moved
+    // together, no single move lowers its count. Each connected cluster, in
+    // order, keeps the result if fewer of the faces around it then face
+    // against the input and no intersecting pair is added.
+    if (options.cluster_rounds > 0) {
+      std::vector<uint8_t> in_s(E, 0);
+      for (uint32_t f = 0; f < nF; ++f)
+        if (against[f])
+          for (uint32_t u : next.faces[f])
+            if (u >= Vj) in_s[u - Vj] = 1;
+      std::vector<uint8_t> grown = in_s;
+      for (uint32_t e = 0; e < E; ++e)
+        if (in_s[e])
+          for (uint32_t k = 0; k < next.valence(Vj + e); ++k) {
+            const uint32_t r = next.ring_of(Vj + e)[k];
+            if (r >= Vj) grown[r - Vj] = 1;
+          }
+      std::vector<uint32_t> cluster(E, kNoCluster), S;
+      std::vector<std::vector<uint32_t>> clusters;
+      for (uint32_t e = 0; e < E; ++e) {
+        if (!grown[e] || cluster[e] != kNoCluster) continue;
+        const uint32_t id = uint32_t(clusters.size());
+        clusters.emplace_back(1, e);
+        cluster[e] = id;
+        for (size_t i = 0; i < clusters[id].size(); ++i) {
+          const uint32_t u = Vj + clusters[id][i];
+          for (uint32_t k = 0; k < next.valence(u); ++k) {
+            const uint32_t r = next.ring_of(u)[k];
+            if (r < Vj || !grown[r - Vj] || cluster[r - Vj] != kNoCluster) continue;
+            cluster[r - Vj] = id;
+            clusters[id].push_back(r - Vj);
+          }
+        }
+        for (uint32_t x : clusters[id]) S.push_back(x);
+      }
+      std::vector<Vec3> work = mesh.points, smoothed(S.size());
+      for (int round = 0; round < options.cluster_rounds; ++round) {
+        parallel_for(S.size(), threads, [&](size_t i) {
+          const uint32_t u = Vj + S[i];
+          Vec3 c(0, 0, 0);
+          for (uint32_t k = 0; k < next.valence(u); ++k) c += work[next.ring_of(u)[k]];
+          smoothed[i] = tree.closest_point(c / double(next.valence(u)));
+        });
+        for (size_t i = 0; i < S.size(); ++i) work[Vj + S[i]] = smoothed[i];
+      }
+      std::vector<uint8_t> seen(nF, 0);
+      std::vector<uint32_t> faces;
+      for (const std::vector<uint32_t>& members : clusters) {
+        bool all_tried = true;
+        for (uint32_t e : members) all_tried = all_tried && cluster_tried[e];
+        if (all_tried) continue;
+        for (uint32_t e : members) cluster_tried[e] = 1;
+        faces.clear();
+        for (uint32_t e : members)
+          for (uint32_t i = start[e]; i < start[e + 1]; ++i)
+            if (!seen[items[i]]) seen[items[i]] = 1, faces.push_back(items[i]);
+        int old_count = 0;
+        for (uint32_t f : faces) old_count += against[f];
+        const FacePairs was_pairs = near.pairs(faces);
+        for (uint32_t e : members) std::swap(mesh.points[Vj + e], work[Vj + e]);
+        bool good = count_against(faces) < old_count;
+        FacePairs p;
+        if (good) {
+          p = near.pairs(faces);
+          good = std::includes(was_pairs.begin(), was_pairs.end(), p.begin(), p.end());
+        }
+        if (!good) {
+          for (uint32_t e : members) std::swap(mesh.points[Vj + e], work[Vj + e]);
+          continue;
+        }
+        keep(faces, was_pairs, p);
+        any_move = true;
+      }
+    }
+    if (!any_move) break;
+  }
+  for (uint32_t e = 0; e < E; ++e) {
+    const uint32_t v = Vj + e;
+    if (same_point(mesh.points[v], original[v])) continue;
+    normal[e] = 0;
+    place[e] = mesh.points[v];
+    ++st.moved;
+  }
+  for (uint8_t x : against) st.against_after += x;
+  return st;
+}
+
+}  // namespace nmc::detail

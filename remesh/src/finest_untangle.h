@@ -1,0 +1,63 @@
+// After stage 7 of the normal remesher (Guskov, Vidimče, Sweldens, Schröder,
+// "Normal Meshes", SIGGRAPH 2000, §3): an untangling pass over the finest
+// level. The paper allows "a small number of cases where the new points do
+// not lie in the normal direction" (§3) and names the failure to avoid —
+// meshes that "start folding over itself" — but gives no repair; this pass is
+// ours. Internal to nmc_remesh.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include "input_tree.h"
+#include "nmc/codec/hierarchy.h"
+#include "nmc/remesh/normal_remesh.h"
+#include "piercing.h"
+
+namespace nmc::detail {
+
+struct FinestUntangleStats {
+  size_t against_before = 0;         // finest faces facing against the input before the pass
+  size_t against_parent_against = 0;  // ... of them whose level-(L−1) parent faces against it too
+  size_t pairs_before = 0;           // intersecting finest face pairs before (with intersections on)
+  size_t moved = 0;                  // finest vertices moved (now non-normal)
+  size_t against_after = 0, pairs_after = 0;
+};
+
+// Whether triangle (a, b, c) faces against `input` at the input face closest
+// to its centroid (count_flipped_faces' test; false if degenerate). `tree` is
+// the input's.
+bool faces_against_input(const TriMesh& input, const InputTree& tree, const Vec3& a, const Vec3& b, const Vec3& c);
+
+// The finest level is quadrisected level `lev` (its points `points`, V_{L−1}
+// of them) into `next`; finest vertex V_{L−1} + e stands at pr[e].q if
+// normal[e], else at place[e]; against[f] says whether finest face f faces
+// against the input now (the caller's memo knows). In `options.sweeps`
+// sweeps:
+//  * every finest vertex beside a face facing against the input (the measure
+//    of count_flipped_faces) or, with options.intersections, beside a face of
+//    an intersecting pair (one CGAL test of the whole level first), in index
+//    order, tries points of the input (tree): the closest point to its
+//    1-ring's centroid (a step of tangential Laplacian smoothing projected
+//    onto the input; the sweeps iterate it), the parametric midpoint's
+//    surface point pr[e].mid, the closest points to the Butterfly point
+//    pr[e].s and to the edge midpoint, each within options.max_shift·|a − c|
+//    of where stage 7 put it. It takes the one leaving the fewest faces
+//    around it facing against the input, then the fewest intersecting pairs,
+//    if that lowers one and raises neither and no pair around it is new
+//    (PairsNear: only the faces near it are tested);
+//  * then the finest vertices around the faces still facing against the input
+//    and their finest neighbours are smoothed jointly (options.cluster_rounds
+//    Jacobi rounds of the same step), and each connected cluster keeps that if
+//    fewer faces around it face against the input and no pair is new.
+// A vertex or cluster is tried again only after something around it moved.
+// The result does not depend on `threads`. A moved vertex gets normal[e] = 0
+// (a 3-vector detail) and place[e] = its new point.
+FinestUntangleStats untangle_finest_level(const TriMesh& input, const InputTree& tree, const Level& lev,
+                                          const Level& next, const std::vector<Vec3>& points,
+                                          const std::vector<PierceResult>& pr, std::vector<uint8_t>& normal,
+                                          std::vector<Vec3>& place, std::vector<uint8_t> against,
+                                          const FinestUntangleOptions& options, int threads);
+
+}  // namespace nmc::detail
