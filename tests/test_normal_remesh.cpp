@@ -526,6 +526,7 @@ static NormalRemeshOptions over_raw_domain_options() {
   opt.levels = 4;
   opt.base_bits = 0;
   opt.net.reposition = opt.net.smooth_curves = opt.floater = false;
+  opt.finest_untangle.sweeps = 0;  // the finest-level options below are compared without it
   return opt;
 }
 
@@ -718,8 +719,8 @@ TEST_CASE("finest_untangle moves finest vertices off faces facing against the in
   // grow, and the result does not depend on the thread count.
   NormalRemeshOptions opt = over_raw_domain_options();
   NormalRemeshOptions old = opt;
-  opt.finest_untangle.sweeps = 4;
-  opt.finest_untangle.max_shift = 0;
+  opt.finest_untangle = FinestUntangleOptions();  // the defaults, without the bounds
+  opt.finest_untangle.max_shift = opt.finest_untangle.max_deviation = 0;
   const WarpedBeforeAfter w = remesh_warped_before_after(old, opt);
   const Synthetic& s = w.s;
   const size_t pairs_before = self_intersecting_face_pairs(w.before.finest_mesh()).size();

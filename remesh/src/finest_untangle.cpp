@@ -112,6 +112,16 @@ FinestUntangleStats untangle_finest_level(const TriMesh& input, const InputTree&
     return st;
   }
   PairsNear near(mesh, 2 * edge_sum / double(std::max<uint32_t>(nF, 1)), focus, kFocusMargin);
+  // The farthest centroid of `faces` from the input.
+  auto deviation = [&](const std::vector<uint32_t>& faces) {
+    double worst = 0;
+    for (uint32_t f : faces) {
+      const Face& F = mesh.faces[f];
+      const Vec3 c = (mesh.points[F[0]] + mesh.points[F[1]] + mesh.points[F[2]]) / 3.0;
+      worst = std::max(worst, norm(tree.closest_point(c) - c));
+    }
+    return worst;
+  };
   auto count_against = [&](const std::vector<uint32_t>& faces) {
     int n = 0;
     for (uint32_t f : faces) n += face_against(f);
@@ -158,12 +168,23 @@ FinestUntangleStats untangle_finest_level(const TriMesh& input, const InputTree&
       int best = now, pick = -1;
       size_t best_pairs = SIZE_MAX;  // the pairs now once known
       FacePairs pick_pairs;
-      const double reach = options.max_shift * norm(points[lev.edges[e].a] - points[lev.edges[e].c]);
+      const double len = norm(points[lev.edges[e].a] - points[lev.edges[e].c]);
+      const double reach = options.max_shift * len;
+      double dev_limit = -1;  // once known
       for (int k = 0; k < kCandidates; ++k) {
         if (same_point(cands[k], was) || (options.max_shift > 0 && !(norm(cands[k] - original[v]) <= reach))) continue;
         mesh.points[v] = cands[k];
         const int n = count_against(ring);
         if (n > best || (n == best && !beside_pair)) continue;
+        if (options.max_deviation > 0) {
+          if (dev_limit < 0) {
+            const Vec3 trial = mesh.points[v];
+            mesh.points[v] = was;
+            dev_limit = std::max(deviation(ring), options.max_deviation * len);
+            mesh.points[v] = trial;
+          }
+          if (!(deviation(ring) <= dev_limit)) continue;
+        }
         if (!was_known) {
           mesh.points[v] = was;
           was_pairs = near.pairs(ring);
@@ -242,7 +263,15 @@ FinestUntangleStats untangle_finest_level(const TriMesh& input, const InputTree&
         for (uint32_t f : faces) old_count += against[f];
         const FacePairs was_pairs = near.pairs(faces);
         for (uint32_t e : members) std::swap(mesh.points[Vj + e], work[Vj + e]);
-        bool good = count_against(faces) < old_count;
+        double dev_limit = 0;
+        if (options.max_deviation > 0) {
+          double edge = 0;
+          for (uint32_t e : members) edge += norm(points[lev.edges[e].a] - points[lev.edges[e].c]);
+          for (uint32_t e : members) std::swap(mesh.points[Vj + e], work[Vj + e]);
+          dev_limit = std::max(deviation(faces), options.max_deviation * edge / double(members.size()));
+          for (uint32_t e : members) std::swap(mesh.points[Vj + e], work[Vj + e]);
+        }
+        bool good = count_against(faces) < old_count && (options.max_deviation <= 0 || deviation(faces) <= dev_limit);
         FacePairs p;
         if (good) {
           p = near.pairs(faces);

@@ -312,6 +312,11 @@ void add_remesh_command(CLI::App& root, Commands& commands) {
                   "with --untangle-sweeps: joint smoothing rounds of the regions still flipped (0: none)")
       ->capture_default_str()
       ->check(CLI::Range(0, 100));
+  app->add_option("--untangle-max-deviation", args->options.finest_untangle.max_deviation,
+                  "with --untangle-sweeps: no face centroid around a move ends farther from the input than before or "
+                  "this many parent-edge lengths (0: no bound)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 100.0));
   app->add_option("--untangle-max-shift", args->options.finest_untangle.max_shift,
                   "with --untangle-sweeps: a vertex moves at most this many parent-edge lengths (0: no bound)")
       ->capture_default_str()

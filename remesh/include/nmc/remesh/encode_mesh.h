@@ -188,6 +188,9 @@ struct EncodeMeshOptions {
     r.finest_fit.levels = 2;
     r.finest_fit.joint_max_levels = 4;
     r.finest_line_tolerance = 0;
+    // The finest-level untangling (NormalRemeshOptions::finest_untangle) is
+    // not measured with the coder: off here.
+    r.finest_untangle.sweeps = 0;
     return r;
   }();
   ZerotreeOptions coder;           // planes, γ, tangential

@@ -79,24 +79,24 @@ struct FinestFitOptions {
 // After stage 7, on the finest level: finest vertices beside faces facing
 // against the input (or in intersecting pairs) moved to other points of the
 // input (remesh/src/finest_untangle.h). Measured (session 15, nmc remesh
-// --report, development set, base = off, --untangle-sweeps 4, max_shift
-// 0.25): flipped faces at 4 levels armadillo 51 -> 46, camel 93 -> 85, homer
-// 17 -> 15, femur 157 -> 137, elephant 43 -> 39, fandisk 2 -> 2; at 5 levels
-// armadillo 159 -> 146, fandisk 13 -> 8, camel 256 -> 246, homer 78 -> 74,
-// femur 623 -> 577, elephant 112 -> 103, bunny00 5 -> 4; self-intersecting
-// pairs never more (5 levels fandisk 77 -> 66, elephant 497 -> 457);
-// Hausdorff unchanged on all 16; RMS÷diag within +0.02 % at 4 levels, but at
-// 5 levels femur 3.390e-4 -> 3.501e-4 (+3.3 %; without max_shift 3.456e-4,
-// and 623 -> 557 flips), homer +0.18 %, camel +0.15 %. About a third of the
-// flipped faces have a flipped level-(L−1) parent (4 levels: 14 of 51, 24 of
-// 93, 41 of 155; 5 levels 177 of 623 on femur): a finest-level pass cannot
-// reach 0. Time: bear_loop 5 levels unchanged within noise (15.2 s CPU both,
-// 56 -> 51 flips); femur 5 levels 3.1 -> about 4.5 s CPU. Off by default for
-// femur's RMS; with intersections (below) pairs fall further (4 levels femur
-// 445 -> 282, camel 392 -> 338; 5 levels armadillo 887 -> 704, bunny00 12 ->
-// 0) at +2.6 s CPU on bear_loop.
+// --report, development set at 4 and 5 levels against off): flipped faces
+// fewer on 11 of 16 (4 levels armadillo 51 -> 46, camel 93 -> 87, homer 17 ->
+// 16, femur 157 -> 141, elephant 43 -> 41; 5 levels armadillo 159 -> 147,
+// fandisk 13 -> 9, camel 256 -> 247, homer 78 -> 74, femur 623 -> 591,
+// elephant 112 -> 104, bunny00 5 -> 4; fandisk 4 levels 2, bunny00/knot1 0),
+// self-intersecting pairs never more (5 levels fandisk 77 -> 66, elephant
+// 497 -> 457, femur 2863 -> 2840), Hausdorff unchanged on all 16, RMS÷diag
+// at most +0.18 % (homer 5 levels; camel 5 levels +0.16 %, armadillo 5
+// levels -0.21 %). Without max_deviation femur's 5-level RMS rose 3.3 %
+// (623 -> 577 flips), without max_shift too 1.9 % (557 flips). About a third
+// of the flipped faces have a flipped level-(L−1) parent (4 levels 14 of 51,
+// 24 of 93, 41 of 155; femur 5 levels 177 of 623): a finest-level pass cannot
+// reach 0. On by default; the encoder's tries leave it off (not measured with
+// the coder). With intersections (below, before max_shift and max_deviation)
+// the pairs fall further (4 levels femur 445 -> 282, camel 392 -> 338; 5
+// levels armadillo 887 -> 704, bunny00 12 -> 0) at +2.6 s CPU on bear_loop.
 struct FinestUntangleOptions {
-  int sweeps = 0;              // 0 = off (nmc remesh --untangle-sweeps 4)
+  int sweeps = 4;              // 0 = off
   // Also vertices beside intersecting pairs (one CGAL test of the whole finest
   // level first; measured without max_shift).
   bool intersections = false;
@@ -104,6 +104,10 @@ struct FinestUntangleOptions {
   // A single vertex's move ends within max_shift·|a − c| of where stage 7 put
   // it (0: no bound).
   double max_shift = 0.25;
+  // A move may leave no face centroid around it farther from the input than
+  // the farthest was or max_deviation·|a − c| (0: no bound; a cluster: its
+  // mean |a − c|). Tangential moves across a ridge cut it off.
+  double max_deviation = 0.1;
 };
 
 struct NormalRemeshOptions {
