@@ -25,6 +25,25 @@ EncodeMeshOptions finer_try_options() {
   options.base_search.retry_area_cap = 0;
   return options;
 }
+
+// The dome of test_base_domain: an icosphere whose lower half is squashed flat,
+// so its base faces carry unequal shares of the surface and its chord error.
+TriMesh flat_bottomed_dome() {
+  TriMesh dome = test::icosphere(4);
+  for (Vec3& p : dome.points)
+    if (p.z < 0) p.z *= 0.05;
+  return dome;
+}
+
+// The two retry tests' search: every try made, no other retry.
+EncodeMeshOptions retry_options() {
+  EncodeMeshOptions options;
+  options.rd_table = false;
+  options.levels = 2;
+  options.base_search.enough_psnr = 1000;  // always search
+  options.base_search.retry_area_cap = 0;
+  return options;
+}
 }  // namespace
 
 TEST_CASE("rd_window_score: a curve with fewer bytes at every PSNR scores higher", "[base_search]") {
@@ -176,9 +195,7 @@ TEST_CASE("max_finer_output_vertices: no finer-level try above the cap", "[base_
 TEST_CASE("the area cap reaches the encoder's base simplification", "[base_search]") {
   // The dome of test_base_domain: without a cap the flat disc ends up in a
   // few huge base faces, with cap 2 it does not, so the two bases differ.
-  TriMesh dome = test::icosphere(4);
-  for (Vec3& p : dome.points)
-    if (p.z < 0) p.z *= 0.05;
+  const TriMesh dome = flat_bottomed_dome();
   BaseDomainOptions capped;
   capped.base_vertices = 60;
   capped.area_cap = 2;
@@ -223,13 +240,8 @@ TEST_CASE("the area cap reaches the encoder's base simplification", "[base_searc
 }
 
 TEST_CASE("retry_area_cap: the kept base and levels once more with the cap, kept if it scores better", "[base_search]") {
-  TriMesh dome = test::icosphere(4);  // the dome above: the cap changes its base
-  for (Vec3& p : dome.points)
-    if (p.z < 0) p.z *= 0.05;
-  EncodeMeshOptions options;
-  options.rd_table = false;
-  options.levels = 2;
-  options.base_search.enough_psnr = 1000;  // always search
+  const TriMesh dome = flat_bottomed_dome();  // the cap changes its base
+  EncodeMeshOptions options = retry_options();
   options.base_search.retry_area_cap = 2;
   StatusOr<EncodeMeshResult> r = encode_mesh(dome, options);
   REQUIRE(r.is_ok());
@@ -259,14 +271,8 @@ TEST_CASE("retry_area_cap: the kept base and levels once more with the cap, kept
 }
 
 TEST_CASE("retry_base_split: the kept base and levels once more with base splits, kept if it scores better", "[base_search]") {
-  TriMesh dome = test::icosphere(4);  // the dome above: its flat bottom and round top carry unequal chord error
-  for (Vec3& p : dome.points)
-    if (p.z < 0) p.z *= 0.05;
-  EncodeMeshOptions options;
-  options.rd_table = false;
-  options.levels = 2;
-  options.base_search.enough_psnr = 1000;  // always search
-  options.base_search.retry_area_cap = 0;
+  const TriMesh dome = flat_bottomed_dome();  // its flat bottom and round top carry unequal chord error
+  EncodeMeshOptions options = retry_options();
   options.base_search.retry_base_split = true;
   StatusOr<EncodeMeshResult> r = encode_mesh(dome, options);
   REQUIRE(r.is_ok());

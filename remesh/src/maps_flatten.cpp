@@ -8,6 +8,32 @@
 namespace nmc {
 namespace maps {
 
+namespace {
+
+// The ring's spoke lengths radius[k] = |ring[k] − centre| and the angles
+// theta[k] between spokes k and k+1, their maximum and sum. False where a
+// spoke has no length (no direction, pitfall 6) or the angles sum to nothing.
+bool measure_ring(const Vec3& centre, const std::vector<Vec3>& ring, std::vector<double>& theta,
+                  std::vector<double>& radius, double& rmax, double& total) {
+  const size_t K = ring.size();
+  theta.resize(K);
+  radius.resize(K);
+  rmax = 0;
+  total = 0;
+  for (size_t k = 0; k < K; ++k) {
+    const Vec3 e1 = ring[k] - centre, e2 = ring[(k + 1) % K] - centre;
+    radius[k] = norm(e1);
+    if (!(radius[k] > 0)) return false;
+    // atan2 of |e1×e2| and e1·e2: radians, accurate for small and large angles.
+    theta[k] = std::atan2(norm(cross(e1, e2)), dot(e1, e2));
+    rmax = std::max(rmax, radius[k]);
+    total += theta[k];
+  }
+  return total > 0 && std::isfinite(total);
+}
+
+}  // namespace
+
 bool flatten_ring(const Vec3& centre, const std::vector<Vec3>& ring, std::vector<P2>& z,
                   std::vector<double>* scaled_angles, double radius_power) {
   const size_t K = ring.size();
@@ -15,18 +41,7 @@ bool flatten_ring(const Vec3& centre, const std::vector<Vec3>& ring, std::vector
   if (K < 3) return false;
   double rmax = 0, total = 0;
   static thread_local std::vector<double> theta, radius;
-  theta.resize(K);
-  radius.resize(K);
-  for (size_t k = 0; k < K; ++k) {
-    const Vec3 e1 = ring[k] - centre, e2 = ring[(k + 1) % K] - centre;
-    radius[k] = norm(e1);
-    if (!(radius[k] > 0)) return false;  // zero-length edge: no direction (pitfall 6)
-    // atan2 of |e1×e2| and e1·e2: radians, accurate for small and large angles.
-    theta[k] = std::atan2(norm(cross(e1, e2)), dot(e1, e2));
-    rmax = std::max(rmax, radius[k]);
-    total += theta[k];
-  }
-  if (!(total > 0) || !std::isfinite(total)) return false;
+  if (!measure_ring(centre, ring, theta, radius, rmax, total)) return false;
   const double a = 2.0 * M_PI / total;
   if (scaled_angles) scaled_angles->resize(K);
   double phi = 0;
@@ -49,19 +64,11 @@ bool flatten_ring_weighted(const Vec3& centre, const std::vector<Vec3>& ring, co
   const size_t K = ring.size();
   z.assign(K, P2{});
   if (K < 3 || g.size() != K) return false;
+  for (double gk : g)
+    if (!(gk > 0)) return false;
   double rmax = 0, total = 0;
   static thread_local std::vector<double> theta, radius;
-  theta.resize(K);
-  radius.resize(K);
-  for (size_t k = 0; k < K; ++k) {
-    const Vec3 e1 = ring[k] - centre, e2 = ring[(k + 1) % K] - centre;
-    radius[k] = norm(e1);
-    if (!(radius[k] > 0) || !(g[k] > 0)) return false;
-    theta[k] = std::atan2(norm(cross(e1, e2)), dot(e1, e2));
-    rmax = std::max(rmax, radius[k]);
-    total += theta[k];
-  }
-  if (!(total > 0) || !std::isfinite(total)) return false;
+  if (!measure_ring(centre, ring, theta, radius, rmax, total)) return false;
   // Σ θ_k·exp(λ·g_k) increases with λ: bracket 2π, then bisect (a fixed
   // number of steps, so the result is the same on every run).
   auto sum_at = [&](double lambda) {
