@@ -183,6 +183,21 @@ EOF
   fallback without the intersection guard: 9.17/91/6.12e-4/482, 9.81/149/6.50e-4/512
   (self-intersections up on 6 of 8); with finest_revert_must_help too: 8.33/81/6.13e-4/577,
   9.06/134/6.50e-4/823; three greedy rounds: 9.50/99/6.11e-4/420, 9.84/153/6.49e-4/447.
+- **Finest-level untangling** (remesh/src/finest_untangle.h, `NormalRemeshOptions::finest_untangle`,
+  on by default since session 15, in the tables above; `--untangle-sweeps 0` turns it off): a
+  finest-level vertex beside a face facing against the input (normal ones too; a moved vertex
+  becomes non-normal) tries other input points (closest to its 1-ring centroid, alone and in
+  jointly smoothed clusters; its parametric midpoint's point; closest to the Butterfly point and
+  to the edge midpoint) and keeps one only if fewer faces around it face against the input, no
+  intersecting face pair is new, it moves at most 0.25 edge and no face centroid around it ends
+  farther from the input than before or 0.1 edge. Against off, development set at 4 / 5 levels:
+  flipped faces femur 157 → 141 / 623 → 591, camel 93 → 87 / 256 → 247, armadillo 51 → 46 /
+  159 → 147, fandisk 2 → 2 / 13 → 9; intersecting pairs never more; RMS at most +0.18 % (homer
+  5 levels), Hausdorff unchanged. About a third of the remaining flipped faces have a flipped
+  parent on level L−1 (femur 41 of 155 at 4 levels), which a finest-level pass cannot reach; most
+  of the rest are deep folds no move on the surface improves. The encoder's tries leave it off.
+- docs/non-normal-breakdown.md breaks the non-normal vertices down by level and reason and
+  measures aperture schedules over the whole development set (none better on balance).
 - These tables use uniform refinement. Adaptive refinement exists (`nmc remesh --tolerance T`,
   `NormalRemeshOptions::adaptive_tolerance`; the encoder uses 1e-4): a face whose three new edge
   vertices land within T of their Butterfly points stops refining, and its descendants keep zero
