@@ -611,6 +611,40 @@ TEST_CASE("hostile meshes through the CLI: exit 1, one line, no output, existing
   CHECK(ok.exit_code == 0);
 }
 
+// CLI11 reads "nan" and "inf" as doubles and its range checks let NaN through,
+// so main refuses every non-finite value of a floating-point option itself
+// (cli.h non_finite_option_value): a usage error naming the option, before
+// any input is read or output written.
+TEST_CASE("non-finite option values: exit 2, one line naming the option, no output", "[hostile][cli]") {
+  TempDir dir("nmc-test-nonfinite");
+  const std::string in = dir.file("tet.off");
+  spit(in, "OFF\n4 4 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n");
+  const std::string obj = dir.file("out.obj"), nmc = dir.file("out.nmc");
+  struct OptionCase {
+    std::string args, option;
+  };
+  const std::vector<OptionCase> cases = {
+      {"remesh '" + in + "' '" + obj + "' --untangle-max-shift nan", "--untangle-max-shift"},
+      {"remesh '" + in + "' '" + obj + "' --finest-line-tolerance -inf", "--finest-line-tolerance"},
+      {"encode '" + in + "' '" + nmc + "' --kappa 0.3,nan", "--kappa"},
+      {"encode '" + in + "' '" + nmc + "' --bpv inf", "--bpv"},
+  };
+  const std::vector<std::string> before = list_dir(dir.path);
+  for (const OptionCase& c : cases) {
+    INFO(c.args);
+    const Run r = run_nmc(dir, c.args);
+    INFO("stderr: " << r.err);
+    CHECK(r.exit_code == 2);
+    CHECK(one_line(r.err));
+    CHECK(has_words(r.err, {c.option, "not a finite number"}));
+    CHECK(list_dir(dir.path) == before);
+  }
+  // A finite value of the same option still runs.
+  const Run ok = run_nmc(dir, "remesh '" + in + "' '" + obj + "' --levels 1 --untangle-max-shift 0.5");
+  INFO("stderr: " << ok.err);
+  CHECK(ok.exit_code == 0);
+}
+
 TEST_CASE("hostile .nmc through nmc decode: no partial output; truncated stdin equals --bytes", "[hostile][cli]") {
   TempDir dir("nmc-test-hostile");
   const Bytes& file = ico().file;

@@ -4,17 +4,41 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <iostream>
 #include <iterator>
+#include <sstream>
 
 namespace nmc::cli {
 
 void check(const Status& status, const std::string& context) {
   if (status.is_ok()) return;
   throw InputError(context.empty() ? status.to_string() : context + ": " + status.to_string());
+}
+
+std::string non_finite_option_value(const CLI::App& app) {
+  for (const CLI::Option* opt : app.get_options()) {
+    if (opt->get_type_name().find("FLOAT") == std::string::npos) continue;
+    for (const std::string& given : opt->results()) {
+      // A list option (--kappa 0.3,0.5) may hold several values in one string.
+      std::stringstream items(given);
+      for (std::string item; std::getline(items, item, ',');) {
+        char* end = nullptr;
+        const double v = std::strtod(item.c_str(), &end);
+        if (end != item.c_str() && !std::isfinite(v))
+          return opt->get_name() + ": value '" + item + "' is not a finite number";
+      }
+    }
+  }
+  for (const CLI::App* sub : app.get_subcommands()) {
+    const std::string bad = non_finite_option_value(*sub);
+    if (!bad.empty()) return bad;
+  }
+  return "";
 }
 
 void warn(const std::string& message) { std::cerr << "nmc: warning: " << message << "\n"; }

@@ -39,6 +39,13 @@ T value_or_throw(StatusOr<T> result, const std::string& context = "") {
   return std::move(result).value();
 }
 
+// After parsing: the first value given to a floating-point option of `app`
+// that is not a finite number ("nan", "inf", "1e999"), as "--name: value
+// 'nan' is not a finite number"; empty if there is none. CLI11 parses those
+// spellings as doubles and its range checks let NaN through (every comparison
+// with it is false), so main refuses them here, once for every subcommand.
+std::string non_finite_option_value(const CLI::App& app);
+
 // Prints a one-line warning "nmc: warning: ..." on stderr.
 void warn(const std::string& message);
 

@@ -29,6 +29,10 @@ int main(int argc, char** argv) {
     app.exit(e);
     return kExitUsage;
   }
+  if (const std::string bad = non_finite_option_value(app); !bad.empty()) {
+    std::cerr << "nmc: " << bad << "\n";
+    return kExitUsage;
+  }
   for (const Command& c : commands) {
     if (!c.app->parsed()) continue;
     try {
