@@ -53,7 +53,8 @@ bool same_point(const Vec3& p, const Vec3& q) { return p.x == q.x && p.y == q.y 
 
 FinestUntangleStats untangle_finest_level(const TriMesh& input, const InputTree& tree, const Level& lev,
                                           const Level& next, const std::vector<Vec3>& points,
-                                          const std::vector<PierceResult>& pr, std::vector<uint8_t>& normal,
+                                          const std::vector<PierceResult>& pr, const NewVertexFaces& around,
+                                          std::vector<uint8_t>& normal,
                                           std::vector<Vec3>& place, std::vector<uint8_t> against,
                                           const FinestUntangleOptions& options, int threads) {
   FinestUntangleStats st;
@@ -79,20 +80,8 @@ FinestUntangleStats untangle_finest_level(const TriMesh& input, const InputTree&
     st.pairs_before = st.pairs_after = all.size();
     for (const auto& [f, g] : all) ++pair_count[f], ++pair_count[g];
   }
-  // The faces around every finest vertex made on a level edge:
-  // items[start[e]] .. items[start[e + 1] - 1].
-  std::vector<uint32_t> start(E + 1, 0), items;
-  for (const Face& F : next.faces)
-    for (uint32_t v : F)
-      if (v >= Vj) ++start[v - Vj + 1];
-  for (uint32_t e = 0; e < E; ++e) start[e + 1] += start[e];
-  items.resize(start[E]);
-  {
-    std::vector<uint32_t> fill(start.begin(), start.end() - 1);
-    for (uint32_t f = 0; f < nF; ++f)
-      for (uint32_t v : next.faces[f])
-        if (v >= Vj) items[fill[v - Vj]++] = f;
-  }
+  const std::vector<uint32_t>& start = around.start;  // the faces around finest vertex Vj + e:
+  const std::vector<uint32_t>& items = around.items;  // items[start[e]] .. items[start[e + 1] - 1]
   // Cells twice the mean edge: a face box meets at most 8 of them.
   double edge_sum = 0;
   for (const Face& F : mesh.faces) edge_sum += norm(mesh.points[F[1]] - mesh.points[F[0]]);
@@ -262,15 +251,13 @@ FinestUntangleStats untangle_finest_level(const TriMesh& input, const InputTree&
         int old_count = 0;
         for (uint32_t f : faces) old_count += against[f];
         const FacePairs was_pairs = near.pairs(faces);
-        for (uint32_t e : members) std::swap(mesh.points[Vj + e], work[Vj + e]);
-        double dev_limit = 0;
+        double dev_limit = 0;  // from the faces as they are, before the smoothed points go in
         if (options.max_deviation > 0) {
           double edge = 0;
           for (uint32_t e : members) edge += norm(points[lev.edges[e].a] - points[lev.edges[e].c]);
-          for (uint32_t e : members) std::swap(mesh.points[Vj + e], work[Vj + e]);
           dev_limit = std::max(deviation(faces), options.max_deviation * edge / double(members.size()));
-          for (uint32_t e : members) std::swap(mesh.points[Vj + e], work[Vj + e]);
         }
+        for (uint32_t e : members) std::swap(mesh.points[Vj + e], work[Vj + e]);
         bool good = count_against(faces) < old_count && (options.max_deviation <= 0 || deviation(faces) <= dev_limit);
         FacePairs p;
         if (good) {

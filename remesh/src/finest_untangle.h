@@ -17,6 +17,28 @@
 
 namespace nmc::detail {
 
+// The child faces (of `next`) around each vertex made on a level edge:
+// those of edge e are items[start[e]] .. items[start[e + 1] - 1].
+struct NewVertexFaces {
+  std::vector<uint32_t> start, items;
+};
+
+inline NewVertexFaces new_vertex_faces(const Level& next, uint32_t Vj, uint32_t E) {
+  const uint32_t nF = next.face_count();
+  NewVertexFaces r;
+  r.start.assign(E + 1, 0);
+  for (uint32_t cf = 0; cf < nF; ++cf)
+    for (uint32_t v : next.faces[cf])
+      if (v >= Vj) ++r.start[v - Vj + 1];
+  for (uint32_t e = 0; e < E; ++e) r.start[e + 1] += r.start[e];
+  r.items.resize(r.start[E]);
+  std::vector<uint32_t> fill(r.start.begin(), r.start.end() - 1);
+  for (uint32_t cf = 0; cf < nF; ++cf)
+    for (uint32_t v : next.faces[cf])
+      if (v >= Vj) r.items[fill[v - Vj]++] = cf;
+  return r;
+}
+
 struct FinestUntangleStats {
   size_t against_before = 0;         // finest faces facing against the input before the pass
   size_t against_parent_against = 0;  // ... of them whose level-(L−1) parent faces against it too
@@ -33,7 +55,8 @@ bool faces_against_input(const TriMesh& input, const InputTree& tree, const Vec3
 // The finest level is quadrisected level `lev` (its points `points`, V_{L−1}
 // of them) into `next`; finest vertex V_{L−1} + e stands at pr[e].q if
 // normal[e], else at place[e]; against[f] says whether finest face f faces
-// against the input now (the caller's memo knows). In `options.sweeps`
+// against the input now (the caller's memo knows); `around` is
+// new_vertex_faces(next, V_{L−1}, E). In `options.sweeps`
 // sweeps:
 //  * every finest vertex beside a face facing against the input (the measure
 //    of count_flipped_faces) or, with options.intersections, beside a face of
@@ -56,7 +79,8 @@ bool faces_against_input(const TriMesh& input, const InputTree& tree, const Vec3
 // (a 3-vector detail) and place[e] = its new point.
 FinestUntangleStats untangle_finest_level(const TriMesh& input, const InputTree& tree, const Level& lev,
                                           const Level& next, const std::vector<Vec3>& points,
-                                          const std::vector<PierceResult>& pr, std::vector<uint8_t>& normal,
+                                          const std::vector<PierceResult>& pr, const NewVertexFaces& around,
+                                          std::vector<uint8_t>& normal,
                                           std::vector<Vec3>& place, std::vector<uint8_t> against,
                                           const FinestUntangleOptions& options, int threads);
 

@@ -83,27 +83,8 @@ bool prefer_near(const detail::PierceResult& r, const Vec3& a, const Vec3& c) {
   return off > kOffMidpoint * norm(a - c) && norm(r.near - m) < kNearGain * off;
 }
 
-// The child faces (of `next`) around each vertex made on a level edge:
-// those of edge e are items[start[e]] .. items[start[e + 1] - 1].
-struct NewVertexFaces {
-  std::vector<uint32_t> start, items;
-};
-
-NewVertexFaces new_vertex_faces(const Level& next, uint32_t Vj, uint32_t E) {
-  const uint32_t nF = next.face_count();
-  NewVertexFaces r;
-  r.start.assign(E + 1, 0);
-  for (uint32_t cf = 0; cf < nF; ++cf)
-    for (uint32_t v : next.faces[cf])
-      if (v >= Vj) ++r.start[v - Vj + 1];
-  for (uint32_t e = 0; e < E; ++e) r.start[e + 1] += r.start[e];
-  r.items.resize(r.start[E]);
-  std::vector<uint32_t> fill(r.start.begin(), r.start.end() - 1);
-  for (uint32_t cf = 0; cf < nF; ++cf)
-    for (uint32_t v : next.faces[cf])
-      if (v >= Vj) r.items[fill[v - Vj]++] = cf;
-  return r;
-}
+using detail::NewVertexFaces;
+using detail::new_vertex_faces;
 
 // Non-normal vertices are free in space (their details are 3-vectors): where
 // a child face still faces against the input — typically all three corners
@@ -614,8 +595,8 @@ StatusOr<NormalRemeshResult> remesh_normal(const TriMesh& input, const BaseDomai
           detail::parallel_for(next.face_count(), options.threads,
                                [&](size_t cf) { against[cf] = facing_against(uint32_t(cf)); });
           const detail::FinestUntangleStats us =
-              detail::untangle_finest_level(input, tree, lev, next, points, pr, normal, place, std::move(against),
-                                            options.finest_untangle, options.threads);
+              detail::untangle_finest_level(input, tree, lev, next, points, pr, around, normal, place,
+                                            std::move(against), options.finest_untangle, options.threads);
           res.untangle_moved = us.moved;
           res.untangle_flipped_before = us.against_before;
           res.untangle_parent_flipped = us.against_parent_against;
