@@ -1008,16 +1008,20 @@ class ModMapsT : public OpenMesh::Decimater::ModBaseT<MeshT> {
   // z_ = the chart of star(v0) with radius power chart_powers_[i]: 1 if its
   // fan from z_0 is valid, 0 if not, -1 if a scaled angle is ≥ π.
   int chart_with_power(const Vec3& p0, int i) {
-    const size_t K = ring_.size();
     if (i == kFanChart) return fan_chart(nullptr);
     if (i == kHarmonicFanChart) return fan_chart(&p0);
     if (i == kWeightedChart) return weighted_chart(p0);
     if (!flatten_ring(p0, pos_, z_, nullptr, chart_powers_[i])) return -1;
+    return fan_from_z0_valid() ? 1 : 0;
+  }
+  // Whether the fan from z_0 over z_ (the new faces after the collapse, in
+  // the chart) is counter-clockwise, beyond fan_epsilon of the chart's size.
+  bool fan_from_z0_valid() const {
     double scale2 = 0;
     for (const P2& z : z_) scale2 = std::max(scale2, dot2(z, z));
-    for (size_t k = 1; k + 1 < K; ++k)
-      if (!(orient2(z_[0], z_[k], z_[k + 1]) > 2 * state_->fan_epsilon * scale2)) return 0;
-    return 1;
+    for (size_t k = 1; k + 1 < z_.size(); ++k)
+      if (!(orient2(z_[0], z_[k], z_[k + 1]) > 2 * state_->fan_epsilon * scale2)) return false;
+    return true;
   }
   static constexpr double chart_powers_[5] = {1.0, 0.75, 0.5, 0.25, 0.0};
   // BaseDomainOptions::fan_chart_after_stall: the new fan from v1 unfolded
@@ -1054,9 +1058,7 @@ class ModMapsT : public OpenMesh::Decimater::ModBaseT<MeshT> {
     const double eps = 2 * state_->fan_epsilon * scale2;
     for (size_t k = 0; k < K; ++k)
       if (!(orient2(P2{0, 0}, z_[k], z_[(k + 1) % K]) > eps)) return 0;
-    for (size_t k = 1; k + 1 < K; ++k)
-      if (!(orient2(z_[0], z_[k], z_[k + 1]) > eps)) return 0;
-    return 1;
+    return fan_from_z0_valid() ? 1 : 0;
   }
 
   // fan_chart's harmonic place of v0 (at p0 in 3D) among z_ (the fan layout).
@@ -1096,11 +1098,7 @@ class ModMapsT : public OpenMesh::Decimater::ModBaseT<MeshT> {
     weights_.resize(K);
     for (size_t k = 0; k < K; ++k) weights_[k] = 1.0 / (1.0 + double(state_->carried[faces_[k]].size()));
     if (!flatten_ring_weighted(p0, pos_, weights_, z_)) return 0;
-    double scale2 = 0;
-    for (const P2& z : z_) scale2 = std::max(scale2, dot2(z, z));
-    for (size_t k = 1; k + 1 < K; ++k)
-      if (!(orient2(z_[0], z_[k], z_[k + 1]) > 2 * state_->fan_epsilon * scale2)) return 0;
-    return 1;
+    return fan_from_z0_valid() ? 1 : 0;
   }
 
   // No new fan face may point against the input surface it will carry
