@@ -32,6 +32,7 @@ add_library(nmc_remesh STATIC
   src/floater.cpp
   src/net_smoothing.cpp
   src/piercing.cpp
+  src/patch_resolve.cpp
   src/input_tree.cpp
   src/normal_remesh.cpp
   src/finest_fit.cpp

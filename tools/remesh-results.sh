@@ -141,6 +141,10 @@ EOF
   in the parameter plane (area below 1/10 of its share of the parent) or faces against the input
   at its closest point, its most off-centre normal midpoint reverts to the parametric midpoint
   (counted as `rejected_fold`), which always leaves a valid quadrisection.
+  The paper's re-solve is `NormalRemeshOptions::resolve_patches` (`nmc remesh --resolve-patches`,
+  remesh/src/patch_resolve.cpp; off): measured at 4 levels it raised the non-normal share on 5 of
+  the 8 development meshes (femur 10.09 -> 10.75 %, flipped 141 -> 199; lower on bunny00 and
+  fandisk); figures in the option's comment.
 - **Finest-level line fallback** (`NormalRemeshOptions::finest_line_tolerance`, on by default at
   0.05 since session 14, in the tables above; `--finest-line-tolerance 0` turns it off). Unbounded,
   at 5 levels it raised homer's RMS 2.502e-4 → 2.841e-4 (+13.5 %, Hausdorff 7.18e-3 → 9.78e-3):

@@ -22,6 +22,8 @@
 //    (repair_flips). On the finest level a vertex still non-normal then moves
 //    onto its normal line where that passes within a small fraction of the
 //    edge of the input (line_fallbacks): a normal vertex just off the surface.
+//    NormalRemeshOptions::resolve_patches (patch_resolve.cpp, off: measured
+//    worse) re-solves the patches as the paper does instead.
 //  * Adaptive refinement (NormalRemeshOptions::adaptive_tolerance): a face
 //    whose three new edge vertices all fall within the tolerance of their
 //    Butterfly points stops refining; its descendants are not pierced and get
@@ -50,6 +52,7 @@
 #include "param_charts.h"
 #include "param_overlay.h"
 #include "parallel_for.h"
+#include "patch_resolve.h"
 #include "piercing.h"
 
 namespace nmc {
@@ -380,6 +383,7 @@ StatusOr<NormalRemeshResult> remesh_normal(const TriMesh& input, const BaseDomai
                                        ? options.adaptive_tolerance * bounding_box(input.points).diagonal()
                                        : 0;
       std::vector<uint8_t> stopped(h.levels[0].face_count(), 0);
+      double resolve_seconds = 0;
       for (int j = 0; j < L; ++j) {
         const Level& lev = h.levels[j];
         const uint32_t E = lev.edge_count(), Vj = lev.vertex_count;
@@ -601,6 +605,19 @@ StatusOr<NormalRemeshResult> remesh_normal(const TriMesh& input, const BaseDomai
           res.untangle_flipped_before = us.against_before;
           res.untangle_parent_flipped = us.against_parent_against;
         }
+        // Stage 7's re-solve (NormalRemeshOptions::resolve_patches): the new
+        // vertices' parameters go to their midpoints, the input follows.
+        if (options.resolve_patches && j < L - 1 && stop_distance == 0 &&
+            next.vertex_count <= options.resolve_max_level_ratio * double(input.points.size())) {
+          const auto t_resolve = Clock::now();
+          const detail::PatchResolveStats rs =
+              detail::resolve_patches(input, charts, lev, next, j, params, base_to_input, ov, options.threads,
+                                      options.resolve_arc_length);
+          res.resolve_free += rs.free;
+          res.resolve_unlocated += rs.unlocated;
+          res.resolve_inverted_pieces = rs.inverted_after;
+          resolve_seconds += seconds_since(t_resolve);
+        }
         // Details in the edge frames; the points are then rebuilt exactly as
         // the decoder's synthesis does, so finer levels see what it will see.
         auto& det = res.mesh.details[j];
@@ -637,6 +654,7 @@ StatusOr<NormalRemeshResult> remesh_normal(const TriMesh& input, const BaseDomai
         synthesize_level(h, j, det, points);
       }
       res.stage_seconds.emplace_back("piercing", seconds_since(t0));
+      if (options.resolve_patches) res.stage_seconds.emplace_back("piercing/resolve_patches", resolve_seconds);
     }
     for (uint8_t x : res.non_normal) res.non_normal_count += x;
     if (options.finest_fit.enabled && L >= 1) {

@@ -229,6 +229,11 @@ int run_remesh(RemeshArgs& args) {
                         {"rejected_fold", r.rejected_fold},
                         {"naive_hits", r.naive_hits},
                         {"line_fallbacks", r.line_fallbacks},
+                        {"resolve_patches", {{"enabled", args.options.resolve_patches},
+                                             {"max_level_ratio", args.options.resolve_max_level_ratio},
+                                             {"free", r.resolve_free},
+                                             {"unlocated", r.resolve_unlocated},
+                                             {"inverted_pieces", r.resolve_inverted_pieces}}},
                         {"finest_line_tolerance", args.options.finest_line_tolerance},
                         {"finest_line_max_shift", args.options.finest_line_max_shift},
                         {"no_hit_per_level", r.no_hit_per_level},
@@ -358,6 +363,15 @@ void add_remesh_command(CLI::App& root, Commands& commands) {
   app->add_flag("--weighted-chart-after-stall", args->weighted_chart_after_stall,
                 "base simplification: once it stalls, such a collapse also tries the z^a chart with the cone angle "
                 "taken up by the faces that carry the fewest points");
+  app->add_flag("--resolve-patches", args->options.resolve_patches,
+                "stage 7 as in the paper: after each level re-solve the patches so the new vertices sit at the "
+                "parametric midpoints (Floater weights), then re-cut");
+  app->add_option("--resolve-max-level-ratio", args->options.resolve_max_level_ratio,
+                  "--resolve-patches: re-solve after a level only while the next has at most this many vertices per "
+                  "input vertex")
+      ->check(CLI::NonNegativeNumber);
+  app->add_flag("--resolve-arc-length", args->options.resolve_arc_length,
+                "--resolve-patches: on level 0 the new curves' points by arc length along each half");
   app->add_flag("--finest-fold-check", args->options.finest_fold_check,
                 "on the finest level also revert vertices whose child faces fold in the parameter plane");
   app->add_flag("--naive", args->options.naive, "naive piercing against the whole mesh (no parameterization)");

@@ -189,6 +189,46 @@ struct NormalRemeshOptions {
   // 9.54/94/598, homer 4.61/17/78 -> 4.26/18/73, RMS within -0.5 %.
   bool finest_revert_must_help = false;
   bool floater = true;  // stage 5: re-solve each patch's interior with Floater weights (boundary fixed)
+  // Stage 7 as [NM] §3 has it (remesh/src/patch_resolve.h): after a level
+  // (not the finest) the parameterization is re-solved so that each new
+  // vertex's parameter is its side's parametric midpoint — the input carried
+  // by the piecewise linear map of each child face onto the face with its
+  // corners at the midpoints, the patches re-cut, the interior re-solved with
+  // Floater weights (after level 0: each re-cut patch, boundary fixed; after
+  // deeper levels: the input vertices inside each level face) — so the next
+  // level's curves run straight between midpoints in the re-solved chart.
+  // Off: the quadrisection is drawn through u(q) in the old chart (the
+  // simplification named at the top of normal_remesh.cpp). Ignored with
+  // adaptive_tolerance > 0. Off by default: measured worse. `nmc remesh
+  // corpus/M.off o.obj --levels 4 [--resolve-patches] --report r.json`,
+  // non-normal % / RMS÷diag / flipped / self-intersecting pairs, base ->
+  // on: bunny00 0.59/1.111e-4/0/0 -> 0.57/1.111e-4/1/7, armadillo
+  // 4.19/8.70e-4/46/189 -> 4.47/8.82e-4/48/172, fandisk 1.86/1.117e-3/2/0 ->
+  // 1.58/1.105e-3/1/0, knot1 1.10/3.13e-4/0/0 -> 1.10/3.16e-4/0/0, camel
+  // 9.58/6.12e-4/87/384 -> 9.75/6.13e-4/64/295, homer 4.31/7.12e-4/16/60 ->
+  // 4.77/7.10e-4/32/137, femur 10.09/6.49e-4/141/433 -> 10.75/6.50e-4/199/1250,
+  // elephant 5.87/9.84e-4/41/193 -> 6.06/1.045e-3/42/160. At 5 levels (base:
+  // docs/remesh-results.md) armadillo 2.61 -> 3.14 %, fandisk 0.95 -> 0.84 %,
+  // knot1 0.43 -> 0.43 %, camel 5.25 -> 5.42 %, homer 2.47 -> 2.76 %, femur
+  // 6.48 -> 7.19 % (flipped 591 -> 898, pairs 2840 -> 8300), elephant 3.16 ->
+  // 3.22 %. bunny00 at 5 levels 16.2 -> 16.6 s user (the re-solves 0.8 s).
+  // The re-cut alone costs: with the targets left at u(q) (nothing moved,
+  // re-cut from the Floater-solved uv) femur 10.11 % / 152 flipped / 655
+  // pairs. Tried: re-solving on every level (resolve_max_level_ratio 100,
+  // an earlier variant) femur 13.13 % / 315 / 2452, elephant 6.19 %;
+  // resolve_arc_length (below) at 4 levels bunny00 0.55 %, armadillo 4.52 %,
+  // fandisk 1.74 %, knot1 1.18 %, camel 9.94 %, homer 4.67 %, femur 10.98 %,
+  // elephant 5.73 % with RMS 9.84e-4 -> 1.456e-3.
+  bool resolve_patches = false;
+  // resolve_patches re-solves after level j only while level j+1 has at most
+  // this many vertices per input vertex: finer, a level face holds few or no
+  // input vertices, and moving the input vertices bends the map inside input
+  // triangles larger than the level faces (femur on every level: above).
+  double resolve_max_level_ratio = 0.25;
+  // resolve_patches on level 0: the points of each base edge's new curve are
+  // spread along the edge by 3D arc length along each half (corner to the new
+  // vertex), not by their parameter in the old chart (off; figures above).
+  bool resolve_arc_length = false;
   // Error-driven adaptive refinement (0 = uniform). Where the three vertices
   // made on a level-j face's edges (j >= 1) all land within this distance of
   // their Butterfly points — relative to the input's bounding-box diagonal —
@@ -234,6 +274,10 @@ struct NormalRemeshResult {
   // before it and how many of them have a flipped level-(L−1) parent.
   size_t untangle_moved = 0, untangle_flipped_before = 0, untangle_parent_flipped = 0;
   size_t line_fallbacks = 0;  // finest vertices moved onto their normal line (finest_line_tolerance)
+  // resolve_patches, summed over the levels re-solved: input vertices
+  // re-solved with Floater weights, located in no child face (clamped), and
+  // overlay pieces of non-positive area after the last re-cut.
+  size_t resolve_free = 0, resolve_unlocated = 0, resolve_inverted_pieces = 0;
   size_t naive_hits = 0;  // misses pierced naively on the finest levels (naive_finest_levels), before stage-7 checks
   size_t net_moved_vertices = 0, net_reverted = 0;  // stage 3 moves; stage 3/4 regions put back
   std::vector<size_t> non_normal_per_level;  // [j]: non-normal vertices made on level-j edges
