@@ -17,6 +17,7 @@ add_library(nmc_remesh STATIC
   src/mesh_write.cpp
   src/metro.cpp
   src/self_intersections.cpp
+  src/manifold_self_intersections.cpp
   src/maps_flatten.cpp
   src/base_domain.cpp
   src/param_curves.cpp

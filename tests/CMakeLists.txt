@@ -98,3 +98,9 @@ if(TARGET nmc)
   nmc_add_test(test_cli_remesh test_cli_remesh.cpp LIBS nmc_remesh nlohmann_json::nlohmann_json)
   add_dependencies(test_cli_remesh nmc)
 endif()
+# Self-intersecting pairs of a normal mesh by where they come from, and the whole-mesh test's
+# cost, CGAL's Surface_mesh path against the manifold one (not a test; issue 4):
+# bench_self_intersections [--input IN] [--repeats N] [--manifold-only] MESH...
+add_executable(bench_self_intersections bench_self_intersections.cpp)
+target_link_libraries(bench_self_intersections PRIVATE nmc_remesh)
+nmc_target_defaults(bench_self_intersections)

@@ -7,6 +7,7 @@
 #include <utility>
 #include <vector>
 
+#include "../remesh/src/manifold_self_intersections.h"
 #include "nmc/remesh/mesh_io.h"
 #include "nmc/remesh/self_intersections.h"
 #include "shapes.h"
@@ -135,4 +136,127 @@ TEST_CASE("self_intersecting_face_pairs_among keeps the whole mesh's pairs withi
   REQUIRE(!among.empty());
   CHECK(among == whole_mesh_pairs_among(overlap, subset));
   CHECK(self_intersecting_face_pairs_among(overlap, {}).empty());
+}
+
+namespace {
+
+// A mesh whose faces cross in every way the test tells apart: an icosphere
+// with its vertices pushed in and out by a fixed pseudo-random amount (faces
+// sharing a corner fold through each other, distant ones cross), one vertex
+// moved onto a neighbour (two degenerate faces) and one pushed through the
+// sphere, beside a second sphere crossing it.
+TriMesh crumpled() {
+  TriMesh m = test::icosphere(2);
+  uint32_t state = 12345;
+  for (Vec3& p : m.points) {
+    state = state * 1103515245u + 12345u;
+    const double t = double((state >> 8) & 0xffff) / 65535.0;  // [0, 1]
+    p = p * (0.55 + 0.9 * t);
+  }
+  const Face F = m.faces[10];
+  m.points[F[0]] = m.points[F[1]];
+  m.points[F[2] == 0 ? 1 : 0] = m.points[F[2] == 0 ? 1 : 0] * -1.2;
+  return test::merged(m, test::translated(test::icosphere(1), {0.8, 0.0, 0.0}));
+}
+
+// An octahedron whose -z corner is moved into the plane of face (+x, +y, +z),
+// on its side of edge (+x, +y): the two faces on that edge overlap in a plane.
+TriMesh folded_octahedron() {
+  TriMesh m;
+  m.points = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
+  m.faces = {{0, 2, 4}, {2, 1, 4}, {1, 3, 4}, {3, 0, 4}, {2, 0, 5}, {1, 2, 5}, {3, 1, 5}, {0, 3, 5}};
+  m.points[5] = {0.2, 0.2, 0.6};  // x + y + z = 1
+  return m;
+}
+
+}  // namespace
+
+TEST_CASE("the manifold path gives CGAL's Surface_mesh pairs and the all-pairs pairs") {
+  const TriMesh a = test::icosphere(2);
+  TriMesh dent = a;
+  dent.points[0] = dent.points[0] * -1.5;
+  const TriMesh meshes[] = {crumpled(), folded_octahedron(), test::merged(a, test::translated(a, {1.0, 0.0, 0.0})),
+                            dent, test::torus(24, 12)};
+  for (const TriMesh& m : meshes) {
+    REQUIRE(validate_closed_manifold(m).is_ok());
+    REQUIRE(detail::closed_oriented_manifold(m));
+    const Pairs brute = detail::all_pairs_self_intersections(m);
+    CHECK(detail::surface_mesh_self_intersections(m) == brute);
+    CHECK(detail::manifold_self_intersections(m, 1) == brute);
+    CHECK(detail::manifold_self_intersections(m, 2) == brute);
+    CHECK(self_intersecting_face_pairs(m, 2) == brute);
+  }
+  // The crumpled sphere has pairs of every kind: two degenerate faces, faces
+  // sharing an edge (coplanar folds are rare there), faces sharing a corner,
+  // and faces apart.
+  const TriMesh c = crumpled();
+  const Pairs pairs = detail::manifold_self_intersections(c, 2);
+  size_t degenerate = 0, corner = 0, apart = 0;
+  for (const auto& [f, g] : pairs) {
+    int shared = 0;
+    for (uint32_t u : c.faces[f])
+      for (uint32_t v : c.faces[g]) shared += u == v;
+    degenerate += f == g;
+    corner += f != g && shared == 1;
+    apart += shared == 0;
+  }
+  CHECK(degenerate == 2);
+  CHECK(corner > 0);
+  CHECK(apart > 0);
+  // The fold: faces 0 and 4 share edge (+x, +y) and overlap; the torus none.
+  const Pairs fold = detail::manifold_self_intersections(folded_octahedron(), 1);
+  CHECK(std::count(fold.begin(), fold.end(), std::make_pair(0u, 4u)) == 1);
+  CHECK(detail::manifold_self_intersections(test::torus(24, 12), 2).empty());
+}
+
+TEST_CASE("meshes that are not closed oriented manifolds take CGAL's Surface_mesh path") {
+  TriMesh open = test::icosphere(1);
+  open.faces.pop_back();
+  CHECK(!detail::closed_oriented_manifold(open));
+  // Two spheres sharing a vertex (a pinch): the faces around it form two cycles.
+  const TriMesh a = test::icosphere(1);
+  TriMesh pinch = test::merged(a, test::translated(a, {2.0, 0.0, 0.0}));
+  const uint32_t n = uint32_t(a.points.size());
+  for (Face& F : pinch.faces)
+    for (uint32_t& v : F)
+      if (v == n) v = 0;
+  CHECK(!detail::closed_oriented_manifold(pinch));
+  CHECK(self_intersecting_face_pairs(pinch) == detail::surface_mesh_self_intersections(pinch));
+  TriMesh reversed = test::icosphere(1);
+  std::swap(reversed.faces[0][1], reversed.faces[0][2]);  // an edge twice in one direction
+  CHECK(!detail::closed_oriented_manifold(reversed));
+  CHECK(detail::closed_oriented_manifold(test::genus_slab(2)));
+}
+
+TEST_CASE("PairsNear gives the whole mesh's pairs with one of the faces asked about") {
+  // On a closed oriented manifold PairsNear tests only the faces asked about
+  // against those near them (manifold_pairs_with): the pairs must be the
+  // whole mesh's with one of those faces, before and after a vertex moves.
+  TriMesh m = crumpled();
+  double edge = 0;
+  for (const Face& F : m.faces) edge += norm(m.points[F[1]] - m.points[F[0]]);
+  const Pairs all = self_intersecting_face_pairs(m);
+  REQUIRE(all.size() > 20);
+  std::vector<uint32_t> focus;
+  for (size_t k = 0; k < all.size(); k += 10) focus.push_back(all[k].second);
+  PairsNear near(m, 2 * edge / double(m.faces.size()), focus, 3);
+  auto whole_with = [&m](const std::vector<uint32_t>& faces) {
+    Pairs out;
+    for (const auto& p : self_intersecting_face_pairs(m))
+      if (std::find(faces.begin(), faces.end(), p.first) != faces.end() ||
+          std::find(faces.begin(), faces.end(), p.second) != faces.end())
+        out.push_back(p);
+    return out;
+  };
+  const Pairs first = whole_with(focus);
+  REQUIRE(!first.empty());
+  CHECK(near.pairs(focus) == first);
+  // A corner of a focus face pushed through to the far side of the sphere.
+  const uint32_t v = m.faces[focus[0]][0];
+  m.points[v] = m.points[v] * -1.3;
+  const std::vector<uint32_t> around = faces_around(m, {v});
+  for (uint32_t f : around) near.moved(f);
+  const Pairs after = whole_with(around);
+  REQUIRE(!after.empty());
+  CHECK(near.pairs(around) == after);
 }

@@ -76,7 +76,7 @@ FinestUntangleStats untangle_finest_level(const TriMesh& input, const InputTree&
   // pair_count[f]: the intersecting pairs face f is in.
   std::vector<uint32_t> pair_count(nF, 0);
   if (options.intersections) {
-    const FacePairs all = self_intersecting_face_pairs(mesh);
+    const FacePairs all = self_intersecting_face_pairs(mesh, threads);
     st.pairs_before = st.pairs_after = all.size();
     for (const auto& [f, g] : all) ++pair_count[f], ++pair_count[g];
   }

@@ -1,6 +1,8 @@
 // Self-intersection count through CGAL (nmc/remesh/self_intersections.h).
-// CGAL stays in this file and metro.cpp.
+// CGAL stays in this file, manifold_self_intersections.cpp and metro.cpp.
 #include "nmc/remesh/self_intersections.h"
+
+#include "manifold_self_intersections.h"
 
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Polygon_mesh_processing/self_intersections.h>
@@ -75,14 +77,27 @@ std::vector<uint32_t> all_faces(const TriMesh& mesh) {
 
 }  // namespace
 
-FacePairs self_intersecting_face_pairs(const TriMesh& mesh) {
+namespace detail {
+
+FacePairs surface_mesh_self_intersections(const TriMesh& mesh) {
   size_t refused = 0;
   return pairs_among(mesh, all_faces(mesh), refused);
 }
 
-size_t count_self_intersections(const TriMesh& mesh) { return self_intersecting_face_pairs(mesh).size(); }
+}  // namespace detail
+
+FacePairs self_intersecting_face_pairs(const TriMesh& mesh, int threads) {
+  if (detail::closed_oriented_manifold(mesh)) return detail::manifold_self_intersections(mesh, threads);
+  return detail::surface_mesh_self_intersections(mesh);
+}
+
+size_t count_self_intersections(const TriMesh& mesh, int threads) {
+  return self_intersecting_face_pairs(mesh, threads).size();
+}
 
 FacePairs self_intersecting_face_pairs_among(const TriMesh& mesh, const std::vector<uint32_t>& subset) {
+  // All of them (PairsNear reaching past its cells): the whole mesh's test.
+  if (subset.size() == mesh.faces.size()) return self_intersecting_face_pairs(mesh);
   size_t refused = 0;
   FacePairs pairs = pairs_among(mesh, subset, refused);
   if (refused == 0) return pairs;
@@ -219,7 +234,7 @@ NewIntersections::NewIntersections(const TriMesh& before, const TriMesh& after) 
 }
 
 PairsNear::PairsNear(const TriMesh& mesh, double cell, const std::vector<uint32_t>& focus, int margin)
-    : mesh_(mesh), h_(cell > 0 ? cell : 1) {
+    : mesh_(mesh), h_(cell > 0 ? cell : 1), manifold_(detail::closed_oriented_manifold(mesh)) {
   // Cells within `margin` of a focus face are covered; a face is indexed if it
   // lies in one. A face narrower than a cell lies in the cells next to its
   // first corner's, so that cell's distance to the covered ones (at most
@@ -279,6 +294,9 @@ FacePairs PairsNear::pairs(const std::vector<uint32_t>& faces) const {
   if (!few || !inside || everywhere_) near = all_faces(mesh_);
   std::sort(near.begin(), near.end());
   near.erase(std::unique(near.begin(), near.end()), near.end());
+  // On a closed oriented manifold each of `faces` is tested against the
+  // others (the same decisions as the test of all of `near`).
+  if (manifold_) return detail::manifold_pairs_with(mesh_, faces, near);
   std::vector<uint32_t> mine(faces);
   std::sort(mine.begin(), mine.end());
   FacePairs out;

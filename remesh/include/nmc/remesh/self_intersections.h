@@ -17,10 +17,14 @@ namespace nmc {
 // (CGAL's Polygon_mesh_processing::self_intersections, exact predicates).
 // `mesh` should be an oriented 2-manifold (validate_closed_manifold): faces
 // that would make it non-manifold are left out. Degenerate faces count.
-size_t count_self_intersections(const TriMesh& mesh);
+// On a closed oriented 2-manifold the same decisions are made without CGAL's
+// Surface_mesh, with cheaper exact tests first, on up to 2 `threads` (the
+// result does not depend on them): remesh/src/manifold_self_intersections.h.
+size_t count_self_intersections(const TriMesh& mesh, int threads = 1);
 
-// The same pairs as indices into mesh.faces, each (smaller, larger), sorted.
-std::vector<std::pair<uint32_t, uint32_t>> self_intersecting_face_pairs(const TriMesh& mesh);
+// The same pairs as indices into mesh.faces, each (smaller, larger), sorted
+// (a degenerate face f as (f, f)).
+std::vector<std::pair<uint32_t, uint32_t>> self_intersecting_face_pairs(const TriMesh& mesh, int threads = 1);
 
 // The pairs of self_intersecting_face_pairs(mesh) with both faces in `subset`
 // (ascending, no repeats), testing only those faces.
@@ -53,7 +57,9 @@ class NewIntersections {
 // vertex, call moved(f) for each face around it. pairs(faces) gives the pairs
 // of self_intersecting_face_pairs(mesh) with a face in `faces` (sorted),
 // testing only the faces in the cells of theirs (all faces if one of those
-// cells is not covered). `mesh` is read where it stands (it must outlive this).
+// cells is not covered; on a closed oriented 2-manifold only the pairs with
+// one of `faces`, manifold_self_intersections.h). `mesh` is read where it
+// stands (it must outlive this; its faces must not change).
 class PairsNear {
  public:
   PairsNear(const TriMesh& mesh, double cell, const std::vector<uint32_t>& focus, int margin);
@@ -68,6 +74,7 @@ class PairsNear {
   std::vector<uint32_t> wide_;                                 // faces in more than 64 cells
   std::unordered_set<uint64_t> covered_;
   bool everywhere_ = false;  // a focus face too wide: every face is tested
+  bool manifold_;            // closed_oriented_manifold(mesh)
 };
 
 }  // namespace nmc
