@@ -105,6 +105,24 @@ TEST_CASE("remesh --untangle-after-stall reaches the base simplification") {
   CHECK(with["output_vertices"].get<double>() < without["output_vertices"].get<double>());
 }
 
+// The finest-level untangling takes intersecting pairs by default;
+// --no-untangle-intersections leaves them out (and both flags together are a
+// usage error).
+TEST_CASE("remesh --no-untangle-intersections reaches the finest-level untangling") {
+  TempDir dir("nmc-cli-untangle-pairs");
+  const std::string in = dir.file("bumpy.off");
+  REQUIRE(write_mesh(in, nmc::test::bumpy_sphere(3, 0.2, 8.0)).is_ok());
+  const nlohmann::json with = remesh(dir, in, dir.file("with.obj"), "");
+  const nlohmann::json without = remesh(dir, in, dir.file("without.obj"), "--no-untangle-intersections");
+  CHECK(with["finest_untangle"]["intersections"] == true);
+  CHECK(without["finest_untangle"]["intersections"] == false);
+  CHECK(with["self_intersections"].get<size_t>() <= without["self_intersections"].get<size_t>());
+  CHECK(with["flipped_faces"].get<size_t>() <= without["flipped_faces"].get<size_t>());
+  const nmc::test::RunResult both = nmc::test::run_program(
+      dir, NMC_EXE, "remesh '" + in + "' '" + dir.file("both.obj") + "' --untangle-intersections --no-untangle-intersections");
+  CHECK(both.exit_code == 2);
+}
+
 // --relax-folds-after-stall and --retry-charts reach the base simplification:
 // a torus that stalls above its request of 8 with untangling alone reaches it
 // with the extra step (its invariants are checked in test_base_domain).

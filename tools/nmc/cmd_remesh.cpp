@@ -326,9 +326,13 @@ void add_remesh_command(CLI::App& root, Commands& commands) {
                   "with --untangle-sweeps: a vertex moves at most this many parent-edge lengths (0: no bound)")
       ->capture_default_str()
       ->check(CLI::Range(0.0, 100.0));
-  app->add_flag("--untangle-intersections", args->options.finest_untangle.intersections,
-                "with --untangle-sweeps: also move vertices beside intersecting face pairs (slower: one test of the "
-                "whole finest level)");
+  auto* with_pairs = app->add_flag("--untangle-intersections", args->options.finest_untangle.intersections,
+                                   "with --untangle-sweeps: also move vertices beside intersecting face pairs (one test "
+                                   "of the whole finest level; the default)");
+  app->add_flag_function("--no-untangle-intersections",
+                         [&o = args->options.finest_untangle](int64_t) { o.intersections = false; },
+                         "with --untangle-sweeps: only vertices beside faces facing against the input")
+      ->excludes(with_pairs);
   add_finest_fit_options(app, args->options.finest_fit);
   add_area_cap_option(app, args->area_cap);
   app->add_flag("--untangle-after-stall", args->untangle_after_stall,

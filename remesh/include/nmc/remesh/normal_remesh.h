@@ -79,8 +79,8 @@ struct FinestFitOptions {
 // After stage 7, on the finest level: finest vertices beside faces facing
 // against the input (or in intersecting pairs) moved to other points of the
 // input (remesh/src/finest_untangle.h). Measured (session 15, nmc remesh
-// --report, development set at 4 and 5 levels against off): flipped faces
-// fewer on 11 of 16 (4 levels armadillo 51 -> 46, camel 93 -> 87, homer 17 ->
+// --report, development set at 4 and 5 levels against off; intersections
+// off): flipped faces fewer on 11 of 16 (4 levels armadillo 51 -> 46, camel 93 -> 87, homer 17 ->
 // 16, femur 157 -> 141, elephant 43 -> 41; 5 levels armadillo 159 -> 147,
 // fandisk 13 -> 9, camel 256 -> 247, homer 78 -> 74, femur 623 -> 591,
 // elephant 112 -> 104, bunny00 5 -> 4; fandisk 4 levels 2, bunny00/knot1 0),
@@ -92,14 +92,27 @@ struct FinestFitOptions {
 // of the flipped faces have a flipped level-(L−1) parent (4 levels 14 of 51,
 // 24 of 93, 41 of 155; femur 5 levels 177 of 623): a finest-level pass cannot
 // reach 0. On by default; the encoder's tries leave it off (not measured with
-// the coder). With intersections (below, before max_shift and max_deviation)
-// the pairs fall further (4 levels femur 445 -> 282, camel 392 -> 338; 5
-// levels armadillo 887 -> 704, bunny00 12 -> 0) at +2.6 s CPU on bear_loop.
+// the coder).
 struct FinestUntangleOptions {
   int sweeps = 4;              // 0 = off
-  // Also vertices beside intersecting pairs (one CGAL test of the whole finest
-  // level first; measured without max_shift).
-  bool intersections = false;
+  // Also vertices beside intersecting pairs (issue 4): one test of the whole
+  // finest level first (manifold_self_intersections.h, 2 threads), then each
+  // move's pairs near it. Measured (session 16, nmc remesh --report, dev set
+  // at 4 and 5 levels, with max_shift and max_deviation, against off):
+  // intersecting pairs fewer on all 12 with any (4 levels armadillo 189 ->
+  // 165, camel 384 -> 372, homer 60 -> 54, femur 433 -> 323, elephant 193 ->
+  // 170; 5 levels bunny00 12 -> 0, armadillo 879 -> 793, fandisk 66 -> 61,
+  // camel 1602 -> 1517, homer 549 -> 531, femur 2840 -> 2518, elephant 457 ->
+  // 400), flipped faces never more (fewer on 5: 4 levels femur 141 -> 140,
+  // elephant 41 -> 40; 5 levels armadillo 147 -> 146, camel 247 -> 244, femur
+  // 591 -> 586), Hausdorff unchanged on all 16, RMS÷diag at most
+  // +0.09 % (elephant 5 levels; armadillo 5 levels -0.15 %), non-normal share
+  // +0.01 to +0.06 points. Cost on bear_loop (55k vertices) at 5 levels:
+  // whole-level test 0.6 s CPU (was 0.8 s with CGAL's Surface_mesh), the
+  // near-pair tests 0.1 s (were 1.0 s); the whole run 19.7 -> 20.1-20.4 s
+  // user against off (load 8-10 on 2 cores; pairs 447 -> 422, flips 51, RMS
+  // and Hausdorff unchanged). On by default.
+  bool intersections = true;
   int cluster_rounds = 3;      // joint smoothing rounds of the clusters still facing against it (0: none)
   // A single vertex's move ends within max_shift·|a − c| of where stage 7 put
   // it (0: no bound).
