@@ -8,7 +8,6 @@
 #include <CGAL/intersections.h>
 
 #include <algorithm>
-#include <array>
 #include <thread>
 #include <utility>
 #include <vector>
@@ -192,10 +191,12 @@ FacePairs manifold_self_intersections(const TriMesh& mesh, int threads) {
   }
   std::vector<Box> L, R, S;
   for (const Box& b : boxes) (b.max_coord(axis) < m ? L : b.min_coord(axis) > m ? R : S).push_back(b);
+  // box_intersection_d reorders both its ranges: each half has its own S.
+  std::vector<Box> S_left = S;
   FacePairs found_l, found_r;
   auto left = [&] {
     CGAL::box_self_intersection_d(L.begin(), L.end(), callback(found_l), kCutoff);
-    CGAL::box_intersection_d(L.begin(), L.end(), S.begin(), S.end(), callback(found_l), kCutoff);
+    CGAL::box_intersection_d(L.begin(), L.end(), S_left.begin(), S_left.end(), callback(found_l), kCutoff);
   };
   auto right = [&] {
     CGAL::box_self_intersection_d(R.begin(), R.end(), callback(found_r), kCutoff);
