@@ -746,3 +746,42 @@ TEST_CASE("finest_untangle moves finest vertices off faces facing against the in
   CHECK(far < 1e-9 * diag);
   check_rms_kept_and_thread_independent(s, w.before, w.after, opt);
 }
+
+TEST_CASE("finest_untangle on the coarser levels removes flips a finest-only pass leaves", "[normal_remesh]") {
+  // Over a stretched parameterization (stages 3-5 off) some finest faces face
+  // against the input because their level-3 parent does: no finest-level move
+  // reaches those. With coarse_levels the same pass runs after each coarser
+  // level's stage 7, before the next level is pierced, so the finer
+  // predictions follow the moved vertices. The flipped faces drop below the
+  // finest-only pass's, no intersecting face pair is added, the output stays a
+  // closed manifold of the input's genus (check_result), every vertex a pass
+  // moved off its normal line stays on the input, the error does not grow,
+  // and the result does not depend on the thread count.
+  NormalRemeshOptions old = over_raw_domain_options();
+  old.finest_untangle = FinestUntangleOptions();
+  NormalRemeshOptions opt = old;
+  opt.finest_untangle.coarse_levels = 3;
+  Synthetic s = warped_sphere(5);
+  auto before = remesh_normal(s.input, s.domain, old);
+  auto after = remesh_normal(s.input, s.domain, opt);
+  REQUIRE(before.is_ok());
+  REQUIRE(after.is_ok());
+  const size_t pairs_before = self_intersecting_face_pairs(before->finest_mesh()).size();
+  const size_t pairs_after = self_intersecting_face_pairs(after->finest_mesh()).size();
+  WARN("flipped " << before->flipped_faces << " -> " << after->flipped_faces << "; pairs " << pairs_before << " -> "
+                  << pairs_after << "; coarse moved " << after->untangle_coarse_moved << ", coarse flipped "
+                  << after->untangle_coarse_flipped_before << " -> " << after->untangle_coarse_flipped_after
+                  << "; finest flipped with a flipped parent " << before->untangle_parent_flipped << " -> "
+                  << after->untangle_parent_flipped);
+  CHECK(before->untangle_parent_flipped > 0);  // the finest-only pass cannot reach them
+  CHECK(after->untangle_coarse_moved > 0);
+  CHECK(after->untangle_coarse_flipped_after < after->untangle_coarse_flipped_before);
+  CHECK(after->flipped_faces < before->flipped_faces);
+  CHECK(pairs_after <= pairs_before);
+  const double diag = bounding_box(s.input.points).diagonal();
+  double far = 0;
+  for (size_t v = 0; v < after->finest_points.size(); ++v)
+    if (after->non_normal[v]) far = std::max(far, distance_to_mesh(after->finest_points[v], s.input));
+  CHECK(far < 1e-6 * diag);
+  check_rms_kept_and_thread_independent(s, *before, *after, opt);
+}

@@ -6,10 +6,13 @@
 // Laplacian smoothing projected onto the input, singly and by clusters, the
 // parametric midpoint, the Butterfly point's and the edge midpoint's closest
 // points, kept only where fewer faces flip and no intersecting pair is new —
-// is ours.
+// is ours. The planar re-placement of a cluster is Tutte's barycentric
+// embedding (Tutte, "How to draw a graph", 1963) in a plane tangent to the
+// input, with the cluster's ring fixed.
 #include "finest_untangle.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <iterator>
 #include <utility>
@@ -42,21 +45,28 @@ constexpr uint32_t kNoCluster = UINT32_MAX;
 // comment: off-surface points cost RMS and Hausdorff elsewhere).
 constexpr int kCandidates = 4;
 
+// With FinestUntangleOptions::line_hits: at most this many other hits of the
+// vertex's normal line (nearest the Butterfly point first).
+constexpr int kLineHits = 4;
+
 // PairsNear indexes the faces within this many cells (two mean edges each)
 // of the faces around the first targets; a test reaching past them tests the
 // whole level (correct, slow).
 constexpr int kFocusMargin = 3;
 
+// Gauss–Seidel sweeps of the planar convex-combination solve (it stops
+// earlier once no point moves more than 1e-6 of the cluster's mean edge).
+constexpr int kPlanarSweeps = 200;
+
 bool same_point(const Vec3& p, const Vec3& q) { return p.x == q.x && p.y == q.y && p.z == q.z; }
 
 }  // namespace
 
-FinestUntangleStats untangle_finest_level(const TriMesh& input, const InputTree& tree, const Level& lev,
-                                          const Level& next, const std::vector<Vec3>& points,
-                                          const std::vector<PierceResult>& pr, const NewVertexFaces& around,
-                                          std::vector<uint8_t>& normal,
-                                          std::vector<Vec3>& place, std::vector<uint8_t> against,
-                                          const FinestUntangleOptions& options, int threads) {
+FinestUntangleStats untangle_level(const TriMesh& input, const InputTree& tree, const Level& lev,
+                                   const Level& next, const std::vector<Vec3>& points,
+                                   std::vector<PierceResult>& pr, const NewVertexFaces& around,
+                                   std::vector<uint8_t>& normal, std::vector<Vec3>& place,
+                                   std::vector<uint8_t> against, const FinestUntangleOptions& options, int threads) {
   FinestUntangleStats st;
   const uint32_t Vj = lev.vertex_count, E = lev.edge_count(), nF = next.face_count();
   TriMesh mesh{std::vector<Vec3>(next.vertex_count), next.faces};
@@ -117,7 +127,8 @@ FinestUntangleStats untangle_finest_level(const TriMesh& input, const InputTree&
     return n;
   };
   // tried[e]: the vertex found no move and nothing around it moved since.
-  std::vector<uint8_t> tried(E, 0), cluster_tried(E, 0);  // the same for the joint smoothing
+  std::vector<uint8_t> on_line(E, 0);  // the vertex's last single move took a hit of its normal line
+  std::vector<uint8_t> tried(E, 0), cluster_tried(E, 0), planar_tried(E, 0);  // the same for the cluster moves
   // A move of the vertices around `faces` from `was` is kept only if it adds
   // no intersecting pair; then the records follow it.
   auto keep = [&](const std::vector<uint32_t>& faces, const FacePairs& was, const FacePairs& now) {
@@ -128,7 +139,7 @@ FinestUntangleStats untangle_finest_level(const TriMesh& input, const InputTree&
       against[f] = face_against(f);
       near.moved(f);
       for (uint32_t u : next.faces[f])
-        if (u >= Vj) tried[u - Vj] = cluster_tried[u - Vj] = 0;
+        if (u >= Vj) tried[u - Vj] = cluster_tried[u - Vj] = planar_tried[u - Vj] = 0;
     }
   };
   std::vector<uint32_t> ring;
@@ -150,9 +161,19 @@ FinestUntangleStats untangle_finest_level(const TriMesh& input, const InputTree&
       bool was_known = false;
       Vec3 centroid(0, 0, 0);
       for (uint32_t k = 0; k < next.valence(v); ++k) centroid += mesh.points[next.ring_of(v)[k]];
-      const Vec3 cands[kCandidates] = {tree.closest_point(centroid / double(next.valence(v))), pr[e].mid,
-                                       tree.closest_point(pr[e].s),
-                                       tree.closest_point((points[lev.edges[e].a] + points[lev.edges[e].c]) * 0.5)};
+      Vec3 cands[kCandidates + kLineHits] = {tree.closest_point(centroid / double(next.valence(v))), pr[e].mid,
+                                             tree.closest_point(pr[e].s),
+                                             tree.closest_point((points[lev.edges[e].a] + points[lev.edges[e].c]) * 0.5)};
+      int n_cands = kCandidates;
+      if (options.line_hits) {
+        // The other hits of the vertex's own normal line, nearest its Butterfly point first.
+        std::vector<double> ts = tree.line_hits(pr[e].s, pr[e].n);
+        std::sort(ts.begin(), ts.end(), [](double x, double y) { return std::fabs(x) < std::fabs(y) || (std::fabs(x) == std::fabs(y) && x < y); });
+        for (double t : ts) {
+          if (n_cands == kCandidates + kLineHits) break;
+          cands[n_cands++] = pr[e].s + pr[e].n * t;
+        }
+      }
       const Vec3 was = mesh.points[v];
       int best = now, pick = -1;
       size_t best_pairs = SIZE_MAX;  // the pairs now once known
@@ -160,7 +181,7 @@ FinestUntangleStats untangle_finest_level(const TriMesh& input, const InputTree&
       const double len = norm(points[lev.edges[e].a] - points[lev.edges[e].c]);
       const double reach = options.max_shift * len;
       double dev_limit = -1;  // once known
-      for (int k = 0; k < kCandidates; ++k) {
+      for (int k = 0; k < n_cands; ++k) {
         if (same_point(cands[k], was) || (options.max_shift > 0 && !(norm(cands[k] - original[v]) <= reach))) continue;
         mesh.points[v] = cands[k];
         const int n = count_against(ring);
@@ -187,6 +208,7 @@ FinestUntangleStats untangle_finest_level(const TriMesh& input, const InputTree&
       }
       mesh.points[v] = pick < 0 ? was : cands[pick];
       if (pick < 0) continue;
+      on_line[e] = pick >= kCandidates;
       keep(ring, was_pairs, pick_pairs);
       any_move = true;
     }
@@ -269,6 +291,134 @@ FinestUntangleStats untangle_finest_level(const TriMesh& input, const InputTree&
           continue;
         }
         keep(faces, was_pairs, p);
+        for (uint32_t e : members) on_line[e] = 0;
+        any_move = true;
+      }
+    }
+    // Where faces still face against the input, the new vertices within
+    // options.planar_rings rings of them are re-placed by a convex-combination
+    // solve (Tutte's barycentric embedding) in the plane normal to the input
+    // there, every other vertex fixed at its projection, then lifted back
+    // along that normal onto the input (the hit nearest each vertex's old
+    // height, else the closest point). Kept as the clusters above.
+    if (options.planar_rings > 0) {
+      std::vector<uint8_t> free(E, 0);
+      for (uint32_t f = 0; f < nF; ++f)
+        if (against[f])
+          for (uint32_t u : next.faces[f])
+            if (u >= Vj) free[u - Vj] = 1;
+      for (int r = 1; r < options.planar_rings; ++r) {
+        std::vector<uint8_t> grown = free;
+        for (uint32_t e = 0; e < E; ++e)
+          if (free[e])
+            for (uint32_t k = 0; k < next.valence(Vj + e); ++k) {
+              const uint32_t u = next.ring_of(Vj + e)[k];
+              if (u >= Vj) grown[u - Vj] = 1;
+            }
+        free = std::move(grown);
+      }
+      std::vector<uint32_t> slot(next.vertex_count, kNoCluster);  // index in the current cluster
+      std::vector<uint8_t> seen(nF, 0);
+      std::vector<uint32_t> members, faces;
+      std::vector<uint8_t> done(E, 0);
+      for (uint32_t e0 = 0; e0 < E; ++e0) {
+        if (!free[e0] || done[e0]) continue;
+        members.assign(1, e0);
+        done[e0] = 1;
+        for (size_t i = 0; i < members.size(); ++i) {
+          const uint32_t u = Vj + members[i];
+          for (uint32_t k = 0; k < next.valence(u); ++k) {
+            const uint32_t w = next.ring_of(u)[k];
+            if (w < Vj || !free[w - Vj] || done[w - Vj]) continue;
+            done[w - Vj] = 1;
+            members.push_back(w - Vj);
+          }
+        }
+        bool all_tried = true;
+        for (uint32_t e : members) all_tried = all_tried && planar_tried[e];
+        if (all_tried) continue;
+        for (uint32_t e : members) planar_tried[e] = 1;
+        faces.clear();
+        for (uint32_t e : members)
+          for (uint32_t i = start[e]; i < start[e + 1]; ++i)
+            if (!seen[items[i]]) seen[items[i]] = 1, faces.push_back(items[i]);
+        for (uint32_t f : faces) seen[f] = 0;
+        int old_count = 0;
+        for (uint32_t f : faces) old_count += against[f];
+        if (old_count == 0) continue;
+        // The plane: normal the mean of the input's unit normals at the members.
+        Vec3 n(0, 0, 0), o(0, 0, 0);
+        double edge = 0;
+        for (uint32_t e : members) {
+          const Vec3& x = mesh.points[Vj + e];
+          const Face& g = input.faces[tree.closest_face(x)];
+          const Vec3 gn = cross(input.points[g[1]] - input.points[g[0]], input.points[g[2]] - input.points[g[0]]);
+          if (squared_norm(gn) > 0) n += gn / norm(gn);
+          o += x;
+          edge += norm(points[lev.edges[e].a] - points[lev.edges[e].c]);
+        }
+        if (!(squared_norm(n) > 0)) continue;
+        n = n / norm(n);
+        o = o / double(members.size());
+        edge /= double(members.size());
+        const Vec3 t1 = std::fabs(n.x) < 0.9 ? cross(n, Vec3(1, 0, 0)) : cross(n, Vec3(0, 1, 0));
+        const Vec3 a1 = t1 / norm(t1), a2 = cross(n, a1);
+        for (size_t i = 0; i < members.size(); ++i) slot[Vj + members[i]] = uint32_t(i);
+        std::vector<double> zx(members.size()), zy(members.size());
+        for (size_t i = 0; i < members.size(); ++i) {
+          const Vec3 d = mesh.points[Vj + members[i]] - o;
+          zx[i] = dot(d, a1), zy[i] = dot(d, a2);
+        }
+        for (int it = 0; it < kPlanarSweeps; ++it) {
+          double step = 0;
+          for (size_t i = 0; i < members.size(); ++i) {
+            const uint32_t u = Vj + members[i];
+            double sx = 0, sy = 0;
+            for (uint32_t k = 0; k < next.valence(u); ++k) {
+              const uint32_t w = next.ring_of(u)[k];
+              if (slot[w] != kNoCluster) {
+                sx += zx[slot[w]], sy += zy[slot[w]];
+              } else {
+                const Vec3 d = mesh.points[w] - o;
+                sx += dot(d, a1), sy += dot(d, a2);
+              }
+            }
+            sx /= double(next.valence(u)), sy /= double(next.valence(u));
+            step = std::max(step, std::fabs(sx - zx[i]) + std::fabs(sy - zy[i]));
+            zx[i] = sx, zy[i] = sy;
+          }
+          if (step <= 1e-6 * edge) break;
+        }
+        const double dev_limit = options.max_deviation > 0
+                                     ? std::max(deviation(faces), options.max_deviation * edge)
+                                     : 0;
+        const FacePairs was_pairs = near.pairs(faces);
+        std::vector<Vec3> before(members.size());
+        for (size_t i = 0; i < members.size(); ++i) {
+          const uint32_t u = Vj + members[i];
+          before[i] = mesh.points[u];
+          const double h = dot(before[i] - o, n);
+          const Vec3 p = o + a1 * zx[i] + a2 * zy[i];
+          double best = INFINITY;
+          for (double t : tree.line_hits(p, n))
+            if (std::fabs(t - h) < std::fabs(best - h) || (std::fabs(t - h) == std::fabs(best - h) && t < best)) best = t;
+          mesh.points[u] = std::isfinite(best) ? p + n * best : tree.closest_point(p + n * h);
+        }
+        for (uint32_t e : members) slot[Vj + e] = kNoCluster;
+        const int new_count = count_against(faces);
+        bool good = new_count < old_count && (options.max_deviation <= 0 || deviation(faces) <= dev_limit);
+        FacePairs p;
+        if (good) {
+          p = near.pairs(faces);
+          good = std::includes(was_pairs.begin(), was_pairs.end(), p.begin(), p.end());
+        }
+        if (!good) {
+          for (size_t i = 0; i < members.size(); ++i) mesh.points[Vj + members[i]] = before[i];
+          continue;
+        }
+        keep(faces, was_pairs, p);
+        for (uint32_t e : members) on_line[e] = 0;
+        ++st.planar_moves;
         any_move = true;
       }
     }
@@ -277,9 +427,18 @@ FinestUntangleStats untangle_finest_level(const TriMesh& input, const InputTree&
   for (uint32_t e = 0; e < E; ++e) {
     const uint32_t v = Vj + e;
     if (same_point(mesh.points[v], original[v])) continue;
+    ++st.moved;
+    const Vec3 d = mesh.points[v] - pr[e].s;
+    if (on_line[e]) {
+      // Still on its normal line: a normal vertex at another hit.
+      normal[e] = 1;
+      pr[e].q = mesh.points[v];
+      pr[e].q_offset = dot(d, pr[e].n);
+      ++st.line_moves;
+      continue;
+    }
     normal[e] = 0;
     place[e] = mesh.points[v];
-    ++st.moved;
   }
   for (uint8_t x : against) st.against_after += x;
   return st;

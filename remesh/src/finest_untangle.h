@@ -1,6 +1,8 @@
 // After stage 7 of the normal remesher (Guskov, Vidimče, Sweldens, Schröder,
 // "Normal Meshes", SIGGRAPH 2000, §3): an untangling pass over the finest
-// level. The paper allows "a small number of cases where the new points do
+// level and, with FinestUntangleOptions::coarse_levels, over the levels
+// before it (each right after its stage 7, before the next level is pierced,
+// so the finer Butterfly points and normals follow the moved vertices). The paper allows "a small number of cases where the new points do
 // not lie in the normal direction" (§3) and names the failure to avoid —
 // meshes that "start folding over itself" — but gives no repair; this pass is
 // ours. Internal to nmc_remesh.
@@ -44,6 +46,8 @@ struct FinestUntangleStats {
   size_t against_parent_against = 0;  // ... of them whose level-(L−1) parent faces against it too
   size_t pairs_before = 0;           // intersecting finest face pairs before (with intersections on)
   size_t moved = 0;                  // finest vertices moved (now non-normal)
+  size_t line_moves = 0;             // of them at another hit of their normal line (still normal)
+  size_t planar_moves = 0;           // clusters re-placed by the planar solve (options.planar_rings)
   size_t against_after = 0, pairs_after = 0;
 };
 
@@ -52,12 +56,18 @@ struct FinestUntangleStats {
 // the input's.
 bool faces_against_input(const TriMesh& input, const InputTree& tree, const Vec3& a, const Vec3& b, const Vec3& c);
 
-// The finest level is quadrisected level `lev` (its points `points`, V_{L−1}
-// of them) into `next`; finest vertex V_{L−1} + e stands at pr[e].q if
-// normal[e], else at place[e]; against[f] says whether finest face f faces
-// against the input now (the caller's memo knows); `around` is
-// new_vertex_faces(next, V_{L−1}, E). In `options.sweeps`
-// sweeps:
+// Whether the pass runs after level j's stage 7 (the vertices of level j + 1)
+// in an L-level remesh.
+inline bool untangles_level(const FinestUntangleOptions& options, int j, int L) {
+  return options.sweeps > 0 && j <= L - 1 && j >= L - 1 - options.coarse_levels;
+}
+
+// Level j + 1 (`next`) is quadrisected level `lev` (its points `points`, V_j
+// of them); new vertex V_j + e stands at pr[e].q if normal[e], else at
+// place[e]; against[f] says whether face f of `next` faces against the input
+// now (the caller's memo knows); `around` is new_vertex_faces(next, V_j, E).
+// ("Finest" below: the new vertices and the faces of `next`; the finest level
+// when j = L − 1.) In `options.sweeps` sweeps:
 //  * every finest vertex beside a face facing against the input (the measure
 //    of count_flipped_faces) or, with options.intersections, beside a face of
 //    an intersecting pair (one CGAL test of the whole level first), in index
@@ -69,19 +79,29 @@ bool faces_against_input(const TriMesh& input, const InputTree& tree, const Vec3
 //    of where stage 7 put it. It takes the one leaving the fewest faces
 //    around it facing against the input, then the fewest intersecting pairs,
 //    if that lowers one and raises neither and no pair around it is new
-//    (PairsNear: only the faces near it are tested);
+//    (PairsNear: only the faces near it are tested); with options.line_hits
+//    also the other hits of its own normal line pr[e].s + t·pr[e].n (taking
+//    one, it stays normal: pr[e].q and q_offset follow);
 //  * then the finest vertices around the faces still facing against the input
 //    and their finest neighbours are smoothed jointly (options.cluster_rounds
 //    Jacobi rounds of the same step), and each connected cluster keeps that if
-//    fewer faces around it face against the input and no pair is new.
+//    fewer faces around it face against the input and no pair is new;
+//  * with options.planar_rings, the new vertices of the faces still facing
+//    against the input and those within planar_rings − 1 rings of them, each
+//    connected cluster re-placed by a convex-combination solve (uniform
+//    weights, Tutte) in the plane normal to the input's mean normal there,
+//    the other vertices fixed at their projections, lifted back along that
+//    normal to the input hit nearest each vertex's old height; kept as the
+//    clusters above.
 // A vertex or cluster is tried again only after something around it moved.
 // The result does not depend on `threads`. A moved vertex gets normal[e] = 0
-// (a 3-vector detail) and place[e] = its new point.
-FinestUntangleStats untangle_finest_level(const TriMesh& input, const InputTree& tree, const Level& lev,
-                                          const Level& next, const std::vector<Vec3>& points,
-                                          const std::vector<PierceResult>& pr, const NewVertexFaces& around,
-                                          std::vector<uint8_t>& normal,
-                                          std::vector<Vec3>& place, std::vector<uint8_t> against,
-                                          const FinestUntangleOptions& options, int threads);
+// (a 3-vector detail) and place[e] = its new point; its parameter point is
+// not changed (as repair_flips: the next level's parametric midpoints stay
+// where they were, its Butterfly points and normals follow the moved point).
+FinestUntangleStats untangle_level(const TriMesh& input, const InputTree& tree, const Level& lev,
+                                   const Level& next, const std::vector<Vec3>& points,
+                                   std::vector<PierceResult>& pr, const NewVertexFaces& around,
+                                   std::vector<uint8_t>& normal, std::vector<Vec3>& place,
+                                   std::vector<uint8_t> against, const FinestUntangleOptions& options, int threads);
 
 }  // namespace nmc::detail

@@ -594,16 +594,22 @@ StatusOr<NormalRemeshResult> remesh_normal(const TriMesh& input, const BaseDomai
           res.line_fallbacks = line_fallbacks(next, Vj, lev, points, pr, normal, place, count_against, position, tree,
                                               options.threads, options.finest_line_tolerance,
                                               options.finest_line_max_shift);
-        if (j == L - 1 && options.finest_untangle.sweeps > 0) {
+        if (detail::untangles_level(options.finest_untangle, j, L)) {
           std::vector<uint8_t> against(next.face_count());
           detail::parallel_for(next.face_count(), options.threads,
                                [&](size_t cf) { against[cf] = facing_against(uint32_t(cf)); });
           const detail::FinestUntangleStats us =
-              detail::untangle_finest_level(input, tree, lev, next, points, pr, around, normal, place,
-                                            std::move(against), options.finest_untangle, options.threads);
-          res.untangle_moved = us.moved;
-          res.untangle_flipped_before = us.against_before;
-          res.untangle_parent_flipped = us.against_parent_against;
+              detail::untangle_level(input, tree, lev, next, points, pr, around, normal, place,
+                                     std::move(against), options.finest_untangle, options.threads);
+          if (j == L - 1) {
+            res.untangle_moved = us.moved;
+            res.untangle_flipped_before = us.against_before;
+            res.untangle_parent_flipped = us.against_parent_against;
+          } else {
+            res.untangle_coarse_moved += us.moved;
+            res.untangle_coarse_flipped_before += us.against_before;
+            res.untangle_coarse_flipped_after += us.against_after;
+          }
         }
         // Stage 7's re-solve (NormalRemeshOptions::resolve_patches): the new
         // vertices' parameters go to their midpoints, the input follows.

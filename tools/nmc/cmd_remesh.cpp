@@ -247,7 +247,13 @@ int run_remesh(RemeshArgs& args) {
                                              {"intersections", args.options.finest_untangle.intersections},
                                              {"cluster_rounds", args.options.finest_untangle.cluster_rounds},
                                              {"max_shift", args.options.finest_untangle.max_shift},
+                                             {"coarse_levels", args.options.finest_untangle.coarse_levels},
+                                             {"planar_rings", args.options.finest_untangle.planar_rings},
+                                             {"line_hits", args.options.finest_untangle.line_hits},
                                              {"moved", r.untangle_moved},
+                                             {"coarse_moved", r.untangle_coarse_moved},
+                                             {"coarse_flipped_before", r.untangle_coarse_flipped_before},
+                                             {"coarse_flipped_after", r.untangle_coarse_flipped_after},
                                              {"flipped_before", r.untangle_flipped_before},
                                              {"flipped_with_flipped_parent", r.untangle_parent_flipped}}},
                         {"finest_fit", {{"enabled", args.options.finest_fit.enabled},
@@ -333,6 +339,18 @@ void add_remesh_command(CLI::App& root, Commands& commands) {
                          [&o = args->options.finest_untangle](int64_t) { o.intersections = false; },
                          "with --untangle-sweeps: only vertices beside faces facing against the input")
       ->excludes(with_pairs);
+  app->add_option("--untangle-coarse-levels", args->options.finest_untangle.coarse_levels,
+                  "with --untangle-sweeps: also untangle the new vertices of this many levels before the finest, "
+                  "each before the next level is pierced (0: finest only)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 100));
+  app->add_option("--untangle-planar-rings", args->options.finest_untangle.planar_rings,
+                  "with --untangle-sweeps: re-place the new vertices within this many rings of flipped faces by a "
+                  "planar Tutte solve lifted onto the input (0: off)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 20));
+  app->add_flag("--untangle-line-hits", args->options.finest_untangle.line_hits,
+                "with --untangle-sweeps: a vertex also tries the other hits of its own normal line (stays normal)");
   add_finest_fit_options(app, args->options.finest_fit);
   add_area_cap_option(app, args->area_cap);
   app->add_flag("--untangle-after-stall", args->untangle_after_stall,

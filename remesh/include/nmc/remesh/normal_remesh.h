@@ -76,9 +76,10 @@ struct FinestFitOptions {
   double input_weight = 0.5;
 };
 
-// After stage 7, on the finest level: finest vertices beside faces facing
-// against the input (or in intersecting pairs) moved to other points of the
-// input (remesh/src/finest_untangle.h). Measured (session 15, nmc remesh
+// After stage 7, on the finest level (and with coarse_levels on the levels
+// before it): new vertices beside faces facing against the input (or in
+// intersecting pairs) moved to other points of the input
+// (remesh/src/finest_untangle.h). Measured (session 15, nmc remesh
 // --report, development set at 4 and 5 levels against off; intersections
 // off): flipped faces fewer on 11 of 16 (4 levels armadillo 51 -> 46, camel 93 -> 87, homer 17 ->
 // 16, femur 157 -> 141, elephant 43 -> 41; 5 levels armadillo 159 -> 147,
@@ -121,6 +122,43 @@ struct FinestUntangleOptions {
   // the farthest was or max_deviation·|a − c| (0: no bound; a cluster: its
   // mean |a − c|). Tangential moves across a ridge cut it off.
   double max_deviation = 0.1;
+  // Also after the stage 7 of each of the `coarse_levels` levels before the
+  // finest (their new vertices against the flips of their child faces, before
+  // the next level is pierced, so the finer Butterfly points and normals
+  // follow the moved vertices): a flipped level-(L−1) parent leaves its
+  // children flipped, which no finest-level move reaches. 0 = finest only.
+  // Off: over the warped sphere with stages 3-5 off (test_normal_remesh)
+  // flipped finest faces 17 -> 10, pairs 237 -> 159, but on the dev set
+  // (session 16, nmc remesh --report --untangle-coarse-levels N, against 0;
+  // planar_rings 0) the finer levels it changes are not guarded: N = 10 (all)
+  // 4 levels femur 141 -> 138, armadillo 46 -> 45, elephant pairs 193 -> 200;
+  // 5 levels fandisk 9 -> 5 (pairs 66 -> 35), armadillo 147 -> 142 (pairs 879
+  // -> 894), femur 591 -> 595, elephant 104 -> 111 (pairs 457 -> 527, RMS
+  // +10 %). N = 1 (level L−1 only): 4 levels elephant 41 -> 40 (pairs 193 ->
+  // 185); 5 levels fandisk 9 -> 5 (66 -> 35), armadillo 147 -> 143 (pairs 879
+  // -> 894), femur 591 -> 586 (2840 -> 2823), camel 247 -> 246, elephant 104
+  // -> 103; RMS within 0.03 %, non-normal % at most +0.05.
+  int coarse_levels = 0;
+  // Then the new vertices of the faces still facing against the input and
+  // those within planar_rings − 1 rings of them are re-placed, cluster by
+  // cluster, by a Tutte solve in the plane normal to the input there, the
+  // rest fixed, lifted back onto the input along that normal; kept where
+  // fewer faces face against it, no pair is new and the deviation bound
+  // holds (0: off). Measured (session 16, dev set, --untangle-planar-rings 1
+  // against 0): flipped faces fewer on 7 of 16, never more (4 levels femur
+  // 141 -> 137, armadillo 46 -> 45, camel 87 -> 86, elephant 41 -> 40; 5
+  // levels femur 591 -> 582, armadillo 147 -> 145, camel 247 -> 245), pairs
+  // never more (femur 433 -> 430, 2840 -> 2828; armadillo 5 levels 879 ->
+  // 875; camel 1602 -> 1594), Hausdorff unchanged, RMS at most +0.03 %
+  // (armadillo 5 levels), non-normal % at most +0.01. With 2 (one more ring)
+  // femur 4 levels stays at 141: over the larger clusters the input is no
+  // height field over one plane. No generated test shape triggers it (warped
+  // ellipsoids, 4 and 5 levels): only the invariant tests cover it.
+  int planar_rings = 1;
+  // A single vertex also tries the other hits of its own normal line (it
+  // stays normal if it takes one). Off: no flipped face fewer on the dev set
+  // (session 16), pairs 4 levels femur 433 -> 430, else unchanged.
+  bool line_hits = false;
 };
 
 struct NormalRemeshOptions {
@@ -286,6 +324,9 @@ struct NormalRemeshResult {
   // FinestUntangleOptions: finest vertices moved; flipped finest faces
   // before it and how many of them have a flipped level-(L−1) parent.
   size_t untangle_moved = 0, untangle_flipped_before = 0, untangle_parent_flipped = 0;
+  // FinestUntangleOptions::coarse_levels: vertices of the coarser levels
+  // moved; their child faces facing against the input before and after (sums).
+  size_t untangle_coarse_moved = 0, untangle_coarse_flipped_before = 0, untangle_coarse_flipped_after = 0;
   size_t line_fallbacks = 0;  // finest vertices moved onto their normal line (finest_line_tolerance)
   // resolve_patches, summed over the levels re-solved: input vertices
   // re-solved with Floater weights, located in no child face (clamped), and
