@@ -719,8 +719,9 @@ TEST_CASE("finest_untangle moves finest vertices off faces facing against the in
   // grow, and the result does not depend on the thread count.
   NormalRemeshOptions opt = over_raw_domain_options();
   NormalRemeshOptions old = opt;
-  opt.finest_untangle = FinestUntangleOptions();  // the defaults, without the bounds
+  opt.finest_untangle = FinestUntangleOptions();  // the defaults, without the bounds, on the finest level only
   opt.finest_untangle.max_shift = opt.finest_untangle.max_deviation = 0;
+  opt.finest_untangle.coarse_levels = 0;
   const WarpedBeforeAfter w = remesh_warped_before_after(old, opt);
   const Synthetic& s = w.s;
   const size_t pairs_before = self_intersecting_face_pairs(w.before.finest_mesh()).size();
@@ -759,6 +760,7 @@ TEST_CASE("finest_untangle on the coarser levels removes flips a finest-only pas
   // and the result does not depend on the thread count.
   NormalRemeshOptions old = over_raw_domain_options();
   old.finest_untangle = FinestUntangleOptions();
+  old.finest_untangle.coarse_levels = 0;
   NormalRemeshOptions opt = old;
   opt.finest_untangle.coarse_levels = 3;
   Synthetic s = warped_sphere(5);

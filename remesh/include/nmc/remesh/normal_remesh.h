@@ -127,18 +127,23 @@ struct FinestUntangleOptions {
   // the next level is pierced, so the finer Butterfly points and normals
   // follow the moved vertices): a flipped level-(L−1) parent leaves its
   // children flipped, which no finest-level move reaches. 0 = finest only.
-  // Off: over the warped sphere with stages 3-5 off (test_normal_remesh)
-  // flipped finest faces 17 -> 10, pairs 237 -> 159, but on the dev set
-  // (session 16, nmc remesh --report --untangle-coarse-levels N, against 0;
-  // planar_rings 0) the finer levels it changes are not guarded: N = 10 (all)
-  // 4 levels femur 141 -> 138, armadillo 46 -> 45, elephant pairs 193 -> 200;
-  // 5 levels fandisk 9 -> 5 (pairs 66 -> 35), armadillo 147 -> 142 (pairs 879
-  // -> 894), femur 591 -> 595, elephant 104 -> 111 (pairs 457 -> 527, RMS
-  // +10 %). N = 1 (level L−1 only): 4 levels elephant 41 -> 40 (pairs 193 ->
-  // 185); 5 levels fandisk 9 -> 5 (66 -> 35), armadillo 147 -> 143 (pairs 879
-  // -> 894), femur 591 -> 586 (2840 -> 2823), camel 247 -> 246, elephant 104
-  // -> 103; RMS within 0.03 %, non-normal % at most +0.05.
-  int coarse_levels = 0;
+  // Default 1 (level L−1, whose flipped faces leave their finest children
+  // flipped), measured with planar_rings 1 (session 16, nmc remesh --report,
+  // dev set at 4 and 5 levels, against 99e10c6): flipped faces fewer on 9 of
+  // 16, never more (4 levels armadillo 46 -> 43, camel 87 -> 86, femur 141 ->
+  // 137, elephant 41 -> 39; 5 levels armadillo 147 -> 136, fandisk 9 -> 5,
+  // camel 247 -> 244, femur 591 -> 568, elephant 104 -> 103), pairs never
+  // more (4 levels femur 433 -> 429, elephant 193 -> 185; 5 levels armadillo
+  // 879 -> 848, fandisk 66 -> 35, camel 1602 -> 1588, femur 2840 -> 2726,
+  // elephant 457 -> 451), Hausdorff unchanged, RMS never more than +0.01 %
+  // (armadillo 4 levels -0.7 %), non-normal % at most +0.06 (femur 4 levels
+  // 10.09 -> 10.15). The finer levels it changes are not guarded: without
+  // planar_rings (1 against 0) armadillo 5 levels pairs 879 -> 894; all
+  // levels (10) 4 levels elephant pairs 193 -> 200, 5 levels elephant flips
+  // 104 -> 111, pairs 457 -> 527, RMS +10 %. Over the warped sphere with
+  // stages 3-5 off (test_normal_remesh) 3 takes flips 17 -> 10 (flipped
+  // parents 7 -> 1), pairs 237 -> 159.
+  int coarse_levels = 1;
   // Then the new vertices of the faces still facing against the input and
   // those within planar_rings − 1 rings of them are re-placed, cluster by
   // cluster, by a Tutte solve in the plane normal to the input there, the
