@@ -3,6 +3,7 @@
 #include <catch2/catch.hpp>
 
 #include <algorithm>
+#include <cmath>
 #include <iterator>
 #include <utility>
 #include <vector>
@@ -259,4 +260,57 @@ TEST_CASE("PairsNear gives the whole mesh's pairs with one of the faces asked ab
   const Pairs after = whole_with(around);
   REQUIRE(!after.empty());
   CHECK(near.pairs(around) == after);
+}
+
+namespace {
+
+// A crumpled icosphere with its corners snapped to a grid `step` wide
+// (coplanar, collinear and coincident corners: degenerate faces, folds onto
+// a neighbour's plane, touching at a corner or an edge), beside a copy moved
+// by one step (faces touching the copy's in a plane).
+TriMesh snapped(int subdivisions, uint32_t seed, double step) {
+  TriMesh m = test::icosphere(subdivisions);
+  uint32_t state = seed;
+  auto next = [&state] {
+    state = state * 1103515245u + 12345u;
+    return double((state >> 8) & 0xffff) / 65535.0;  // [0, 1]
+  };
+  for (Vec3& p : m.points) {
+    p = p * (0.4 + 1.2 * next());
+    p = {std::round((p.x + 0.3 * (next() - 0.5)) / step) * step, std::round((p.y + 0.3 * (next() - 0.5)) / step) * step,
+         std::round((p.z + 0.3 * (next() - 0.5)) / step) * step};
+  }
+  return test::merged(m, test::translated(m, {step, 0.0, 0.0}));
+}
+
+}  // namespace
+
+TEST_CASE("the manifold path gives CGAL's Surface_mesh pairs on meshes snapped to a grid") {
+  size_t kinds[4] = {0, 0, 0, 0};  // degenerate, shared edge, shared corner, apart
+  for (uint32_t seed = 1; seed <= 24; ++seed) {
+    const TriMesh m = snapped(1, seed, seed % 2 ? 0.25 : 0.5);
+    REQUIRE(detail::closed_oriented_manifold(m));
+    const Pairs cgal = detail::surface_mesh_self_intersections(m);
+    CHECK(detail::all_pairs_self_intersections(m) == cgal);
+    CHECK(detail::manifold_self_intersections(m, 1) == cgal);
+    CHECK(detail::manifold_self_intersections(m, 2) == cgal);
+    for (const auto& [f, g] : cgal) {
+      int shared = 0;
+      for (uint32_t u : m.faces[f])
+        for (uint32_t v : m.faces[g]) shared += u == v;
+      ++kinds[f == g ? 0 : shared == 2 ? 1 : shared == 1 ? 2 : 3];
+    }
+  }
+  for (size_t k : kinds) CHECK(k > 0);
+}
+
+// The two threads each sort and partition their own boxes (CGAL's box
+// intersection reorders its ranges in place): on a mesh with many boxes
+// across the median, repeated runs on 2 threads give the 1-thread pairs.
+TEST_CASE("manifold_self_intersections on 2 threads gives the 1-thread pairs") {
+  const TriMesh m = snapped(3, 7, 0.125);
+  REQUIRE(detail::closed_oriented_manifold(m));
+  const Pairs one = detail::manifold_self_intersections(m, 1);
+  REQUIRE(one.size() > 1000);
+  for (int run = 0; run < 30; ++run) CHECK(detail::manifold_self_intersections(m, 2) == one);
 }

@@ -8,9 +8,10 @@
 #include <CGAL/intersections.h>
 
 #include <algorithm>
-#include <thread>
 #include <utility>
 #include <vector>
+
+#include "parallel_for.h"
 
 namespace nmc::detail {
 
@@ -203,14 +204,9 @@ FacePairs manifold_self_intersections(const TriMesh& mesh, int threads) {
     CGAL::box_intersection_d(R.begin(), R.end(), S.begin(), S.end(), callback(found_r), kCutoff);
     CGAL::box_self_intersection_d(S.begin(), S.end(), callback(found_r), kCutoff);
   };
-  if (threads > 1) {
-    std::thread t(left);
-    right();
-    t.join();
-  } else {
-    left();
-    right();
-  }
+  // The remesher's OpenMP loop (one half an item; it rethrows a half's
+  // exception after both have ended).
+  parallel_for(2, threads, [&](size_t half) { half == 0 ? left() : right(); }, 1);
   out.insert(out.end(), found_l.begin(), found_l.end());
   out.insert(out.end(), found_r.begin(), found_r.end());
   std::sort(out.begin(), out.end());
