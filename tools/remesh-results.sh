@@ -200,6 +200,19 @@ EOF
   5 levels), Hausdorff unchanged. About a third of the remaining flipped faces have a flipped
   parent on level L−1 (femur 41 of 155 at 4 levels), which a finest-level pass cannot reach; most
   of the rest are deep folds no move on the surface improves. The encoder's tries leave it off.
+  Session 16 added three defaults, all in the tables above (against session 15's main 99e10c6,
+  `nmc remesh corpus/M.off o.obj --levels 4|5 --report r.json`): vertices beside intersecting
+  pairs are moved too (`--no-untangle-intersections` turns it off; the whole-level test is now a
+  manifold-only exact test, remesh/src/manifold_self_intersections.h, with the same pairs as CGAL's
+  Surface_mesh test); the same pass runs after level L−2's stage 7, before the finest level is
+  pierced (`--untangle-coarse-levels`, 1); and clusters still facing against the input are
+  re-placed by a planar Tutte solve lifted onto the input (`--untangle-planar-rings`, 1).
+  Together: flipped faces femur 141 → 135 / 591 → 563, armadillo 46 → 40 / 147 → 134, fandisk
+  2 → 2 / 9 → 5, elephant 41 → 38 / 104 → 101; intersecting pairs fewer on every run that has
+  any (femur 433 → 325 / 2840 → 2409, armadillo 189 → 146 / 879 → 749, bunny00 5 levels 12 → 0);
+  RMS at most +0.3 % (camel 5 levels), Hausdorff at most +0.8 % (armadillo 4 levels); non-normal
+  share +0.0 to +0.11 points (femur 4 levels 10.09 → 10.20 %). A 55k-vertex input to 5 levels:
+  8.45 → 9.09 s wall near idle.
 - docs/non-normal-breakdown.md breaks the non-normal vertices down by level and reason and
   measures aperture schedules over the whole development set (none better on balance).
 - These tables use uniform refinement. Adaptive refinement exists (`nmc remesh --tolerance T`,
