@@ -104,3 +104,5 @@ endif()
 add_executable(bench_self_intersections bench_self_intersections.cpp)
 target_link_libraries(bench_self_intersections PRIVATE nmc_remesh)
 nmc_target_defaults(bench_self_intersections)
+# The untangling pass after stage 7 on a constructed level (remesh/src/finest_untangle.cpp).
+nmc_add_test(test_finest_untangle test_finest_untangle.cpp LIBS nmc_remesh)
