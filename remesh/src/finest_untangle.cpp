@@ -60,6 +60,28 @@ constexpr int kPlanarSweeps = 200;
 
 bool same_point(const Vec3& p, const Vec3& q) { return p.x == q.x && p.y == q.y && p.z == q.z; }
 
+// Marks the new vertices (index - Vj) of the faces of `next` facing against
+// the input, grown by `rings` - 1 rings of new vertices.
+std::vector<uint8_t> new_vertices_near_against(const Level& next, uint32_t Vj, uint32_t E,
+                                               const std::vector<uint8_t>& against, int rings) {
+  std::vector<uint8_t> mark(E, 0);
+  for (uint32_t f = 0; f < next.face_count(); ++f)
+    if (against[f])
+      for (uint32_t u : next.faces[f])
+        if (u >= Vj) mark[u - Vj] = 1;
+  for (int r = 1; r < rings; ++r) {
+    std::vector<uint8_t> grown = mark;
+    for (uint32_t e = 0; e < E; ++e)
+      if (mark[e])
+        for (uint32_t k = 0; k < next.valence(Vj + e); ++k) {
+          const uint32_t u = next.ring_of(Vj + e)[k];
+          if (u >= Vj) grown[u - Vj] = 1;
+        }
+    mark = std::move(grown);
+  }
+  return mark;
+}
+
 }  // namespace
 
 FinestUntangleStats untangle_level(const TriMesh& input, const InputTree& tree, const Level& lev,
@@ -219,18 +241,7 @@ FinestUntangleStats untangle_level(const TriMesh& input, const InputTree& tree, 
     // order, keeps the result if fewer of the faces around it then face
     // against the input and no intersecting pair is added.
     if (options.cluster_rounds > 0) {
-      std::vector<uint8_t> in_s(E, 0);
-      for (uint32_t f = 0; f < nF; ++f)
-        if (against[f])
-          for (uint32_t u : next.faces[f])
-            if (u >= Vj) in_s[u - Vj] = 1;
-      std::vector<uint8_t> grown = in_s;
-      for (uint32_t e = 0; e < E; ++e)
-        if (in_s[e])
-          for (uint32_t k = 0; k < next.valence(Vj + e); ++k) {
-            const uint32_t r = next.ring_of(Vj + e)[k];
-            if (r >= Vj) grown[r - Vj] = 1;
-          }
+      const std::vector<uint8_t> grown = new_vertices_near_against(next, Vj, E, against, 2);
       std::vector<uint32_t> cluster(E, kNoCluster), S;
       std::vector<std::vector<uint32_t>> clusters;
       for (uint32_t e = 0; e < E; ++e) {
@@ -302,21 +313,7 @@ FinestUntangleStats untangle_level(const TriMesh& input, const InputTree& tree, 
     // along that normal onto the input (the hit nearest each vertex's old
     // height, else the closest point). Kept as the clusters above.
     if (options.planar_rings > 0) {
-      std::vector<uint8_t> free(E, 0);
-      for (uint32_t f = 0; f < nF; ++f)
-        if (against[f])
-          for (uint32_t u : next.faces[f])
-            if (u >= Vj) free[u - Vj] = 1;
-      for (int r = 1; r < options.planar_rings; ++r) {
-        std::vector<uint8_t> grown = free;
-        for (uint32_t e = 0; e < E; ++e)
-          if (free[e])
-            for (uint32_t k = 0; k < next.valence(Vj + e); ++k) {
-              const uint32_t u = next.ring_of(Vj + e)[k];
-              if (u >= Vj) grown[u - Vj] = 1;
-            }
-        free = std::move(grown);
-      }
+      const std::vector<uint8_t> free = new_vertices_near_against(next, Vj, E, against, options.planar_rings);
       std::vector<uint32_t> slot(next.vertex_count, kNoCluster);  // index in the current cluster
       std::vector<uint8_t> seen(nF, 0);
       std::vector<uint32_t> members, faces;
