@@ -164,6 +164,29 @@ FinestUntangleStats untangle_level(const TriMesh& input, const InputTree& tree, 
         if (u >= Vj) tried[u - Vj] = cluster_tried[u - Vj] = planar_tried[u - Vj] = 0;
     }
   };
+  // The faces around the new vertices `members` (each once).
+  std::vector<uint8_t> seen(nF, 0);
+  auto faces_around = [&](const std::vector<uint32_t>& members, std::vector<uint32_t>& faces) {
+    faces.clear();
+    for (uint32_t e : members)
+      for (uint32_t i = start[e]; i < start[e + 1]; ++i)
+        if (!seen[items[i]]) seen[items[i]] = 1, faces.push_back(items[i]);
+    for (uint32_t f : faces) seen[f] = 0;
+  };
+  // A joint move of `members` (already in mesh.points) is kept if fewer of
+  // `faces` face against the input than old_count, none ends past dev_limit
+  // (with max_deviation) and no intersecting pair is new; the caller puts the
+  // points back if not.
+  auto keep_joint_move = [&](const std::vector<uint32_t>& members, const std::vector<uint32_t>& faces, int old_count,
+                             double dev_limit, const FacePairs& was_pairs) {
+    if (!(count_against(faces) < old_count && (options.max_deviation <= 0 || deviation(faces) <= dev_limit)))
+      return false;
+    const FacePairs p = near.pairs(faces);
+    if (!std::includes(was_pairs.begin(), was_pairs.end(), p.begin(), p.end())) return false;
+    keep(faces, was_pairs, p);
+    for (uint32_t e : members) on_line[e] = 0;
+    return true;
+  };
   std::vector<uint32_t> ring;
   for (int sweep = 0; sweep < options.sweeps; ++sweep) {
     bool any_move = false;
@@ -270,17 +293,13 @@ FinestUntangleStats untangle_level(const TriMesh& input, const InputTree& tree, 
         });
         for (size_t i = 0; i < S.size(); ++i) work[Vj + S[i]] = smoothed[i];
       }
-      std::vector<uint8_t> seen(nF, 0);
       std::vector<uint32_t> faces;
       for (const std::vector<uint32_t>& members : clusters) {
         bool all_tried = true;
         for (uint32_t e : members) all_tried = all_tried && cluster_tried[e];
         if (all_tried) continue;
         for (uint32_t e : members) cluster_tried[e] = 1;
-        faces.clear();
-        for (uint32_t e : members)
-          for (uint32_t i = start[e]; i < start[e + 1]; ++i)
-            if (!seen[items[i]]) seen[items[i]] = 1, faces.push_back(items[i]);
+        faces_around(members, faces);
         int old_count = 0;
         for (uint32_t f : faces) old_count += against[f];
         const FacePairs was_pairs = near.pairs(faces);
@@ -291,18 +310,10 @@ FinestUntangleStats untangle_level(const TriMesh& input, const InputTree& tree, 
           dev_limit = std::max(deviation(faces), options.max_deviation * edge / double(members.size()));
         }
         for (uint32_t e : members) std::swap(mesh.points[Vj + e], work[Vj + e]);
-        bool good = count_against(faces) < old_count && (options.max_deviation <= 0 || deviation(faces) <= dev_limit);
-        FacePairs p;
-        if (good) {
-          p = near.pairs(faces);
-          good = std::includes(was_pairs.begin(), was_pairs.end(), p.begin(), p.end());
-        }
-        if (!good) {
+        if (!keep_joint_move(members, faces, old_count, dev_limit, was_pairs)) {
           for (uint32_t e : members) std::swap(mesh.points[Vj + e], work[Vj + e]);
           continue;
         }
-        keep(faces, was_pairs, p);
-        for (uint32_t e : members) on_line[e] = 0;
         any_move = true;
       }
     }
@@ -315,7 +326,6 @@ FinestUntangleStats untangle_level(const TriMesh& input, const InputTree& tree, 
     if (options.planar_rings > 0) {
       const std::vector<uint8_t> free = new_vertices_near_against(next, Vj, E, against, options.planar_rings);
       std::vector<uint32_t> slot(next.vertex_count, kNoCluster);  // index in the current cluster
-      std::vector<uint8_t> seen(nF, 0);
       std::vector<uint32_t> members, faces;
       std::vector<uint8_t> done(E, 0);
       for (uint32_t e0 = 0; e0 < E; ++e0) {
@@ -335,11 +345,7 @@ FinestUntangleStats untangle_level(const TriMesh& input, const InputTree& tree, 
         for (uint32_t e : members) all_tried = all_tried && planar_tried[e];
         if (all_tried) continue;
         for (uint32_t e : members) planar_tried[e] = 1;
-        faces.clear();
-        for (uint32_t e : members)
-          for (uint32_t i = start[e]; i < start[e + 1]; ++i)
-            if (!seen[items[i]]) seen[items[i]] = 1, faces.push_back(items[i]);
-        for (uint32_t f : faces) seen[f] = 0;
+        faces_around(members, faces);
         int old_count = 0;
         for (uint32_t f : faces) old_count += against[f];
         if (old_count == 0) continue;
@@ -402,19 +408,10 @@ FinestUntangleStats untangle_level(const TriMesh& input, const InputTree& tree, 
           mesh.points[u] = std::isfinite(best) ? p + n * best : tree.closest_point(p + n * h);
         }
         for (uint32_t e : members) slot[Vj + e] = kNoCluster;
-        const int new_count = count_against(faces);
-        bool good = new_count < old_count && (options.max_deviation <= 0 || deviation(faces) <= dev_limit);
-        FacePairs p;
-        if (good) {
-          p = near.pairs(faces);
-          good = std::includes(was_pairs.begin(), was_pairs.end(), p.begin(), p.end());
-        }
-        if (!good) {
+        if (!keep_joint_move(members, faces, old_count, dev_limit, was_pairs)) {
           for (size_t i = 0; i < members.size(); ++i) mesh.points[Vj + members[i]] = before[i];
           continue;
         }
-        keep(faces, was_pairs, p);
-        for (uint32_t e : members) on_line[e] = 0;
         ++st.planar_moves;
         any_move = true;
       }
