@@ -11,6 +11,7 @@
 #include <utility>
 #include <vector>
 
+#include "nmc/remesh/mesh_io.h"
 #include "parallel_for.h"
 
 namespace nmc::detail {
@@ -20,48 +21,6 @@ namespace {
 using K = CGAL::Exact_predicates_inexact_constructions_kernel;
 using Point = K::Point_3;
 using FacePairs = std::vector<std::pair<uint32_t, uint32_t>>;
-
-// The faces around every vertex: those of v are items[start[v]] .. items[start[v + 1] - 1].
-struct VertexFaces {
-  std::vector<uint32_t> start, items;
-};
-
-VertexFaces vertex_faces(const TriMesh& mesh) {
-  VertexFaces r;
-  r.start.assign(mesh.points.size() + 1, 0);
-  for (const Face& F : mesh.faces)
-    for (uint32_t v : F) ++r.start[v + 1];
-  for (size_t v = 0; v < mesh.points.size(); ++v) r.start[v + 1] += r.start[v];
-  r.items.resize(r.start.back());
-  std::vector<uint32_t> fill(r.start.begin(), r.start.end() - 1);
-  for (uint32_t f = 0; f < mesh.faces.size(); ++f)
-    for (uint32_t v : mesh.faces[f]) r.items[fill[v]++] = f;
-  return r;
-}
-
-// Whether the faces around v (each (v, a, b) turned to start at v, giving
-// a -> b) form one cycle: the a's distinct, each also some face's b, and
-// following a -> b from the first a visits all of them.
-bool one_cycle(const TriMesh& mesh, uint32_t v, const uint32_t* faces, size_t n,
-               std::vector<std::pair<uint32_t, uint32_t>>& link) {
-  link.clear();
-  for (size_t k = 0; k < n; ++k) {
-    const Face& F = mesh.faces[faces[k]];
-    const int i = F[0] == v ? 0 : F[1] == v ? 1 : 2;
-    link.emplace_back(F[(i + 1) % 3], F[(i + 2) % 3]);
-  }
-  std::sort(link.begin(), link.end());
-  for (size_t k = 1; k < n; ++k)
-    if (link[k].first == link[k - 1].first) return false;  // an edge out of v twice
-  uint32_t at = link[0].first;
-  for (size_t step = 0; step < n; ++step) {
-    const auto it = std::lower_bound(link.begin(), link.end(), std::make_pair(at, uint32_t(0)));
-    if (it == link.end() || it->first != at) return false;  // an edge out of v that does not come back
-    at = it->second;
-    if (at == link[0].first) return step + 1 == n;
-  }
-  return false;
-}
 
 // The same side of a plane, strictly.
 bool same_side(CGAL::Orientation a, CGAL::Orientation b) { return a == b && a != CGAL::COPLANAR; }
@@ -143,20 +102,9 @@ constexpr std::ptrdiff_t kCutoff = 2000;
 
 }  // namespace
 
-bool closed_oriented_manifold(const TriMesh& mesh) {
-  for (const Face& F : mesh.faces) {
-    if (F[0] == F[1] || F[1] == F[2] || F[2] == F[0]) return false;
-    for (uint32_t v : F)
-      if (v >= mesh.points.size()) return false;
-  }
-  const VertexFaces vf = vertex_faces(mesh);
-  std::vector<std::pair<uint32_t, uint32_t>> link;
-  for (uint32_t v = 0; v < mesh.points.size(); ++v) {
-    const size_t n = vf.start[v + 1] - vf.start[v];
-    if (n > 0 && !one_cycle(mesh, v, vf.items.data() + vf.start[v], n, link)) return false;
-  }
-  return true;
-}
+// The checks nmc check makes on input (closed, edge- and vertex-manifold,
+// consistently oriented; also finite coordinates and at least one face).
+bool closed_oriented_manifold(const TriMesh& mesh) { return validate_closed_manifold(mesh).is_ok(); }
 
 FacePairs manifold_self_intersections(const TriMesh& mesh, int threads) {
   const PairTest test(mesh);

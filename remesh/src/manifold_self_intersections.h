@@ -12,12 +12,11 @@
 
 namespace nmc::detail {
 
-// Whether every face of `mesh` has three distinct corners and, around every
-// vertex, the faces' edges out of it are distinct, each comes back in another
-// face, and the faces form one cycle (a closed oriented 2-manifold, each
-// component a disk around every vertex). CGAL's Surface_mesh takes every face
-// of such a mesh in any order, and two faces share an edge there exactly when
-// they share two corners.
+// Whether `mesh` passes validate_closed_manifold (nmc/remesh/mesh_io.h: at
+// least one face, finite coordinates, every edge in two faces of opposite
+// directions, the faces around every vertex one fan). CGAL's Surface_mesh
+// takes every face of such a mesh in any order, and two faces share an edge
+// there exactly when they share two corners.
 bool closed_oriented_manifold(const TriMesh& mesh);
 
 // self_intersecting_face_pairs(mesh) (the CGAL test: sorted (smaller, larger),
