@@ -188,8 +188,17 @@ struct EncodeMeshOptions {
     r.finest_fit.levels = 2;
     r.finest_fit.joint_max_levels = 4;
     r.finest_line_tolerance = 0;
-    // The finest-level untangling (NormalRemeshOptions::finest_untangle) is
-    // not measured with the coder: off here.
+    // The finest-level untangling (NormalRemeshOptions::finest_untangle,
+    // the remesher's default of session 16) stays off here: the coder gains
+    // at most 0.3 points of BD-rate and femur's stream loses its floor by
+    // 0.05 dB. Measured (session 17, nmc bench --meshes
+    // knot1,femur,elephant,camel --no-meshopt --draco-levels 7, the same
+    // binary with sweeps 0 -> 4 and the remesher's other untangle defaults):
+    // BD-rate vs draco-cl7 knot1 -55.87 -> -55.87 % (same stream), femur
+    // -59.22 -> -59.28 % (floor 65.03 -> 64.98 dB, so no 65 dB point),
+    // elephant -37.63 -> -37.64 %, camel -52.39 -> -52.71 % (70 dB at 4.72
+    // -> 4.35 bpv); median encode s femur +19 %, elephant +17 % (both runs
+    // side by side under load 4-7, noisy).
     r.finest_untangle.sweeps = 0;
     return r;
   }();
