@@ -39,6 +39,8 @@ add_library(nmc_remesh STATIC
   src/finest_fit.cpp
   src/finest_untangle.cpp
   src/multilevel_fit.cpp
+  src/fit_new_intersections.cpp
+  src/fit_normal_equations.cpp
   src/remesh_pipeline.cpp
   src/encode_mesh.cpp
 )

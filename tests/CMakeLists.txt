@@ -38,6 +38,7 @@ if(TARGET nmc_bench)  # benchmark code lives with the tool
 endif()
 nmc_add_test(test_normal_remesh test_normal_remesh.cpp LIBS nmc_remesh)
 nmc_add_test(test_finest_fit test_finest_fit.cpp LIBS nmc_remesh)
+nmc_add_test(test_fit_new_intersections test_fit_new_intersections.cpp LIBS nmc_remesh)
 # Stage 7 re-solve of the patches (remesh/src/patch_resolve.cpp).
 nmc_add_test(test_patch_resolve test_patch_resolve.cpp LIBS nmc_remesh)
 # Generated development shapes for tools/remesh-results.sh (not a test).

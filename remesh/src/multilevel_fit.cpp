@@ -16,19 +16,28 @@
 // The data term, the Tikhonov term, the bound and the guards (turned faces,
 // faces against the input, new self-intersections) are described in
 // finest_fit.cpp.
+//
+// Cost (bear_loop, 5 levels, 448k finest faces): about 5M closest-point
+// queries (4 samples a face and the input's vertices and centroids per
+// iteration, one per face for the guards), most of the time. Nothing is
+// looked up twice for the same point, the normal equations are summed
+// column by column (fit_normal_equations.h) and the intersection guard tests
+// the whole mesh once (fit_new_intersections.h), with Eigen's and the whole
+// tests' results to the bit.
 #include "multilevel_fit.h"
 
 #include <Eigen/IterativeLinearSolvers>
-#include <Eigen/Sparse>
 
 #include <algorithm>
 #include <cmath>
-#include <iterator>
+#include <cstring>
+#include <memory>
 #include <stdexcept>
 #include <utility>
 
+#include "fit_new_intersections.h"
+#include "fit_normal_equations.h"
 #include "fit_terms.h"
-#include "nmc/remesh/self_intersections.h"
 #include "parallel_for.h"
 #include "piercing.h"
 
@@ -38,10 +47,34 @@ namespace {
 using Coef = std::pair<int32_t, double>;   // (unknown, coefficient of a residual)
 using Grad = std::pair<int32_t, Vec3>;     // (unknown, derivative of a position)
 
-// Sums entries with the same unknown (sorted by unknown).
+// Sums entries with the same unknown (sorted by unknown, stably: entries
+// with the same unknown are summed in their order). `v` is a few sorted lists
+// one after the other (a corner's or a stencil vertex's each): its sorted
+// runs are merged pairwise, stably, in a buffer kept per thread (the order
+// std::stable_sort gives, without its allocation per call).
 template <typename T>
 void merge_entries(std::vector<std::pair<int32_t, T>>& v) {
-  std::stable_sort(v.begin(), v.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  using Entry = std::pair<int32_t, T>;
+  thread_local std::vector<size_t> runs, next;  // bounds of the sorted runs
+  thread_local std::vector<Entry> buffer;
+  runs.clear();
+  runs.push_back(0);
+  for (size_t i = 1; i < v.size(); ++i)
+    if (v[i].first < v[i - 1].first) runs.push_back(i);
+  runs.push_back(v.size());
+  const auto less = [](const Entry& a, const Entry& b) { return a.first < b.first; };
+  while (runs.size() > 2) {
+    buffer.resize(v.size());
+    next.clear();
+    next.push_back(0);
+    for (size_t r = 0; r + 1 < runs.size(); r += 2) {  // runs r and r + 1 (the last alone if odd)
+      const size_t a = runs[r], m = runs[r + 1], b = r + 2 < runs.size() ? runs[r + 2] : m;
+      std::merge(v.begin() + a, v.begin() + m, v.begin() + m, v.begin() + b, buffer.begin() + a, less);
+      next.push_back(b);
+    }
+    v.swap(buffer);
+    runs.swap(next);
+  }
   size_t out = 0;
   for (size_t i = 0; i < v.size(); ++i) {
     if (out > 0 && v[out - 1].first == v[i].first)
@@ -83,11 +116,6 @@ std::vector<std::pair<uint32_t, double>> butterfly_stencil(const Level& level, u
   return stencil;
 }
 
-// One linearised residual r + Σ coef·offset, weighted by `weight`.
-struct Residual {
-  double weight = 0, r = 0;
-  std::vector<Coef> coef;
-};
 
 }  // namespace
 
@@ -128,14 +156,19 @@ FinestFitStats fit_finest_levels(const TriMesh& input, const InputTree& input_tr
   }
   const int32_t n_var = static_cast<int32_t>(var_level.size());
   if (n_var == 0) return stats;
+  std::vector<double> lambda_weight(n_var);
+  for (int32_t i = 0; i < n_var; ++i) lambda_weight[i] = var_level[i] == L - 1 ? options.lambda : options.coarser_lambda;
 
   // Butterfly stencils of the fitted levels (connectivity only).
   std::vector<std::vector<std::vector<std::pair<uint32_t, double>>>> stencil(K);
   for (int j = J0; j < L; ++j) {
     const Level& lev = h.levels[j];
-    std::vector<Vec3> probe(lev.vertex_count);
     stencil[j - J0].resize(lev.edge_count());
-    for (uint32_t e = 0; e < lev.edge_count(); ++e) stencil[j - J0][e] = butterfly_stencil(lev, e, probe);
+    parallel_for(lev.edge_count(), threads, [&](size_t e) {
+      thread_local std::vector<Vec3> probe;  // zero (butterfly_stencil leaves it so)
+      if (probe.size() < lev.vertex_count) probe.assign(lev.vertex_count, Vec3());
+      stencil[j - J0][e] = butterfly_stencil(lev, static_cast<uint32_t>(e), probe);
+    }, 64);
   }
 
   // Positions from offsets, with the decoder's synthesis.
@@ -162,15 +195,28 @@ FinestFitStats fit_finest_levels(const TriMesh& input, const InputTree& input_tr
     input_area += a;
     for (uint32_t v : input.faces[f]) input_vertex_area[v] += a / 3;
   }
-  auto against_input = [&](const std::vector<Vec3>& p, const Face& f, const Vec3& n) {
-    const uint32_t T = input_tree.closest_face((p[f[0]] + p[f[1]] + p[f[2]]) / 3.0);
-    return dot(n, input_normal[T]) < 0;
+  // Whether face fi of `p` (cross product n) faces against the input at its
+  // centroid. The closest input face is kept with the centroid it was found
+  // for: a face whose centroid has not changed (to the bit) is not looked up
+  // again (a turn pass after the first moves only the reverted offsets' faces).
+  std::vector<Vec3> centroid(nF);
+  std::vector<uint32_t> centroid_face(nF);
+  std::vector<uint8_t> centroid_known(nF, 0);
+  auto against_input = [&](const std::vector<Vec3>& p, size_t fi, const Vec3& n) {
+    const Face& f = faces[fi];
+    const Vec3 c = (p[f[0]] + p[f[1]] + p[f[2]]) / 3.0;
+    if (!centroid_known[fi] || std::memcmp(&c, &centroid[fi], sizeof(Vec3)) != 0) {
+      centroid[fi] = c;
+      centroid_face[fi] = input_tree.closest_face(c);
+      centroid_known[fi] = 1;
+    }
+    return dot(n, input_normal[centroid_face[fi]]) < 0;
   };
   std::vector<Vec3> before(nF);
   std::vector<uint8_t> against_before(nF);
   parallel_for(nF, threads, [&](size_t f) {
     before[f] = face_cross(finest_points, faces[f]);
-    against_before[f] = against_input(finest_points, faces[f], before[f]);
+    against_before[f] = against_input(finest_points, f, before[f]);
   }, 64);
   const size_t nI = input.points.size() + input.faces.size();
   auto input_sample = [&](size_t s, double& w) {
@@ -190,19 +236,23 @@ FinestFitStats fit_finest_levels(const TriMesh& input, const InputTree& input_tr
       const Level& lev = h.levels[j];
       parallel_for(lev.edge_count(), threads, [&](size_t e) {
         const uint32_t v = lev.vertex_count + static_cast<uint32_t>(e);
-        std::vector<Grad> g;
+        thread_local std::vector<Grad> g;  // gathered here, then copied once (G[v] keeps its storage)
+        g.clear();
         for (const auto& [i, w] : stencil[j - J0][e])
           for (const auto& [k, d] : G[i]) g.emplace_back(k, d * w);
         if (var[v] >= 0) g.emplace_back(var[v], edge_frame(lev, X, static_cast<uint32_t>(e)).n);
         merge_entries(g);
-        G[v] = std::move(g);
+        G[v].assign(g.begin(), g.end());
       }, 64);
     }
   };
   auto residual_coef = [&](const Face& f, const double w[3], const Vec3& n, std::vector<Coef>& coef) {
+    thread_local std::vector<Coef> c;  // gathered here, then copied once (rows keep their storage)
+    c.clear();
     for (int k = 0; k < 3; ++k)
-      for (const auto& [i, d] : G[f[k]]) coef.emplace_back(i, w[k] * dot(n, d));
-    merge_entries(coef);
+      for (const auto& [i, d] : G[f[k]]) c.emplace_back(i, w[k] * dot(n, d));
+    merge_entries(c);
+    coef.assign(c.begin(), c.end());
   };
   // Offsets that move a face go back to 0: its corners' own first, else every
   // offset its corners depend on. True if one moved.
@@ -226,6 +276,7 @@ FinestFitStats fit_finest_levels(const TriMesh& input, const InputTree& input_tr
   };
 
   synthesize_offsets();
+  std::vector<FitRow> rows;
   for (int it = 0; it < options.outer_iterations; ++it) {
     linearise();
     std::vector<double> out_area(nF);
@@ -234,74 +285,55 @@ FinestFitStats fit_finest_levels(const TriMesh& input, const InputTree& input_tr
     for (double a : out_area) total_out += a;
     if (!(total_out > 0) || !(input_area > 0)) break;
     const size_t nS = kFitFaceSamples.size();
-    std::vector<Residual> rows(nF * nS + nI);
+    rows.resize(nF * nS + nI);  // each row's coefficients reuse the last iteration's storage
     // (a) output-face samples against the input's tangent plane at the
-    // closest input face.
-    parallel_for(nF, threads, [&](size_t fi) {
-      const Face& f = faces[fi];
-      for (size_t s = 0; s < nS; ++s) {
-        const auto& b = kFitFaceSamples[s];
-        const Vec3 y = X[f[0]] * b[0] + X[f[1]] * b[1] + X[f[2]] * b[2];
-        const uint32_t T = input_tree.closest_face(y);
-        const Face& g = input.faces[T];
-        double qb[3];
-        closest_on_triangle(y, input.points[g[0]], input.points[g[1]], input.points[g[2]], qb);
-        const Vec3 q = input.points[g[0]] * qb[0] + input.points[g[1]] * qb[1] + input.points[g[2]] * qb[2];
-        const Vec3 n = distance_direction(y, q, qb, input_normal[T]);
-        Residual& row = rows[fi * nS + s];
-        row.weight = (1 - options.input_weight) * out_area[fi] / static_cast<double>(nS) / total_out;
-        row.r = dot(n, y - q);
-        residual_coef(f, b.data(), n, row.coef);
+    // closest input face, in chunks of faces; meanwhile one thread builds the
+    // output's tree for (b).
+    std::unique_ptr<InputTree> out_tree;
+    constexpr size_t kChunk = 256;
+    parallel_for((nF + kChunk - 1) / kChunk + 1, threads, [&](size_t k) {
+      if (k == 0) {
+        out_tree = std::make_unique<InputTree>(TriMesh{X, faces});
+        return;
       }
-    }, 64);
+      for (size_t fi = (k - 1) * kChunk; fi < std::min(nF, k * kChunk); ++fi) {
+        const Face& f = faces[fi];
+        for (size_t s = 0; s < nS; ++s) {
+          const auto& b = kFitFaceSamples[s];
+          const Vec3 y = X[f[0]] * b[0] + X[f[1]] * b[1] + X[f[2]] * b[2];
+          const uint32_t T = input_tree.closest_face(y);
+          const Face& g = input.faces[T];
+          double qb[3];
+          closest_on_triangle(y, input.points[g[0]], input.points[g[1]], input.points[g[2]], qb);
+          const Vec3 q = input.points[g[0]] * qb[0] + input.points[g[1]] * qb[1] + input.points[g[2]] * qb[2];
+          const Vec3 n = distance_direction(y, q, qb, input_normal[T]);
+          FitRow& row = rows[fi * nS + s];
+          row.weight = (1 - options.input_weight) * out_area[fi] / static_cast<double>(nS) / total_out;
+          row.r = dot(n, y - q);
+          residual_coef(f, b.data(), n, row.coef);
+        }
+      }
+    }, 1);
     // (b) input samples against the closest output face.
-    {
-      InputTree out_tree(TriMesh{X, faces});
-      parallel_for(nI, threads, [&](size_t s) {
-        double w = 0;
-        const Vec3 p = input_sample(s, w);
-        const Face& f = faces[out_tree.closest_face(p)];
-        double bary[3];
-        closest_on_triangle(p, X[f[0]], X[f[1]], X[f[2]], bary);
-        const Vec3 x = X[f[0]] * bary[0] + X[f[1]] * bary[1] + X[f[2]] * bary[2];
-        const Vec3 n = distance_direction(x, p, bary, unit_or_zero(face_cross(X, f)));
-        Residual& row = rows[nF * nS + s];
-        row.weight = options.input_weight * w / (2 * input_area);  // vertices and centroids each weigh the area once
-        row.r = dot(n, x - p);
-        residual_coef(f, bary, n, row.coef);
-      }, 64);
-    }
+    parallel_for(nI, threads, [&](size_t s) {
+      double w = 0;
+      const Vec3 p = input_sample(s, w);
+      const Face& f = faces[out_tree->closest_face(p)];
+      double bary[3];
+      closest_on_triangle(p, X[f[0]], X[f[1]], X[f[2]], bary);
+      const Vec3 x = X[f[0]] * bary[0] + X[f[1]] * bary[1] + X[f[2]] * bary[2];
+      const Vec3 n = distance_direction(x, p, bary, unit_or_zero(face_cross(X, f)));
+      FitRow& row = rows[nF * nS + s];
+      row.weight = options.input_weight * w / (2 * input_area);  // vertices and centroids each weigh the area once
+      row.r = dot(n, x - p);
+      residual_coef(f, bary, n, row.coef);
+    }, 64);
+    out_tree.reset();
     // Normal equations AᵀA δ = Aᵀb of the weighted rows, plus the Tikhonov
     // term on the total offset t + δ.
-    std::vector<Eigen::Triplet<double>> trip;
-    Eigen::VectorXd b(static_cast<Eigen::Index>(rows.size()));
-    for (size_t r = 0; r < rows.size(); ++r) {
-      const double sw = std::sqrt(rows[r].weight);
-      b[static_cast<Eigen::Index>(r)] = -sw * rows[r].r;
-      for (const auto& [i, c] : rows[r].coef)
-        if (c != 0) trip.emplace_back(static_cast<Eigen::Index>(r), i, sw * c);
-    }
-    rows = {};
-    Eigen::SparseMatrix<double> A(static_cast<Eigen::Index>(nF * nS + nI), n_var);
-    A.setFromTriplets(trip.begin(), trip.end());
-    trip = {};
-    const Eigen::SparseMatrix<double> At = A.transpose();
-    Eigen::SparseMatrix<double> N = At * A;
-    Eigen::VectorXd rhs = At * b;
-    const Eigen::VectorXd diag = N.diagonal();
-    const double mean_diag = diag.sum() / n_var;
-    if (!(mean_diag > 0)) break;
-    std::vector<Eigen::Triplet<double>> reg;
-    reg.reserve(n_var);
-    for (int32_t i = 0; i < n_var; ++i) {
-      const double weight = var_level[i] == L - 1 ? options.lambda : options.coarser_lambda;
-      const double lambda = weight * diag[i] + 1e-9 * mean_diag;  // the floor keeps unsampled vertices at 0
-      reg.emplace_back(i, i, lambda);
-      rhs[i] -= lambda * t[i];
-    }
-    Eigen::SparseMatrix<double> R(n_var, n_var);
-    R.setFromTriplets(reg.begin(), reg.end());
-    N += R;
+    Eigen::SparseMatrix<double> N;
+    Eigen::VectorXd rhs;
+    if (!fit_normal_equations(rows, lambda_weight, t, threads, N, rhs)) break;
     Eigen::ConjugateGradient<Eigen::SparseMatrix<double>, Eigen::Lower | Eigen::Upper> cg;
     cg.setMaxIterations(options.cg_max_iterations);
     cg.setTolerance(options.cg_tolerance);
@@ -325,7 +357,7 @@ FinestFitStats fit_finest_levels(const TriMesh& input, const InputTree& input_tr
         const Face& f = faces[fi];
         const Vec3 n = face_cross(X, f);
         turned[fi] = !(dot(n, before[fi]) > kFitMinTurnCos * norm(n) * norm(before[fi])) ||
-                     (!against_before[fi] && against_input(X, f, n));
+                     (!against_before[fi] && against_input(X, fi, n));
       }, 64);
       bool changed = false;
       for (size_t fi = 0; fi < nF; ++fi)
@@ -336,12 +368,10 @@ FinestFitStats fit_finest_levels(const TriMesh& input, const InputTree& input_tr
   }
 
   if (options.no_new_intersections) {
-    const auto had = self_intersecting_face_pairs(TriMesh{finest_points, faces});
+    FitNewIntersections pairs(TriMesh{finest_points, faces}, threads);
     for (int pass = 0; pass < kFitIntersectionPasses; ++pass) {
       synthesize_offsets();
-      const auto now = self_intersecting_face_pairs(TriMesh{X, faces});
-      std::vector<std::pair<uint32_t, uint32_t>> fresh;
-      std::set_difference(now.begin(), now.end(), had.begin(), had.end(), std::back_inserter(fresh));
+      const auto fresh = pairs.fresh(TriMesh{X, faces});
       bool changed = false;
       for (const auto& [f, g] : fresh) {
         changed |= revert_face(f);
