@@ -34,6 +34,16 @@ namespace nmc {
 // normal, so its detail's normal part changes and nothing else: the mesh stays
 // a normal mesh (with one level, no other vertex's prediction moves).
 struct FinestFitOptions {
+  // On in the encoder (EncodeMeshOptions), off in nmc remesh for its cost.
+  // Measured (session 17, nmc remesh --report against off, dev set): RMS÷diag
+  // at 4 levels 10-26 % lower (bunny00 1.11e-4 -> 8.19e-5, knot1 3.13e-4 ->
+  // 2.43e-4, femur 6.49e-4 -> 5.78e-4), at 5 levels 9-24 % (bunny00 3.55e-5
+  // -> 2.70e-5, fandisk 4.35e-4 -> 3.67e-4, camel 2.39e-4 -> 2.10e-4, femur
+  // 3.37e-4 -> 3.08e-4); Hausdorff, flipped faces and intersecting pairs
+  // never higher (5 levels fandisk 32 -> 7 pairs, camel 1479 -> 1397, femur
+  // flips 563 -> 556). Cost: about 5M closest-point queries on bear_loop at 5
+  // levels (448k finest faces): 6.3 s CPU, 4.8 s wall on 2 threads (load 3.5;
+  // was 11 s CPU), against issue 4's 10 s for the whole 5-level remesh.
   bool enabled = false;
   // Tikhonov weight on the offsets, relative to each vertex's own data term
   // (the diagonal of the normal equations). Measured at 4 levels (nmc remesh):
@@ -44,7 +54,12 @@ struct FinestFitOptions {
   // on 3 -> 4 of 8 meshes; at 5 levels the stiffer fit spends fewer bits on
   // the finest coefficients (camel, 144 base vertices: 10.34 -> 9.14 bpv at 75 dB).
   double lambda = 2;
-  int outer_iterations = 2;  // each re-finds the closest points
+  // Each re-finds the closest points. 1 measured (session 17, nmc remesh
+  // --finest-fit --fit-iterations 1, dev set): RMS÷diag within 0.5 % of 2's
+  // at 4 and 5 levels (femur 4 levels 5.80e-4 against 5.78e-4, camel 5
+  // levels 2.09e-4 against 2.10e-4), the fit's cost on bear_loop 5 levels
+  // 3.0 s CPU, 2.9 s wall. Not measured with the coder.
+  int outer_iterations = 2;
   int cg_max_iterations = 200;
   double cg_tolerance = 1e-6;  // relative residual of the normal equations
   // |offset| <= max_offset times half the parent edge (about the vertex's own edge length).
