@@ -32,7 +32,10 @@ struct Octahedron {
   TriMesh input;
 };
 
-Octahedron octahedron_levels() {
+// With `sphere`, every new point is pushed onto the unit sphere: the input is
+// then curved and a finest Butterfly point (here the coarse edge's midpoint)
+// lies off it, inside.
+Octahedron octahedron_levels(bool sphere = false) {
   Octahedron t;
   const std::vector<Vec3> corners = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
   const std::vector<Face> faces = {{0, 2, 4}, {2, 1, 4}, {1, 3, 4}, {3, 0, 4},
@@ -43,7 +46,10 @@ Octahedron octahedron_levels() {
   t.points.push_back(corners);
   for (int j = 0; j < kLevels; ++j) {
     std::vector<Vec3> p = t.points[j];
-    for (const Edge& e : t.h.levels[j].edges) p.push_back((t.points[j][e.a] + t.points[j][e.c]) * 0.5);
+    for (const Edge& e : t.h.levels[j].edges) {
+      const Vec3 m = (t.points[j][e.a] + t.points[j][e.c]) * 0.5;
+      p.push_back(sphere ? m / norm(m) : m);
+    }
     t.points.push_back(std::move(p));
   }
   t.input = TriMesh{t.points[kLevels], t.h.levels[kLevels].faces};
@@ -62,12 +68,13 @@ struct Finest {
 // octahedron's face (+x, +y, +z) moved in that face's plane by up to
 // `amplitude` edges in random directions (a fixed generator and `seed`): the
 // hits of a stage 7 gone wrong there, tangled.
-Finest tangled(const Octahedron& t, uint32_t seed, double radius, double amplitude) {
+// (`centre`: the face's centre, (1, 1, 1)/√3 on the sphere.)
+Finest tangled(const Octahedron& t, uint32_t seed, double radius, double amplitude,
+               const Vec3& centre = Vec3(1, 1, 1) / 3.0) {
   const Level& lev = t.h.levels[kLevels - 1];
   const std::vector<Vec3>& points = t.points[kLevels - 1];
   const uint32_t Vj = lev.vertex_count, E = lev.edge_count();
   const Vec3 n = Vec3(1, 1, 1) / std::sqrt(3.0), a1 = Vec3(1, -1, 0) / std::sqrt(2.0), a2 = cross(n, a1);
-  const Vec3 centre = Vec3(1, 1, 1) / 3.0;
   const double h = norm(points[lev.edges[0].a] - points[lev.edges[0].c]);
   uint64_t state = uint64_t(uint32_t(seed * 2654435761u)) + 12345;
   auto uniform = [&] {
@@ -156,8 +163,10 @@ TEST_CASE("finest_untangle's planar re-placement undoes a fold no single move or
 
   FinestUntangleOptions without;
   without.planar_rings = 0;
+  without.normal_bound = 0;  // the on-surface moves only (the zero-detail clusters undo this fold too)
   const Run r0 = untangle(t, tree, start, without, 1);
-  FinestUntangleOptions with;  // the defaults
+  FinestUntangleOptions with;  // the defaults, on-surface moves only
+  with.normal_bound = 0;
   REQUIRE(with.planar_rings == 1);
   const Run r1 = untangle(t, tree, start, with, 1);
   WARN("facing against the input " << against0 << ": without the planar step " << r0.st.against_after
@@ -195,6 +204,88 @@ TEST_CASE("finest_untangle's planar re-placement undoes a fold no single move or
   CHECK(r2.f.normal == r1.f.normal);
   CHECK(r2.st.moved == r1.st.moved);
   CHECK(r2.st.planar_moves == r1.st.planar_moves);
+  CHECK(r2.st.against_after == r1.st.against_after);
+  CHECK(r2.st.pairs_after == r1.st.pairs_after);
+}
+
+TEST_CASE("finest_untangle's zero-detail clusters undo a fold the on-surface moves do not, and stay normal",
+          "[finest_untangle]") {
+  // A fold as above on the octahedron pushed onto the unit sphere (seed 20:
+  // the finest vertices within 2.5 level-(L−1) edges of a face's centre
+  // moved up to 1 edge in that face's plane, then to the input's closest
+  // point): 29 faces face against the input. Each vertex's Butterfly point
+  // is its coarse edge's midpoint (inside the sphere, off the input), its
+  // normal line radial. Without the planar step (planar_rings 0) the single
+  // moves and the cluster smoothing (points of the input) leave 27; with
+  // normal_bound 0.1 (their second round) the cluster of the flipped faces'
+  // new vertices and one ring more goes jointly to its Butterfly points — the
+  // midpoint subdivision of the coarser level there — and none is left.
+  // (Scanned: radius 0.8, 1.5, 2.5 edges, amplitude 0.3, 0.5, 0.8, 1, seeds
+  // 0-39; planar_rings 0: fewer left on 4 of 480, none on 3; with the planar
+  // step, seed 35 at 2.5 and 1: 15 -> 1, by single normal-line moves.) Every
+  // moved vertex is normal (on its normal line at offset q_offset), within
+  // 0.1·|a − c| of the input and off it; no pair is new; 1 and 2 threads
+  // agree.
+  const Octahedron t = octahedron_levels(true);
+  const InputTree tree(t.input);
+  const Level& lev = t.h.levels[kLevels - 1];
+  const std::vector<Vec3>& coarse = t.points[kLevels - 1];
+  const uint32_t Vj = lev.vertex_count, E = lev.edge_count();
+  Finest start = tangled(t, 20, 2.5, 1.0, Vec3(1, 1, 1) / std::sqrt(3.0));
+  for (uint32_t e = 0; e < E; ++e) {
+    const Vec3 s = (coarse[lev.edges[e].a] + coarse[lev.edges[e].c]) * 0.5;
+    start.pr[e].s = s;
+    start.pr[e].n = s / norm(s);
+    start.pr[e].mid = t.points[kLevels][Vj + e];
+    start.pr[e].q = start.place[e] = tree.closest_point(start.pr[e].q);
+    start.pr[e].q_offset = dot(start.pr[e].q - s, start.pr[e].n);
+  }
+  const std::vector<Vec3> p0 = finest_points(t, start);
+  const auto pairs0 = self_intersecting_face_pairs(TriMesh{p0, t.h.levels[kLevels].faces});
+  const size_t against0 = count_against(t, tree, p0);
+  REQUIRE(against0 == 29);
+
+  FinestUntangleOptions without;
+  without.planar_rings = 0;
+  without.normal_bound = 0;
+  FinestUntangleOptions with = without;
+  with.normal_bound = 0.1;
+  const Run r0 = untangle(t, tree, start, without, 1);
+  const Run r1 = untangle(t, tree, start, with, 1);
+  WARN("facing against the input " << against0 << ": on-surface moves only " << r0.st.against_after
+                                   << ", with zero detail " << r1.st.against_after << " (cluster moves "
+                                   << r1.st.zero_detail_moves << ", single " << r1.st.normal_line_moves
+                                   << "); pairs " << pairs0.size() << " -> " << r0.st.pairs_after << ", "
+                                   << r1.st.pairs_after);
+  CHECK(r0.st.against_after == 27);
+  CHECK(r1.st.zero_detail_moves > 0);
+  CHECK(r1.st.against_after == 0);
+
+  const std::vector<Vec3> p1 = finest_points(t, r1.f);
+  CHECK(count_against(t, tree, p1) == 0);
+  size_t moved = 0, off = 0;
+  for (uint32_t e = 0; e < E; ++e) {
+    if (p1[Vj + e] == p0[Vj + e]) continue;
+    ++moved;
+    const PierceResult& r = r1.f.pr[e];
+    CHECK(r1.f.normal[e] == 1);
+    CHECK(norm(r.s + r.n * r.q_offset - r.q) < 1e-12);
+    const double len = norm(coarse[lev.edges[e].a] - coarse[lev.edges[e].c]);
+    const double d = norm(tree.closest_point(r.q) - r.q);
+    CHECK(d <= 0.1 * len);
+    off += d > 1e-6 * len;
+  }
+  CHECK(moved == r1.st.moved);
+  CHECK(moved > 0);
+  CHECK(off > 0);
+  const auto pairs1 = self_intersecting_face_pairs(TriMesh{p1, t.h.levels[kLevels].faces});
+  CHECK(pairs1.size() == r1.st.pairs_after);
+  CHECK(std::includes(pairs0.begin(), pairs0.end(), pairs1.begin(), pairs1.end()));
+
+  const Run r2 = untangle(t, tree, start, with, 2);
+  CHECK(finest_points(t, r2.f) == p1);
+  CHECK(r2.f.normal == r1.f.normal);
+  CHECK(r2.st.zero_detail_moves == r1.st.zero_detail_moves);
   CHECK(r2.st.against_after == r1.st.against_after);
   CHECK(r2.st.pairs_after == r1.st.pairs_after);
 }

@@ -722,6 +722,7 @@ TEST_CASE("finest_untangle moves finest vertices off faces facing against the in
   opt.finest_untangle = FinestUntangleOptions();  // the defaults, without the bounds, on the finest level only
   opt.finest_untangle.max_shift = opt.finest_untangle.max_deviation = 0;
   opt.finest_untangle.coarse_levels = 0;
+  opt.finest_untangle.normal_bound = 0;  // points of the input only (the normal-line moves: test_finest_untangle)
   const WarpedBeforeAfter w = remesh_warped_before_after(old, opt);
   const Synthetic& s = w.s;
   const size_t pairs_before = self_intersecting_face_pairs(w.before.finest_mesh()).size();

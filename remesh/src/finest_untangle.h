@@ -48,6 +48,9 @@ struct FinestUntangleStats {
   size_t moved = 0;                  // finest vertices moved (now non-normal)
   size_t line_moves = 0;             // of them at another hit of their normal line (still normal)
   size_t planar_moves = 0;           // clusters re-placed by the planar solve (options.planar_rings)
+  size_t zero_detail_moves = 0;      // clusters moved along their normal lines (options.normal_bound)
+  size_t normal_line_moves = 0;      // single moves to a normal-line point off the surface (normal_bound)
+  size_t normalized = 0;             // vertices made normal beside no flip (options.normalize_rest)
   size_t against_after = 0, pairs_after = 0;
 };
 
@@ -93,11 +96,28 @@ inline bool untangles_level(const FinestUntangleOptions& options, int j, int L) 
 //    the other vertices fixed at their projections, lifted back along that
 //    normal to the input hit nearest each vertex's old height; kept as the
 //    clusters above.
+// With options.normal_bound (D > 0) the sweeps then run a second round, the
+// vertices and clusters that found nothing skipping what they tried, with
+// moves that keep a vertex normal (its normal line s + t·n; no move ends
+// farther than D·|a − c| from the input): first in each sweep the new
+// vertices of the faces still facing against the input, grown by
+// options.zero_detail_rings rings, each connected cluster jointly to its
+// Butterfly points pr[e].s (zero detail: the Butterfly subdivision of the
+// coarser level there), else to half its offsets; and each single vertex
+// also tries s, half its offset and its line's point nearest the input.
+// Kept as the moves above. Every kept move lowers the faces against the
+// input or the pairs around it and adds no pair, so the second round leaves
+// no more of either than the first. With options.normalize_rest then each
+// vertex still non-normal beside no face facing against the input tries its
+// line's point nearest the input and s, taking the first that turns no face
+// against the input and adds no pair (it becomes normal).
 // A vertex or cluster is tried again only after something around it moved.
 // The result does not depend on `threads`. A moved vertex gets normal[e] = 0
 // (a 3-vector detail) and place[e] = its new point; its parameter point is
 // not changed (as repair_flips: the next level's parametric midpoints stay
 // where they were, its Butterfly points and normals follow the moved point).
+// A vertex moved onto its normal line (line hits, normal_bound) is normal:
+// normal[e] = 1, pr[e].q = its point, pr[e].q_offset its offset.
 FinestUntangleStats untangle_level(const TriMesh& input, const InputTree& tree, const Level& lev,
                                    const Level& next, const std::vector<Vec3>& points,
                                    std::vector<PierceResult>& pr, const NewVertexFaces& around,

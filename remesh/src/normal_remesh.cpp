@@ -598,9 +598,17 @@ StatusOr<NormalRemeshResult> remesh_normal(const TriMesh& input, const BaseDomai
           std::vector<uint8_t> against(next.face_count());
           detail::parallel_for(next.face_count(), options.threads,
                                [&](size_t cf) { against[cf] = facing_against(uint32_t(cf)); });
-          const detail::FinestUntangleStats us =
-              detail::untangle_level(input, tree, lev, next, points, pr, around, normal, place,
-                                     std::move(against), options.finest_untangle, options.threads);
+          // normalize_rest on the finest level only (a coarser vertex's
+          // parameter point stays at its midpoint), normal_bound too unless
+          // normal_coarse.
+          FinestUntangleOptions uo = options.finest_untangle;
+          uo.normalize_rest = uo.normalize_rest && j == L - 1;
+          if (!uo.normal_coarse && j < L - 1) uo.normal_bound = 0;
+          const detail::FinestUntangleStats us = detail::untangle_level(
+              input, tree, lev, next, points, pr, around, normal, place, std::move(against), uo, options.threads);
+          res.untangle_zero_detail_moves += us.zero_detail_moves;
+          res.untangle_normal_line_moves += us.normal_line_moves;
+          res.untangle_normalized += us.normalized;
           if (j == L - 1) {
             res.untangle_moved = us.moved;
             res.untangle_flipped_before = us.against_before;

@@ -250,6 +250,13 @@ int run_remesh(RemeshArgs& args) {
                                              {"coarse_levels", args.options.finest_untangle.coarse_levels},
                                              {"planar_rings", args.options.finest_untangle.planar_rings},
                                              {"line_hits", args.options.finest_untangle.line_hits},
+                                             {"normal_bound", args.options.finest_untangle.normal_bound},
+                                             {"zero_detail_rings", args.options.finest_untangle.zero_detail_rings},
+                                             {"normalize_rest", args.options.finest_untangle.normalize_rest},
+                                             {"normal_coarse", args.options.finest_untangle.normal_coarse},
+                                             {"zero_detail_moves", r.untangle_zero_detail_moves},
+                                             {"normal_line_moves", r.untangle_normal_line_moves},
+                                             {"normalized", r.untangle_normalized},
                                              {"moved", r.untangle_moved},
                                              {"coarse_moved", r.untangle_coarse_moved},
                                              {"coarse_flipped_before", r.untangle_coarse_flipped_before},
@@ -351,6 +358,19 @@ void add_remesh_command(CLI::App& root, Commands& commands) {
       ->check(CLI::Range(0, 20));
   app->add_flag("--untangle-line-hits", args->options.finest_untangle.line_hits,
                 "with --untangle-sweeps: a vertex also tries the other hits of its own normal line (stays normal)");
+  app->add_option("--untangle-normal-bound", args->options.finest_untangle.normal_bound,
+                  "with --untangle-sweeps: flipped regions also try their Butterfly points and other points of their "
+                  "normal lines (they stay normal) within this many parent-edge lengths of the input (0: off)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 10.0));
+  app->add_option("--untangle-zero-detail-rings", args->options.finest_untangle.zero_detail_rings,
+                  "with --untangle-normal-bound: rings of new vertices added around each flipped region")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 20));
+  app->add_flag("--untangle-normal-coarse", args->options.finest_untangle.normal_coarse,
+                "with --untangle-normal-bound: also on the coarse levels untangled (off: the finest only)");
+  app->add_flag("--untangle-normalize-rest", args->options.finest_untangle.normalize_rest,
+                "with --untangle-normal-bound: finest non-normal vertices beside no flip also try their normal lines");
   add_finest_fit_options(app, args->options.finest_fit);
   add_area_cap_option(app, args->area_cap);
   app->add_flag("--untangle-after-stall", args->untangle_after_stall,

@@ -179,6 +179,56 @@ struct FinestUntangleOptions {
   // stays normal if it takes one). Off: no flipped face fewer on the dev set
   // (session 16), pairs 4 levels femur 433 -> 430, else unchanged.
   bool line_hits = false;
+  // Off-surface moves that keep a vertex normal (issue 4): a new vertex at
+  // its Butterfly point pr.s (detail 0) or anywhere on its normal line
+  // s + t·n is a normal vertex. With normal_bound > 0 (the bound D) the
+  // sweeps run a second time after the first has run out (every kept move
+  // lowers the faces against the input or the pairs around it and adds no
+  // pair, so the second ends with no more of either), now with: first in
+  // each sweep, every connected cluster of the new vertices of the faces
+  // facing against the input, grown by zero_detail_rings rings, jointly to
+  // its Butterfly points (the Butterfly subdivision of the coarser level
+  // there), else to half its offsets along the normal lines; and each single
+  // vertex also trying its Butterfly point, half its offset and its line's
+  // point nearest the input. A moved vertex must end within
+  // normal_bound·|a − c| of the input (unbounded, the older repair's
+  // Butterfly points stood 4 % of the diagonal off the surface). 0 = off.
+  // Measured (session 17, nmc remesh --report, dev set at 4 and 5 levels,
+  // 0.1 against 0): flipped faces fewer on 9 of 16, never more (4 levels
+  // armadillo 40 -> 36, camel 86 -> 83, femur 135 -> 130; 5 levels bunny00
+  // 4 -> 3, armadillo 134 -> 127, camel 240 -> 233, homer 73 -> 70, femur
+  // 563 -> 530, elephant 101 -> 99), intersecting pairs fewer on 10, never
+  // more (4 levels armadillo 146 -> 125, camel 348 -> 300, femur 325 -> 293,
+  // elephant 170 -> 161; 5 levels armadillo 749 -> 585, fandisk 32 -> 25,
+  // camel 1479 -> 1299, homer 524 -> 458, femur 2409 -> 2129, elephant 379 ->
+  // 319), Hausdorff never more (armadillo 4 levels 1.092e-2 -> 1.087e-2,
+  // homer 5 levels 7.18e-3 -> 7.13e-3), RMS at most +0.4 % (elephant 5
+  // levels), non-normal share -0.07 to +0.01 points; bear_loop (55k
+  // vertices) at 5 levels pairs 534 -> 524, flips 58, CPU time within noise. 0.25 (4 levels):
+  // armadillo 40 -> 27 flips, femur 135 -> 119, camel 86 -> 74, but
+  // armadillo Hausdorff 1.09e-2 -> 1.29e-2, RMS +2.5 %; 0.15: armadillo 32,
+  // camel 81, femur 124, Hausdorff unchanged, femur RMS +1 %. Run alone
+  // (no first round) 0.25 took elephant 38 -> 39 flips, fandisk 2 -> 5 with
+  // normal_coarse. Also tried: cluster fractions 0, 0.25, 0.5, 0.75 (femur
+  // 130 -> 129, else the same), zero_detail_rings 2 (femur 128, else the
+  // same), a cluster vertex whose Butterfly point is past the bound at its
+  // line's point nearest the input (camel 83 -> 84).
+  double normal_bound = 0.1;
+  int zero_detail_rings = 1;
+  // With normal_bound: also on the coarse_levels levels before the finest
+  // (off: the finest only). Their finer levels are not guarded: 0.25 on
+  // both levels against the finest only (4 levels) fandisk flips 2 -> 5,
+  // homer 14 -> 17 (pairs 54 -> 64), armadillo Hausdorff 1.10e-2 -> 1.42e-2.
+  bool normal_coarse = false;
+  // With normal_bound: also every finest vertex still non-normal and beside
+  // no face facing against the input tries its normal line's point nearest
+  // the input, then its Butterfly point, within the bound (it becomes normal
+  // if no face around it turns against the input and no pair is new): trades
+  // interpolation for normality. Off: at 0.1 (4 levels, against without)
+  // non-normal % falls 0.05-0.63 points (camel 9.54 -> 8.99, femur 10.16 ->
+  // 9.57, homer 4.33 -> 3.99) but RMS camel +3.5 %, homer +7.7 %, homer
+  // Hausdorff 1.25e-2 -> 1.39e-2 (bunny00 2.34e-3 -> 1.99e-3).
+  bool normalize_rest = false;
 };
 
 struct NormalRemeshOptions {
@@ -347,6 +397,10 @@ struct NormalRemeshResult {
   // FinestUntangleOptions::coarse_levels: vertices of the coarser levels
   // moved; their child faces facing against the input before and after (sums).
   size_t untangle_coarse_moved = 0, untangle_coarse_flipped_before = 0, untangle_coarse_flipped_after = 0;
+  // FinestUntangleOptions::normal_bound, all levels untangled: clusters moved
+  // along their normal lines, single moves to a normal-line point off the
+  // surface; normalize_rest: finest vertices made normal beside no flip.
+  size_t untangle_zero_detail_moves = 0, untangle_normal_line_moves = 0, untangle_normalized = 0;
   size_t line_fallbacks = 0;  // finest vertices moved onto their normal line (finest_line_tolerance)
   // resolve_patches, summed over the levels re-solved: input vertices
   // re-solved with Floater weights, located in no child face (clamped), and
