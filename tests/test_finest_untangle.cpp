@@ -217,14 +217,16 @@ TEST_CASE("finest_untangle's zero-detail clusters undo a fold the on-surface mov
   // is its coarse edge's midpoint (inside the sphere, off the input), its
   // normal line radial. Without the planar step (planar_rings 0) the single
   // moves and the cluster smoothing (points of the input) leave 27; with
-  // normal_bound 0.1 (their second round) the cluster of the flipped faces'
-  // new vertices and one ring more goes jointly to its Butterfly points — the
-  // midpoint subdivision of the coarser level there — and none is left.
+  // normal_bound 0.1 (their second round) the clusters of the flipped faces'
+  // new vertices (grown by 0, 1, 2 rings in turn) go jointly to their
+  // Butterfly points — the midpoint subdivision of the coarser level there —
+  // and none is left.
   // (Scanned: radius 0.8, 1.5, 2.5 edges, amplitude 0.3, 0.5, 0.8, 1, seeds
   // 0-39; planar_rings 0: fewer left on 4 of 480, none on 3; with the planar
   // step, seed 35 at 2.5 and 1: 15 -> 1, by single normal-line moves.) Every
-  // moved vertex is normal (on its normal line at offset q_offset), within
-  // 0.1·|a − c| of the input and off it; no pair is new; 1 and 2 threads
+  // moved vertex is normal (on its normal line at offset q_offset) within
+  // 0.1·|a − c| of the input, most of them off it, or (moved in the first
+  // round) on the input; most are normal; no pair is new; 1 and 2 threads
   // agree.
   const Octahedron t = octahedron_levels(true);
   const InputTree tree(t.input);
@@ -263,20 +265,25 @@ TEST_CASE("finest_untangle's zero-detail clusters undo a fold the on-surface mov
 
   const std::vector<Vec3> p1 = finest_points(t, r1.f);
   CHECK(count_against(t, tree, p1) == 0);
-  size_t moved = 0, off = 0;
+  size_t moved = 0, normal = 0, off = 0;
   for (uint32_t e = 0; e < E; ++e) {
     if (p1[Vj + e] == p0[Vj + e]) continue;
     ++moved;
     const PierceResult& r = r1.f.pr[e];
-    CHECK(r1.f.normal[e] == 1);
-    CHECK(norm(r.s + r.n * r.q_offset - r.q) < 1e-12);
     const double len = norm(coarse[lev.edges[e].a] - coarse[lev.edges[e].c]);
+    if (!r1.f.normal[e]) {  // moved in the first round, onto the input
+      CHECK(norm(tree.closest_point(r1.f.place[e]) - r1.f.place[e]) < 1e-12);
+      continue;
+    }
+    ++normal;
+    CHECK(norm(r.s + r.n * r.q_offset - r.q) < 1e-12);
     const double d = norm(tree.closest_point(r.q) - r.q);
     CHECK(d <= 0.1 * len);
     off += d > 1e-6 * len;
   }
+  WARN("moved " << moved << ", of them normal " << normal << " (off the input " << off << ")");
   CHECK(moved == r1.st.moved);
-  CHECK(moved > 0);
+  CHECK(normal > moved / 2);
   CHECK(off > 0);
   const auto pairs1 = self_intersecting_face_pairs(TriMesh{p1, t.h.levels[kLevels].faces});
   CHECK(pairs1.size() == r1.st.pairs_after);

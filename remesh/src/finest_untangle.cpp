@@ -193,7 +193,9 @@ FinestUntangleStats untangle_level(const TriMesh& input, const InputTree& tree, 
   };
   // tried[e]: the vertex found no move and nothing around it moved since.
   std::vector<uint8_t> on_line(E, 0);  // the vertex's last single move took a hit of its normal line
-  std::vector<uint8_t> tried(E, 0), cluster_tried(E, 0), planar_tried(E, 0), zero_tried(E, 0);  // the same for the cluster moves
+  std::vector<uint8_t> tried(E, 0), cluster_tried(E, 0), planar_tried(E, 0);  // the same for the cluster moves
+  // zero_tried[r]: the same for the zero-detail clusters grown by r rings.
+  std::vector<std::vector<uint8_t>> zero_tried(size_t(std::max(options.zero_detail_rings, 0) + 1), std::vector<uint8_t>(E, 0));
   std::vector<uint8_t> normal_tried(E, 0);  // tried[e], for the normal-line points (normal_bound)
   auto edge_length = [&](uint32_t e) { return norm(points[lev.edges[e].a] - points[lev.edges[e].c]); };
   // FinestUntangleOptions::normal_bound: x within normal_bound·|a − c| of the input.
@@ -220,7 +222,10 @@ FinestUntangleStats untangle_level(const TriMesh& input, const InputTree& tree, 
       against[f] = face_against(f);
       near.moved(f);
       for (uint32_t u : next.faces[f])
-        if (u >= Vj) tried[u - Vj] = cluster_tried[u - Vj] = planar_tried[u - Vj] = zero_tried[u - Vj] = normal_tried[u - Vj] = 0;
+        if (u >= Vj) {
+          tried[u - Vj] = cluster_tried[u - Vj] = planar_tried[u - Vj] = normal_tried[u - Vj] = 0;
+          for (std::vector<uint8_t>& zt : zero_tried) zt[u - Vj] = 0;
+        }
     }
   };
   // The faces around the new vertices `members` (each once).
@@ -259,22 +264,24 @@ FinestUntangleStats untangle_level(const TriMesh& input, const InputTree& tree, 
     for (int sweep = 0; sweep < options.sweeps; ++sweep) {
       bool any_move = false;
       // FinestUntangleOptions::normal_bound: each connected cluster of the new
-      // vertices of the faces facing against the input (grown by
-      // zero_detail_rings rings) jointly to its Butterfly points, else to half
+      // vertices of the faces facing against the input (grown by 0, 1, ...,
+      // zero_detail_rings rings, in turn) jointly to its Butterfly points, else to half
       // its offsets along the normal lines; a vertex whose point would lie
       // farther than the bound from the input stays. Kept if fewer faces around
       // the cluster face against the input and no pair is new; the moved
       // vertices are normal.
       if (normal_now) {
-        const std::vector<uint8_t> mark = new_vertices_near_against(next, Vj, E, against, 1 + options.zero_detail_rings);
         std::vector<uint32_t> faces;
         std::vector<Vec3> before;
         std::vector<uint8_t> moved_here;
-        for (const std::vector<uint32_t>& members : marked_clusters(next, Vj, E, mark)) {
+        for (int rings = 0; rings <= options.zero_detail_rings; ++rings)
+        for (const std::vector<uint32_t>& members :
+             marked_clusters(next, Vj, E, new_vertices_near_against(next, Vj, E, against, 1 + rings))) {
+          std::vector<uint8_t>& zt = zero_tried[size_t(rings)];
           bool all_tried = true;
-          for (uint32_t e : members) all_tried = all_tried && zero_tried[e];
+          for (uint32_t e : members) all_tried = all_tried && zt[e];
           if (all_tried) continue;
-          for (uint32_t e : members) zero_tried[e] = 1;
+          for (uint32_t e : members) zt[e] = 1;
           faces_around(members, faces);
           int old_count = 0;
           for (uint32_t f : faces) old_count += against[f];

@@ -100,8 +100,8 @@ inline bool untangles_level(const FinestUntangleOptions& options, int j, int L) 
 // vertices and clusters that found nothing skipping what they tried, with
 // moves that keep a vertex normal (its normal line s + t·n; no move ends
 // farther than D·|a − c| from the input): first in each sweep the new
-// vertices of the faces still facing against the input, grown by
-// options.zero_detail_rings rings, each connected cluster jointly to its
+// vertices of the faces still facing against the input, grown by r rings
+// for r = 0 .. options.zero_detail_rings, each connected cluster jointly to its
 // Butterfly points pr[e].s (zero detail: the Butterfly subdivision of the
 // coarser level there), else to half its offsets; and each single vertex
 // also tries s, half its offset and its line's point nearest the input.

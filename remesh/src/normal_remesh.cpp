@@ -600,10 +600,11 @@ StatusOr<NormalRemeshResult> remesh_normal(const TriMesh& input, const BaseDomai
                                [&](size_t cf) { against[cf] = facing_against(uint32_t(cf)); });
           // normalize_rest on the finest level only (a coarser vertex's
           // parameter point stays at its midpoint), normal_bound too unless
-          // normal_coarse.
+          // normal_coarse; neither where κ = 0 asks for a parameterization
+          // remesh (as finest_line_tolerance).
           FinestUntangleOptions uo = options.finest_untangle;
           uo.normalize_rest = uo.normalize_rest && j == L - 1;
-          if (!uo.normal_coarse && j < L - 1) uo.normal_bound = 0;
+          if ((!uo.normal_coarse && j < L - 1) || !(kappa > 0)) uo.normal_bound = 0;
           const detail::FinestUntangleStats us = detail::untangle_level(
               input, tree, lev, next, points, pr, around, normal, place, std::move(against), uo, options.threads);
           res.untangle_zero_detail_moves += us.zero_detail_moves;

@@ -364,7 +364,7 @@ void add_remesh_command(CLI::App& root, Commands& commands) {
       ->capture_default_str()
       ->check(CLI::Range(0.0, 10.0));
   app->add_option("--untangle-zero-detail-rings", args->options.finest_untangle.zero_detail_rings,
-                  "with --untangle-normal-bound: rings of new vertices added around each flipped region")
+                  "with --untangle-normal-bound: flipped regions grown by 0, 1, ... up to this many rings of new vertices")
       ->capture_default_str()
       ->check(CLI::Range(0, 20));
   app->add_flag("--untangle-normal-coarse", args->options.finest_untangle.normal_coarse,

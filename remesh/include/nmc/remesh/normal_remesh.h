@@ -182,39 +182,41 @@ struct FinestUntangleOptions {
   // Off-surface moves that keep a vertex normal (issue 4): a new vertex at
   // its Butterfly point pr.s (detail 0) or anywhere on its normal line
   // s + t·n is a normal vertex. With normal_bound > 0 (the bound D) the
-  // sweeps run a second time after the first has run out (every kept move
-  // lowers the faces against the input or the pairs around it and adds no
-  // pair, so the second ends with no more of either), now with: first in
-  // each sweep, every connected cluster of the new vertices of the faces
-  // facing against the input, grown by zero_detail_rings rings, jointly to
-  // its Butterfly points (the Butterfly subdivision of the coarser level
-  // there), else to half its offsets along the normal lines; and each single
-  // vertex also trying its Butterfly point, half its offset and its line's
-  // point nearest the input. A moved vertex must end within
+  // finest level's sweeps run a second time after the first has run out
+  // (every kept move lowers the faces against the input or the pairs around
+  // it and adds no pair, so the second ends with no more of either), now
+  // with: first in each sweep, for r = 0, 1, ..., zero_detail_rings, every
+  // connected cluster of the new vertices of the faces facing against the
+  // input grown by r rings jointly to its Butterfly points (the Butterfly
+  // subdivision of the coarser level there), else to half its offsets; and
+  // each single vertex also trying its Butterfly point, half its offset and
+  // its line's point nearest the input. A moved vertex must end within
   // normal_bound·|a − c| of the input (unbounded, the older repair's
-  // Butterfly points stood 4 % of the diagonal off the surface). 0 = off.
-  // Measured (session 17, nmc remesh --report, dev set at 4 and 5 levels,
-  // 0.1 against 0): flipped faces fewer on 9 of 16, never more (4 levels
-  // armadillo 40 -> 36, camel 86 -> 83, femur 135 -> 130; 5 levels bunny00
-  // 4 -> 3, armadillo 134 -> 127, camel 240 -> 233, homer 73 -> 70, femur
-  // 563 -> 530, elephant 101 -> 99), intersecting pairs fewer on 10, never
-  // more (4 levels armadillo 146 -> 125, camel 348 -> 300, femur 325 -> 293,
-  // elephant 170 -> 161; 5 levels armadillo 749 -> 585, fandisk 32 -> 25,
-  // camel 1479 -> 1299, homer 524 -> 458, femur 2409 -> 2129, elephant 379 ->
-  // 319), Hausdorff never more (armadillo 4 levels 1.092e-2 -> 1.087e-2,
-  // homer 5 levels 7.18e-3 -> 7.13e-3), RMS at most +0.4 % (elephant 5
-  // levels), non-normal share -0.07 to +0.01 points; bear_loop (55k
-  // vertices) at 5 levels pairs 534 -> 524, flips 58, CPU time within noise. 0.25 (4 levels):
-  // armadillo 40 -> 27 flips, femur 135 -> 119, camel 86 -> 74, but
-  // armadillo Hausdorff 1.09e-2 -> 1.29e-2, RMS +2.5 %; 0.15: armadillo 32,
-  // camel 81, femur 124, Hausdorff unchanged, femur RMS +1 %. Run alone
-  // (no first round) 0.25 took elephant 38 -> 39 flips, fandisk 2 -> 5 with
-  // normal_coarse. Also tried: cluster fractions 0, 0.25, 0.5, 0.75 (femur
-  // 130 -> 129, else the same), zero_detail_rings 2 (femur 128, else the
-  // same), a cluster vertex whose Butterfly point is past the bound at its
+  // Butterfly points stood 4 % of the diagonal off the surface); not where
+  // the aperture rejected a hit, nor on a level with κ = 0 (as
+  // finest_line_tolerance). 0 = off.
+  // Measured (session 17, /tmp/m17/measure.sh: nmc remesh --report, dev set
+  // at 4 and 5 levels, base 1d0e7bd against 0.1 with zero_detail_rings 2;
+  // flipped / pairs): 4 levels armadillo 40/146 -> 35/125, camel 86/348 ->
+  // 83/300, femur 135/325 -> 124/293, elephant 38/170 -> 38/161; 5 levels
+  // bunny00 4/0 -> 3/0, armadillo 134/749 -> 126/585, fandisk 5/32 -> 5/25,
+  // camel 240/1479 -> 230/1281, homer 73/524 -> 70/458, femur 563/2409 ->
+  // 519/2027, elephant 101/379 -> 97/319; the rest unchanged. Hausdorff never
+  // more (armadillo 4 levels 1.092e-2 -> 1.087e-2, homer 5 levels 7.18e-3 ->
+  // 7.13e-3), RMS at most +0.34 % (camel 5 levels), non-normal share -0.09
+  // to 0 points. zero_detail_rings 1: femur 4 levels 126 flips, 0 (the
+  // flipped faces' vertices only, session 17's first version, with 1 ring):
+  // 4 levels armadillo 36, femur 130; 5 levels femur 530, elephant 99 (RMS
+  // +0.4 %). Bound 0.15 (rings 1): 4 levels armadillo 32, camel 81, femur
+  // 124, 5 levels femur 524, camel 231, but femur RMS +1 to +1.5 %,
+  // armadillo 5 levels Hausdorff +1 %; 0.25: 4 levels armadillo 27, femur
+  // 119, camel 74, but armadillo Hausdorff 1.09e-2 -> 1.29e-2, RMS +2.5 %.
+  // Run alone (no first round) 0.25 took elephant 38 -> 39 flips. Also
+  // tried: cluster fractions 0, 0.25, 0.5, 0.75 (femur 130 -> 129, else the
+  // same); a cluster vertex whose Butterfly point is past the bound at its
   // line's point nearest the input (camel 83 -> 84).
   double normal_bound = 0.1;
-  int zero_detail_rings = 1;
+  int zero_detail_rings = 2;
   // With normal_bound: also on the coarse_levels levels before the finest
   // (off: the finest only). Their finer levels are not guarded: 0.25 on
   // both levels against the finest only (4 levels) fandisk flips 2 -> 5,
