@@ -218,18 +218,23 @@ struct FinestUntangleOptions {
   double normal_bound = 0.1;
   int zero_detail_rings = 2;
   // With normal_bound: also on the coarse_levels levels before the finest
-  // (off: the finest only). Their finer levels are not guarded: 0.25 on
-  // both levels against the finest only (4 levels) fandisk flips 2 -> 5,
-  // homer 14 -> 17 (pairs 54 -> 64), armadillo Hausdorff 1.10e-2 -> 1.42e-2.
+  // (off: the finest only). Their finer levels are not guarded. Measured
+  // (session 17, the defaults against --untangle-normal-coarse; flipped /
+  // pairs): 4 levels femur 124/293 -> 120/269, homer 16/54 -> 15/48,
+  // elephant 38/161 -> 37/163, armadillo pairs 125 -> 123; but 5 levels femur
+  // 519/2027 -> 553/2157, elephant 97 -> 101 flips (RMS +5.6 %), armadillo
+  // 126/585 -> 127/598 (camel 230/1281 -> 221/1240, homer 70 -> 69).
   bool normal_coarse = false;
   // With normal_bound: also every finest vertex still non-normal and beside
   // no face facing against the input tries its normal line's point nearest
   // the input, then its Butterfly point, within the bound (it becomes normal
   // if no face around it turns against the input and no pair is new): trades
-  // interpolation for normality. Off: at 0.1 (4 levels, against without)
-  // non-normal % falls 0.05-0.63 points (camel 9.54 -> 8.99, femur 10.16 ->
-  // 9.57, homer 4.33 -> 3.99) but RMS camel +3.5 %, homer +7.7 %, homer
-  // Hausdorff 1.25e-2 -> 1.39e-2 (bunny00 2.34e-3 -> 1.99e-3).
+  // interpolation for normality. Off. Measured (session 17, 4 levels, the
+  // defaults against --untangle-normalize-rest): non-normal % falls 0.05-0.59
+  // points (camel 9.54 -> 8.99, femur 10.12 -> 9.53, homer 4.33 -> 3.99,
+  // elephant 5.92 -> 5.64, armadillo 4.21 -> 3.97), flips and pairs the same,
+  // but RMS camel +3.5 %, homer +7.7 %, armadillo +1.1 %, homer Hausdorff
+  // 1.25e-2 -> 1.39e-2 (bunny00 2.34e-3 -> 1.99e-3).
   bool normalize_rest = false;
 };
 
