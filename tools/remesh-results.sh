@@ -213,6 +213,29 @@ EOF
   RMS at most +0.3 % (camel 5 levels), Hausdorff at most +0.8 % (armadillo 4 levels); non-normal
   share +0.0 to +0.11 points (femur 4 levels 10.09 → 10.20 %). A 55k-vertex input to 5 levels:
   8.45 → 9.09 s wall near idle.
+  Session 17 added a second round that keeps the moved vertices normal (`--untangle-normal-bound`,
+  0.1; `--untangle-zero-detail-rings`, 2): once the on-surface moves run out, each cluster of new
+  vertices of faces still facing against the input, grown by 0, 1, 2 rings in turn, moves jointly
+  to its Butterfly points (zero detail: the Butterfly subdivision of the coarser level there), else
+  to half its offsets; single vertices try their Butterfly point, half their offset and their
+  normal line's point nearest the input; every moved vertex must end within 0.1 parent-edge lengths
+  of the input, and a move is kept only as the others are (fewer faces against, no new pair).
+  Against session 16's main (1d0e7bd), 4 / 5 levels: flipped faces femur 135 → 124 / 563 → 519,
+  armadillo 40 → 35 / 134 → 126, camel 86 → 83 / 240 → 230; pairs femur 325 → 293 / 2409 → 2027,
+  armadillo 146 → 125 / 749 → 585, camel 348 → 300 / 1479 → 1281; never more of either; RMS at
+  most +0.34 %, Hausdorff never more, non-normal share −0.09 to 0 points. Larger bounds remove more
+  flips (0.25: armadillo 4 levels 27, femur 119) at a Hausdorff cost (armadillo 1.09e-2 → 1.29e-2).
+  **What the untangling cannot reach** (measured in session 17, `--untangle-sweeps 0`, 4 levels): the
+  parameterization alone, every vertex at its parametric midpoint's surface point (`--kappa 0`),
+  has more flipped faces or pairs than the normal mesh on 7 of 8 meshes (flipped / pairs, κ = 0
+  against the default: armadillo 82 / 389 vs 51 / 189, camel 116 / 641 vs 93 / 392, femur
+  200 / 579 vs 157 / 445, homer 27 / 112 vs 17 / 60, elephant 47 / 285 vs 43 / 193, fandisk 2 / 7
+  vs 2 / 0, knot1 1 / 0 vs 0 / 0; bunny00 none either way), and with stages 3–5 off too femur has
+  28 / 83 / 321 flipped faces at 2 / 3 / 4 levels: about four times as many per level, a constant
+  share of the surface, spread over base faces of every size (at κ = 0, 4 levels, femur's 200 lie
+  in 65 of its 220 base faces, 51 of them in base faces under half the median area, 34 in those
+  over 16 times it). So the flips come from the map from the base domain to the surface, not from the
+  piercing, and a finest-level pass only trims them; zero flips needs that map fixed upstream.
 - docs/non-normal-breakdown.md breaks the non-normal vertices down by level and reason and
   measures aperture schedules over the whole development set (none better on balance).
 - These tables use uniform refinement. Adaptive refinement exists (`nmc remesh --tolerance T`,
