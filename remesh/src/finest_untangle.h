@@ -45,11 +45,11 @@ struct FinestUntangleStats {
   size_t against_before = 0;         // finest faces facing against the input before the pass
   size_t against_parent_against = 0;  // ... of them whose level-(L−1) parent faces against it too
   size_t pairs_before = 0;           // intersecting finest face pairs before (with intersections on)
-  size_t moved = 0;                  // finest vertices moved (now non-normal)
-  size_t line_moves = 0;             // of them at another hit of their normal line (still normal)
+  size_t moved = 0;                  // new vertices moved (non-normal unless on their normal line)
+  size_t line_moves = 0;             // of them on their normal line (normal: line_hits, normal_bound)
   size_t planar_moves = 0;           // clusters re-placed by the planar solve (options.planar_rings)
   size_t zero_detail_moves = 0;      // clusters moved along their normal lines (options.normal_bound)
-  size_t normal_line_moves = 0;      // single moves to a normal-line point off the surface (normal_bound)
+  size_t normal_line_moves = 0;      // single moves to s, half the offset or the line's point nearest the input (normal_bound)
   size_t normalized = 0;             // vertices made normal beside no flip (options.normalize_rest)
   size_t against_after = 0, pairs_after = 0;
 };

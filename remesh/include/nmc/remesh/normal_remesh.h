@@ -131,11 +131,12 @@ struct FinestUntangleOptions {
   bool intersections = true;
   int cluster_rounds = 3;      // joint smoothing rounds of the clusters still facing against it (0: none)
   // A single vertex's move ends within max_shift·|a − c| of where stage 7 put
-  // it (0: no bound).
+  // it (0: no bound). Not the normal-line moves (normal_bound bounds those).
   double max_shift = 0.25;
   // A move may leave no face centroid around it farther from the input than
   // the farthest was or max_deviation·|a − c| (0: no bound; a cluster: its
-  // mean |a − c|). Tangential moves across a ridge cut it off.
+  // mean |a − c|). Tangential moves across a ridge cut it off. Not the
+  // normal-line moves (normal_bound bounds their vertices instead).
   double max_deviation = 0.1;
   // Also after the stage 7 of each of the `coarse_levels` levels before the
   // finest (their new vertices against the flips of their child faces, before
