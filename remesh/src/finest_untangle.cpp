@@ -367,7 +367,7 @@ FinestUntangleStats untangle_level(const TriMesh& input, const InputTree& tree, 
         int best = now, pick = -1;
         size_t best_pairs = SIZE_MAX;  // the pairs now once known
         FacePairs pick_pairs;
-        const double len = norm(points[lev.edges[e].a] - points[lev.edges[e].c]);
+        const double len = edge_length(e);
         const double reach = options.max_shift * len;
         double dev_limit = -1;  // once known
         for (int k = 0; k < n_cands; ++k) {
@@ -412,25 +412,10 @@ FinestUntangleStats untangle_level(const TriMesh& input, const InputTree& tree, 
       // order, keeps the result if fewer of the faces around it then face
       // against the input and no intersecting pair is added.
       if (options.cluster_rounds > 0) {
-        const std::vector<uint8_t> grown = new_vertices_near_against(next, Vj, E, against, 2);
-        std::vector<uint32_t> cluster(E, kNoCluster), S;
-        std::vector<std::vector<uint32_t>> clusters;
-        for (uint32_t e = 0; e < E; ++e) {
-          if (!grown[e] || cluster[e] != kNoCluster) continue;
-          const uint32_t id = uint32_t(clusters.size());
-          clusters.emplace_back(1, e);
-          cluster[e] = id;
-          for (size_t i = 0; i < clusters[id].size(); ++i) {
-            const uint32_t u = Vj + clusters[id][i];
-            for (uint32_t k = 0; k < next.valence(u); ++k) {
-              const uint32_t r = next.ring_of(u)[k];
-              if (r < Vj || !grown[r - Vj] || cluster[r - Vj] != kNoCluster) continue;
-              cluster[r - Vj] = id;
-              clusters[id].push_back(r - Vj);
-            }
-          }
-          for (uint32_t x : clusters[id]) S.push_back(x);
-        }
+        const std::vector<std::vector<uint32_t>> clusters =
+            marked_clusters(next, Vj, E, new_vertices_near_against(next, Vj, E, against, 2));
+        std::vector<uint32_t> S;  // the clusters' vertices one after another
+        for (const std::vector<uint32_t>& members : clusters) S.insert(S.end(), members.begin(), members.end());
         std::vector<Vec3> work = mesh.points, smoothed(S.size());
         for (int round = 0; round < options.cluster_rounds; ++round) {
           parallel_for(S.size(), threads, [&](size_t i) {
@@ -454,7 +439,7 @@ FinestUntangleStats untangle_level(const TriMesh& input, const InputTree& tree, 
           double dev_limit = 0;  // from the faces as they are, before the smoothed points go in
           if (options.max_deviation > 0) {
             double edge = 0;
-            for (uint32_t e : members) edge += norm(points[lev.edges[e].a] - points[lev.edges[e].c]);
+            for (uint32_t e : members) edge += edge_length(e);
             dev_limit = std::max(deviation(faces), options.max_deviation * edge / double(members.size()));
           }
           for (uint32_t e : members) std::swap(mesh.points[Vj + e], work[Vj + e]);
@@ -472,23 +457,10 @@ FinestUntangleStats untangle_level(const TriMesh& input, const InputTree& tree, 
       // along that normal onto the input (the hit nearest each vertex's old
       // height, else the closest point). Kept as the clusters above.
       if (options.planar_rings > 0) {
-        const std::vector<uint8_t> free = new_vertices_near_against(next, Vj, E, against, options.planar_rings);
         std::vector<uint32_t> slot(next.vertex_count, kNoCluster);  // index in the current cluster
-        std::vector<uint32_t> members, faces;
-        std::vector<uint8_t> done(E, 0);
-        for (uint32_t e0 = 0; e0 < E; ++e0) {
-          if (!free[e0] || done[e0]) continue;
-          members.assign(1, e0);
-          done[e0] = 1;
-          for (size_t i = 0; i < members.size(); ++i) {
-            const uint32_t u = Vj + members[i];
-            for (uint32_t k = 0; k < next.valence(u); ++k) {
-              const uint32_t w = next.ring_of(u)[k];
-              if (w < Vj || !free[w - Vj] || done[w - Vj]) continue;
-              done[w - Vj] = 1;
-              members.push_back(w - Vj);
-            }
-          }
+        std::vector<uint32_t> faces;
+        for (const std::vector<uint32_t>& members :
+             marked_clusters(next, Vj, E, new_vertices_near_against(next, Vj, E, against, options.planar_rings))) {
           bool all_tried = true;
           for (uint32_t e : members) all_tried = all_tried && planar_tried[e];
           if (all_tried) continue;
@@ -506,7 +478,7 @@ FinestUntangleStats untangle_level(const TriMesh& input, const InputTree& tree, 
             const Vec3 gn = cross(input.points[g[1]] - input.points[g[0]], input.points[g[2]] - input.points[g[0]]);
             if (squared_norm(gn) > 0) n += gn / norm(gn);
             o += x;
-            edge += norm(points[lev.edges[e].a] - points[lev.edges[e].c]);
+            edge += edge_length(e);
           }
           if (!(squared_norm(n) > 0)) continue;
           n = n / norm(n);
