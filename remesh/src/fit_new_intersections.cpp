@@ -6,8 +6,10 @@
 #include <cstdint>
 #include <cstring>
 #include <iterator>
-#include <unordered_set>
+#include <utility>
+#include <vector>
 
+#include "box_grid.h"
 #include "manifold_self_intersections.h"
 #include "nmc/remesh/self_intersections.h"
 
@@ -22,59 +24,15 @@ bool finite(const std::vector<Vec3>& points) {
   return true;
 }
 
-uint64_t cell_key(int64_t x, int64_t y, int64_t z) {
-  return (static_cast<uint64_t>(x) * 73856093u) ^ (static_cast<uint64_t>(y) * 19349663u) ^
-         (static_cast<uint64_t>(z) * 83492791u);
-}
-
-// Calls visit(key) for the grid cells (`h` wide) the box [lo, hi] meets;
-// false (and no calls) if they are more than `max_cells`.
-template <typename F>
-bool visit_cells(const Vec3& lo, const Vec3& hi, double h, size_t max_cells, F visit) {
-  int64_t a[3], b[3];
-  double count = 1;
-  for (int i = 0; i < 3; ++i) {
-    a[i] = static_cast<int64_t>(std::floor(lo[i] / h));
-    b[i] = static_cast<int64_t>(std::floor(hi[i] / h));
-    count *= static_cast<double>(b[i] - a[i] + 1);
-  }
-  if (count > static_cast<double>(max_cells)) return false;
-  for (int64_t x = a[0]; x <= b[0]; ++x)
-    for (int64_t y = a[1]; y <= b[1]; ++y)
-      for (int64_t z = a[2]; z <= b[2]; ++z) visit(cell_key(x, y, z));
-  return true;
-}
-
-void face_box(const TriMesh& m, const Face& F, Vec3& lo, Vec3& hi) {
-  for (int i = 0; i < 3; ++i) {
-    const double a = m.points[F[0]][i], b = m.points[F[1]][i], c = m.points[F[2]][i];
-    lo[i] = std::min({a, b, c});
-    hi[i] = std::max({a, b, c});
-  }
-}
-
-// The faces of `m` whose boxes may meet one of `faces`' (a superset: those
-// in a grid cell one of theirs is in, and every face too wide for the grid).
+// The faces of `m` whose closed boxes meet one of `faces`' (`faces` among them).
 std::vector<uint32_t> faces_near(const TriMesh& m, const std::vector<uint32_t>& faces) {
-  Vec3 lo, hi;
-  double h = 0;
-  for (uint32_t f : faces) {
-    face_box(m, m.faces[f], lo, hi);
-    for (int i = 0; i < 3; ++i) h = std::max(h, hi[i] - lo[i]);
-  }
-  if (!(h > 0)) h = 1;
-  std::unordered_set<uint64_t> cells;
-  for (uint32_t f : faces) {
-    face_box(m, m.faces[f], lo, hi);
-    visit_cells(lo, hi, h, SIZE_MAX, [&](uint64_t c) { cells.insert(c); });
-  }
+  std::vector<BoundingBox> boxes;
+  boxes.reserve(faces.size());
+  for (uint32_t f : faces) boxes.push_back(box_of(m, m.faces[f]));
+  const BoxGrid grid(std::move(boxes));
   std::vector<uint32_t> out;
-  for (uint32_t f = 0; f < m.faces.size(); ++f) {
-    face_box(m, m.faces[f], lo, hi);
-    bool in = false;
-    if (!visit_cells(lo, hi, h, 64, [&](uint64_t c) { in = in || cells.count(c) > 0; })) in = true;
-    if (in) out.push_back(f);
-  }
+  for (uint32_t f = 0; f < m.faces.size(); ++f)
+    if (grid.meets(box_of(m, m.faces[f]))) out.push_back(f);
   return out;
 }
 

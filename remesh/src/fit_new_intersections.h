@@ -17,8 +17,8 @@ namespace nmc::detail {
 // calls made one after another as some vertices move between them. On a
 // closed oriented 2-manifold (manifold_self_intersections.h) only the first
 // call tests the whole mesh: a later one tests the faces around the vertices
-// that moved since the call before against the faces whose boxes share a
-// grid cell with theirs (manifold_pairs_with), and whether a pair of `now`
+// that moved since the call before against the faces whose boxes meet theirs
+// (BoxGrid, box_grid.h; manifold_pairs_with), and whether a pair of `now`
 // intersects in `before` is decided for that pair alone (manifold_pairs_with:
 // the same decision as the whole-mesh test). Otherwise both meshes are tested
 // whole on every call.
