@@ -39,6 +39,9 @@ endif()
 nmc_add_test(test_normal_remesh test_normal_remesh.cpp LIBS nmc_remesh)
 nmc_add_test(test_finest_fit test_finest_fit.cpp LIBS nmc_remesh)
 nmc_add_test(test_fit_new_intersections test_fit_new_intersections.cpp LIBS nmc_remesh)
+# The finest fit's normal equations against Eigen's product of A's triplets (remesh/src/fit_normal_equations.h).
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+nmc_add_test(test_fit_normal_equations test_fit_normal_equations.cpp LIBS nmc_remesh Eigen3::Eigen)
 # Stage 7 re-solve of the patches (remesh/src/patch_resolve.cpp).
 nmc_add_test(test_patch_resolve test_patch_resolve.cpp LIBS nmc_remesh)
 # Generated development shapes for tools/remesh-results.sh (not a test).
