@@ -295,4 +295,35 @@ TEST_CASE("finest_untangle's zero-detail clusters undo a fold the on-surface mov
   CHECK(r2.st.zero_detail_moves == r1.st.zero_detail_moves);
   CHECK(r2.st.against_after == r1.st.against_after);
   CHECK(r2.st.pairs_after == r1.st.pairs_after);
+
+  // normalize_rest: after the same sweeps, each vertex still off its normal
+  // line and beside no flip tries its line: the sweeps' moves and flips stay,
+  // every vertex it takes becomes normal within the bound, no pair is new;
+  // 1 and 2 threads agree.
+  FinestUntangleOptions rest = with;
+  rest.normalize_rest = true;
+  const Run r3 = untangle(t, tree, start, rest, 1);
+  CHECK(r3.st.zero_detail_moves == r1.st.zero_detail_moves);
+  CHECK(r3.st.against_after == r1.st.against_after);
+  CHECK(r3.st.pairs_after <= r1.st.pairs_after);
+  CHECK(r3.st.normalized > 0);
+  size_t normal1 = 0, normal3 = 0;
+  for (uint32_t e = 0; e < E; ++e) {
+    normal1 += r1.f.normal[e], normal3 += r3.f.normal[e];
+    if (!r3.f.normal[e] || r1.f.normal[e]) continue;
+    const PierceResult& r = r3.f.pr[e];
+    CHECK(norm(r.s + r.n * r.q_offset - r.q) < 1e-12);
+    CHECK(norm(tree.closest_point(r.q) - r.q) <= 0.1 * norm(coarse[lev.edges[e].a] - coarse[lev.edges[e].c]));
+  }
+  WARN("normalize_rest: normal " << normal1 << " -> " << normal3 << " of " << E << " (normalized "
+                                 << r3.st.normalized << ")");
+  CHECK(normal3 == normal1 + r3.st.normalized);
+  const std::vector<Vec3> p3 = finest_points(t, r3.f);
+  CHECK(count_against(t, tree, p3) == r3.st.against_after);
+  const auto pairs3 = self_intersecting_face_pairs(TriMesh{p3, t.h.levels[kLevels].faces});
+  CHECK(pairs3.size() == r3.st.pairs_after);
+  CHECK(std::includes(pairs0.begin(), pairs0.end(), pairs3.begin(), pairs3.end()));
+  const Run r4 = untangle(t, tree, start, rest, 2);
+  CHECK(finest_points(t, r4.f) == p3);
+  CHECK(r4.f.normal == r3.f.normal);
 }
