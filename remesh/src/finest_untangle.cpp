@@ -228,6 +228,16 @@ FinestUntangleStats untangle_level(const TriMesh& input, const InputTree& tree, 
         }
     }
   };
+  // Whether one of `members` is not marked in `flags` (tried, nothing moved
+  // around it since); marks them all.
+  auto first_try = [](const std::vector<uint32_t>& members, std::vector<uint8_t>& flags) {
+    bool fresh = false;
+    for (uint32_t e : members) {
+      fresh = fresh || !flags[e];
+      flags[e] = 1;
+    }
+    return fresh;
+  };
   // The faces around the new vertices `members` (each once).
   std::vector<uint8_t> seen(nF, 0);
   auto faces_around = [&](const std::vector<uint32_t>& members, std::vector<uint32_t>& faces) {
@@ -277,11 +287,7 @@ FinestUntangleStats untangle_level(const TriMesh& input, const InputTree& tree, 
         for (int rings = 0; rings <= options.zero_detail_rings; ++rings)
         for (const std::vector<uint32_t>& members :
              marked_clusters(next, Vj, E, new_vertices_near_against(next, Vj, E, against, 1 + rings))) {
-          std::vector<uint8_t>& zt = zero_tried[size_t(rings)];
-          bool all_tried = true;
-          for (uint32_t e : members) all_tried = all_tried && zt[e];
-          if (all_tried) continue;
-          for (uint32_t e : members) zt[e] = 1;
+          if (!first_try(members, zero_tried[size_t(rings)])) continue;
           faces_around(members, faces);
           int old_count = 0;
           for (uint32_t f : faces) old_count += against[f];
@@ -428,10 +434,7 @@ FinestUntangleStats untangle_level(const TriMesh& input, const InputTree& tree, 
         }
         std::vector<uint32_t> faces;
         for (const std::vector<uint32_t>& members : clusters) {
-          bool all_tried = true;
-          for (uint32_t e : members) all_tried = all_tried && cluster_tried[e];
-          if (all_tried) continue;
-          for (uint32_t e : members) cluster_tried[e] = 1;
+          if (!first_try(members, cluster_tried)) continue;
           faces_around(members, faces);
           int old_count = 0;
           for (uint32_t f : faces) old_count += against[f];
@@ -461,10 +464,7 @@ FinestUntangleStats untangle_level(const TriMesh& input, const InputTree& tree, 
         std::vector<uint32_t> faces;
         for (const std::vector<uint32_t>& members :
              marked_clusters(next, Vj, E, new_vertices_near_against(next, Vj, E, against, options.planar_rings))) {
-          bool all_tried = true;
-          for (uint32_t e : members) all_tried = all_tried && planar_tried[e];
-          if (all_tried) continue;
-          for (uint32_t e : members) planar_tried[e] = 1;
+          if (!first_try(members, planar_tried)) continue;
           faces_around(members, faces);
           int old_count = 0;
           for (uint32_t f : faces) old_count += against[f];
