@@ -396,6 +396,7 @@ StatusOr<NormalRemeshResult> remesh_normal(const TriMesh& input, const BaseDomai
         // offset 0. Its parameter point is never read again (every face
         // around it is stopped), so it borrows the endpoint's.
         std::vector<uint8_t> edge_stopped(E, 0);
+        std::vector<double> off_input(E, 0.0);  // distance to the input of normal vertices the untangling moved
         for (uint32_t e = 0; e < E; ++e)
           edge_stopped[e] = stopped[lev.edge_faces[e][0]] && stopped[lev.edge_faces[e][1]];
         detail::parallel_for(E, options.threads, [&](size_t e) {
@@ -605,8 +606,15 @@ StatusOr<NormalRemeshResult> remesh_normal(const TriMesh& input, const BaseDomai
           FinestUntangleOptions uo = options.finest_untangle;
           uo.normalize_rest = uo.normalize_rest && j == L - 1;
           if ((!uo.normal_coarse && j < L - 1) || !(kappa > 0)) uo.normal_bound = 0;
+          std::vector<Vec3> q_before;
+          if (stop_distance > 0 && uo.normal_bound > 0)
+            for (uint32_t e = 0; e < E; ++e) q_before.push_back(pr[e].q);
           const detail::FinestUntangleStats us = detail::untangle_level(
               input, tree, lev, next, points, pr, around, normal, place, std::move(against), uo, options.threads);
+          // A vertex the normal-line round moved is normal but may stand off
+          // the input: adaptive refinement below must judge it by the surface.
+          for (uint32_t e = 0; e < q_before.size(); ++e)
+            if (normal[e] && !(pr[e].q == q_before[e])) off_input[e] = norm(tree.closest_point(pr[e].q) - pr[e].q);
           res.untangle_zero_detail_moves += us.zero_detail_moves;
           res.untangle_normal_line_moves += us.normal_line_moves;
           res.untangle_normalized += us.normalized;
@@ -661,7 +669,7 @@ StatusOr<NormalRemeshResult> remesh_normal(const TriMesh& input, const BaseDomai
             if (stopped[f]) continue;
             bool near_enough = true;
             for (uint32_t e : lev.face_edges[f])
-              near_enough &= normal[e] && std::fabs(det[e].x) <= stop_distance;
+              near_enough &= normal[e] && std::fabs(det[e].x) + off_input[e] <= stop_distance;
             stopped[f] = near_enough;
           }
         for (uint32_t cf = 0; cf < next.face_count(); ++cf) next_stopped[cf] = stopped[cf >> 2];
