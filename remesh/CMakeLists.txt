@@ -19,6 +19,7 @@ add_library(nmc_remesh STATIC
   src/self_intersections.cpp
   src/manifold_self_intersections.cpp
   src/maps_flatten.cpp
+  src/base_deviation.cpp
   src/base_domain.cpp
   src/param_curves.cpp
   src/param_check.cpp

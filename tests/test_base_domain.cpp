@@ -466,6 +466,56 @@ void check_same_domain(const BaseDomain& a, const BaseDomain& b) {
   for (size_t k = 0; k < a.curves.size(); ++k) CHECK(a.curves[k].points.size() == b.curves[k].points.size());
 }
 
+// BaseDomainOptions::automatic_max_deviation: the automatic base grows from
+// max(40, V/250) (here the genus-3 need, 48) in steps of 1.25 until it is
+// close enough to the input it carries.
+TEST_CASE("the automatic base grows until it is close to the input", "[base_domain]") {
+  const TriMesh mesh = test::genus_slab(3);
+  BaseDomainOptions formula;
+  formula.automatic_max_deviation = 0;
+  auto fixed = build_base_domain(mesh, formula);
+  REQUIRE(fixed.is_ok());
+  CHECK(fixed->base.points.size() == 48);
+  CHECK(fixed->target_vertices == 48);
+  BaseDomainOptions o;
+  o.automatic_max_deviation = 0.15;
+  REQUIRE(fixed->deviation > o.automatic_max_deviation);  // the formula's base is too far
+  auto grown = build_base_domain(mesh, o);
+  REQUIRE(grown.is_ok());
+  INFO("grown to " << grown->base.points.size() << ", deviation " << grown->deviation);
+  CHECK(grown->base.points.size() > 48);
+  CHECK(grown->target_vertices == grown->base.points.size());
+  CHECK(grown->deviation <= o.automatic_max_deviation);
+  CHECK(grown->deviation == base_deviation(mesh, *grown));
+  ParamCheck pc = check_parameterization(mesh, *grown);
+  CHECK(pc.flipped_triangles == 0);
+  CHECK(pc.crossing_curves == 0);
+  // The smallest such size: one growth step less is still too far.
+  BaseDomainOptions smaller;
+  smaller.base_vertices = size_t(std::lround(double(grown->base.points.size()) / o.automatic_growth));
+  auto less = build_base_domain(mesh, smaller);
+  REQUIRE(less.is_ok());
+  CHECK(less->deviation > o.automatic_max_deviation);
+  // The same base as a request of that size (a stop of the one run).
+  BaseDomainOptions exact;
+  exact.base_vertices = grown->base.points.size();
+  auto requested = build_base_domain(mesh, exact);
+  REQUIRE(requested.is_ok());
+  check_same_domain(*grown, *requested);
+  // The deviation has no unit: a scaled input grows the same.
+  TriMesh big = mesh;
+  for (Vec3& p : big.points) p = p * 1000.0;
+  auto scaled = build_base_domain(big, o);
+  REQUIRE(scaled.is_ok());
+  CHECK(scaled->base.points.size() == grown->base.points.size());
+  CHECK(std::abs(scaled->deviation - grown->deviation) < 1e-9);
+  // build_base_domains' automatic request grows alike.
+  auto many = build_base_domains(mesh, {0, 48}, o);
+  REQUIRE(many.is_ok());
+  check_same_domain((*many)[0], *grown);
+  CHECK((*many)[1].base.points.size() == 48);
+}
+
 TEST_CASE("several base sizes from one simplification equal runs of their own", "[base_domain]") {
   auto same = check_same_domain;
   // Two components (split by size), a request met at a pass end or within

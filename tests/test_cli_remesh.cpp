@@ -42,7 +42,8 @@ TEST_CASE("remesh report: every key, consistent with the output mesh") {
 
   for (const char* key : {"input_vertices", "input_faces", "genus", "components", "base_vertices", "base_faces",
                           "levels", "output_vertices", "output_faces", "non_normal_vertices", "non_normal_percent",
-                          "flipped_faces", "seconds", "stage_seconds", "rms_rel", "hausdorff_rel"}) {
+                          "flipped_faces", "seconds", "stage_seconds", "rms_rel", "hausdorff_rel",
+                          "base_target_vertices", "base_deviation"}) {
     INFO(key);
     CHECK(j.contains(key));
   }
@@ -68,6 +69,11 @@ TEST_CASE("remesh report: every key, consistent with the output mesh") {
   CHECK(j["rms_rel"].get<double>() < 0.02);
   CHECK(j["hausdorff_rel"].get<double>() >= j["rms_rel"].get<double>());
   CHECK(j["stage_seconds"].is_object());
+  // The automatic base's deviation is measured: within the default bound,
+  // since a torus is smooth, and not zero, since the base cuts across it.
+  CHECK(j["base_deviation"].get<double>() > 0);
+  CHECK(j["base_deviation"].get<double>() <= BaseDomainOptions().automatic_max_deviation);
+  CHECK(j["base_target_vertices"].get<size_t>() >= 40);
   CHECK(!j["stage_seconds"].empty());
 }
 

@@ -24,6 +24,7 @@
 #include <numeric>
 #include "nmc/remesh/base_domain.h"
 #include "nmc/remesh/base_flips.h"
+#include "base_deviation.h"
 
 namespace nmc {
 namespace {
@@ -208,6 +209,7 @@ struct ComponentResult {
   bool stalled = false;                  // stopped above the target: no legal collapse left
   size_t stall_flips = 0;                // BaseDomainOptions::flip_after_stall
   std::array<size_t, 16> stall_refusals{};  // refusals by test in that last pass
+  size_t target = 0;                     // what the run aimed at
 };
 
 // stops: larger targets (descending); (*stop_results)[i] gets what a run to
@@ -291,6 +293,7 @@ ComponentResult simplify_component(const TriMesh& input, const Component& comp, 
   }
 
   ComponentResult res;
+  res.target = target;
   // MapsDecimater runs OpenMesh's DecimaterT passes (asking again before
   // each collapse with BaseDomainOptions::recheck).
   auto simplify = [&](auto& dec) {
@@ -320,6 +323,7 @@ ComponentResult simplify_component(const TriMesh& input, const Component& comp, 
     size_t next_stop = 0;
     auto stop_here = [&](int passes_done) {
       ComponentResult r = res;
+      r.target = stops[next_stop];
       r.levels.push_back(extract_level(m, st, comp.verts));
       r.levels.back().pass = passes_done;
       r.passes = passes_done;
@@ -464,8 +468,11 @@ ComponentResult simplify_component(const TriMesh& input, const Component& comp, 
   res.inconsistent = st.inconsistent;
   // Stops not reached: the run stalled above them, as a run to them would.
   if (stop_results)
-    for (ComponentResult& r : *stop_results)
-      if (r.levels.empty()) r = res;
+    for (size_t k = 0; k < stop_results->size(); ++k)
+      if ((*stop_results)[k].levels.empty()) {
+        (*stop_results)[k] = res;
+        (*stop_results)[k].target = stops[k];
+      }
   return res;
 }
 
@@ -486,6 +493,30 @@ std::vector<size_t> component_targets(const std::vector<Component>& comps, size_
     out.push_back(std::min(c.verts.size(), std::max(t, need)));
   }
   return out;
+}
+
+// BaseDomainOptions::automatic_max_deviation: the totals the automatic size
+// may take, growing from the formula's; a single entry when it does not grow.
+std::vector<size_t> automatic_ladder(const std::vector<Component>& comps, const BaseDomainOptions& opt) {
+  size_t used = 0;
+  for (const Component& c : comps) used += c.verts.size();
+  const size_t first = std::max<size_t>(opt.automatic_min, size_t(std::lround(used / 250.0)));
+  std::vector<size_t> out{first};
+  // The area terms make the simplification depend on its target, so the
+  // candidates would not be stops of one run.
+  if (opt.base_vertices != 0 || !(opt.automatic_max_deviation > 0) || !(opt.automatic_growth > 1) ||
+      opt.area_weight > 0 || opt.area_cap > 0)
+    return out;
+  for (double r = double(first) * opt.automatic_growth; std::lround(r) <= long(opt.automatic_max); r *= opt.automatic_growth)
+    out.push_back(size_t(std::lround(r)));
+  return out;
+}
+
+double component_deviation(const TriMesh& input, const std::vector<double>& mass, const Component& comp,
+                           const LevelExtract& e) {
+  std::vector<Vec3> points;
+  for (uint32_t v : e.verts) points.push_back(input.points[v]);
+  return relative_deviation(input, mass, comp.verts, e.param, points, e.faces);
 }
 
 StatusOr<BaseDomain> assemble(const TriMesh& input, const std::vector<Component>& comps,
@@ -555,6 +586,8 @@ StatusOr<BaseDomain> assemble(const TriMesh& input, const std::vector<Component>
       return NMC_FAILURE(kCorrupt, "base domain: component %zu has Euler characteristic %d, input %d", ci, euler,
                          comps[ci].euler);
   }
+  for (const ComponentResult& r : results) d.target_vertices += r.target;
+  d.deviation = base_deviation(input, d);
   const auto t2 = Clock::now();
   compute_curves(input, d);
   const auto t3 = Clock::now();
@@ -581,7 +614,31 @@ StatusOr<BaseDomain> build_base_domain(const TriMesh& input, const BaseDomainOpt
   const std::vector<Component> comps = find_components(input);
   const std::vector<size_t> targets = component_targets(comps, opt.base_vertices, opt);
   std::vector<ComponentResult> results;
-  for (size_t ci = 0; ci < comps.size(); ++ci) results.push_back(simplify_component(input, comps[ci], targets[ci], opt));
+  const std::vector<size_t> ladder = automatic_ladder(comps, opt);
+  const std::vector<double> mass = ladder.size() > 1 ? vertex_masses(input) : std::vector<double>();
+  for (size_t ci = 0; ci < comps.size(); ++ci) {
+    if (ladder.size() <= 1) {
+      results.push_back(simplify_component(input, comps[ci], targets[ci], opt));
+      continue;
+    }
+    // One run to the smallest size, stopping at the larger ones; the
+    // smallest within the deviation bound is kept (none: the smallest).
+    std::vector<size_t> sizes;
+    for (size_t r : ladder) sizes.push_back(std::max(targets[ci], component_targets(comps, r, opt)[ci]));
+    sizes.erase(std::unique(sizes.begin(), sizes.end()), sizes.end());
+    std::vector<size_t> stops(sizes.rbegin(), sizes.rend() - 1);
+    std::vector<ComponentResult> at_stops;
+    ComponentResult smallest = simplify_component(input, comps[ci], sizes.front(), opt, stops, &at_stops);
+    ComponentResult* kept = &smallest;
+    for (size_t k = 0; k < sizes.size(); ++k) {
+      ComponentResult& r = k == 0 ? smallest : at_stops[stops.size() - k];
+      if (component_deviation(input, mass, comps[ci], r.levels.back()) <= opt.automatic_max_deviation) {
+        kept = &r;
+        break;
+      }
+    }
+    results.push_back(std::move(*kept));
+  }
   const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return assemble(input, comps, results, opt, secs);
 }
@@ -590,8 +647,12 @@ StatusOr<std::vector<BaseDomain>> build_base_domains(const TriMesh& input, const
                                                      const BaseDomainOptions& opt) {
   std::vector<BaseDomain> out;
   if (requests.empty()) return out;
-  // The area terms make the priorities and the cap depend on the request.
-  if (opt.area_weight > 0 || opt.area_cap > 0) {
+  // The area terms make the priorities and the cap depend on the request;
+  // an automatic request that grows (automatic_max_deviation) picks among
+  // stops of its own run.
+  const bool grows = std::find(requests.begin(), requests.end(), size_t(0)) != requests.end() &&
+                     opt.automatic_max_deviation > 0 && opt.automatic_growth > 1;
+  if (opt.area_weight > 0 || opt.area_cap > 0 || grows) {
     for (size_t r : requests) {
       BaseDomainOptions o = opt;
       o.base_vertices = r;
@@ -630,11 +691,7 @@ StatusOr<std::vector<BaseDomain>> build_base_domains(const TriMesh& input, const
 }
 
 std::vector<double> base_face_surface_areas(const TriMesh& input, const BaseDomain& domain) {
-  std::vector<double> mass(input.points.size(), 0.0);
-  for (const Face& F : input.faces) {
-    const double a = 0.5 * norm(cross(input.points[F[1]] - input.points[F[0]], input.points[F[2]] - input.points[F[0]]));
-    for (uint32_t v : F) mass[v] += a / 3;
-  }
+  const std::vector<double> mass = vertex_masses(input);
   std::vector<double> out(domain.base.faces.size(), 0.0);
   std::vector<uint32_t> valence(domain.base.points.size(), 0);
   for (const Face& F : domain.base.faces)

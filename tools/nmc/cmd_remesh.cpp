@@ -38,6 +38,7 @@ struct RemeshArgs {
   bool harmonic_fan_chart_after_stall = false;       // BaseDomainOptions::harmonic_fan_chart_after_stall
   bool weighted_chart_after_stall = false;           // BaseDomainOptions::weighted_chart_after_stall
   double keep_spike_deficit_deg = BaseDomainOptions().keep_spike_deficit_deg;
+  double base_max_deviation = BaseDomainOptions().automatic_max_deviation;  // BaseDomainOptions::automatic_max_deviation
   std::string base_relocate;
   NormalRemeshOptions options;
 };
@@ -123,6 +124,7 @@ int run_remesh(RemeshArgs& args) {
   bo.harmonic_fan_chart_after_stall = args.harmonic_fan_chart_after_stall;
   bo.weighted_chart_after_stall = args.weighted_chart_after_stall;
   bo.keep_spike_deficit_deg = args.keep_spike_deficit_deg;
+  bo.automatic_max_deviation = args.base_max_deviation;
   bo.threads = args.options.threads;
   auto td = std::chrono::steady_clock::now();
   BaseDomain domain = value_or_throw(build_base_domain(input, bo), "base domain");
@@ -182,6 +184,8 @@ int run_remesh(RemeshArgs& args) {
                         {"genus", topo.genus},
                         {"components", topo.components},
                         {"base_vertices", domain.base.points.size()},
+                        {"base_target_vertices", domain.target_vertices},
+                        {"base_deviation", domain.deviation},
                         {"stall_flips", domain.stall_flips},
                         {"base_flips", {{"flips", flip_stats.flips},
                                         {"refused_by_check", flip_stats.refused_by_check},
@@ -293,6 +297,11 @@ void add_remesh_command(CLI::App& root, Commands& commands) {
       ->check(CLI::Range(0, 8));
   app->add_option("--base-vertices", args->base_vertices, "target base vertex count (0: automatic)")
       ->capture_default_str();
+  app->add_option("--base-max-deviation", args->base_max_deviation,
+                  "automatic base: grow it (up to 234 vertices) until its RMS distance from the input, over its "
+                  "face size, is at most this (0: max(40, V/250) vertices only)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 10.0));
   app->add_option("--kappa", args->kappa,
                   "aperture per level, comma-separated (last value repeats; >= 1 accepts every hit); "
                   "default 0.3,0.5,0.7 on levels 0-2, then (and on the finest) accept-all");

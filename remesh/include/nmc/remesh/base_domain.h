@@ -37,6 +37,22 @@ struct BaseDomainOptions {
   size_t base_vertices = 0;
   size_t automatic_min = 40;            // the paper's smallest bases had 33 and 37
   size_t automatic_min_per_genus = 16;  // Torus3 (genus 3): 98 base vertices
+  // Automatic size, second part: the size above is the smallest; a
+  // component's base grows, in steps of automatic_growth, up to its share of
+  // automatic_max base vertices, until its relative deviation from the input
+  // (base_deviation below) is at most automatic_max_deviation. A base far
+  // from the surface it carries is what makes the normal lines of the coarse
+  // levels miss their two patches and the finest faces flip; where no size up
+  // to the cap comes within the bound, growing is not the cure (femur: its
+  // tiny tunnels, 0.216 at 108 base vertices, 0.181 at 320) and the smallest
+  // size is kept. The candidate sizes are stops of the one simplification, so
+  // this costs no extra simplification. 0 turns it off (the size above
+  // alone). The encoder keeps it off: its base search measures
+  // rate–distortion itself (EncodeMeshOptions). Measured (session 18, nmc
+  // remesh --levels 4): see docs/remesh-results.md.
+  double automatic_max_deviation = 0.16;
+  double automatic_growth = 1.25;
+  size_t automatic_max = 234;  // the paper's largest base
   // Legality thresholds (algorithm.md §2.4): after a collapse every new face
   // has quality 4√3·area / Σ edge² ≥ min_triangle_quality and every pair of
   // adjacent faces touched by it has normal dot ≥ min_normal_dot. Where the
@@ -514,6 +530,10 @@ struct BaseDomain {
       "boundary", "ring",       "link",      "valence",   "valence_v1", "patch_flip",    "flat_fan",  "quality",
       "degenerate", "self_flip", "outer_dot", "left_dot", "right_dot", "fan_dot",    "param_flip", "area_cap"};
   std::vector<std::pair<std::string, double>> stage_seconds;  // "simplify", "assemble", "curves"
+  // What the simplification aimed at over all components: the request, or
+  // the automatic size it chose (BaseDomainOptions::automatic_max_deviation).
+  size_t target_vertices = 0;
+  double deviation = 0;  // base_deviation(input, *this)
 };
 
 // Precondition: `input` is a closed, consistently oriented 2-manifold
@@ -534,6 +554,15 @@ StatusOr<BaseDomain> build_base_domain(const TriMesh& input, const BaseDomainOpt
 // the request), each request runs on its own.
 StatusOr<std::vector<BaseDomain>> build_base_domains(const TriMesh& input, const std::vector<size_t>& requests,
                                                      const BaseDomainOptions& options = {});
+
+// How far a base is from the surface it carries: the RMS over the input
+// surface (vertices weighted by a third of their faces' areas) of
+// |x − Π(x)|, x an input vertex and Π(x) its point on the base (input_param),
+// each distance divided by the edge length of an equilateral triangle with
+// the area of x's base face. Scale-free; a dense base of a smooth surface is
+// near 0 (bunny00 at 151 base vertices 0.10, at 400 0.06), one that cuts
+// across thin parts is large (camel at 72: 0.24).
+double base_deviation(const TriMesh& input, const BaseDomain& domain);
 
 // Recomputes domain.curves (and curve_failures) from domain.base and
 // domain.input_param; build_base_domain calls it, later stages may call it

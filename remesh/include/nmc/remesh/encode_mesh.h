@@ -150,9 +150,18 @@ struct BaseCandidate {
   bool kept = false;         // the attempt the encoder wrote
 };
 
+// The encoder's base options: BaseDomainOptions with the automatic size not
+// grown by deviation (automatic_max_deviation 0): the base search starts from
+// max(40, V/250) and measures rate–distortion itself.
+inline BaseDomainOptions encoder_domain_defaults() {
+  BaseDomainOptions o;
+  o.automatic_max_deviation = 0;
+  return o;
+}
+
 struct EncodeMeshOptions {
   int levels = 4;                  // quadrisection levels (ignored for a recognised semi-regular input)
-  BaseDomainOptions domain;        // base size etc. (base_vertices > 0: that size, no search)
+  BaseDomainOptions domain = encoder_domain_defaults();  // base size etc. (base_vertices > 0: that size, no search)
   BaseSearchOptions base_search;   // when domain.base_vertices == 0 and the input is remeshed
   // κ schedule, base_bits (also the header's position grid). The encoder
   // refines adaptively with a tolerance of 1e-4 of the diagonal (about 80 dB;
