@@ -11,7 +11,8 @@
 //                     [--stall-flips] [--stall-flip-gain G] [--lag-relax L] [--fan-chart] [--harmonic-fan-chart]
 //                     [--weighted-chart] [--keep-spike DEG]
 //                     [--chart-memo 0|1|2] [--vis PREFIX] mesh.obj ...
-// A base that stopped above its request prints the last pass's refusals by test.
+// "target" is what the simplification aimed at (the automatic size as chosen),
+// "deviation" the base's base_deviation. A base that stopped above its request prints the last pass's refusals by test.
 // "area max/med" is the max/median input surface area carried by a base face
 // (base_face_surface_areas).
 //   bench_base_domain                       # generated shapes up to ~40k vertices
@@ -59,8 +60,8 @@ static int run(const std::string& name, const TriMesh& mesh, size_t base, const 
   const auto t1 = std::chrono::steady_clock::now();
   const ParamCheck c = check_parameterization(mesh, *r);
   const double check_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
-  std::printf("%-14s V=%-6zu base=%-4zu levels=%-2d", name.c_str(), mesh.points.size(), r->base.points.size(),
-              r->levels);
+  std::printf("%-14s V=%-6zu base=%-4zu target=%-4zu deviation=%.3f levels=%-2d", name.c_str(), mesh.points.size(),
+              r->base.points.size(), r->target_vertices, r->deviation, r->levels);
   for (const auto& [stage, s] : r->stage_seconds) std::printf(" %s=%.2fs", stage.c_str(), s);
   std::vector<double> areas = base_face_surface_areas(mesh, *r);
   std::sort(areas.begin(), areas.end());

@@ -467,8 +467,8 @@ void check_same_domain(const BaseDomain& a, const BaseDomain& b) {
 }
 
 // BaseDomainOptions::automatic_max_deviation: the automatic base grows from
-// max(40, V/250) (here the genus-3 need, 48) in steps of 1.25 until it is
-// close enough to the input it carries.
+// max(40, V/250) (here the genus-3 need, 48) to the smallest size close
+// enough to the input it carries.
 TEST_CASE("the automatic base grows until it is close to the input", "[base_domain]") {
   const TriMesh mesh = test::genus_slab(3);
   BaseDomainOptions formula;
@@ -490,12 +490,20 @@ TEST_CASE("the automatic base grows until it is close to the input", "[base_doma
   ParamCheck pc = check_parameterization(mesh, *grown);
   CHECK(pc.flipped_triangles == 0);
   CHECK(pc.crossing_curves == 0);
-  // The smallest such size: one growth step less is still too far.
-  BaseDomainOptions smaller;
-  smaller.base_vertices = size_t(std::lround(double(grown->base.points.size()) / o.automatic_growth));
-  auto less = build_base_domain(mesh, smaller);
-  REQUIRE(less.is_ok());
-  CHECK(less->deviation > o.automatic_max_deviation);
+  // The smallest such size: every size from 48 up is too far or fails the
+  // parameterization check (one simplification, stopping at each).
+  std::vector<size_t> sizes;
+  for (size_t n = 48; n < grown->base.points.size(); ++n) sizes.push_back(n);
+  REQUIRE(sizes.size() >= 2);
+  auto smaller = build_base_domains(mesh, sizes, formula);
+  REQUIRE(smaller.is_ok());
+  for (size_t k = 0; k < sizes.size(); ++k) {
+    const BaseDomain& less = (*smaller)[k];
+    const ParamCheck lc = check_parameterization(mesh, less);
+    INFO("size " << sizes[k] << ": deviation " << less.deviation);
+    CHECK(less.base.points.size() == sizes[k]);
+    CHECK((less.deviation > o.automatic_max_deviation || lc.flipped_triangles > 0 || lc.crossing_curves > 0));
+  }
   // The same base as a request of that size (a stop of the one run).
   BaseDomainOptions exact;
   exact.base_vertices = grown->base.points.size();

@@ -122,6 +122,20 @@ LevelExtract extract_level(const MapsMesh& m, const MapsState& st, const std::ve
   return out;
 }
 
+// A level of a component's simplification as a base domain of the
+// component (`local`: its mesh in its own vertex numbering, which is the
+// MapsMesh's), without curves.
+BaseDomain level_domain(const TriMesh& local, const LevelExtract& e) {
+  BaseDomain d;
+  for (uint32_t v : e.verts) d.base.points.push_back(local.points[v]);
+  d.base.faces = e.faces;
+  d.base_to_input = e.verts;
+  d.input_to_base.assign(local.points.size(), BaseDomain::kNotBase);
+  for (uint32_t b = 0; b < e.verts.size(); ++b) d.input_to_base[e.verts[b]] = b;
+  d.input_param = e.param;
+  return d;
+}
+
 // BaseDomainOptions::flip_after_stall: flips edges of the level mesh `m`
 // with the remesher's base-flip pass (improve_base_shape) run on the level
 // as a base domain of the component (`local`: the component's mesh in its
@@ -132,13 +146,7 @@ size_t flip_level(const TriMesh& local, MapsMesh& m, MapsState& st, Module& maps
   std::vector<uint32_t> identity(m.n_vertices());
   std::iota(identity.begin(), identity.end(), 0u);
   const LevelExtract e = extract_level(m, st, identity);
-  BaseDomain d;
-  for (uint32_t v : e.verts) d.base.points.push_back(local.points[v]);
-  d.base.faces = e.faces;
-  d.base_to_input = e.verts;
-  d.input_to_base.assign(local.points.size(), BaseDomain::kNotBase);
-  for (uint32_t b = 0; b < e.verts.size(); ++b) d.input_to_base[e.verts[b]] = b;
-  d.input_param = e.param;
+  BaseDomain d = level_domain(local, e);
   BaseFlipOptions fo;
   fo.min_gain = min_gain;
   BaseFlipStats fs;
@@ -212,12 +220,66 @@ struct ComponentResult {
   size_t target = 0;                     // what the run aimed at
 };
 
+// The component's mesh in its own vertex numbering (comp.verts[i] -> i),
+// which is the MapsMesh's.
+TriMesh component_mesh(const TriMesh& input, const Component& comp) {
+  TriMesh out;
+  std::vector<uint32_t> local(input.points.size(), kNone);
+  for (uint32_t i = 0; i < comp.verts.size(); ++i) {
+    local[comp.verts[i]] = i;
+    out.points.push_back(input.points[comp.verts[i]]);
+  }
+  for (uint32_t f : comp.faces)
+    out.faces.push_back({local[input.faces[f][0]], local[input.faces[f][1]], local[input.faces[f][2]]});
+  return out;
+}
+
+// What a run stopped at some size returns, less the levels before its base:
+// those are the first `earlier_levels` of the watched run's own levels.
+struct ResultHere {
+  ComponentResult result;  // levels: its base only, in the component's own numbering
+  size_t earlier_levels = 0;
+};
+
+// Sees the simplification after every collapse that leaves at most `from`
+// vertices (the automatic size's candidates): the MAPS state and, on demand,
+// what a run to this size would return.
+struct SizeWatch {
+  size_t from = 0;
+  std::function<void(size_t vertices, const MapsState& st, const std::function<ResultHere()>& here)> see;
+};
+
+// base_deviation of the level a MAPS state holds, without extracting it
+// (`local`, `mass`: the component's mesh and vertex masses in its own
+// numbering): a removed vertex is at its barycentrics on its face's corners,
+// a vertex still in the level at distance 0.
+double level_deviation(const MapsState& st, const TriMesh& local, const std::vector<double>& mass) {
+  double sum = 0, weight = 0;
+  for (size_t v = 0; v < local.points.size(); ++v) {
+    const maps::Assignment& a = st.assign[v];
+    if (a.face < 0) {
+      weight += mass[v];
+      continue;
+    }
+    const Vec3& p0 = local.points[a.tri[0]];
+    const Vec3& p1 = local.points[a.tri[1]];
+    const Vec3& p2 = local.points[a.tri[2]];
+    const double side = std::sqrt(4 * (0.5 * norm(cross(p1 - p0, p2 - p0))) / std::sqrt(3.0));
+    if (!(side > 0)) continue;
+    const double r = norm(p0 * a.b[0] + p1 * a.b[1] + p2 * a.b[2] - local.points[v]) / side;
+    sum += mass[v] * r * r;
+    weight += mass[v];
+  }
+  return weight > 0 ? std::sqrt(sum / weight) : 0.0;
+}
+
 // stops: larger targets (descending); (*stop_results)[i] gets what a run to
 // stops[i] would return (the simplification does not depend on the target
 // when the area terms are off).
 ComponentResult simplify_component(const TriMesh& input, const Component& comp, size_t target,
                                    const BaseDomainOptions& opt, const std::vector<size_t>& stops = {},
-                                   std::vector<ComponentResult>* stop_results = nullptr) {
+                                   std::vector<ComponentResult>* stop_results = nullptr,
+                                   const SizeWatch* watch = nullptr) {
   MapsMesh m;
   std::vector<uint32_t> local(input.points.size(), kNone);
   std::vector<MapsMesh::VertexHandle> vh;
@@ -321,15 +383,25 @@ ComponentResult simplify_component(const TriMesh& input, const Component& comp, 
     static const bool debug = std::getenv("NMC_MAPS_DEBUG") != nullptr;
     // A stop reached: the run to it would end here, its last pass counted.
     size_t next_stop = 0;
-    auto stop_here = [&](int passes_done) {
-      ComponentResult r = res;
-      r.target = stops[next_stop];
-      r.levels.push_back(extract_level(m, st, comp.verts));
-      r.levels.back().pass = passes_done;
+    // What a run to `stop_target` ending here returns; the earlier levels
+    // only with `earlier`, the base in `to_input`'s numbering.
+    auto result_here = [&](int passes_done, size_t stop_target, bool earlier, const std::vector<uint32_t>& to_input) {
+      ComponentResult r;
+      if (earlier) r.levels = res.levels;
       r.passes = passes_done;
-      r.max_relax = std::max(r.max_relax, relax);
+      r.max_relax = std::max(res.max_relax, relax);
       r.inconsistent = st.inconsistent;
-      (*stop_results)[next_stop++] = std::move(r);
+      r.stalled = res.stalled;
+      r.stall_flips = res.stall_flips;
+      r.stall_refusals = res.stall_refusals;
+      r.target = stop_target;
+      r.levels.push_back(extract_level(m, st, to_input));
+      r.levels.back().pass = passes_done;
+      return r;
+    };
+    auto stop_here = [&](int passes_done) {
+      (*stop_results)[next_stop] = result_here(passes_done, stops[next_stop], true, comp.verts);
+      ++next_stop;
     };
     if (stop_results) {
       stop_results->assign(stops.size(), ComponentResult{});
@@ -338,8 +410,17 @@ ComponentResult simplify_component(const TriMesh& input, const Component& comp, 
     size_t pass_start = nv;
     TriMesh local_mesh;  // flip_after_stall: the component in m's numbering, built at the first stall
     size_t nv_at_flips = SIZE_MAX;
+    std::vector<uint32_t> identity;
+    if (watch) {
+      identity.resize(comp.verts.size());
+      std::iota(identity.begin(), identity.end(), 0u);
+    }
     dec.after_collapse = [&](size_t n) {
       while (stop_results && next_stop < stops.size() && pass_start - n == stops[next_stop]) stop_here(res.passes + 1);
+      if (watch && pass_start - n <= watch->from)
+        watch->see(pass_start - n, st, [&] {
+          return ResultHere{result_here(res.passes + 1, pass_start - n, false, identity), res.levels.size()};
+        });
     };
     while (nv > target) {
       pass_start = nv;
@@ -426,12 +507,7 @@ ComponentResult simplify_component(const TriMesh& input, const Component& comp, 
         // Stalled for good: flip base edges and resume, while the last
         // flips let some collapse through (BaseDomainOptions::flip_after_stall).
         if (relax >= opt.max_relax_steps && opt.flip_after_stall && nv < nv_at_flips) {
-          if (local_mesh.faces.empty()) {
-            local_mesh.points.assign(m.n_vertices(), Vec3{});
-            for (size_t i = 0; i < comp.verts.size(); ++i) local_mesh.points[i] = input.points[comp.verts[i]];
-            for (uint32_t f : comp.faces)
-              local_mesh.faces.push_back({local[input.faces[f][0]], local[input.faces[f][1]], local[input.faces[f][2]]});
-          }
+          if (local_mesh.faces.empty()) local_mesh = component_mesh(input, comp);
           nv_at_flips = nv;
           const size_t flips = flip_level(local_mesh, m, st, dec.module(hm), opt.stall_flip_min_gain);
           if (debug) std::fprintf(stderr, "stall flips at %zu: %zu\n", nv, flips);
@@ -495,28 +571,40 @@ std::vector<size_t> component_targets(const std::vector<Component>& comps, size_
   return out;
 }
 
-// BaseDomainOptions::automatic_max_deviation: the totals the automatic size
-// may take, growing from the formula's; a single entry when it does not grow.
-std::vector<size_t> automatic_ladder(const std::vector<Component>& comps, const BaseDomainOptions& opt) {
-  size_t used = 0;
-  for (const Component& c : comps) used += c.verts.size();
-  const size_t first = std::max<size_t>(opt.automatic_min, size_t(std::lround(used / 250.0)));
-  std::vector<size_t> out{first};
-  // The area terms make the simplification depend on its target, so the
-  // candidates would not be stops of one run.
-  if (opt.base_vertices != 0 || !(opt.automatic_max_deviation > 0) || !(opt.automatic_growth > 1) ||
-      opt.area_weight > 0 || opt.area_cap > 0)
+// BaseDomainOptions::automatic_max_deviation: grows the automatic size of
+// one component from `target` to at most `cap` vertices. The run to `target`
+// keeps, on its way down, what a run to each size within the bound would
+// return; unless its own base is within the bound, the smallest of those
+// whose parameterization passes check_parameterization (no flipped
+// triangle, no crossing curves) is taken. None: the run's own base.
+ComponentResult grow_component(const TriMesh& input, const Component& comp, size_t target, size_t cap,
+                               const BaseDomainOptions& opt) {
+  const TriMesh local = component_mesh(input, comp);
+  const std::vector<double> mass = vertex_masses(local);
+  // As many as 64 MiB of bases hold, the smallest kept (homer has 119 sizes
+  // within the bound, the 45 smallest with a transient flip).
+  const size_t keep = std::max<size_t>(8, (size_t(64) << 20) / (sizeof(BaryPoint) * comp.verts.size() + 1));
+  std::vector<ResultHere> within;  // decreasing size
+  const SizeWatch watch{cap, [&](size_t, const MapsState& st, const std::function<ResultHere()>& here) {
+                          if (!(level_deviation(st, local, mass) <= opt.automatic_max_deviation)) return;
+                          if (within.size() == keep) within.erase(within.begin());
+                          within.push_back(here());
+                        }};
+  ComponentResult run = simplify_component(input, comp, target, opt, {}, nullptr, &watch);
+  if (within.empty() || within.back().result.target == run.levels.back().verts.size()) return run;
+  for (auto it = within.rbegin(); it != within.rend(); ++it) {
+    BaseDomain d = level_domain(local, it->result.levels.back());
+    compute_curves(local, d);
+    const ParamCheck c = check_parameterization(local, d);
+    if (c.flipped_triangles || c.crossing_curves || c.vertices_outside || d.curve_failures) continue;
+    ComponentResult out = std::move(it->result);
+    LevelExtract base = std::move(out.levels.back());
+    for (uint32_t& v : base.verts) v = comp.verts[v];  // to input numbering
+    out.levels.assign(run.levels.begin(), run.levels.begin() + std::ptrdiff_t(it->earlier_levels));
+    out.levels.push_back(std::move(base));
     return out;
-  for (double r = double(first) * opt.automatic_growth; std::lround(r) <= long(opt.automatic_max); r *= opt.automatic_growth)
-    out.push_back(size_t(std::lround(r)));
-  return out;
-}
-
-double component_deviation(const TriMesh& input, const std::vector<double>& mass, const Component& comp,
-                           const LevelExtract& e) {
-  std::vector<Vec3> points;
-  for (uint32_t v : e.verts) points.push_back(input.points[v]);
-  return relative_deviation(input, mass, comp.verts, e.param, points, e.faces);
+  }
+  return run;
 }
 
 StatusOr<BaseDomain> assemble(const TriMesh& input, const std::vector<Component>& comps,
@@ -596,6 +684,29 @@ StatusOr<BaseDomain> assemble(const TriMesh& input, const std::vector<Component>
   return d;
 }
 
+// Per component: one run to the smallest of targets[k][ci] over k, stopping
+// at the others; results[k][ci] is what a run to targets[k][ci] gives.
+std::vector<std::vector<ComponentResult>> simplify_to_targets(const TriMesh& input, const std::vector<Component>& comps,
+                                                              const std::vector<std::vector<size_t>>& targets,
+                                                              const BaseDomainOptions& opt) {
+  std::vector<std::vector<ComponentResult>> results(targets.size(), std::vector<ComponentResult>(comps.size()));
+  for (size_t ci = 0; ci < comps.size(); ++ci) {
+    std::vector<size_t> stops;
+    for (const auto& t : targets) stops.push_back(t[ci]);
+    std::sort(stops.begin(), stops.end(), std::greater<size_t>());
+    stops.erase(std::unique(stops.begin(), stops.end()), stops.end());
+    const size_t target = stops.back();
+    stops.pop_back();
+    std::vector<ComponentResult> at_stops;
+    ComponentResult last = simplify_component(input, comps[ci], target, opt, stops, &at_stops);
+    for (size_t k = 0; k < targets.size(); ++k) {
+      const size_t t = targets[k][ci];
+      results[k][ci] = t == target ? last : at_stops[size_t(std::find(stops.begin(), stops.end(), t) - stops.begin())];
+    }
+  }
+  return results;
+}
+
 }  // namespace
 
 std::vector<double> angle_deficits(const TriMesh& mesh) {
@@ -613,32 +724,16 @@ StatusOr<BaseDomain> build_base_domain(const TriMesh& input, const BaseDomainOpt
   if (input.faces.empty()) return NMC_FAILURE(kInvalidArgument, "base domain: mesh is empty");
   const std::vector<Component> comps = find_components(input);
   const std::vector<size_t> targets = component_targets(comps, opt.base_vertices, opt);
+  // The automatic size may grow (automatic_max_deviation), each component up
+  // to its share of automatic_max; not with the area terms, which make the
+  // simplification depend on its target.
+  const bool grow = opt.base_vertices == 0 && opt.automatic_max_deviation > 0 && opt.area_weight == 0 &&
+                    opt.area_cap == 0;
+  const std::vector<size_t> caps = grow ? component_targets(comps, opt.automatic_max, opt) : targets;
   std::vector<ComponentResult> results;
-  const std::vector<size_t> ladder = automatic_ladder(comps, opt);
-  const std::vector<double> mass = ladder.size() > 1 ? vertex_masses(input) : std::vector<double>();
-  for (size_t ci = 0; ci < comps.size(); ++ci) {
-    if (ladder.size() <= 1) {
-      results.push_back(simplify_component(input, comps[ci], targets[ci], opt));
-      continue;
-    }
-    // One run to the smallest size, stopping at the larger ones; the
-    // smallest within the deviation bound is kept (none: the smallest).
-    std::vector<size_t> sizes;
-    for (size_t r : ladder) sizes.push_back(std::max(targets[ci], component_targets(comps, r, opt)[ci]));
-    sizes.erase(std::unique(sizes.begin(), sizes.end()), sizes.end());
-    std::vector<size_t> stops(sizes.rbegin(), sizes.rend() - 1);
-    std::vector<ComponentResult> at_stops;
-    ComponentResult smallest = simplify_component(input, comps[ci], sizes.front(), opt, stops, &at_stops);
-    ComponentResult* kept = &smallest;
-    for (size_t k = 0; k < sizes.size(); ++k) {
-      ComponentResult& r = k == 0 ? smallest : at_stops[stops.size() - k];
-      if (component_deviation(input, mass, comps[ci], r.levels.back()) <= opt.automatic_max_deviation) {
-        kept = &r;
-        break;
-      }
-    }
-    results.push_back(std::move(*kept));
-  }
+  for (size_t ci = 0; ci < comps.size(); ++ci)
+    results.push_back(caps[ci] > targets[ci] ? grow_component(input, comps[ci], targets[ci], caps[ci], opt)
+                                             : simplify_component(input, comps[ci], targets[ci], opt));
   const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return assemble(input, comps, results, opt, secs);
 }
@@ -651,7 +746,7 @@ StatusOr<std::vector<BaseDomain>> build_base_domains(const TriMesh& input, const
   // an automatic request that grows (automatic_max_deviation) picks among
   // stops of its own run.
   const bool grows = std::find(requests.begin(), requests.end(), size_t(0)) != requests.end() &&
-                     opt.automatic_max_deviation > 0 && opt.automatic_growth > 1;
+                     opt.automatic_max_deviation > 0;
   if (opt.area_weight > 0 || opt.area_cap > 0 || grows) {
     for (size_t r : requests) {
       BaseDomainOptions o = opt;
@@ -666,22 +761,7 @@ StatusOr<std::vector<BaseDomain>> build_base_domains(const TriMesh& input, const
   const std::vector<Component> comps = find_components(input);
   std::vector<std::vector<size_t>> targets;  // per request, per component
   for (size_t r : requests) targets.push_back(component_targets(comps, r, opt));
-  // Per component: one run to the smallest target, stopping at the others.
-  std::vector<std::vector<ComponentResult>> results(requests.size(), std::vector<ComponentResult>(comps.size()));
-  for (size_t ci = 0; ci < comps.size(); ++ci) {
-    std::vector<size_t> stops;
-    for (const auto& t : targets) stops.push_back(t[ci]);
-    std::sort(stops.begin(), stops.end(), std::greater<size_t>());
-    stops.erase(std::unique(stops.begin(), stops.end()), stops.end());
-    const size_t target = stops.back();
-    stops.pop_back();
-    std::vector<ComponentResult> at_stops;
-    ComponentResult last = simplify_component(input, comps[ci], target, opt, stops, &at_stops);
-    for (size_t k = 0; k < requests.size(); ++k) {
-      const size_t t = targets[k][ci];
-      results[k][ci] = t == target ? last : at_stops[size_t(std::find(stops.begin(), stops.end(), t) - stops.begin())];
-    }
-  }
+  const std::vector<std::vector<ComponentResult>> results = simplify_to_targets(input, comps, targets, opt);
   const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   for (size_t k = 0; k < requests.size(); ++k) {
     NMC_ASSIGN_OR_RETURN(BaseDomain d, assemble(input, comps, results[k], opt, secs));

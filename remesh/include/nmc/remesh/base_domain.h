@@ -38,20 +38,23 @@ struct BaseDomainOptions {
   size_t automatic_min = 40;            // the paper's smallest bases had 33 and 37
   size_t automatic_min_per_genus = 16;  // Torus3 (genus 3): 98 base vertices
   // Automatic size, second part: the size above is the smallest; a
-  // component's base grows, in steps of automatic_growth, up to its share of
-  // automatic_max base vertices, until its relative deviation from the input
-  // (base_deviation below) is at most automatic_max_deviation. A base far
-  // from the surface it carries is what makes the normal lines of the coarse
-  // levels miss their two patches and the finest faces flip; where no size up
-  // to the cap comes within the bound, growing is not the cure (femur: its
-  // tiny tunnels, 0.216 at 108 base vertices, 0.181 at 320) and the smallest
-  // size is kept. The candidate sizes are stops of the one simplification, so
-  // this costs no extra simplification. 0 turns it off (the size above
-  // alone). The encoder keeps it off: its base search measures
-  // rate–distortion itself (EncodeMeshOptions). Measured (session 18, nmc
-  // remesh --levels 4): see docs/remesh-results.md.
+  // component's base may grow, up to its share of automatic_max base
+  // vertices, to the smallest size whose relative deviation from the input
+  // (base_deviation below) is at most automatic_max_deviation and whose
+  // parameterization passes check_parameterization (no flipped triangle, no
+  // crossing curves: with recheck off the simplification passes through
+  // states with a transient flip, armadillo at 196-231 base vertices). A
+  // base far from the surface it carries is what makes the normal lines of
+  // the coarse levels miss their two patches and the finest faces flip. The
+  // simplification to the smallest size looks at every size on its way
+  // down; a grown base costs one more simplification, to it. Where the
+  // smallest size is within the bound it is kept; where no size up to the
+  // cap qualifies, growing is not the cure (femur: its tiny tunnels, 0.216 at
+  // 108 base vertices, 0.181 at 320) and the smallest is kept too. 0 turns it
+  // off. The encoder keeps it off: its base search measures rate–distortion
+  // itself (encoder_domain_defaults). Measured (session 18, nmc remesh
+  // --levels 4): docs/remesh-results.md.
   double automatic_max_deviation = 0.16;
-  double automatic_growth = 1.25;
   size_t automatic_max = 234;  // the paper's largest base
   // Legality thresholds (algorithm.md §2.4): after a collapse every new face
   // has quality 4√3·area / Σ edge² ≥ min_triangle_quality and every pair of
