@@ -67,6 +67,7 @@ EOF
   echo "Errors are Metro-style (nmc/remesh/metro.h) symmetric RMS and Hausdorff distances over the input's"
   echo "bounding-box diagonal. Default aperture schedule: κ = 0.3, 0.5, 0.7 on levels 0–2, then"
   echo "accept-all (always on the finest level); base positions quantized to 14 bits before piercing."
+  echo "Automatic base size: the smallest from max(40, V/250) to 234 within the deviation bound (below)."
   echo "Self-int.: pairs of output faces that intersect (CGAL), with the input's own pairs in brackets."
   echo
   echo "## Table 1: uniform normal meshes (cf. [NM] Table 1)"
@@ -98,6 +99,50 @@ EOF
     row "$(run "${n}_default" "$m" 4)" "$n default"
     row "$(run "${n}_naive" "$m" 4 --naive)" "$n naive"
   done
+  echo
+  echo "## Automatic base size"
+  echo
+  cat <<'EOF'
+Without `--base-vertices` the base is the smallest size from max(40, V/250) (at least 16 per
+handle) to 234 vertices whose **relative deviation** from the input is at most 0.16 and whose
+parameterization passes the issue-3 checks (no flipped input triangle, no crossing curves):
+the deviation is the RMS over the input surface of |x − Π(x)|, x an input vertex and Π(x) its
+point on the base, over the side of an equilateral triangle of its base face's area
+(`base_deviation`, reported as `base_deviation`; `--base-max-deviation`, 0 = the formula alone).
+The simplification to the formula's size looks at every size on its way down, so this costs no
+second simplification. A base far from the surface it carries is what makes the coarse levels'
+normal lines miss their two patches (docs/non-normal-breakdown.md) and the finest faces flip;
+where no size up to 234 comes within the bound growing is not the cure and the formula's size
+is kept (femur: 0.216 at 108 base vertices, 0.181 at 320; its tiny tunnels). Sizes with a
+transient parameterization flip are skipped (the simplification passes through them with
+`recheck` off: armadillo 196–231, homer 104–156). The encoder keeps its own base search
+(rate–distortion), so `nmc encode` is unchanged.
+
+Session 18, `nmc remesh corpus/M.off o.obj --levels L --report r.json`, the formula (8b1fa89) →
+the deviation bound (the table above):
+
+| mesh, levels | base | output V | non-normal % | flipped | self-int. pairs | RMS÷diag | Hausdorff÷diag |
+|---|---|---|---|---|---|---|---|
+| bunny00 4 | 151 | 38146 | 0.59 | 0 | 0 | 1.11e-04 | 2.34e-03 |
+| armadillo 4 | 104 → 195 | 26114 → 49410 | 4.21 → 2.03 | 35 → 12 | 125 → 25 | 8.64e-04 → 5.67e-04 | 1.09e-02 → 6.40e-03 |
+| fandisk 4 | 40 | 9730 | 1.86 | 2 | 0 | 1.12e-03 | 1.55e-02 |
+| knot1 4 | 40 → 76 | 10240 → 19456 | 1.10 → 0.38 | 0 | 0 | 3.13e-04 → 2.07e-04 | 1.91e-03 → 1.35e-03 |
+| camel 4 | 72 → 147 | 17922 → 37122 | 9.54 → 4.19 | 83 → 33 | 300 → 278 | 6.09e-04 → 2.92e-04 | 8.77e-03 → 6.80e-03 |
+| homer 4 | 40 → 160 | 9730 → 40450 | 4.33 → 1.71 | 16 → 4 | 54 → 0 | 7.12e-04 → 3.86e-04 | 1.25e-02 → 8.09e-03 |
+| femur 4 | 108 | 28158 | 10.12 | 124 | 293 | 6.49e-04 | 9.02e-03 |
+| elephant 4 | 48 → 123 | 13308 → 32508 | 5.92 → 2.65 | 38 → 18 | 161 → 40 | 9.84e-04 → 2.85e-04 | 1.74e-02 → 7.85e-03 |
+| armadillo 5 | 104 → 195 | 104450 → 197634 | 2.60 → 0.97 | 126 → 35 | 585 → 140 | 3.91e-04 → 2.28e-04 | 9.37e-03 → 4.16e-03 |
+| knot1 5 | 40 → 76 | 40960 → 77824 | 0.43 → 0.13 | 0 → 2 | 0 | 1.27e-04 → 8.04e-05 | 9.54e-04 → 6.86e-04 |
+| camel 5 | 72 → 147 | 71682 → 148482 | 5.25 → 2.51 | 230 → 129 | 1281 → 1743 | 2.39e-04 → 1.02e-04 | 7.09e-03 → 5.70e-03 |
+| homer 5 | 40 → 160 | 38914 → 161794 | 2.45 → 0.87 | 70 → 59 | 458 → 331 | 2.50e-04 → 1.32e-04 | 7.13e-03 → 3.83e-03 |
+| elephant 5 | 48 → 123 | 53244 → 130044 | 3.17 → 1.56 | 97 → 163 | 319 → 1068 | 4.26e-04 → 1.23e-04 | 1.14e-02 → 6.92e-03 |
+
+(bunny00, fandisk and femur at 5 levels are unchanged.) The larger base doubles or quadruples the
+output at a given level count. At about equal output size the grown base at 4 levels against the
+formula's at 5: homer 40450 / 38914 vertices, non-normal 1.71 / 2.45 %, flipped 4 / 70, pairs
+0 / 458, but RMS 3.86e-4 / 2.50e-4; elephant 32508 / 53244 vertices, RMS 2.85e-4 / 4.26e-4. At 5
+levels elephant's and camel's flips or pairs grow with the output (elephant 97 → 163 flipped).
+EOF
   echo
   echo "## What is simplified relative to the paper"
   echo
