@@ -142,6 +142,25 @@ output at a given level count. At about equal output size the grown base at 4 le
 formula's at 5: homer 40450 / 38914 vertices, non-normal 1.71 / 2.45 %, flipped 4 / 70, pairs
 0 / 458, but RMS 3.86e-4 / 2.50e-4; elephant 32508 / 53244 vertices, RMS 2.85e-4 / 4.26e-4. At 5
 levels elephant's and camel's flips or pairs grow with the output (elephant 97 → 163 flipped).
+
+The bound, at 4 levels (`--base-max-deviation D`; base / non-normal % / flipped / pairs / RMS÷diag;
+bunny00, fandisk and femur keep 151, 40 and 108 at every bound up to 0.18; homer takes 160 at
+every one):
+
+| D | armadillo | knot1 | camel | elephant |
+|---|---|---|---|---|
+| 0.14 | 104 / 4.21 / 35 / 125 / 8.64e-4 | 92 / 0.27 / 0 / 0 / 1.89e-4 | 72 / 9.54 / 83 / 300 / 6.09e-4 | 160 / 1.93 / 21 / 76 / 1.86e-4 |
+| 0.15 | 104 / 4.21 / 35 / 125 / 8.64e-4 | 85 / 0.27 / 0 / 0 / 1.97e-4 | 149 / 3.98 / 38 / 352 / 2.72e-4 | 156 / 1.80 / 22 / 92 / 1.95e-4 |
+| **0.16** | 195 / 2.03 / 12 / 25 / 5.67e-4 | 76 / 0.38 / 0 / 0 / 2.07e-4 | 147 / 4.19 / 33 / 278 / 2.92e-4 | 123 / 2.65 / 18 / 40 / 2.85e-4 |
+| 0.18 | 122 / 3.93 / 38 / 109 / 7.24e-4 | 61 / 0.58 / 0 / 0 / 2.38e-4 | 120 / 3.94 / 26 / 44 / 5.69e-4 | 123 / 2.65 / 18 / 40 / 2.85e-4 |
+| 0.20 | 104 / 4.21 / 35 / 125 / 8.64e-4 | 43 / 0.93 / 0 / 0 / 2.91e-4 | 94 / 5.52 / 27 / 74 / 5.19e-4 | 90 / 2.50 / 18 / 47 / 4.88e-4 |
+
+At 0.20 femur grows to 212 (7.11 % non-normal, 141 flipped, 573 pairs, RMS 5.36e-4). Below 0.16
+armadillo (and camel at 0.14) find no qualifying size up to 234 and fall back to the formula's:
+the deviation is not monotone in the size and the transient flips cover armadillo's 196–231, so
+the rule has a cliff there. Non-normal share, flips and pairs are not monotone in the base size
+either (camel 120: 44 pairs, 147: 278). 0.16 is the bound that grows all five meshes the formula
+leaves far from their surface.
 EOF
   echo
   echo "## What is simplified relative to the paper"

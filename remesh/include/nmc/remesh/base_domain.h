@@ -536,7 +536,7 @@ struct BaseDomain {
   // What the simplification aimed at over all components: the request, or
   // the automatic size it chose (BaseDomainOptions::automatic_max_deviation).
   size_t target_vertices = 0;
-  double deviation = 0;  // base_deviation(input, *this)
+  double deviation = 0;  // base_deviation(input, *this) as built (base flips or splits later do not update it)
 };
 
 // Precondition: `input` is a closed, consistently oriented 2-manifold
