@@ -479,6 +479,7 @@ TEST_CASE("the automatic base grows until it is close to the input", "[base_doma
   CHECK(fixed->target_vertices == 48);
   BaseDomainOptions o;
   o.automatic_max_deviation = 0.15;
+  o.automatic_min_input_per_base = 10;  // up to 108 base vertices
   REQUIRE(fixed->deviation > o.automatic_max_deviation);  // the formula's base is too far
   auto grown = build_base_domain(mesh, o);
   REQUIRE(grown.is_ok());
@@ -495,7 +496,7 @@ TEST_CASE("the automatic base grows until it is close to the input", "[base_doma
   std::vector<size_t> sizes;
   for (size_t n = 48; n < grown->base.points.size(); ++n) sizes.push_back(n);
   REQUIRE(sizes.size() >= 2);
-  auto smaller = build_base_domains(mesh, sizes, formula);
+  auto smaller = build_base_domains(mesh, sizes, formula);  // (requests: no growth, no cap)
   REQUIRE(smaller.is_ok());
   for (size_t k = 0; k < sizes.size(); ++k) {
     const BaseDomain& less = (*smaller)[k];
@@ -522,6 +523,13 @@ TEST_CASE("the automatic base grows until it is close to the input", "[base_doma
   REQUIRE(many.is_ok());
   check_same_domain((*many)[0], *grown);
   CHECK((*many)[1].base.points.size() == 48);
+  // A cap (V / automatic_min_input_per_base) below the size found above:
+  // no size up to it qualifies (checked above), so the formula's stays.
+  o.automatic_min_input_per_base = mesh.points.size() / (grown->base.points.size() - 1) + 1;
+  REQUIRE(mesh.points.size() / o.automatic_min_input_per_base < grown->base.points.size());
+  auto capped = build_base_domain(mesh, o);
+  REQUIRE(capped.is_ok());
+  CHECK(capped->base.points.size() == 48);
 }
 
 TEST_CASE("several base sizes from one simplification equal runs of their own", "[base_domain]") {

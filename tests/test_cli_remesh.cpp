@@ -94,22 +94,23 @@ TEST_CASE("remesh stage switches reach the remesher") {
   CHECK(nmc::test::slurp(dir.file("on.obj")) != nmc::test::slurp(dir.file("off.obj")));
 }
 
-// --base-max-deviation reaches the automatic base size: genus_slab(3)'s
-// formula base (48, the genus' need) lies farther than 0.15 from the input,
-// so with that bound the base grows; 0 keeps the formula's size.
+// --base-max-deviation reaches the automatic base size: two_components(4)'s
+// formula base (43) lies farther than the default 0.16 from the input, so by
+// default the base grows; 0 keeps the formula's size.
 TEST_CASE("remesh --base-max-deviation reaches the automatic base size") {
   TempDir dir("nmc-cli-deviation");
-  const std::string in = dir.file("slab.off");
-  REQUIRE(write_mesh(in, nmc::test::genus_slab(3)).is_ok());
+  const std::string in = dir.file("two.off");
+  REQUIRE(write_mesh(in, nmc::test::two_components(4)).is_ok());
   const nlohmann::json formula = remesh(dir, in, dir.file("formula.obj"), "--base-max-deviation 0");
-  const nlohmann::json grown = remesh(dir, in, dir.file("grown.obj"), "--base-max-deviation 0.15");
-  CHECK(formula["base_vertices"] == 48);
-  CHECK(formula["base_target_vertices"] == 48);
-  CHECK(formula["base_deviation"].get<double>() > 0.15);
-  CHECK(grown["base_vertices"].get<size_t>() > 48);
+  const nlohmann::json grown = remesh(dir, in, dir.file("grown.obj"), "");
+  CHECK(formula["base_vertices"] == 43);
+  CHECK(formula["base_target_vertices"] == 43);
+  CHECK(formula["base_deviation"].get<double>() > BaseDomainOptions().automatic_max_deviation);
+  CHECK(grown["base_vertices"].get<size_t>() > 43);
   CHECK(grown["base_target_vertices"] == grown["base_vertices"]);
-  CHECK(grown["base_deviation"].get<double>() <= 0.15);
-  CHECK(grown["genus"] == 3);
+  CHECK(grown["base_deviation"].get<double>() <= BaseDomainOptions().automatic_max_deviation);
+  CHECK(grown["components"] == 2);
+  CHECK(grown["genus"] == 1);  // the sphere's 0 and the torus' 1
   const nmc::test::RunResult bad = nmc::test::run_program(
       dir, NMC_EXE, "remesh '" + in + "' '" + dir.file("bad.obj") + "' --base-max-deviation -1");
   CHECK(bad.exit_code != 0);

@@ -67,7 +67,7 @@ EOF
   echo "Errors are Metro-style (nmc/remesh/metro.h) symmetric RMS and Hausdorff distances over the input's"
   echo "bounding-box diagonal. Default aperture schedule: κ = 0.3, 0.5, 0.7 on levels 0–2, then"
   echo "accept-all (always on the finest level); base positions quantized to 14 bits before piercing."
-  echo "Automatic base size: the smallest from max(40, V/250) to 234 within the deviation bound (below)."
+  echo "Automatic base size: the smallest from max(40, V/250) to min(234, V/20) within the deviation bound (below)."
   echo "Self-int.: pairs of output faces that intersect (CGAL), with the input's own pairs in brackets."
   echo
   echo "## Table 1: uniform normal meshes (cf. [NM] Table 1)"
@@ -104,7 +104,7 @@ EOF
   echo
   cat <<'EOF'
 Without `--base-vertices` the base is the smallest size from max(40, V/250) (at least 16 per
-handle) to 234 vertices whose **relative deviation** from the input is at most 0.16 and whose
+handle) to min(234, V/20) vertices whose **relative deviation** from the input is at most 0.16 and whose
 parameterization passes the issue-3 checks (no flipped input triangle, no crossing curves):
 the deviation is the RMS over the input surface of |x − Π(x)|, x an input vertex and Π(x) its
 point on the base, over the side of an equilateral triangle of its base face's area
@@ -112,7 +112,7 @@ point on the base, over the side of an equilateral triangle of its base face's a
 The simplification to the formula's size looks at every size on its way down, so this costs no
 second simplification. A base far from the surface it carries is what makes the coarse levels'
 normal lines miss their two patches (docs/non-normal-breakdown.md) and the finest faces flip;
-where no size up to 234 comes within the bound growing is not the cure and the formula's size
+where no size up to the cap comes within the bound growing is not the cure and the formula's size
 is kept (femur: 0.216 at 108 base vertices, 0.181 at 320; its tiny tunnels). Sizes with a
 transient parameterization flip are skipped (the simplification passes through them with
 `recheck` off: armadillo 196–231, homer 104–156). The encoder keeps its own base search
@@ -160,7 +160,11 @@ armadillo (and camel at 0.14) find no qualifying size up to 234 and fall back to
 the deviation is not monotone in the size and the transient flips cover armadillo's 196–231, so
 the rule has a cliff there. Non-normal share, flips and pairs are not monotone in the base size
 either (camel 120: 44 pairs, 147: 278). 0.16 is the bound that grows all five meshes the formula
-leaves far from their surface.
+leaves far from their surface. The cap V/20 keeps a base a simplification: without it small inputs
+outside the development set grew to 5–12 input vertices a base vertex (`--levels 3`: helmet 496
+vertices 48 → 72, triceratops 2832 → 225, rotor_small 2400 → 222 base vertices, better meshes at
+5–9 times the output: triceratops non-normal 10.42 → 6.68 %, RMS 2.2e-3 → 6.0e-4); with it they keep
+the formula's base, and the development set's sizes are unchanged.
 EOF
   echo
   echo "## What is simplified relative to the paper"

@@ -725,11 +725,14 @@ StatusOr<BaseDomain> build_base_domain(const TriMesh& input, const BaseDomainOpt
   const std::vector<Component> comps = find_components(input);
   const std::vector<size_t> targets = component_targets(comps, opt.base_vertices, opt);
   // The automatic size may grow (automatic_max_deviation), each component up
-  // to its share of automatic_max; not with the area terms, which make the
-  // simplification depend on its target.
+  // to its share of min(automatic_max, V / automatic_min_input_per_base); not
+  // with the area terms, which make the simplification depend on its target.
   const bool grow = opt.base_vertices == 0 && opt.automatic_max_deviation > 0 && opt.area_weight == 0 &&
                     opt.area_cap == 0;
-  const std::vector<size_t> caps = grow ? component_targets(comps, opt.automatic_max, opt) : targets;
+  size_t used = 0;
+  for (const Component& c : comps) used += c.verts.size();
+  const size_t cap = std::min(opt.automatic_max, used / std::max<size_t>(1, opt.automatic_min_input_per_base));
+  const std::vector<size_t> caps = grow && cap > 0 ? component_targets(comps, cap, opt) : targets;
   std::vector<ComponentResult> results;
   for (size_t ci = 0; ci < comps.size(); ++ci)
     results.push_back(caps[ci] > targets[ci] ? grow_component(input, comps[ci], targets[ci], caps[ci], opt)

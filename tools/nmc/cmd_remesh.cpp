@@ -298,7 +298,7 @@ void add_remesh_command(CLI::App& root, Commands& commands) {
   app->add_option("--base-vertices", args->base_vertices, "target base vertex count (0: automatic)")
       ->capture_default_str();
   app->add_option("--base-max-deviation", args->base_max_deviation,
-                  "automatic base: grow it (up to 234 vertices) until its RMS distance from the input, over its "
+                  "automatic base: grow it (up to min(234, V/20) vertices) until its RMS distance from the input, over its "
                   "face size, is at most this (0: max(40, V/250) vertices only)")
       ->capture_default_str()
       ->check(CLI::Range(0.0, 10.0));

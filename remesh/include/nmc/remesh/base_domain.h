@@ -38,8 +38,8 @@ struct BaseDomainOptions {
   size_t automatic_min = 40;            // the paper's smallest bases had 33 and 37
   size_t automatic_min_per_genus = 16;  // Torus3 (genus 3): 98 base vertices
   // Automatic size, second part: the size above is the smallest; a
-  // component's base may grow, up to its share of automatic_max base
-  // vertices, to the smallest size whose relative deviation from the input
+  // component's base may grow, up to its share of min(automatic_max,
+  // V / automatic_min_input_per_base) base vertices, to the smallest size whose relative deviation from the input
   // (base_deviation below) is at most automatic_max_deviation and whose
   // parameterization passes check_parameterization (no flipped triangle, no
   // crossing curves: with recheck off the simplification passes through
@@ -56,6 +56,17 @@ struct BaseDomainOptions {
   // --levels 4): docs/remesh-results.md.
   double automatic_max_deviation = 0.16;
   size_t automatic_max = 234;  // the paper's largest base
+  // ... and to at most V / automatic_min_input_per_base: a base is still a
+  // simplification (the paper's carried 60–510 input vertices each). Without
+  // it small inputs grew to a few input vertices per base vertex (session 18,
+  // nmc remesh --levels 3, base / non-normal % / RMS÷diag, formula -> grown
+  // without the cap: helmet, 496 vertices, 48 / 7.11 / 3.0e-3 -> 72 / 5.85 /
+  // 1.1e-3; triceratops, 2832, 41 / 10.42 / 2.2e-3 -> 225 / 6.68 / 6.0e-4;
+  // rotor_small, 2400, 40 / 9.72 / 2.6e-3 -> 222 / 7.80 / 1.4e-3: better
+  // meshes, at 5-9 times the formula's output). With the cap these keep the
+  // formula's base; the development set's sizes are the same with and
+  // without it (elephant 2775 -> 123, homer 4930 -> 160).
+  size_t automatic_min_input_per_base = 20;
   // Legality thresholds (algorithm.md §2.4): after a collapse every new face
   // has quality 4√3·area / Σ edge² ≥ min_triangle_quality and every pair of
   // adjacent faces touched by it has normal dot ≥ min_normal_dot. Where the
