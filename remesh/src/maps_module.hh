@@ -853,15 +853,27 @@ class ModMapsT : public OpenMesh::Decimater::ModBaseT<MeshT> {
     }
     for (uint32_t t : check_) {
         const auto& T = st.tris[t];
-        // None moves and all three in one face: that face (not of the star,
-        // or they would move) keeps its triple, so rule 1 gives the same sign.
-        if (pmark_[T[0]] != stamp_ && pmark_[T[1]] != stamp_ && pmark_[T[2]] != stamp_) {
+        const bool m0 = pmark_[T[0]] == stamp_, m1 = pmark_[T[1]] == stamp_, m2 = pmark_[T[2]] == stamp_;
+        const bool still = !m0 && !m1 && !m2;
+        if (still) {
+          // None moves and all three in one face: that face (not of the star,
+          // or they would move) keeps its triple, so rule 1 gives the same sign.
           const int f0 = st.assign[T[0]].face;
           if (f0 >= 0 && st.assign[T[1]].face == f0 && st.assign[T[2]].face == f0) continue;
+          // Rules 1–2 already known to chart it (tfaces_): the value below
+          // whatever the rings, so the points need not be gathered (a value
+          // kept in tval_ this epoch is the same one).
+          if (tfaces_ok_[t] && tfaces_[t] != 0) {
+            if (tfaces_[t] > 0) continue;
+            ++tally().flip_kind[0];
+            flipped_.push_back(t);
+            if ((state_->repair_rounds <= 0 && !collect_flips_) || flipped_.size() >= 16) return false;
+            continue;
+          }
         }
         // All three in one old face and one new face: both maps are affine
         // and orientation-preserving there, so the sign cannot change.
-        if (pmark_[T[0]] == stamp_ && pmark_[T[1]] == stamp_ && pmark_[T[2]] == stamp_) {
+        if (m0 && m1 && m2) {
           const Pending &a = pending_[pindex_[T[0]]], &b = pending_[pindex_[T[1]]], &c = pending_[pindex_[T[2]]];
           const Assignment *oa = &st.assign[T[0]], *ob = &st.assign[T[1]], *oc = &st.assign[T[2]];
           if (oa->face >= 0 && oa->face == ob->face && ob->face == oc->face && a.face == b.face && b.face == c.face &&
@@ -877,7 +889,6 @@ class ModMapsT : public OpenMesh::Decimater::ModBaseT<MeshT> {
         // mesh changes.
         // Rules 1–2 alone (no rings) are kept so for any unmoved triangle.
         const size_t epoch = state_->collapses + 1;
-        const bool still = pmark_[T[0]] != stamp_ && pmark_[T[1]] != stamp_ && pmark_[T[2]] != stamp_;
         bool outside = still;
         for (int i = 0; i < 3 && outside; ++i)
           for (uint32_t c : P[i].tri) outside = outside && c != v0 && smark_[c] != stamp_;
@@ -900,8 +911,7 @@ class ModMapsT : public OpenMesh::Decimater::ModBaseT<MeshT> {
           if (orientation_around_vertex(P, pos, before, state_->id_ties) == 0) continue;
         }
         if (o <= 0) {
-          const bool moved = pmark_[T[0]] == stamp_ || pmark_[T[1]] == stamp_ || pmark_[T[2]] == stamp_;
-          ++tally().flip_kind[(o == 0 ? 2 : 0) + (moved ? 1 : 0)];
+          ++tally().flip_kind[(o == 0 ? 2 : 0) + (still ? 0 : 1)];
           flipped_.push_back(t);
           // Refusing needs one; mending, a few to know what to move.
           if ((state_->repair_rounds <= 0 && !collect_flips_) || flipped_.size() >= 16) return false;
