@@ -245,9 +245,34 @@ int orientation_at_vertex(const TriplePoint P[3], uint32_t c, LevelRing* R, Pos&
   // Shortest run of faces s, s+1, ..., s+len-1 meeting every point's faces.
   // holds[i] is increasing, so the nearest face at or after s (cyclically)
   // is the first one ≥ s, else the first one: next[i] walks along with s.
+  // Only a start in some point's faces can be shortest: from any other
+  // start the run one face later is shorter by one (with at least one
+  // point not c itself; otherwise every start is). So the starts asked are
+  // those, in increasing order: the same shortest runs, the same ties.
+  uint32_t starts[24];
+  size_t n_starts = 0;
+  bool every = nh[0] == K && nh[1] == K && nh[2] == K;
+  for (int i = 0; i < 3 && !every; ++i) {
+    if (nh[i] == K) continue;
+    if (n_starts + nh[i] > 24) {  // many faces per point: ask every start
+      every = true;
+      break;
+    }
+    for (size_t j = 0; j < nh[i]; ++j) {  // insert holds[i][j], kept increasing and distinct
+      const uint32_t k = holds[i][j];
+      size_t at = n_starts;
+      while (at > 0 && starts[at - 1] > k) --at;
+      if (at > 0 && starts[at - 1] == k) continue;
+      for (size_t m = n_starts; m > at; --m) starts[m] = starts[m - 1];
+      starts[at] = k;
+      ++n_starts;
+    }
+  }
+  const size_t n_asked = every ? K : n_starts;
   size_t best_s = 0, best_len = K + 1;
   size_t next[3] = {0, 0, 0};
-  for (size_t s = 0; s < K; ++s) {
+  for (size_t a = 0; a < n_asked; ++a) {
+    const size_t s = every ? a : starts[a];
     size_t len = 1;
     for (int i = 0; i < 3; ++i) {
       const uint32_t* H = holds[i];
