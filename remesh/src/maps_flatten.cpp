@@ -34,14 +34,41 @@ bool measure_ring(const Vec3& centre, const std::vector<Vec3>& ring, std::vector
 
 }  // namespace
 
+void ring_spokes(const Vec3& centre, const std::vector<Vec3>& ring, std::vector<double>& theta,
+                 std::vector<double>& radius) {
+  const size_t K = ring.size();
+  theta.resize(K);
+  radius.resize(K);
+  for (size_t k = 0; k < K; ++k) {
+    const Vec3 e1 = ring[k] - centre, e2 = ring[(k + 1) % K] - centre;
+    radius[k] = norm(e1);
+    theta[k] = std::atan2(norm(cross(e1, e2)), dot(e1, e2));  // as measure_ring
+  }
+}
+
 bool flatten_ring(const Vec3& centre, const std::vector<Vec3>& ring, std::vector<P2>& z,
                   std::vector<double>* scaled_angles, double radius_power) {
   const size_t K = ring.size();
   z.assign(K, P2{});
   if (K < 3) return false;
-  double rmax = 0, total = 0;
   static thread_local std::vector<double> theta, radius;
-  if (!measure_ring(centre, ring, theta, radius, rmax, total)) return false;
+  ring_spokes(centre, ring, theta, radius);
+  return flatten_spokes(theta, radius, z, scaled_angles, radius_power);
+}
+
+bool flatten_spokes(const std::vector<double>& theta, const std::vector<double>& radius, std::vector<P2>& z,
+                    std::vector<double>* scaled_angles, double radius_power) {
+  const size_t K = radius.size();
+  z.assign(K, P2{});
+  if (K < 3) return false;
+  // measure_ring's maximum and sum, in the same order.
+  double rmax = 0, total = 0;
+  for (size_t k = 0; k < K; ++k) {
+    if (!(radius[k] > 0)) return false;
+    rmax = std::max(rmax, radius[k]);
+    total += theta[k];
+  }
+  if (!(total > 0 && std::isfinite(total))) return false;
   const double a = 2.0 * M_PI / total;
   if (scaled_angles) scaled_angles->resize(K);
   double phi = 0;

@@ -127,6 +127,15 @@ struct Unfolding {
 // in between blends; the angles are the same for all.
 bool flatten_ring(const Vec3& centre, const std::vector<Vec3>& ring, std::vector<P2>& z,
                   std::vector<double>* scaled_angles = nullptr, double radius_power = 1.0);
+// flatten_ring in two steps: the spokes (radius[k] = |ring[k] − centre|,
+// theta[k] the angle between spokes k and k+1), which are the same values
+// from any ring start, and the map from them (flatten_spokes(theta, radius,
+// ...) == flatten_ring(centre, ring, ...), bit for bit), so a caller
+// can keep the spokes of a star for its rotations (maps_module.hh).
+void ring_spokes(const Vec3& centre, const std::vector<Vec3>& ring, std::vector<double>& theta,
+                 std::vector<double>& radius);
+bool flatten_spokes(const std::vector<double>& theta, const std::vector<double>& radius, std::vector<P2>& z,
+                    std::vector<double>* scaled_angles = nullptr, double radius_power = 1.0);
 
 // The ring's angles at the centre scaled unevenly, θ_k·exp(λ·g_k) with λ
 // such that they sum to 2π (g ≡ 1 gives the z^a angles), and the radii

@@ -994,6 +994,7 @@ class ModMapsT : public OpenMesh::Decimater::ModBaseT<MeshT> {
   // with faces f_k = (v0, r_k, r_{k+1}) and outer faces across (r_k, r_{k+1}).
   bool gather(const CollapseInfo& ci) {
     MeshT& m = Base::mesh();
+    gathered_v0_ = ci.v0.idx();
     ring_.clear();
     faces_.clear();
     pos_.clear();
@@ -1036,9 +1037,41 @@ class ModMapsT : public OpenMesh::Decimater::ModBaseT<MeshT> {
     if (i == kFanChart) return fan_chart(nullptr);
     if (i == kHarmonicFanChart) return fan_chart(&p0);
     if (i == kWeightedChart) return weighted_chart(p0);
-    if (!flatten_ring(p0, pos_, z_, nullptr, chart_powers_[i])) return -1;
+    star_spokes(p0);
+    if (!flatten_spokes(theta_, radius_, z_, nullptr, chart_powers_[i])) return -1;
     return fan_from_z0_valid() ? 1 : 0;
   }
+  // theta_, radius_ = ring_spokes(p0, pos_) for the star gathered (p0 the
+  // position of its centre gathered_v0_): from the spokes kept for the last
+  // centre if its ring is the same cycle (rotated to start at ring_[0];
+  // each spoke is a function of the positions of the centre and two
+  // neighbours, which never move), else measured and kept.
+  void star_spokes(const Vec3& p0) {
+    const size_t K = ring_.size();
+    size_t off = 0;
+    bool kept = gathered_v0_ == spoke_v0_ && spoke_ring_.size() == K;
+    if (kept) {
+      while (off < K && spoke_ring_[off] != ring_[0]) ++off;
+      for (size_t k = 0; k < K && (kept = off < K); ++k)
+        if (spoke_ring_[(off + k) % K] != ring_[k]) kept = false;
+    }
+    if (!kept) {
+      spoke_v0_ = gathered_v0_;
+      spoke_ring_ = ring_;
+      ring_spokes(p0, pos_, spoke_theta_, spoke_radius_);
+      off = 0;
+    }
+    theta_.resize(K);
+    radius_.resize(K);
+    for (size_t k = 0; k < K; ++k) {
+      const size_t j = off + k < K ? off + k : off + k - K;
+      theta_[k] = spoke_theta_[j];
+      radius_[k] = spoke_radius_[j];
+    }
+  }
+  int gathered_v0_ = -1, spoke_v0_ = -1;  // gather(): the star's centre; star_spokes(): the centre kept
+  std::vector<int> spoke_ring_;
+  std::vector<double> spoke_theta_, spoke_radius_, theta_, radius_;
   // Whether the fan from z_0 over z_ (the new faces after the collapse, in
   // the chart) is counter-clockwise, beyond fan_epsilon of the chart's size.
   bool fan_from_z0_valid() const {
