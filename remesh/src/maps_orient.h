@@ -151,6 +151,13 @@ int orientation_in_faces(const TriplePoint P[3], Pos&& pos) {
       const auto& F = P[f].tri;
       const auto& G = P[g].tri;
       if (P[f].is_vertex() || P[g].is_vertex()) continue;
+      // A pair without an edge of F reversed in G is passed over below:
+      // skipped at once if fewer than two of F's corners are in G, or if G
+      // is F with three distinct corners (no edge of a triangle is reversed
+      // in itself).
+      if (int(contains(G.data(), 3, F[0])) + int(contains(G.data(), 3, F[1])) + int(contains(G.data(), 3, F[2])) < 2)
+        continue;
+      if (F == G && F[0] != F[1] && F[1] != F[2] && F[0] != F[2]) continue;
       for (int e = 0; e < 3; ++e) {
         const uint32_t u = F[e], w = F[(e + 1) % 3], x = F[(e + 2) % 3];
         int ge = -1;
