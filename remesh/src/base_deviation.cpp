@@ -16,24 +16,26 @@ std::vector<double> vertex_masses(const TriMesh& input) {
   return mass;
 }
 
+bool relative_distance(const Vec3& p0, const Vec3& p1, const Vec3& p2, const double* b, const Vec3& x, double& r) {
+  const double area = 0.5 * norm(cross(p1 - p0, p2 - p0));
+  const double side = std::sqrt(4 * area / std::sqrt(3.0));
+  if (!(side > 0)) return false;
+  r = norm(p0 * b[0] + p1 * b[1] + p2 * b[2] - x) / side;
+  return true;
+}
+
 double base_deviation(const TriMesh& input, const BaseDomain& domain) {
   const TriMesh& base = domain.base;
   if (domain.input_param.size() != input.points.size()) return 0.0;
-  // Side of the equilateral triangle of a face's area: sqrt(4·area/√3).
-  std::vector<double> side(base.faces.size());
-  for (size_t f = 0; f < base.faces.size(); ++f) {
-    const Face& F = base.faces[f];
-    const double area = 0.5 * norm(cross(base.points[F[1]] - base.points[F[0]], base.points[F[2]] - base.points[F[0]]));
-    side[f] = std::sqrt(4 * area / std::sqrt(3.0));
-  }
   const std::vector<double> mass = vertex_masses(input);
   double sum = 0, weight = 0;
   for (size_t v = 0; v < input.points.size(); ++v) {
     const BaryPoint& p = domain.input_param[v];
-    if (p.face >= base.faces.size() || !(side[p.face] > 0)) continue;  // a degenerate base face: no scale
+    if (p.face >= base.faces.size()) continue;
     const Face& F = base.faces[p.face];
-    const Vec3 q = base.points[F[0]] * p.b[0] + base.points[F[1]] * p.b[1] + base.points[F[2]] * p.b[2];
-    const double r = norm(q - input.points[v]) / side[p.face];
+    double r = 0;
+    if (!relative_distance(base.points[F[0]], base.points[F[1]], base.points[F[2]], p.b, input.points[v], r))
+      continue;  // a degenerate base face: no scale
     sum += mass[v] * r * r;
     weight += mass[v];
   }

@@ -261,12 +261,10 @@ double level_deviation(const MapsState& st, const TriMesh& local, const std::vec
       weight += mass[v];
       continue;
     }
-    const Vec3& p0 = local.points[a.tri[0]];
-    const Vec3& p1 = local.points[a.tri[1]];
-    const Vec3& p2 = local.points[a.tri[2]];
-    const double side = std::sqrt(4 * (0.5 * norm(cross(p1 - p0, p2 - p0))) / std::sqrt(3.0));
-    if (!(side > 0)) continue;
-    const double r = norm(p0 * a.b[0] + p1 * a.b[1] + p2 * a.b[2] - local.points[v]) / side;
+    double r = 0;
+    if (!relative_distance(local.points[a.tri[0]], local.points[a.tri[1]], local.points[a.tri[2]], a.b.data(),
+                           local.points[v], r))
+      continue;
     sum += mass[v] * r * r;
     weight += mass[v];
   }

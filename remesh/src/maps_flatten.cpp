@@ -10,26 +10,24 @@ namespace maps {
 
 namespace {
 
-// The ring's spoke lengths radius[k] = |ring[k] − centre| and the angles
-// theta[k] between spokes k and k+1, their maximum and sum. False where a
+// The largest spoke and the angles' sum, in spoke order. False where a
 // spoke has no length (no direction, pitfall 6) or the angles sum to nothing.
-bool measure_ring(const Vec3& centre, const std::vector<Vec3>& ring, std::vector<double>& theta,
-                  std::vector<double>& radius, double& rmax, double& total) {
-  const size_t K = ring.size();
-  theta.resize(K);
-  radius.resize(K);
+bool spoke_extent(const std::vector<double>& theta, const std::vector<double>& radius, double& rmax, double& total) {
   rmax = 0;
   total = 0;
-  for (size_t k = 0; k < K; ++k) {
-    const Vec3 e1 = ring[k] - centre, e2 = ring[(k + 1) % K] - centre;
-    radius[k] = norm(e1);
+  for (size_t k = 0; k < radius.size(); ++k) {
     if (!(radius[k] > 0)) return false;
-    // atan2 of |e1×e2| and e1·e2: radians, accurate for small and large angles.
-    theta[k] = std::atan2(norm(cross(e1, e2)), dot(e1, e2));
     rmax = std::max(rmax, radius[k]);
     total += theta[k];
   }
   return total > 0 && std::isfinite(total);
+}
+
+// ring_spokes, then spoke_extent.
+bool measure_ring(const Vec3& centre, const std::vector<Vec3>& ring, std::vector<double>& theta,
+                  std::vector<double>& radius, double& rmax, double& total) {
+  ring_spokes(centre, ring, theta, radius);
+  return spoke_extent(theta, radius, rmax, total);
 }
 
 }  // namespace
@@ -42,7 +40,8 @@ void ring_spokes(const Vec3& centre, const std::vector<Vec3>& ring, std::vector<
   for (size_t k = 0; k < K; ++k) {
     const Vec3 e1 = ring[k] - centre, e2 = ring[(k + 1) % K] - centre;
     radius[k] = norm(e1);
-    theta[k] = std::atan2(norm(cross(e1, e2)), dot(e1, e2));  // as measure_ring
+    // atan2 of |e1×e2| and e1·e2: radians, accurate for small and large angles.
+    theta[k] = std::atan2(norm(cross(e1, e2)), dot(e1, e2));
   }
 }
 
@@ -61,14 +60,8 @@ bool flatten_spokes(const std::vector<double>& theta, const std::vector<double>&
   const size_t K = radius.size();
   z.assign(K, P2{});
   if (K < 3) return false;
-  // measure_ring's maximum and sum, in the same order.
   double rmax = 0, total = 0;
-  for (size_t k = 0; k < K; ++k) {
-    if (!(radius[k] > 0)) return false;
-    rmax = std::max(rmax, radius[k]);
-    total += theta[k];
-  }
-  if (!(total > 0 && std::isfinite(total))) return false;
+  if (!spoke_extent(theta, radius, rmax, total)) return false;
   const double a = 2.0 * M_PI / total;
   if (scaled_angles) scaled_angles->resize(K);
   double phi = 0;
