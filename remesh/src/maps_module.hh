@@ -32,6 +32,7 @@
 #include <functional>
 #include <thread>
 #include <memory>
+#include <mutex>
 #include <vector>
 
 #include "maps_geometry.h"
@@ -211,16 +212,26 @@ class ModMapsT : public OpenMesh::Decimater::ModBaseT<MeshT> {
     }
   };
   // Become a helper of `main` for one heap build: the same state and
-  // priority module, fresh caches (exact memos, so they give the answers
-  // main's would), its own counters, and the charts it accepts recorded in
+  // priority module, its own caches (exact memos, so they give the answers
+  // main's would), fresh counters, and the charts it accepts recorded in
   // main's table (preprocess_collapse reads them there), sized for every
   // half-edge first so that the two threads write disjoint entries only.
+  // The helper stays main's follower between builds: main's collapses
+  // drop the helper's memos as they drop its own (preprocess_collapse,
+  // postprocess_collapse, forget), so the helper keeps what nothing changed
+  // from one heap build to the next, as main does.
   void help(ModMapsT& main) {
     state_ = main.state_;
     prio_ = main.prio_;
     if (main.chart_of_.size() < size_t(Base::mesh().n_halfedges())) main.chart_of_.resize(Base::mesh().n_halfedges(), -1);
     shared_charts_ = &main.chart_of_;
     own_tally_ = std::make_unique<Tally>();
+    main.follower_ = this;
+    round_.v0 = typename MeshT::VertexHandle();
+    round_.seen.clear();
+  }
+  void unfollow(ModMapsT& main) {
+    if (main.follower_ == this) main.follower_ = nullptr;
   }
   void add_tally() const {
     if (own_tally_) own_tally_->add_to(*state_);
@@ -237,6 +248,7 @@ class ModMapsT : public OpenMesh::Decimater::ModBaseT<MeshT> {
     std::fill(chart_of_.begin(), chart_of_.end(), int8_t(-1));
     round_.v0 = typename MeshT::VertexHandle();
     round_.seen.clear();
+    if (follower_) follower_->forget();
   }
   // MapsDecimater::judge: decimater_legal for v0's outgoing half-edges in
   // circulation order (asked_buffer()), valid until set_asked(v0, nullptr);
@@ -299,8 +311,10 @@ class ModMapsT : public OpenMesh::Decimater::ModBaseT<MeshT> {
     else if (state_->repair_rounds > 0) relocate_checked(ci);  // false only for a stale answer; keep going
     else relocate_all(ci);
     for (size_t k = 0; k < K; ++k) state_->carried[faces_[k]].clear(), state_->face_mass[faces_[k]] = 0;
-    for (int f : faces_)
+    for (int f : faces_) {
       if (size_t(f) < straddle_ok_.size()) straddle_ok_[size_t(f)] = 0;
+      if (follower_ && size_t(f) < follower_->straddle_ok_.size()) follower_->straddle_ok_[size_t(f)] = 0;
+    }
   }
 
   void postprocess_collapse(const CollapseInfo& /*ci*/) override {
@@ -318,11 +332,12 @@ class ModMapsT : public OpenMesh::Decimater::ModBaseT<MeshT> {
       if (hits != 3) ++state_->inconsistent;
     }
     for (const Pending& q : pending_) {
-      if (!tfaces_ok_.empty())
-        for (uint32_t j = state_->tri_begin[q.vertex]; j < state_->tri_begin[q.vertex + 1]; ++j) {
-          tfaces_ok_[state_->tri_list[j]] = 0;
-          treassigned_[state_->tri_list[j]] = uint32_t(state_->collapses + 1);
-        }
+      for (ModMapsT* mod : {this, follower_})
+        if (mod && !mod->tfaces_ok_.empty())
+          for (uint32_t j = state_->tri_begin[q.vertex]; j < state_->tri_begin[q.vertex + 1]; ++j) {
+            mod->tfaces_ok_[state_->tri_list[j]] = 0;
+            mod->treassigned_[state_->tri_list[j]] = uint32_t(state_->collapses + 1);
+          }
       state_->assign[q.vertex] = q.a;
       state_->carried[q.face].push_back(q.vertex);
       state_->face_mass[q.face] += state_->mass[q.vertex];
@@ -1030,14 +1045,19 @@ class ModMapsT : public OpenMesh::Decimater::ModBaseT<MeshT> {
   // position of its centre gathered_v0_): from the spokes kept for the last
   // centre if its ring is the same cycle (rotated to start at ring_[0];
   // each spoke is a function of the positions of the centre and two
-  // neighbours, which never move), else measured and kept.
+  // neighbours, which never move), else measured and kept. The whole
+  // cycle is compared: the same centre can come back with another ring of
+  // the same size after collapses (a helper kept from one heap build to the
+  // next sees main's). With chart_memo 2 kept spokes are checked against
+  // fresh ones (a mismatch counts as inconsistent).
   void star_spokes(const Vec3& p0) {
     const size_t K = ring_.size();
     size_t off = 0;
     bool kept = gathered_v0_ == spoke_v0_ && spoke_ring_.size() == K;
     if (kept) {
       while (off < K && spoke_ring_[off] != ring_[0]) ++off;
-      for (size_t k = 0; k < K && (kept = off < K); ++k)
+      kept = off < K;
+      for (size_t k = 0; k < K && kept; ++k)
         if (spoke_ring_[(off + k) % K] != ring_[k]) kept = false;
     }
     if (!kept) {
@@ -1048,6 +1068,16 @@ class ModMapsT : public OpenMesh::Decimater::ModBaseT<MeshT> {
     }
     theta_.resize(K);
     radius_.resize(K);
+    if (kept && state_->chart_memo == 2) {  // kept: check against spokes measured afresh
+      ring_spokes(p0, pos_, theta_, radius_);
+      for (size_t k = 0; k < K; ++k) {
+        const size_t j = off + k < K ? off + k : off + k - K;
+        if (!(theta_[k] == spoke_theta_[j] && radius_[k] == spoke_radius_[j])) {
+          ++tally().inconsistent;
+          break;
+        }
+      }
+    }
     for (size_t k = 0; k < K; ++k) {
       const size_t j = off + k < K ? off + k : off + k - K;
       theta_[k] = spoke_theta_[j];
@@ -1343,6 +1373,7 @@ class ModMapsT : public OpenMesh::Decimater::ModBaseT<MeshT> {
   const std::vector<char>* asked_ = nullptr;
   typename MeshT::VertexHandle asked_v0_;
   std::vector<int8_t>* shared_charts_ = nullptr;  // help(): main's chart_of_
+  ModMapsT* follower_ = nullptr;                  // help(): the helper whose memos main's collapses drop
   std::unique_ptr<Tally> own_tally_;              // help(): this helper's counts
   // Where legal() counts: a helper's own tally, else MapsState.
   struct TallyRef {
@@ -1486,6 +1517,7 @@ class MapsDecimater : public OpenMesh::Decimater::BaseDecimaterT<MapsMesh> {
     mesh_.add_property(heap_position_);
   }
   ~MapsDecimater() override {
+    if (helper_ && maps_) helper_->unfollow(*maps_);
     mesh_.remove_property(target_);
     mesh_.remove_property(priority_);
     mesh_.remove_property(heap_position_);
@@ -1608,12 +1640,23 @@ class MapsDecimater : public OpenMesh::Decimater::BaseDecimaterT<MapsMesh> {
     }
     std::vector<HalfedgeHandle> target(nv);
     std::vector<float> best(nv, FLT_MAX);
-    ModMapsT<Mesh> helper(mesh_);
+    if (!helper_) helper_ = std::make_unique<ModMapsT<Mesh>>(mesh_);
+    ModMapsT<Mesh>& helper = *helper_;
     helper.help(*maps_);
     OpenMesh::Decimater::ModBaseT<Mesh>* prio = maps_->priority_module();
-    std::atomic<size_t> next{0};
+    // Blocks from the front for this thread, from the back for the helper,
+    // until they meet: each keeps judging about the same vertices from one
+    // build to the next, where its memos are.
+    std::mutex take;
+    size_t front = 0, back = (nv + kBlock - 1) / kBlock;
+    auto next_block = [&](bool helping, size_t& b) {
+      std::lock_guard<std::mutex> lock(take);
+      if (front == back) return false;
+      b = helping ? --back : front++;
+      return true;
+    };
     auto run = [&](bool helping) {
-      for (size_t b; (b = next.fetch_add(1)) * kBlock < nv;)
+      for (size_t b; next_block(helping, b);)
         for (size_t i = b * kBlock; i < std::min(nv, (b + 1) * kBlock); ++i) {
           const VertexHandle v{int(i)};
           if (mesh_.status(v).deleted()) continue;
@@ -1665,6 +1708,7 @@ class MapsDecimater : public OpenMesh::Decimater::BaseDecimaterT<MapsMesh> {
   bool recheck_ = false;
   ModMapsT<Mesh>* maps_ = nullptr;  // set_parallel
   int threads_ = 1;
+  std::unique_ptr<ModMapsT<Mesh>> helper_;  // build_heap's, kept from one build to the next
   Heap* heap_ = nullptr;
   OpenMesh::VPropHandleT<HalfedgeHandle> target_;
   OpenMesh::VPropHandleT<float> priority_;
