@@ -5,11 +5,14 @@
 # must not depend on how they interleave; the tests compare 1 thread with 2
 # and check the bases reached.
 #
-# Why: session 18's bbd4c4b (a helper module kept from one heap build to the
-# next) made "one step beyond the loosest thresholds after a stall reaches
-# the request" give 9 base vertices instead of 8 in 12 of 50 pinned runs of
-# the ASan build, and in none of 40 unpinned runs on an idle machine; CI
-# caught it once. Pinned, such a dependence shows in a few runs.
+# Why: in session 18 a memo that was not exact (ModMapsT::star_spokes
+# compared only the last neighbour of a kept ring) went stale in the helper
+# module kept from one heap build to the next, and which vertex the helper
+# had judged last depended on the interleaving: "one step beyond the loosest
+# thresholds after a stall reaches the request" gave 9 base vertices instead
+# of 8 in 12 of 50 pinned runs of the ASan build, and in none of 40 unpinned
+# runs on an idle machine; CI caught it once. Pinned, such a fault shows in a
+# few runs.
 #
 # usage: tools/stress-threads.sh BUILD_DIR [REPEATS]
 #   BUILD_DIR  a build with tests/test_base_domain (CI: build-asan)
