@@ -1068,25 +1068,20 @@ class ModMapsT : public OpenMesh::Decimater::ModBaseT<MeshT> {
     }
     theta_.resize(K);
     radius_.resize(K);
-    if (kept && state_->chart_memo == 2) {  // kept: check against spokes measured afresh
-      ring_spokes(p0, pos_, theta_, radius_);
-      for (size_t k = 0; k < K; ++k) {
-        const size_t j = off + k < K ? off + k : off + k - K;
-        if (!(theta_[k] == spoke_theta_[j] && radius_[k] == spoke_radius_[j])) {
-          ++tally().inconsistent;
-          break;
-        }
-      }
-    }
     for (size_t k = 0; k < K; ++k) {
       const size_t j = off + k < K ? off + k : off + k - K;
       theta_[k] = spoke_theta_[j];
       radius_[k] = spoke_radius_[j];
     }
+    if (kept && state_->chart_memo == 2) {  // kept: check against spokes measured afresh
+      ring_spokes(p0, pos_, fresh_theta_, fresh_radius_);
+      if (fresh_theta_ != theta_ || fresh_radius_ != radius_) ++tally().inconsistent;
+    }
   }
   int gathered_v0_ = -1, spoke_v0_ = -1;  // gather(): the star's centre; star_spokes(): the centre kept
   std::vector<int> spoke_ring_;
   std::vector<double> spoke_theta_, spoke_radius_, theta_, radius_;
+  std::vector<double> fresh_theta_, fresh_radius_;  // star_spokes with chart_memo 2: the check's
   // Whether the fan from z_0 over z_ (the new faces after the collapse, in
   // the chart) is counter-clockwise, beyond fan_epsilon of the chart's size.
   bool fan_from_z0_valid() const {
