@@ -351,6 +351,21 @@ EOF
   with |Σθ − 2π| (25 % near 2π, 83 % below 0.7·2π, 97 % above 1.5·2π). `--lag-relax 3` and
   `--fan-chart-after-stall` (off by default) take femur 108 → 86 and camel 72 → 63 base vertices,
   but the cluster still holds 35 of them and femur's remesh gets worse (4 levels 6.48e-4 → 8.59e-4).
+- **The coarse-level normal** (spec/03-predictor-transform.md §4 and §7, session 20; measured with
+  the rule switched in the codec for the remesher, encoder and decoder alike, `nmc remesh`, 4
+  levels; non-normal % / flipped faces / intersecting pairs, face pair = the spec's rule): the unit
+  normals of the two end vertices' rings, averaged, give more non-normal vertices on 5 of 8 meshes
+  (camel 4.19 → 4.34 %, armadillo 2.03 → 2.17 %; fewer on femur 10.12 → 9.43 %, fandisk, elephant);
+  their area-weighted sum more on 7 of 8 (camel 4.74 %). A blend, the two unit vertex normals
+  plus twice the unit face-pair normal, gives fewer on 6 of 8 (fandisk 1.86 → 1.41 %, elephant
+  2.65 → 2.24 %, femur 9.80 %; more on bunny00 0.59 → 0.67 % and knot1 0.38 → 0.40 %), and
+  elephant 18 / 40 → 6 / 0, fandisk 2 / 0 → 0 / 0, but femur 124 / 293 → 128 / 214 and camel
+  33 / 278 → 34 / 297; at 5 levels fewer non-normal on 5 of 8, elephant 163 / 1068 → 108 / 1023
+  (RMS÷diag 1.23e-4 → 1.04e-4), homer 59 / 331 → 30 / 142, but camel 129 / 1743 → 193 / 2147
+  (RMS 1.02e-4 → 1.14e-4) and armadillo 35 / 140 → 40 / 217. The weight does not order them
+  (face weight 1 / 2 / 4: flipped elephant 11 / 6 / 11, homer 3 / 3 / 8, fandisk 0 / 0 / 2): the
+  flips respond to any perturbation of the lines, not to a better normal. Not adopted; a rule
+  that did better would need a new `Normal_Id` (spec/01), since the decoder's frames change.
 EOF
 } > "$OUT.tmp"
 mv "$OUT.tmp" "$OUT"
