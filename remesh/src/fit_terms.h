@@ -10,20 +10,22 @@
 
 namespace nmc::detail {
 
-// Sample points of an output face (barycentrics), each standing for an equal
-// share of it: the centroid alone. The finest faces are smaller than the
-// input's wherever the fit matters, and the input-to-output term samples
-// every input vertex and centroid, so more points a face buy nothing.
-// Measured (session 20) against the centroid and one point towards each
-// corner, 1 outer iteration: nmc remesh RMS÷diag lower on all 16 development
-// mesh/level pairs (bunny00 4 levels 8.20e-5 -> 7.72e-5, camel 5 levels
-// 8.83e-5 -> 8.67e-5), Hausdorff never higher, flipped faces and
-// intersecting pairs within ±4 (armadillo 5 levels 34 -> 37 flipped, 140 ->
-// 136 pairs); nmc bench knot1, femur, elephant, camel: floors +0.05 to +0.13
-// dB, BD-rate vs draco-cl7 within 0.1 point (knot1 -55.9 -> -55.8 %,
-// elephant -37.6 -> -37.7 %), encode CPU 5-12 % lower; the fit on bear_loop
-// at 5 levels 2.7 -> 2.2 s wall.
-constexpr std::array<std::array<double, 3>, 1> kFitFaceSamples = {{{1.0 / 3, 1.0 / 3, 1.0 / 3}}};
+// Sample points of an output face (barycentrics): its centroid and one point
+// towards each corner, each standing for a quarter of the face. The centroid
+// alone was measured (session 20): nmc remesh --finest-fit RMS÷diag lower on
+// all 16 development mesh/level pairs (1-6 %) and the fit on bear_loop at 5
+// levels 4.3 -> 3.3 s, but the coder lost at high rates: full nmc bench,
+// homer (5 levels) 15.37 -> 17.21 bpv at 75 dB, no longer smaller than
+// draco-cl7 from 74.5 dB (5 -> 4 of 8 meshes smaller from 50 to 75 dB),
+// though the average BD-rate went -60.7 -> -60.9 %. A centroid does not see
+// offsets that cancel over a face's corners, so only the Tikhonov term and
+// the input samples hold those patterns down, and they cost the finest
+// coefficients bits (presumably; not traced). The three corner-ward points
+// without the centroid (same benchmark, draco-cl7 only): average -60.8 %,
+// homer 15.40 bpv at 75 dB, floors 0.03-0.15 dB lower on every mesh, encode
+// CPU 2-4 % lower: not worth a change either.
+constexpr std::array<std::array<double, 3>, 4> kFitFaceSamples = {{
+    {1.0 / 3, 1.0 / 3, 1.0 / 3}, {4.0 / 6, 1.0 / 6, 1.0 / 6}, {1.0 / 6, 4.0 / 6, 1.0 / 6}, {1.0 / 6, 1.0 / 6, 4.0 / 6}}};
 
 // A face must keep cos(60°) of its pre-fit orientation.
 constexpr double kFitMinTurnCos = 0.5;

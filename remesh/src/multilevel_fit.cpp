@@ -17,10 +17,9 @@
 // faces against the input, new self-intersections) are described in
 // finest_fit.cpp.
 //
-// Cost (bear_loop, 5 levels, 448k finest faces): about 2.4M closest-point
-// queries (a face's centroid and the input's vertices and centroids per
-// iteration, one per face for the guards) and the output's tree, most of the
-// time. Nothing is
+// Cost (bear_loop, 5 levels, 448k finest faces): about 5M closest-point
+// queries (4 samples a face and the input's vertices and centroids per
+// iteration, one per face for the guards), most of the time. Nothing is
 // looked up twice for the same point, the normal equations are summed
 // column by column (fit_normal_equations.h) and the intersection guard tests
 // the whole mesh once (fit_new_intersections.h), with Eigen's and the whole

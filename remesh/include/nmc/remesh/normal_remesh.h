@@ -41,14 +41,9 @@ struct FinestFitOptions {
   // -> 2.70e-5, fandisk 4.35e-4 -> 3.67e-4, camel 2.39e-4 -> 2.10e-4, femur
   // 3.37e-4 -> 3.08e-4); Hausdorff, flipped faces and intersecting pairs
   // never higher (5 levels fandisk 32 -> 7 pairs, camel 1479 -> 1397, femur
-  // flips 563 -> 556). Cost on bear_loop at 5 levels (448k finest faces,
-  // one sample a face since session 20, fit_terms.h): 3.3 s wall on 2
-  // threads near idle (1 outer iteration 2.2 s), against issue 4's 10 s for
-  // the whole 5-level remesh, which takes 8.9 s without it. Session 20, the
-  // dev set at 4 / 5 levels against off (nmc remesh --finest-fit
-  // --fit-iterations 1): RMS÷diag 8-31 % lower, knot1 4 levels 2.07e-4 ->
-  // 1.66e-4 and camel 5 levels 1.02e-4 -> 8.67e-5 (under issue 4's 2e-4 and
-  // 1e-4), bear_loop 8.9 -> 11.2 s.
+  // flips 563 -> 556). Cost: about 5M closest-point queries on bear_loop at 5
+  // levels (448k finest faces): 6.3 s CPU, 4.8 s wall on 2 threads (load 3.5;
+  // was 11 s CPU), against issue 4's 10 s for the whole 5-level remesh.
   bool enabled = false;
   // Tikhonov weight on the offsets, relative to each vertex's own data term
   // (the diagonal of the normal equations). Measured at 4 levels (nmc remesh):
