@@ -442,7 +442,16 @@ struct BaseDomainOptions {
   // set flips 3 -> 0 (armadillo 1 -> 0, elephant 2 -> 0), but crossings
   // femur 0 -> 18, camel 0 -> 6, armadillo 0 -> 3, base femur 110 -> 114,
   // camel 71 -> 79, armadillo CPU 6.8 -> 11 s. Off until those crossings
-  // are understood.
+  // are understood. Session 20 (bench_base_domain --recheck, automatic
+  // request): crossings femur 18, armadillo 3, the other six 0; all of
+  // femur's in input triangles whose corners lie in two or three base faces
+  // around one base vertex. With BaseCharts::ray_chart's angles scaled to sum
+  // to 2π (tried, not kept) femur 11, armadillo 0 (base 104 -> 190), and the
+  // 11 all on one curve (84-85) that wanders through the stars of two base
+  // vertices; without recheck that chart changes no development base. Worth
+  // fixing: most of the simplification's time is heap builds (bear_loop 4.0
+  // of 4.4 s), which a legality asked only when a vertex leaves the heap,
+  // as recheck does, would mostly skip.
   bool recheck = false;
   // Threads for the simplification's heap builds (2 at most are used); the
   // base does not depend on it.
