@@ -117,6 +117,23 @@ TEST_CASE("remesh --base-max-deviation reaches the automatic base size") {
   CHECK(!nmc::test::exists(dir.file("bad.obj")));
 }
 
+// An output name nmc cannot write is refused before any work: with an input
+// that does not exist either, the message names the output, and nothing is
+// left behind. The same for nmc decode.
+TEST_CASE("remesh and decode refuse an unwritable output name before reading the input") {
+  TempDir dir("nmc-cli-outname");
+  for (const std::string& cmd : {std::string("remesh"), std::string("decode")}) {
+    const std::string out = dir.file("out.nmm");
+    const nmc::test::RunResult r =
+        nmc::test::run_program(dir, NMC_EXE, cmd + " '" + dir.file("missing.off") + "' '" + out + "'");
+    INFO(cmd << ": " << r.err);
+    CHECK(r.exit_code != 0);
+    CHECK(r.err.find("cannot write meshes with extension 'nmm'") != std::string::npos);
+    CHECK(r.err.find("missing.off") == std::string::npos);
+    CHECK(!nmc::test::exists(out));
+  }
+}
+
 // --untangle-after-stall reaches the base simplification: a bumpy sphere that
 // stalls above its request of 12 base vertices without it reaches 12 with it
 // (the invariants of that base are checked in test_base_domain).

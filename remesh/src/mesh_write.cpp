@@ -91,11 +91,17 @@ class TextWriter {
 
 }  // namespace
 
-Status write_mesh(const std::string& path, const TriMesh& mesh) {
+Status check_mesh_output_path(const std::string& path) {
   const std::string ext = detail::lower_extension(path);
   if (ext != "obj" && ext != "off" && ext != "ply")
     return NMC_FAILURE(kInvalidArgument, "%s: cannot write meshes with extension '%s' (expected .obj, .off or .ply)",
                        path.c_str(), ext.c_str());
+  return Status::ok();
+}
+
+Status write_mesh(const std::string& path, const TriMesh& mesh) {
+  NMC_RETURN_IF_ERROR(check_mesh_output_path(path));
+  const std::string ext = detail::lower_extension(path);
   for (size_t f = 0; f < mesh.faces.size(); ++f)
     for (uint32_t v : mesh.faces[f])
       if (v >= mesh.points.size())

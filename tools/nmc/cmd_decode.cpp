@@ -38,6 +38,7 @@ void add_decode_command(CLI::App& root, Commands& commands) {
   app->add_flag("--salvage", a->salvage, "on a corrupt chunk, keep what was verified before it");
   app->add_option("--report", a->report, "write a JSON report");
   commands.push_back({app, [a] {
+    check(check_mesh_output_path(a->out), a->out);  // before reading, not after
     DecoderOptions options;
     options.force_level = a->level;
     options.max_output_faces = a->max_faces;

@@ -70,6 +70,7 @@ std::string without_extension(const std::string& path) {
 
 int run_remesh(RemeshArgs& args) {
   auto t0 = std::chrono::steady_clock::now();
+  check(check_mesh_output_path(args.out), args.out);  // before the work, not after it
   const TriMesh input = value_or_throw(read_mesh(args.in), args.in);
   SurfaceTopology topo;
   check(validate_closed_manifold(input, &topo), args.in);

@@ -48,6 +48,10 @@ StatusOr<TriMesh> read_mesh(const std::string& path, MeshCleanReport* report = n
 // directly; callers wanting atomicity write to a temporary name and rename.
 Status write_mesh(const std::string& path, const TriMesh& mesh);
 
+// kInvalidArgument unless write_mesh can write `path`'s extension: for
+// commands to refuse a bad output name before their work, not after it.
+Status check_mesh_output_path(const std::string& path);
+
 // Checks that the mesh is a closed, consistently oriented 2-manifold (several
 // components allowed), working on the index lists directly. The first problem
 // found is returned as kCorrupt with one of these messages:
