@@ -6,7 +6,7 @@
 //
 //   bench_base_domain [--base N] [--dot D] [--quality Q] [--no-flip-check] [--no-relax]
 //                     [--area-weight W] [--area-power P] [--area-cap C] [--repair ROUNDS] [--recheck|--no-recheck]
-//                     [--id-ties|--no-id-ties] [--narrow] [--retry-charts N]
+//                     [--id-ties|--no-id-ties] [--narrow] [--retry-charts N] [--lazy|--no-lazy]
 //                     [--refuse-base-flips] [--[no-]pass-unchartable] [--[no-]untangle] [--[no-]relax-folds] [--threads T]
 //                     [--stall-flips] [--stall-flip-gain G] [--lag-relax L] [--fan-chart] [--harmonic-fan-chart]
 //                     [--weighted-chart] [--keep-spike DEG]
@@ -106,6 +106,8 @@ int main(int argc, char** argv) {
     else if (a == "--area-cap" && i + 1 < argc) g_opt.area_cap = std::strtod(argv[++i], nullptr);
     else if (a == "--repair" && i + 1 < argc) g_opt.flip_repair_rounds = std::atoi(argv[++i]);
     else if (a == "--recheck") g_opt.recheck = true;
+    else if (a == "--lazy") g_opt.lazy_legality = true;
+    else if (a == "--no-lazy") g_opt.lazy_legality = false;
     else if (a == "--id-ties") g_opt.id_ties = true;
     else if (a == "--no-id-ties") g_opt.id_ties = false;
     else if (a == "--narrow") g_opt.wide_flip_check = false;

@@ -379,6 +379,9 @@ TEST_CASE("base faces carry comparable surface area where curvature is uneven", 
   BaseDomainOptions opt;
   opt.base_vertices = 60;
   opt.area_cap = 2;
+  // Measured with the eager heap: with lazy legality the run stalls more
+  // often, each stall loosens the cap (area_cap_relax), and the ratio is 3.02.
+  opt.lazy_legality = false;
   auto r = build_base_domain(dome, opt);
   REQUIRE(r.is_ok());
   std::vector<double> areas = base_face_surface_areas(dome, *r);
@@ -473,11 +476,15 @@ TEST_CASE("the automatic base grows until it is close to the input", "[base_doma
   const TriMesh mesh = test::genus_slab(3);
   BaseDomainOptions formula;
   formula.automatic_max_deviation = 0;
+  // The eager heap: with lazy legality the formula's base is already within
+  // the bound on this shape (deviation 0.092), so nothing would grow.
+  formula.lazy_legality = false;
   auto fixed = build_base_domain(mesh, formula);
   REQUIRE(fixed.is_ok());
   CHECK(fixed->base.points.size() == 48);
   CHECK(fixed->target_vertices == 48);
   BaseDomainOptions o;
+  o.lazy_legality = false;
   o.automatic_max_deviation = 0.15;
   o.automatic_min_input_per_base = 10;  // up to 108 base vertices
   REQUIRE(fixed->deviation > o.automatic_max_deviation);  // the formula's base is too far
@@ -507,6 +514,7 @@ TEST_CASE("the automatic base grows until it is close to the input", "[base_doma
   }
   // The same base as a request of that size (a stop of the one run).
   BaseDomainOptions exact;
+  exact.lazy_legality = false;
   exact.base_vertices = grown->base.points.size();
   auto requested = build_base_domain(mesh, exact);
   REQUIRE(requested.is_ok());
@@ -583,6 +591,9 @@ TEST_CASE("other charts let a stalled simplification go on without flips", "[bas
   for (const Case& k : cases) {
     BaseDomainOptions opt;
     opt.base_vertices = k.request;
+    // The eager heap, where the torus stalls at 12; lazy legality reaches
+    // 11 without other charts.
+    opt.lazy_legality = false;
     opt.retry_charts = 0;
     auto before = build_base_domain(k.mesh, opt);
     opt.retry_charts = 4;  // every radius power
@@ -947,20 +958,61 @@ std::vector<SimplificationCase> simplification_cases() {
 // (torus, retry_charts, whose choices the helper records for the collapse)
 // or has two components.
 TEST_CASE("the simplification gives the same base on one thread or two", "[base_domain]") {
-  for (const SimplificationCase& k : simplification_cases()) {
+  for (const SimplificationCase& k : simplification_cases())
+    for (bool lazy : {false, true}) {  // the eager heap builds are the ones judged on two threads
+      INFO(k.name << (lazy ? ", lazy legality" : ", eager heap"));
+      BaseDomainOptions opt;
+      opt.base_vertices = k.request;
+      opt.retry_charts = k.retry_charts;
+      opt.lazy_legality = lazy;
+      opt.threads = 1;
+      auto one = build_base_domain(k.mesh, opt);
+      opt.threads = 2;
+      auto two = build_base_domain(k.mesh, opt);
+      REQUIRE(one.is_ok());
+      REQUIRE(two.is_ok());
+      CHECK(one->base.points.size() < k.mesh.points.size() / 10);  // it simplified
+      check_same_domain(*one, *two);
+    }
+}
+
+// BaseDomainOptions::lazy_legality with its checks (clean_fallback): where
+// the lazy run stalls the eager one is built too and the smaller base that
+// passes check_parameterization is kept, so the base is never larger than a
+// clean run of either kind alone, and every invariant holds. The bumpy
+// sphere with refuse_base_flips stalls lazily (29 for 12) and not eagerly.
+TEST_CASE("lazy legality keeps the smaller checked base of the lazy and the eager run", "[base_domain]") {
+  std::vector<std::pair<SimplificationCase, bool>> cases;  // bool: refuse_base_flips
+  for (SimplificationCase& k : simplification_cases()) cases.emplace_back(std::move(k), false);
+  cases.emplace_back(SimplificationCase{test::bumpy_sphere(5, 0.25, 12.0), 12, 0, "bumpy_sphere(5), base flips"}, true);
+  size_t gained = 0;
+  for (const auto& [k, base_flips] : cases) {
     INFO(k.name);
     BaseDomainOptions opt;
     opt.base_vertices = k.request;
     opt.retry_charts = k.retry_charts;
-    opt.threads = 1;
-    auto one = build_base_domain(k.mesh, opt);
-    opt.threads = 2;
-    auto two = build_base_domain(k.mesh, opt);
-    REQUIRE(one.is_ok());
-    REQUIRE(two.is_ok());
-    CHECK(one->base.points.size() < k.mesh.points.size() / 10);  // it simplified
-    check_same_domain(*one, *two);
+    opt.refuse_base_flips = base_flips;
+    auto settled = build_base_domain(k.mesh, opt);
+    REQUIRE(settled.is_ok());
+    const ParamCheck c = check_parameterization(k.mesh, *settled);
+    check_param_invariants(c, *settled);
+    opt.clean_fallback = 0;  // the runs as they are
+    size_t smallest_clean = SIZE_MAX, lazy_size = 0;
+    for (bool lazy : {true, false}) {
+      opt.lazy_legality = lazy;
+      auto alone = build_base_domain(k.mesh, opt);
+      REQUIRE(alone.is_ok());
+      const ParamCheck a = check_parameterization(k.mesh, *alone);
+      const bool clean = !a.flipped_triangles && !a.crossing_curves && !a.vertices_outside && !alone->curve_failures;
+      std::printf("%-28s request %zu: %s base %zu%s\n", k.name, k.request, lazy ? "lazy " : "eager",
+                  alone->base.points.size(), clean ? "" : " (fails the check)");
+      if (clean) smallest_clean = std::min(smallest_clean, alone->base.points.size());
+      if (lazy) lazy_size = alone->base.points.size();
+    }
+    CHECK(settled->base.points.size() <= smallest_clean);
+    if (lazy_size > settled->base.points.size()) gained += lazy_size - settled->base.points.size();
   }
+  CHECK(gained > 0);  // the eager run was needed somewhere
 }
 
 // The flip check keeps rule-3 charts of unmoved triangles around vertices

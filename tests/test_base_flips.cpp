@@ -37,6 +37,7 @@ size_t check_flips(const TriMesh& mesh, size_t request, const char* name) {
   REQUIRE(r.is_ok());
   BaseDomain d = std::move(*r);
   const ParamCheck before = check_parameterization(mesh, d);
+  const size_t empty_before = test::empty_base_faces(d);
   const std::vector<double> q_before = sorted_base_qualities(d.base);
   const std::vector<Face> faces_before = d.base.faces;
   BaseFlipOptions fo;
@@ -49,7 +50,7 @@ size_t check_flips(const TriMesh& mesh, size_t request, const char* name) {
               st.min_quality_after, before.flipped_triangles, after.flipped_triangles, before.crossing_curves,
               after.crossing_curves);
   INFO(name);
-  test::check_base_pass_kept_domain(mesh, d, before, after);
+  test::check_base_pass_kept_domain(mesh, d, before, after, empty_before);
   // Topology kept.
   CHECK(after.base_euler == before.base_euler);
   CHECK(euler(d.base) == euler(mesh));

@@ -31,6 +31,7 @@ size_t check_relocation(const TriMesh& mesh, size_t request, const char* name) {
   BaseDomain d = std::move(*r);
   REQUIRE(improve_base_shape(mesh, d, BaseFlipOptions()).is_ok());
   const ParamCheck before = check_parameterization(mesh, d);
+  const size_t empty_before = test::empty_base_faces(d);
   const std::vector<double> q_before = sorted_base_qualities(d.base);
   const std::vector<Face> faces_before = d.base.faces;
   const std::vector<Vec3> points_before = d.base.points;
@@ -44,7 +45,7 @@ size_t check_relocation(const TriMesh& mesh, size_t request, const char* name) {
               sorted_base_qualities(d.base).front(), before.flipped_triangles, after.flipped_triangles,
               before.crossing_curves, after.crossing_curves);
   INFO(name);
-  test::check_base_pass_kept_domain(mesh, d, before, after);
+  test::check_base_pass_kept_domain(mesh, d, before, after, empty_before);
   // The faces are kept; base vertices are input vertices and both maps agree.
   CHECK(d.base.faces == faces_before);
   size_t moved = 0;

@@ -57,6 +57,7 @@ double max_over_median(std::vector<double> w) {
 BaseSplitStats check_split(const TriMesh& mesh, BaseDomain& d, const BaseSplitOptions& o, const char* name) {
   const BaseDomain old = d;
   const ParamCheck before = check_parameterization(mesh, d);
+  const size_t empty_before = test::empty_base_faces(d);
   BaseSplitStats st;
   REQUIRE(split_base_edges(mesh, d, o, &st).is_ok());
   const ParamCheck after = check_parameterization(mesh, d);
@@ -64,7 +65,7 @@ BaseSplitStats check_split(const TriMesh& mesh, BaseDomain& d, const BaseSplitOp
               old.base.points.size(), d.base.points.size(), st.splits, st.refused_by_check, st.rounds,
               st.ratio_before, st.ratio_after, before.flipped_triangles, after.flipped_triangles);
   INFO(name);
-  test::check_base_pass_kept_domain(mesh, d, before, after);
+  test::check_base_pass_kept_domain(mesh, d, before, after, empty_before);
   CHECK(after.base_euler == before.base_euler);
   CHECK(euler(d.base) == euler(mesh));
   const Status ok = validate_closed_manifold(d.base);

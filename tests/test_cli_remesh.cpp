@@ -134,6 +134,20 @@ TEST_CASE("remesh and decode refuse an unwritable output name before reading the
   }
 }
 
+// --eager-heap reaches the base simplification: the report says so, and the
+// base differs from the lazy heap's on a shape where the two runs part.
+TEST_CASE("remesh --eager-heap reaches the base simplification") {
+  TempDir dir("nmc-cli-eager");
+  const std::string in = dir.file("two.off");
+  REQUIRE(write_mesh(in, nmc::test::two_components(4)).is_ok());
+  const nlohmann::json lazy = remesh(dir, in, dir.file("lazy.obj"), "--base-max-deviation 0");
+  const nlohmann::json eager = remesh(dir, in, dir.file("eager.obj"), "--base-max-deviation 0 --eager-heap");
+  CHECK(lazy["options"]["eager_heap"] == false);
+  CHECK(eager["options"]["eager_heap"] == true);
+  CHECK(lazy["base_vertices"] == eager["base_vertices"]);  // the request is met either way
+  CHECK(nmc::test::slurp(dir.file("lazy.obj")) != nmc::test::slurp(dir.file("eager.obj")));
+}
+
 // --untangle-after-stall reaches the base simplification: a bumpy sphere that
 // stalls above its request of 12 base vertices without it reaches 12 with it
 // (the invariants of that base are checked in test_base_domain).

@@ -402,6 +402,7 @@ TEST_CASE("over a folded parameterization every remesh vertex stays on the input
     NormalRemeshOptions opt;
     opt.levels = 3;
     opt.base_bits = 0;
+    opt.finest_fit.enabled = false;  // the fit moves finest vertices off the input on purpose
     opt.net.resolve_folded = resolve;
     opt.net.reposition = opt.net.smooth_curves = opt.floater = resolve;
     auto r = remesh_normal(s.input, s.domain, opt);
@@ -434,6 +435,7 @@ TEST_CASE("closest_midpoint keeps fallback vertices near their edges over a stre
   NormalRemeshOptions opt;
   opt.levels = 3;
   opt.base_bits = 0;
+  opt.finest_fit.enabled = false;  // the fit moves finest vertices off the input on purpose
   opt.net.reposition = opt.net.smooth_curves = opt.floater = false;
   opt.kappa = {0.0};
   // Σ |x - (a + c)/2| / |a - c| over the non-normal vertices x made on edges {a, c}.
@@ -527,6 +529,7 @@ static NormalRemeshOptions over_raw_domain_options() {
   opt.base_bits = 0;
   opt.net.reposition = opt.net.smooth_curves = opt.floater = false;
   opt.finest_untangle.sweeps = 0;  // the finest-level options below are compared without it
+  opt.finest_fit.enabled = false;  // and without the fit, which moves finest vertices off the input
   return opt;
 }
 

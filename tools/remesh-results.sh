@@ -167,6 +167,54 @@ vertices 48 → 72, triceratops 2832 → 225, rotor_small 2400 → 222 base vert
 the formula's base, and the development set's sizes are unchanged.
 EOF
   echo
+  echo "## Lazy legality and the finest fit by default (session 21)"
+  echo
+  cat <<'EOF'
+The simplification asks a collapse's legality only when its vertex leaves the heap, against the
+state then (`BaseDomainOptions::lazy_legality`): each pass's heap is keyed by a lower bound, the
+least quadric priority of the vertex's half-edges, and most vertices are locked by a neighbour's
+collapse before they are reached, so they are never judged (bear_loop: 90k legality tests
+instead of 414k; its simplification 5.7 → 3.3 s wall). The answers are fresh, so a run can stall
+where the eager heap's stale answers let a few more collapses through, or (femur) trace crossing
+curves; a lazy run that stalls, finds no size within the deviation bound or fails the
+parameterization check is built again eagerly (`--eager-heap` forces that) and the better base
+kept: femur 108 and elephant 123 are the eager run's, the others new bases (armadillo 199, knot1
+70, camel 174, homer 157; bunny00 and fandisk the same sizes), every check passing. The finest
+fit (`--finest-fit`, now the default with one outer iteration; `--no-finest-fit`) fits the finest
+level to the input by least squares. bear_loop (55k vertices) to 5 levels: 8.9 s before (session
+20), 6.97 s lazy, 9.74 s lazy with the fit (wall, idle 2-core machine, no `--report`).
+
+Eager heap without the fit (session 20's defaults) → lazy legality → lazy legality with the fit,
+`nmc remesh corpus/M.off o.obj --levels L --report r.json` (machine shared with a benchmark, so
+no seconds):
+
+| mesh, levels | non-normal % | flipped | self-int. pairs | RMS÷diag | Hausdorff÷diag |
+|---|---|---|---|---|---|
+| bunny00 4 | 0.59 → 1.03 → 1.03 | 0 → 16 → 15 | 0 → 56 → 54 | 1.11e-04 → 1.20e-04 → 8.89e-05 | 2.34e-03 → 1.61e-03 → 1.42e-03 |
+| armadillo 4 | 2.03 → 1.60 → 1.60 | 12 → 9 → 9 | 25 → 17 → 17 | 5.67e-04 → 5.47e-04 → 4.88e-04 | 6.40e-03 → 9.62e-03 → 9.08e-03 |
+| fandisk 4 | 1.86 → 0.61 → 0.61 | 2 → 1 → 1 | 0 → 0 → 0 | 1.12e-03 → 7.17e-04 → 5.99e-04 | 1.55e-02 → 1.00e-02 → 9.31e-03 |
+| knot1 4 | 0.38 → 0.24 → 0.24 | 0 → 0 → 0 | 0 → 0 → 0 | 2.07e-04 → 2.16e-04 → 1.73e-04 | 1.35e-03 → 1.97e-03 → 1.46e-03 |
+| camel 4 | 4.19 → 2.72 → 2.72 | 33 → 23 → 22 | 278 → 127 → 127 | 2.92e-04 → 2.36e-04 → 1.82e-04 | 6.80e-03 → 4.43e-03 → 4.02e-03 |
+| homer 4 | 1.71 → 1.63 → 1.63 | 4 → 16 → 15 | 0 → 60 → 56 | 3.86e-04 → 2.20e-04 → 1.73e-04 | 8.09e-03 → 4.58e-03 → 4.49e-03 |
+| femur 4 | 10.12 → 10.12 → 10.12 | 124 → 124 → 120 | 293 → 293 → 291 | 6.49e-04 → 6.49e-04 → 5.80e-04 | 9.02e-03 → 9.02e-03 → 8.99e-03 |
+| elephant 4 | 2.65 → 2.65 → 2.65 | 18 → 18 → 18 | 40 → 40 → 36 | 2.85e-04 → 2.85e-04 → 2.37e-04 | 7.85e-03 → 7.85e-03 → 7.85e-03 |
+| bunny00 5 | 0.22 → 0.55 → 0.55 | 3 → 52 → 52 | 0 → 248 → 235 | 3.55e-05 → 3.75e-05 → 2.83e-05 | 8.53e-04 → 7.46e-04 → 8.82e-04 |
+| armadillo 5 | 0.97 → 0.75 → 0.75 | 35 → 33 → 31 | 140 → 68 → 68 | 2.28e-04 → 2.26e-04 → 2.02e-04 | 4.16e-03 → 8.60e-03 → 7.85e-03 |
+| fandisk 5 | 0.93 → 0.23 → 0.23 | 5 → 1 → 1 | 25 → 0 → 0 | 4.35e-04 → 2.80e-04 → 2.33e-04 | 7.76e-03 → 5.87e-03 → 5.34e-03 |
+| knot1 5 | 0.13 → 0.07 → 0.07 | 2 → 0 → 0 | 0 → 0 → 0 | 8.04e-05 → 8.34e-05 → 6.87e-05 | 6.86e-04 → 1.09e-03 → 1.01e-03 |
+| camel 5 | 2.51 → 1.41 → 1.41 | 129 → 66 → 65 | 1743 → 384 → 381 | 1.02e-04 → 8.28e-05 → 6.64e-05 | 5.71e-03 → 2.11e-03 → 1.89e-03 |
+| homer 5 | 0.87 → 0.93 → 0.93 | 59 → 62 → 62 | 331 → 182 → 159 | 1.32e-04 → 8.00e-05 → 6.29e-05 | 3.83e-03 → 2.22e-03 → 2.24e-03 |
+| femur 5 | 6.46 → 6.46 → 6.46 | 519 → 519 → 512 | 2027 → 2027 → 2002 | 3.38e-04 → 3.38e-04 → 3.09e-04 | 9.02e-03 → 9.02e-03 → 9.02e-03 |
+| elephant 5 | 1.56 → 1.56 → 1.56 | 163 → 163 → 161 | 1068 → 1068 → 1050 | 1.23e-04 → 1.23e-04 → 1.12e-04 | 6.92e-03 → 6.92e-03 → 6.49e-03 |
+
+The lazy bases lower the non-normal share on 5 of 8 meshes at 4 levels (camel 4.19 → 2.72 %,
+fandisk 1.86 → 0.61 %) and RMS on 4, but bunny00's new base of the same size flips 16 faces where
+the old flipped none (52 at 5 levels) and homer's 16 (4); armadillo's Hausdorff distance rises
+6.4e-3 → 9.6e-3. The fit lowers RMS on all 16 pairs (9–26 %). The encoder keeps the eager heap:
+with lazy legality its average BD-rate against draco-cl7 went −60.7 → −61.3 % but the remesher
+floors fell on 6 of 8 meshes and homer lost its 75 dB lead (remesh/include/nmc/remesh/encode_mesh.h).
+EOF
+  echo
   echo "## What is simplified relative to the paper"
   echo
   cat <<'EOF'

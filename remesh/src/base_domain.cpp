@@ -22,6 +22,8 @@
 #include <cstdio>
 #include <cstdlib>
 #include <numeric>
+#include <tuple>
+#include <unordered_map>
 #include "nmc/remesh/base_domain.h"
 #include "nmc/remesh/base_flips.h"
 #include "base_deviation.h"
@@ -218,6 +220,7 @@ struct ComponentResult {
   size_t stall_flips = 0;                // BaseDomainOptions::flip_after_stall
   std::array<size_t, 16> stall_refusals{};  // refusals by test in that last pass
   size_t target = 0;                     // what the run aimed at
+  bool short_of_bound = false;           // grow_component found no size within its bound
 };
 
 // The component's mesh in its own vertex numbering (comp.verts[i] -> i),
@@ -535,7 +538,7 @@ ComponentResult simplify_component(const TriMesh& input, const Component& comp, 
     for (auto v : m.vertices()) m.status(v).set_locked(false);
     dec.after_collapse = nullptr;
   };
-  maps::MapsDecimater dec(m, opt.recheck);
+  maps::MapsDecimater dec(m, opt.recheck, opt.lazy_legality);
   simplify(dec);
   res.levels.push_back(extract_level(m, st, comp.verts));  // the base
   res.levels.back().pass = res.passes;
@@ -569,6 +572,27 @@ std::vector<size_t> component_targets(const std::vector<Component>& comps, size_
   return out;
 }
 
+// Whether the base of a level (in the component's own numbering) passes
+// check_parameterization: no flipped triangle, no crossing curves, no vertex
+// outside, every curve traced.
+bool passes_check(const TriMesh& local, const LevelExtract& e) {
+  BaseDomain d = level_domain(local, e);
+  compute_curves(local, d);
+  const ParamCheck c = check_parameterization(local, d);
+  return !(c.flipped_triangles || c.crossing_curves || c.vertices_outside || d.curve_failures);
+}
+
+// What a run whose levels are run.levels returns when it stops at the size
+// `at` saw (at.result holds that base, in the component's numbering).
+ComponentResult with_base(const ComponentResult& run, const Component& comp, ResultHere at) {
+  ComponentResult out = std::move(at.result);
+  LevelExtract base = std::move(out.levels.back());
+  for (uint32_t& v : base.verts) v = comp.verts[v];  // to input numbering
+  out.levels.assign(run.levels.begin(), run.levels.begin() + std::ptrdiff_t(at.earlier_levels));
+  out.levels.push_back(std::move(base));
+  return out;
+}
+
 // BaseDomainOptions::automatic_max_deviation: grows the automatic size of
 // one component from `target` to at most `cap` vertices. The run to `target`
 // keeps, on its way down, what a run to each size within the bound would
@@ -589,20 +613,71 @@ ComponentResult grow_component(const TriMesh& input, const Component& comp, size
                           within.push_back(here());
                         }};
   ComponentResult run = simplify_component(input, comp, target, opt, {}, nullptr, &watch);
-  if (within.empty() || within.back().result.target == run.levels.back().verts.size()) return run;
-  for (auto it = within.rbegin(); it != within.rend(); ++it) {
-    BaseDomain d = level_domain(local, it->result.levels.back());
-    compute_curves(local, d);
-    const ParamCheck c = check_parameterization(local, d);
-    if (c.flipped_triangles || c.crossing_curves || c.vertices_outside || d.curve_failures) continue;
-    ComponentResult out = std::move(it->result);
-    LevelExtract base = std::move(out.levels.back());
-    for (uint32_t& v : base.verts) v = comp.verts[v];  // to input numbering
-    out.levels.assign(run.levels.begin(), run.levels.begin() + std::ptrdiff_t(it->earlier_levels));
-    out.levels.push_back(std::move(base));
-    return out;
-  }
+  if (!within.empty() && within.back().result.target == run.levels.back().verts.size()) return run;
+  for (auto it = within.rbegin(); it != within.rend(); ++it)
+    if (passes_check(local, it->result.levels.back())) return with_base(run, comp, std::move(*it));
+  run.short_of_bound = true;
   return run;
+}
+
+// BaseDomainOptions::clean_fallback: what a run of comp's simplification
+// (options `opt`) to the smallest of the next clean_fallback sizes larger
+// than r's base whose base passes check_parameterization would return (the
+// same run again, watched: the sizes it passes through do not depend on its
+// target). None passes: `r`.
+ComponentResult nearest_clean(const TriMesh& input, const Component& comp, ComponentResult r,
+                              const BaseDomainOptions& opt) {
+  const TriMesh local = component_mesh(input, comp);
+  const size_t s = r.levels.back().verts.size();
+  std::vector<ResultHere> larger;  // decreasing size
+  const SizeWatch watch{s + opt.clean_fallback, [&](size_t n, const MapsState&, const std::function<ResultHere()>& here) {
+                          if (n > s) larger.push_back(here());
+                        }};
+  ComponentResult run = simplify_component(input, comp, s, opt, {}, nullptr, &watch);
+  for (auto it = larger.rbegin(); it != larger.rend(); ++it)
+    if (passes_check(local, it->result.levels.back())) return with_base(run, comp, std::move(*it));
+  return r;
+}
+
+// Whether r's base (input numbering) passes check_parameterization.
+bool result_passes_check(const TriMesh& input, const Component& comp, const ComponentResult& r) {
+  const TriMesh local = component_mesh(input, comp);
+  std::unordered_map<uint32_t, uint32_t> to_local;
+  for (uint32_t i = 0; i < comp.verts.size(); ++i) to_local[comp.verts[i]] = i;
+  LevelExtract base = r.levels.back();
+  for (uint32_t& v : base.verts) v = to_local.at(v);
+  return passes_check(local, base);
+}
+
+// A component's result `first`, built by `build` with `opt`, checked. Lazy
+// legality (BaseDomainOptions::lazy_legality) answers every question
+// afresh, so a run can stall where the eager heap's stale answers let a few
+// more collapses through, or miss a size within the automatic bound that
+// the eager run passes. A lazy result that stalled, fell short of that
+// bound or fails check_parameterization is built again eagerly, and the
+// better is kept: one that passes the check over one that does not, then
+// one within the bound over one short of it, then the smaller (the lazy on
+// ties). A base that still fails is replaced by the nearest larger size
+// that passes (clean_fallback).
+ComponentResult settled_component(const TriMesh& input, const Component& comp, ComponentResult first,
+                                  const std::function<ComponentResult(const BaseDomainOptions&)>& build,
+                                  const BaseDomainOptions& opt) {
+  if (opt.clean_fallback == 0 || first.levels.empty()) return first;
+  const bool passes = result_passes_check(input, comp, first);
+  if (passes && !(opt.lazy_legality && (first.stalled || first.short_of_bound))) return first;
+  BaseDomainOptions o = opt;
+  if (o.lazy_legality) {
+    o.lazy_legality = false;
+    ComponentResult eager = build(o);
+    const bool eager_passes = result_passes_check(input, comp, eager);
+    const auto rank = [](bool clean, const ComponentResult& r) {
+      return std::make_tuple(!clean, r.short_of_bound, r.levels.back().verts.size());
+    };
+    if (eager_passes && rank(true, eager) < rank(passes, first)) return eager;
+    if (passes) return first;
+    first = std::move(eager);  // neither passes: the eager run's sizes are searched
+  }
+  return nearest_clean(input, comp, std::move(first), o);
 }
 
 StatusOr<BaseDomain> assemble(const TriMesh& input, const std::vector<Component>& comps,
@@ -732,9 +807,13 @@ StatusOr<BaseDomain> build_base_domain(const TriMesh& input, const BaseDomainOpt
   const size_t cap = std::min(opt.automatic_max, used / std::max<size_t>(1, opt.automatic_min_input_per_base));
   const std::vector<size_t> caps = grow && cap > 0 ? component_targets(comps, cap, opt) : targets;
   std::vector<ComponentResult> results;
-  for (size_t ci = 0; ci < comps.size(); ++ci)
-    results.push_back(caps[ci] > targets[ci] ? grow_component(input, comps[ci], targets[ci], caps[ci], opt)
-                                             : simplify_component(input, comps[ci], targets[ci], opt));
+  for (size_t ci = 0; ci < comps.size(); ++ci) {
+    auto build = [&](const BaseDomainOptions& o) {
+      return caps[ci] > targets[ci] ? grow_component(input, comps[ci], targets[ci], caps[ci], o)
+                                    : simplify_component(input, comps[ci], targets[ci], o);
+    };
+    results.push_back(settled_component(input, comps[ci], build(opt), build, opt));
+  }
   const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return assemble(input, comps, results, opt, secs);
 }
@@ -762,7 +841,13 @@ StatusOr<std::vector<BaseDomain>> build_base_domains(const TriMesh& input, const
   const std::vector<Component> comps = find_components(input);
   std::vector<std::vector<size_t>> targets;  // per request, per component
   for (size_t r : requests) targets.push_back(component_targets(comps, r, opt));
-  const std::vector<std::vector<ComponentResult>> results = simplify_to_targets(input, comps, targets, opt);
+  std::vector<std::vector<ComponentResult>> results = simplify_to_targets(input, comps, targets, opt);
+  // Each checked as build_base_domain checks a run of its own.
+  for (size_t k = 0; k < requests.size(); ++k)
+    for (size_t ci = 0; ci < comps.size(); ++ci)
+      results[k][ci] = settled_component(
+          input, comps[ci], std::move(results[k][ci]),
+          [&](const BaseDomainOptions& o) { return simplify_component(input, comps[ci], targets[k][ci], o); }, opt);
   const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   for (size_t k = 0; k < requests.size(); ++k) {
     NMC_ASSIGN_OR_RETURN(BaseDomain d, assemble(input, comps, results[k], opt, secs));

@@ -15,7 +15,8 @@
 // valid; each assignment also records the face's vertex triple.
 // relocate_checked can mend a relocation that flips input triangles instead
 // of refusing it (BaseDomainOptions::flip_repair_rounds, off), and
-// MapsDecimater re-asks legality before each collapse (recheck, off).
+// MapsDecimater re-asks legality before each collapse (recheck, off), or
+// asks it only then, its heap keyed by the quadric alone (lazy_legality, on).
 #pragma once
 
 #include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
@@ -1506,7 +1507,8 @@ class MapsDecimater : public OpenMesh::Decimater::BaseDecimaterT<MapsMesh> {
   using Mesh = MapsMesh;
   using VertexHandle = Mesh::VertexHandle;
   using HalfedgeHandle = Mesh::HalfedgeHandle;
-  MapsDecimater(Mesh& mesh, bool recheck) : BaseDecimaterT<Mesh>(mesh), mesh_(mesh), recheck_(recheck) {
+  MapsDecimater(Mesh& mesh, bool recheck, bool lazy = false)
+      : BaseDecimaterT<Mesh>(mesh), mesh_(mesh), recheck_(recheck), lazy_(lazy) {
     mesh_.add_property(target_);
     mesh_.add_property(priority_);
     mesh_.add_property(heap_position_);
@@ -1536,7 +1538,8 @@ class MapsDecimater : public OpenMesh::Decimater::BaseDecimaterT<MapsMesh> {
     Heap heap(HeapInterface(mesh_, priority_, heap_position_));
     heap_ = &heap;
     heap.reserve(mesh_.n_vertices());
-    build_heap(heap);
+    if (lazy_ && maps_ && maps_->priority_module()) build_lazy_heap(heap);
+    else build_heap(heap);
     size_t n = 0;
     std::vector<VertexHandle> support;
     while (!heap.empty() && n < max_collapses) {
@@ -1546,7 +1549,7 @@ class MapsDecimater : public OpenMesh::Decimater::BaseDecimaterT<MapsMesh> {
       heap.pop_front();
       CollapseInfo ci(mesh_, h);
       if (!decimater_legal(mesh_, ci)) continue;
-      if (recheck_) {
+      if (recheck_ || lazy_) {
         // Ask again; if the answer changed, the vertex goes back in the heap.
         heap_vertex(v);
         if (mesh_.property(target_, v) != h || mesh_.property(priority_, v) != prio) continue;
@@ -1686,6 +1689,25 @@ class MapsDecimater : public OpenMesh::Decimater::BaseDecimaterT<MapsMesh> {
       if (!mesh_.status(v).deleted()) enter(v, target[size_t(v.idx())], best[size_t(v.idx())]);
     }
   }
+  // The lazy heap (lazy_legality): each vertex keyed by its least priority
+  // module answer over the half-edges decimater_legal allows, MAPS legality
+  // not asked; recheck asks it when the vertex leaves the heap.
+  void build_lazy_heap(Heap& heap) {
+    OpenMesh::Decimater::ModBaseT<Mesh>* prio = maps_->priority_module();
+    for (auto v : mesh_.vertices()) {
+      heap.reset_heap_position(v);
+      if (mesh_.status(v).deleted()) continue;
+      float best = FLT_MAX;
+      HalfedgeHandle target;
+      for (auto voh = mesh_.voh_iter(v); voh.is_valid(); ++voh) {
+        CollapseInfo ci(mesh_, *voh);
+        if (!decimater_legal(mesh_, ci)) continue;
+        const float q = prio->collapse_priority(ci);
+        if (q >= 0 && q < best) best = q, target = *voh;
+      }
+      enter(v, target, best);
+    }
+  }
   void enter(VertexHandle v, HalfedgeHandle target, float best) {
     mesh_.property(target_, v) = target;
     if (target.is_valid()) {
@@ -1701,6 +1723,7 @@ class MapsDecimater : public OpenMesh::Decimater::BaseDecimaterT<MapsMesh> {
   static constexpr size_t kBlock = 64;  // vertices per share of a parallel heap build
   Mesh& mesh_;
   bool recheck_ = false;
+  bool lazy_ = false;
   ModMapsT<Mesh>* maps_ = nullptr;  // set_parallel
   int threads_ = 1;
   std::unique_ptr<ModMapsT<Mesh>> helper_;  // build_heap's, kept from one build to the next

@@ -46,10 +46,20 @@ inline std::vector<double> sorted_base_qualities(const TriMesh& base) {
   return q;
 }
 
+// Base faces that carry no input vertex (only input triangles passing through).
+inline size_t empty_base_faces(const BaseDomain& d) {
+  std::vector<size_t> carried(d.base.faces.size(), 0);
+  for (const BaryPoint& p : d.input_param) ++carried[p.face];
+  return size_t(std::count(carried.begin(), carried.end(), size_t(0)));
+}
+
 // After a pass: still a valid domain for the global parameterization, no
-// worse than `before` by every count of check_parameterization (`after`).
+// worse than `before` by every count of check_parameterization (`after`),
+// and no more base faces without an input vertex than the `empty_before`
+// of the domain it started from (a simplification can leave one: the lazy
+// heap's base of genus_slab(3) at 100 vertices).
 inline void check_base_pass_kept_domain(const TriMesh& mesh, const BaseDomain& d, const ParamCheck& before,
-                                        const ParamCheck& after) {
+                                        const ParamCheck& after, size_t empty_before) {
   REQUIRE(d.input_param.size() == mesh.points.size());
   CHECK(after.vertices_outside == 0);
   // Base vertices still sit exactly at a corner of their face.
@@ -69,10 +79,8 @@ inline void check_base_pass_kept_domain(const TriMesh& mesh, const BaseDomain& d
   CHECK(after.base_flipped_faces <= before.base_flipped_faces);
   CHECK(d.curve_failures == 0);
   CHECK(d.curves.size() == 3 * d.base.faces.size() / 2);
-  // Every base face still carries input vertices.
-  std::vector<size_t> carried(d.base.faces.size(), 0);
-  for (const BaryPoint& p : d.input_param) ++carried[p.face];
-  CHECK(*std::min_element(carried.begin(), carried.end()) > 0);
+  // No base face newly without input vertices.
+  CHECK(empty_base_faces(d) <= empty_before);
   // The last snapshot follows the base.
   REQUIRE(!d.snapshots.empty());
   CHECK(d.snapshots.back().mesh.points == d.base.points);

@@ -32,6 +32,7 @@ struct RemeshArgs {
   bool untangle_after_stall = false;  // BaseDomainOptions::untangle_after_stall
   bool relax_folds_after_stall = false;  // BaseDomainOptions::relax_folds_after_stall
   int retry_charts = 0;                  // BaseDomainOptions::retry_charts
+  bool eager_heap = false;               // !BaseDomainOptions::lazy_legality
   bool flip_after_stall = false;         // BaseDomainOptions::flip_after_stall
   double lag_relax = BaseDomainOptions().lag_relax;  // BaseDomainOptions::lag_relax
   bool fan_chart_after_stall = false;                // BaseDomainOptions::fan_chart_after_stall
@@ -119,6 +120,7 @@ int run_remesh(RemeshArgs& args) {
   bo.untangle_after_stall = args.untangle_after_stall;
   bo.relax_folds_after_stall = args.relax_folds_after_stall;
   bo.retry_charts = args.retry_charts;
+  bo.lazy_legality = !args.eager_heap;
   bo.flip_after_stall = args.flip_after_stall;
   bo.lag_relax = args.lag_relax;
   bo.fan_chart_after_stall = args.fan_chart_after_stall;
@@ -215,6 +217,7 @@ int run_remesh(RemeshArgs& args) {
                           {"untangle_after_stall", args.untangle_after_stall},
                           {"relax_folds_after_stall", args.relax_folds_after_stall},
                           {"retry_charts", args.retry_charts},
+                          {"eager_heap", args.eager_heap},
                           {"flip_after_stall", args.flip_after_stall},
                           {"lag_relax", args.lag_relax},
                           {"fan_chart_after_stall", args.fan_chart_after_stall},
@@ -389,6 +392,9 @@ void add_remesh_command(CLI::App& root, Commands& commands) {
   app->add_flag("--relax-folds-after-stall", args->relax_folds_after_stall,
                 "base simplification: once it stalls at its loosest thresholds, one more step without the normal-dot "
                 "tests, every collapse checked not to flip a base face over its patch (reaches smaller bases)");
+  app->add_flag("--eager-heap", args->eager_heap,
+                "base simplification: judge every vertex's collapses when a pass starts, as OpenMesh's decimater "
+                "does (the encoder's way; slower), instead of when the vertex leaves the heap");
   app->add_option("--retry-charts", args->retry_charts,
                   "base simplification: once it stalls, a collapse refused for parameter-domain flips also tries up "
                   "to N other z^a chart powers")

@@ -451,8 +451,43 @@ struct BaseDomainOptions {
   // vertices; without recheck that chart changes no development base. Worth
   // fixing: most of the simplification's time is heap builds (bear_loop 4.0
   // of 4.4 s), which a legality asked only when a vertex leaves the heap,
-  // as recheck does, would mostly skip.
+  // as recheck does, would mostly skip: lazy_legality below (session 21),
+  // whose crossings the checks after the run catch instead. (With
+  // lazy_legality, recheck changes nothing: every pop is asked again.)
   bool recheck = false;
+  // Lazy legality: a pass's heap is keyed by each vertex's least quadric
+  // priority over the half-edges decimater_legal allows (a lower bound of
+  // what judging it would give), and the MAPS legality is asked only when a
+  // vertex leaves the heap, as recheck does: most vertices of a pass are
+  // locked by a neighbour's collapse (ModIndependentSetsT) before they are
+  // reached, so they are never judged. The heap is built on one thread
+  // (threads then does not matter). Every answer is fresh, so a run can
+  // stall where the eager heap's stale answers let a few more collapses
+  // through (femur, camel at 40), or trace crossing curves (femur: 7 at 121
+  // base vertices); build_base_domain then builds the eager run too and keeps
+  // the better (see clean_fallback). Measured (session 21,
+  // bench_base_domain, automatic request, idle 2-core machine, against
+  // --no-lazy): the dev set plus bear_loop 25.3 -> 11.4 s CPU, 14.4 -> 11.1
+  // s wall; bear_loop's simplification 4.46 -> 3.33 s wall (8.34 -> 3.35 s
+  // CPU; 414k legality tests -> 90k); femur 0.36 -> 0.89 s and elephant
+  // 0.23 -> 0.40 s (both runs). Bases bunny00 151, armadillo 195 -> 199,
+  // fandisk 40, knot1 76 -> 70, camel 147 -> 174, homer 160 -> 157 (new
+  // bases, every check passed); femur 108 and elephant 123 the eager run's
+  // (lazy: femur 7 crossings and an untraced curve, elephant no size within
+  // automatic_max_deviation). --base 40: elephant 42 -> 40, armadillo 69 ->
+  // 68, camel 72 and femur 108 (eager). The encoder keeps the eager heap
+  // (encoder_domain_defaults); nmc remesh: docs/remesh-results.md.
+  bool lazy_legality = true;
+  // The checks of build_base_domain (and of build_base_domains, per
+  // request): a component's base that fails check_parameterization (flipped
+  // input triangles, crossing or untraced curves) or, with lazy_legality,
+  // stalled above its request or found no size within
+  // automatic_max_deviation, is built again with the eager heap, and the
+  // better kept (passes the check, then within the bound, then smaller).
+  // One that still fails takes the smallest of the next clean_fallback
+  // larger sizes of its run whose base passes. 0 = no checks (the run's own
+  // base, as it is).
+  size_t clean_fallback = 32;
   // Threads for the simplification's heap builds (2 at most are used); the
   // base does not depend on it.
   int threads = 2;

@@ -152,10 +152,19 @@ struct BaseCandidate {
 
 // The encoder's base options: BaseDomainOptions with the automatic size not
 // grown by deviation (automatic_max_deviation 0): the base search starts from
-// max(40, V/250) and measures rate–distortion itself.
+// max(40, V/250) and measures rate–distortion itself. Its candidates are the
+// eager heap's, unchecked (lazy_legality off, clean_fallback 0). Measured
+// with lazy legality and the checks (session 21, nmc bench, 8 meshes):
+// average BD-rate against draco-cl7 -60.7 -> -61.3 %, elephant -37.6 ->
+// -42.1 %, encode CPU lower on 7 of 8 (homer 55.0 -> 18.6 s), but remesher
+// floors lower on 6 (homer 80.1 -> 76.1 dB, elephant 78.1 -> 73.3 dB, so
+// no 75 dB point) and homer no longer smaller than draco-cl7 at 75 dB
+// (5 -> 4 of 8 meshes smaller from 50 to 75 dB).
 inline BaseDomainOptions encoder_domain_defaults() {
   BaseDomainOptions o;
   o.automatic_max_deviation = 0;
+  o.lazy_legality = false;
+  o.clean_fallback = 0;
   return o;
 }
 
@@ -194,6 +203,7 @@ struct EncodeMeshOptions {
     NormalRemeshOptions r;
     r.adaptive_tolerance = 1e-4;
     r.finest_fit.enabled = true;
+    r.finest_fit.outer_iterations = 2;  // the remesher's default is 1, for its speed
     r.finest_fit.levels = 2;
     r.finest_fit.joint_max_levels = 4;
     r.finest_line_tolerance = 0;

@@ -34,7 +34,7 @@ namespace nmc {
 // normal, so its detail's normal part changes and nothing else: the mesh stays
 // a normal mesh (with one level, no other vertex's prediction moves).
 struct FinestFitOptions {
-  // On in the encoder (EncodeMeshOptions), off in nmc remesh for its cost.
+  // On in the encoder (EncodeMeshOptions); was off in nmc remesh for its cost.
   // Measured (session 17, nmc remesh --report against off, dev set): RMS÷diag
   // at 4 levels 10-26 % lower (bunny00 1.11e-4 -> 8.19e-5, knot1 3.13e-4 ->
   // 2.43e-4, femur 6.49e-4 -> 5.78e-4), at 5 levels 9-24 % (bunny00 3.55e-5
@@ -44,7 +44,13 @@ struct FinestFitOptions {
   // flips 563 -> 556). Cost: about 5M closest-point queries on bear_loop at 5
   // levels (448k finest faces): 6.3 s CPU, 4.8 s wall on 2 threads (load 3.5;
   // was 11 s CPU), against issue 4's 10 s for the whole 5-level remesh.
-  bool enabled = false;
+  // On in nmc remesh too since session 21, with one outer iteration, once
+  // the lazy simplification (BaseDomainOptions::lazy_legality) made room:
+  // bear_loop to 5 levels 6.97 s without the fit, 9.74 s with it (wall,
+  // idle machine, no --report). RMS÷diag then (nmc remesh --levels 4, dev
+  // set) bunny00 8.9e-5, knot1 1.73e-4, camel 1.82e-4, homer 1.74e-4: see
+  // docs/remesh-results.md.
+  bool enabled = true;
   // Tikhonov weight on the offsets, relative to each vertex's own data term
   // (the diagonal of the normal equations). Measured at 4 levels (nmc remesh):
   // knot1 RMS/diag 3.13e-4 unfitted, 2.53e-4 at 0.05, 2.32e-4 at 0.5 and 1,
@@ -58,8 +64,9 @@ struct FinestFitOptions {
   // --finest-fit --fit-iterations 1, dev set): RMS÷diag within 0.5 % of 2's
   // at 4 and 5 levels (femur 4 levels 5.80e-4 against 5.78e-4, camel 5
   // levels 2.09e-4 against 2.10e-4), the fit's cost on bear_loop 5 levels
-  // 3.0 s CPU, 2.9 s wall. Not measured with the coder.
-  int outer_iterations = 2;
+  // 3.0 s CPU, 2.9 s wall. Not measured with the coder, which keeps 2
+  // (EncodeMeshOptions); nmc remesh takes 1 for its speed.
+  int outer_iterations = 1;
   int cg_max_iterations = 200;
   double cg_tolerance = 1e-6;  // relative residual of the normal equations
   // |offset| <= max_offset times half the parent edge (about the vertex's own edge length).
