@@ -6,7 +6,7 @@
 //
 //   bench_base_domain [--base N] [--dot D] [--quality Q] [--no-flip-check] [--no-relax]
 //                     [--area-weight W] [--area-power P] [--area-cap C] [--repair ROUNDS] [--recheck|--no-recheck]
-//                     [--id-ties|--no-id-ties] [--narrow] [--retry-charts N] [--lazy|--no-lazy]
+//                     [--id-ties|--no-id-ties] [--narrow] [--retry-charts N] [--lazy|--no-lazy] [--no-checks]
 //                     [--refuse-base-flips] [--[no-]pass-unchartable] [--[no-]untangle] [--[no-]relax-folds] [--threads T]
 //                     [--stall-flips] [--stall-flip-gain G] [--lag-relax L] [--fan-chart] [--harmonic-fan-chart]
 //                     [--weighted-chart] [--keep-spike DEG]
@@ -108,6 +108,7 @@ int main(int argc, char** argv) {
     else if (a == "--recheck") g_opt.recheck = true;
     else if (a == "--lazy") g_opt.lazy_legality = true;
     else if (a == "--no-lazy") g_opt.lazy_legality = false;
+    else if (a == "--no-checks") g_opt.clean_fallback = 0;  // the run's own base, as it is
     else if (a == "--id-ties") g_opt.id_ties = true;
     else if (a == "--no-id-ties") g_opt.id_ties = false;
     else if (a == "--narrow") g_opt.wide_flip_check = false;
