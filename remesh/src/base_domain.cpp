@@ -23,7 +23,6 @@
 #include <cstdlib>
 #include <numeric>
 #include <tuple>
-#include <unordered_map>
 #include "nmc/remesh/base_domain.h"
 #include "nmc/remesh/base_flips.h"
 #include "base_deviation.h"
@@ -624,10 +623,9 @@ ComponentResult grow_component(const TriMesh& input, const Component& comp, size
 // (options `opt`) to the smallest of the next clean_fallback sizes larger
 // than r's base whose base passes check_parameterization would return (the
 // same run again, watched: the sizes it passes through do not depend on its
-// target). None passes: `r`.
-ComponentResult nearest_clean(const TriMesh& input, const Component& comp, ComponentResult r,
+// target; `local`: comp's mesh in its own numbering). None passes: `r`.
+ComponentResult nearest_clean(const TriMesh& input, const TriMesh& local, const Component& comp, ComponentResult r,
                               const BaseDomainOptions& opt) {
-  const TriMesh local = component_mesh(input, comp);
   const size_t s = r.levels.back().verts.size();
   std::vector<ResultHere> larger;  // decreasing size
   const SizeWatch watch{s + opt.clean_fallback, [&](size_t n, const MapsState&, const std::function<ResultHere()>& here) {
@@ -637,16 +635,6 @@ ComponentResult nearest_clean(const TriMesh& input, const Component& comp, Compo
   for (auto it = larger.rbegin(); it != larger.rend(); ++it)
     if (passes_check(local, it->result.levels.back())) return with_base(run, comp, std::move(*it));
   return r;
-}
-
-// Whether r's base (input numbering) passes check_parameterization.
-bool result_passes_check(const TriMesh& input, const Component& comp, const ComponentResult& r) {
-  const TriMesh local = component_mesh(input, comp);
-  std::unordered_map<uint32_t, uint32_t> to_local;
-  for (uint32_t i = 0; i < comp.verts.size(); ++i) to_local[comp.verts[i]] = i;
-  LevelExtract base = r.levels.back();
-  for (uint32_t& v : base.verts) v = to_local.at(v);
-  return passes_check(local, base);
 }
 
 // A component's result `first`, built by `build` with `opt`, checked. Lazy
@@ -663,13 +651,22 @@ ComponentResult settled_component(const TriMesh& input, const Component& comp, C
                                   const std::function<ComponentResult(const BaseDomainOptions&)>& build,
                                   const BaseDomainOptions& opt) {
   if (opt.clean_fallback == 0 || first.levels.empty()) return first;
-  const bool passes = result_passes_check(input, comp, first);
+  // The component in its own numbering, once for every check below.
+  const TriMesh local = component_mesh(input, comp);
+  std::vector<uint32_t> to_local(input.points.size(), kNone);
+  for (uint32_t i = 0; i < comp.verts.size(); ++i) to_local[comp.verts[i]] = i;
+  const auto base_passes = [&](const ComponentResult& r) {
+    LevelExtract base = r.levels.back();
+    for (uint32_t& v : base.verts) v = to_local[v];
+    return passes_check(local, base);
+  };
+  const bool passes = base_passes(first);
   if (passes && !(opt.lazy_legality && (first.stalled || first.short_of_bound))) return first;
   BaseDomainOptions o = opt;
   if (o.lazy_legality) {
     o.lazy_legality = false;
     ComponentResult eager = build(o);
-    const bool eager_passes = result_passes_check(input, comp, eager);
+    const bool eager_passes = base_passes(eager);
     const auto rank = [](bool clean, const ComponentResult& r) {
       return std::make_tuple(!clean, r.short_of_bound, r.levels.back().verts.size());
     };
@@ -677,7 +674,7 @@ ComponentResult settled_component(const TriMesh& input, const Component& comp, C
     if (passes) return first;
     first = std::move(eager);  // neither passes: the eager run's sizes are searched
   }
-  return nearest_clean(input, comp, std::move(first), o);
+  return nearest_clean(input, local, comp, std::move(first), o);
 }
 
 StatusOr<BaseDomain> assemble(const TriMesh& input, const std::vector<Component>& comps,
